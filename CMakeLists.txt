@@ -129,14 +129,30 @@ endif()
 configure_file(cmake/dynstab_config.h.in ${CMAKE_BINARY_DIR}/generated/dynstab_config.h @ONLY)
 
 # ------------------------------------------------------------------ libraries
-file(GLOB FACILITIES_SRC CONFIGURE_DEPENDS facilities/*.c)
+# facilities/ and sid/ are split into one subfolder per area (core,
+# instruments, one per facility; smoothing, regression, ...): every subfolder
+# is an include directory, so a file includes "name.h" wherever it lives.
+function(dynstab_subdirs var top)
+  file(GLOB children LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/${top}/*)
+  set(dirs "")
+  foreach(c ${children})
+    if(IS_DIRECTORY ${c})
+      list(APPEND dirs ${c})
+    endif()
+  endforeach()
+  list(SORT dirs)
+  set(${var} ${dirs} PARENT_SCOPE)
+endfunction()
+file(GLOB_RECURSE FACILITIES_SRC CONFIGURE_DEPENDS facilities/*.c)
+dynstab_subdirs(FACILITIES_DIRS facilities)
 add_library(facilities STATIC ${FACILITIES_SRC})
-target_include_directories(facilities PUBLIC facilities ${CMAKE_BINARY_DIR}/generated ${RANDOM123_INCLUDE})
+target_include_directories(facilities PUBLIC ${FACILITIES_DIRS} ${CMAKE_BINARY_DIR}/generated ${RANDOM123_INCLUDE})
 target_link_libraries(facilities PUBLIC ${DYNSTAB_SUNDIALS_LIBS} ${MATH_LIB} Threads::Threads)
 
-file(GLOB SID_SRC CONFIGURE_DEPENDS sid/*.c)
+file(GLOB_RECURSE SID_SRC CONFIGURE_DEPENDS sid/*.c)
+dynstab_subdirs(SID_DIRS sid)
 add_library(sid STATIC ${SID_SRC})
-target_include_directories(sid PUBLIC sid)
+target_include_directories(sid PUBLIC ${SID_DIRS})
 # Ipopt and LAPACKE (with OpenBLAS) are opened on first use, not linked:
 # see sid/lazy_library.h. Only their headers are needed here.
 target_include_directories(sid SYSTEM PUBLIC ${IPOPT_INCLUDE_DIRS})
@@ -181,7 +197,7 @@ if(DYNSTAB_HAVE_MPI)
   add_library(dynstab_mpi MODULE stdlib/mpi/mpi_transport_plugin.c)
   set_target_properties(dynstab_mpi PROPERTIES PREFIX "" OUTPUT_NAME dynstab_mpi
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-  target_include_directories(dynstab_mpi PRIVATE stdlib facilities)
+  target_include_directories(dynstab_mpi PRIVATE stdlib ${FACILITIES_DIRS})
   target_link_libraries(dynstab_mpi PRIVATE MPI::MPI_C)
 endif()
 

@@ -8,7 +8,7 @@
 ** prediction), and sensitivity.sobol for a Lua function with its two-phase
 ** form sensitivity.sample / sensitivity.indices (campaign.doe and
 ** doe.responses are in stdlib/lua/doe.lua). The engines are
-** plain C: sid/doe.h, sid/response_surface.h, sid/sobol.h, stdlib/doe_file.h.
+** plain C: sid/doe/doe.h, sid/doe/response_surface.h, sid/doe/sobol.h, stdlib/doe_file.h.
 */
 #include "l_doe.h"
 

@@ -1,7 +1,7 @@
 /*
 ** l_facility.h — test techniques as Lua objects ("dynstab.facility"). Each
 ** technique's constructor (facility.tdt_fo{...}, facility.vst{...}) builds a
-** C spec (facilities/facility.h) and pushes it with dsl_push_facility; the
+** C spec (facilities/core/facility.h) and pushes it with dsl_push_facility; the
 ** class provides the rest: f:run{ body, aero, seed }, fields by name
 ** (f.frequency), f:with{ frequency = 3*Hz } (a modified copy), printing.
 */

@@ -1,5 +1,5 @@
 /*
-** l_fo.c — Lua face of the oscillatory-test reductions (sid/fo_methods.h):
+** l_fo.c — Lua face of the oscillatory-test reductions (sid/forced_oscillation/fo_methods.h):
 ** sid.integration_method(ds), sid.specific_point(ds), sid.decay_envelope(ds),
 ** sid.tdt_reduce(ds) (re-runs the facility's tare subtraction and
 ** coefficient conversion, e.g. after editing channels or on loaded tunnel

@@ -6,7 +6,7 @@
 **       model = "pitch" | "tdt_fto" | "tdt_fo", tare = true | false, ... })
 **   → estimate, report
 **   sid.method.output_error{ same options } → a campaign estimator spec.
-** The engine is sid/output_error.c; this file only checks the options (through
+** The engine is sid/output_error/output_error.c; this file only checks the options (through
 ** argcheck.h), builds the models from the data sets, calls the engine and
 ** pushes the results. No Lua error is raised while the solvers run.
 */

@@ -4,7 +4,7 @@
 ** channels, opts), sid.regression(ds or {ds, ...}, formula, opts),
 ** sid.stepwise(ds or {ds, ...}, formula, opts),
 ** sid.method.regression(formula, opts). The C
-** engines are sid/regression.c and friends; this file only checks
+** engines are sid/regression/regression.c and friends; this file only checks
 ** arguments, calls them and pushes results.
 */
 #include <lauxlib.h>

@@ -1,5 +1,5 @@
 /*
-** test_doe_anova.c — checks of sid/response_surface.h: the incomplete beta,
+** test_doe_anova.c — checks of sid/doe/response_surface.h: the incomplete beta,
 ** F and t functions against closed forms and table values; the ANOVA of a
 ** textbook replicated factorial (Montgomery, Example 6.1); lack of fit
 ** against pure error; Lenth's method on a saturated fraction; exact recovery

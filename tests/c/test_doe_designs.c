@@ -1,5 +1,5 @@
 /*
-** test_doe_designs.c — checks of the design generators (sid/doe.h) against
+** test_doe_designs.c — checks of the design generators (sid/doe/doe.h) against
 ** the mathematics and the textbook tables: factorial orthogonality, the
 ** alias structure of a known fraction and minimum-aberration word length
 ** patterns, CCD rotatability and orthogonality, Box–Behnken and Plackett–

@@ -1,6 +1,6 @@
 /*
 ** test_host_parts.c — the pieces of the foundation that C code uses without
-** the interpreter: the Ctrl-C flag (facilities/interrupt.h), the version
+** the interpreter: the Ctrl-C flag (facilities/core/interrupt.h), the version
 ** table (versions.h), the embedded reference docs and the module list
 ** (stdlib_registry.h), and dsl_open_all opening the whole language in a
 ** bare Lua state, as the host does.

@@ -1,5 +1,5 @@
 /*
-** test_sobol.c — checks of sid/sobol.h: the Ishigami function's analytic
+** test_sobol.c — checks of sid/doe/sobol.h: the Ishigami function's analytic
 ** first-order and total indices lie inside the bootstrap intervals; the
 ** 95 % intervals cover the truth about 95 % of the time over many seeds; a
 ** linear model's indices are its variance shares; the two-phase API equals

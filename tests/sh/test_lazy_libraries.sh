@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # test_lazy_libraries.sh — the heavy numerical libraries are opened on first
-# use, not at start-up (sid/lazy_library.h, stdlib/mpi_transport.h):
+# use, not at start-up (sid/core/lazy_library.h, stdlib/mpi_transport.h):
 #  - dynstab's executable does not link Ipopt, LAPACK/BLAS/OpenBLAS or MPI;
 #  - a plain start does not load them (the loader's own list of objects);
 #  - the first regression loads LAPACKE and gives the right answer;

@@ -1,10 +1,10 @@
 /*
 ** fo_methods.h — the classical reductions of oscillatory pitch tests
 ** (source paper Eqs. 11–16), on the coefficient histories a TDT run produces
-** (facilities/tdt_reduce.h): the integration method and the specific point
+** (facilities/tdt/tdt_reduce.h): the integration method and the specific point
 ** method for forced oscillation, and the decay-envelope method for free
 ** oscillation. The linear dynamic derivative model by regression is
-** sid/regression.h's job on the same channels (Cm ~ 1 + alpha + qhat).
+** sid/regression/regression.h's job on the same channels (Cm ~ 1 + alpha + qhat).
 **
 ** Motion: α(t) = α0 + A sin(ωt + φ); A and φ come from a least-squares
 ** harmonic fit of the encoder angle at the drive frequency over the window

@@ -4,7 +4,7 @@
 ** an angle encoder and a dynamic-pressure transducer, each channel through
 ** the data system's anti-alias filter, plus the wind-off tare run with the
 ** same motion; the facility's own reduction (tdt_reduce.h) then gives the
-** coefficient histories that the forced-oscillation methods (sid/fo_methods.h)
+** coefficient histories that the forced-oscillation methods (sid/forced_oscillation/fo_methods.h)
 ** and regression use.
 **
 ** Modes:

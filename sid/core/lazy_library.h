@@ -6,7 +6,7 @@
 ** invocations — `dynstab -e ''`, the REPL, a script that only simulates —
 ** never call them. Linking them eagerly made the dynamic loader map ~25
 ** extra shared objects and resolve ~20,000 relocations on every start, three
-** quarters of the start-up time. sid/lazy_ipopt.c and sid/lazy_lapacke.c
+** quarters of the start-up time. sid/core/lazy_ipopt.c and sid/core/lazy_lapacke.c
 ** define the functions dynstab calls under the libraries' own names; the
 ** first call opens the real library (dlopen, RTLD_LOCAL so that MUMPS's
 ** single-process MPI library (libmpiseq) never shadows a real MPI) and every later call goes

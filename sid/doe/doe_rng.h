@@ -1,6 +1,6 @@
 /*
 ** doe_rng.h — the random streams of design generation and of the Sobol
-** sampler, on the project's Philox streams (facilities/rng.h): a stream is
+** sampler, on the project's Philox streams (facilities/core/rng.h): a stream is
 ** named ("doe.run_order", "sobol.A", ...) and indexed (a row of a sample
 ** matrix), so a result depends only on (seed, name, index) on any thread or
 ** rank, and no two uses of one seed share numbers.
