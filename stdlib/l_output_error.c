@@ -27,7 +27,7 @@
 static const char *const known_fields[] = {
   "estimate", "start", "bounds", "fix", "prior", "runs", "global", "noise_cov", "model", "tare",
   "max_iterations", "max_relaxations", "tol", "rtol", "atol", "gradient", "seed",
-  "global_evaluations", "warn_correlation", "warn_condition", NULL,
+  "global_evaluations", "warn_correlation", "warn_condition", "max_seconds", "restart", NULL,
 };
 
 typedef struct oe_args {
@@ -212,6 +212,8 @@ static void read_options(lua_State *L, int idx, const char *fname, oe_args *a) {
   a->opt.atol = dsl_get_number(L, idx, fname, "atol", NAN, DSL_POSITIVE, NULL);
   a->opt.warn_correlation = dsl_get_number_range(L, idx, fname, "warn_correlation", a->opt.warn_correlation, 0, NULL, 0, 1);
   a->opt.warn_condition = dsl_get_number(L, idx, fname, "warn_condition", a->opt.warn_condition, DSL_POSITIVE, NULL);
+  a->opt.max_seconds = dsl_get_number(L, idx, fname, "max_seconds", a->opt.max_seconds, DSL_NONNEGATIVE, NULL);
+  if (dsl_has_field(L, idx, "restart")) a->opt.restart = dsl_get_boolean(L, idx, fname, "restart", 1);
 }
 
 /* The data sets: argument 1 (one or an array) and the option `runs`. */
@@ -266,6 +268,12 @@ static void push_report(lua_State *L, const sid_oe_report *r, const sid_estimate
   lua_setfield(L, -2, "colour_lags");
   lua_pushinteger(L, (lua_Integer)r->colour_ar_order);
   lua_setfield(L, -2, "colour_ar_order");
+  lua_pushinteger(L, r->restarts);
+  lua_setfield(L, -2, "restarts");
+  lua_pushstring(L, r->restart_message);
+  lua_setfield(L, -2, "restart");
+  lua_pushnumber(L, r->noise_ratio);
+  lua_setfield(L, -2, "noise_ratio");
   lua_createtable(L, (int)r->nhistory, 0);            /* rep hist */
   for (size_t i = 0; i < r->nhistory; i++) {
     lua_pushnumber(L, r->cost_history[i]);

@@ -22,6 +22,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The domain of the pitch model's α (see pitch_rhs). */
+#define PITCH_ALPHA_MAX_RAD (2 * M_PI)
+
 enum { P_CM0, P_CMA, P_CMQ, P_ALPHA0, P_ALPHADOT0, P_BIAS, P_CV, P_CC, P_KS, P_AS, P_COUNT };
 
 /* Two tables that differ only in the default free set: a plain pitch
@@ -141,7 +144,10 @@ static int pitch_rhs(const sid_oe_model *mm, double t, const double *x, const do
                      const double *u, double *f) {
   const pitch_model *m = (const pitch_model *)mm;
   double a = x[0], ad = x[1];
-  if (!isfinite(a) || !isfinite(ad)) return 1;
+  /* beyond a turn either way the parameters have made the motion explode
+  ** (a positive damping or stiffness far from the record): a recoverable
+  ** failure ends the simulation at once instead of integrating e^30 growth */
+  if (!isfinite(a) || !isfinite(ad) || fabs(a) > PITCH_ALPHA_MAX_RAD) return 1;
   double eps = m->c.coulomb_epsilon;
   double moment = m->K * (th[P_CM0] + th[P_CMA] * a + th[P_CMQ] * m->k * ad) +
                   m->c.gravity_sin_nm * sin(a) + m->c.gravity_cos_nm * cos(a) -

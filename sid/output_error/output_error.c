@@ -24,6 +24,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
@@ -35,6 +36,21 @@
 #define NXMAX SID_OE_MAX_STATES
 #define NPMAX SID_OE_MAX_MODEL_PARAMS
 #define NYMAX SID_OE_MAX_IO
+
+/* A residual variance this many times the measured noise variance is not
+** noise: the fit has missed the response (a local minimum, or a held
+** parameter that is wrong). Coloured noise raises the ratio of a right fit
+** above 1 — the fourth differences see only the noise's high frequencies:
+** an AR(1) ρ = 0.9 sequence gives (1 + ρ)/(1 − ρ) ≈ 19, ρ = 0.95 ≈ 39 —
+** while a missed oscillation leaves residuals of the order of the signal,
+** 10³–10⁶ noise variances on the rigs' records. */
+#define OE_NOISE_RATIO_MAX 100.0
+/* The model must explain more of the record than fitting noise could: a
+** fit of n parameters to pure white noise removes about n noise variances
+** from the residual sum of squares, up to ~2 ln N per frequency-like
+** parameter when it searches frequencies (the periodogram's maximum, 17 at
+** N = 6000); a real record's response is 10⁴–10⁹ noise variances. */
+#define OE_EXPLAINED_MIN_PER_PARAM 25.0
 
 /* ------------------------------------------------------------------ types */
 
@@ -126,6 +142,9 @@ struct sid_oe_problem {
   int cb_failed;
   ds_error cb_err;
   int interrupted;
+  int timed_out;          /* the fit passed its time limit */
+  double deadline;        /* thread CPU seconds; 0: none */
+  double noise_var[NYMAX]; /* measurement-noise variance of each output, from the data */
   /* report */
   double *history;
   size_t nhist, hist_cap;
@@ -143,6 +162,20 @@ struct sid_oe_problem {
 
 static int gn_step_negligible(sid_oe_problem *p);
 
+static double thread_seconds(void) {
+  struct timespec ts;
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0.0;
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The fit's time limit (opt.max_seconds of this thread's CPU time). */
+static int out_of_time(sid_oe_problem *p) {
+  if (p->timed_out) return 1;
+  if (p->deadline > 0 && thread_seconds() > p->deadline) p->timed_out = 1;
+  return p->timed_out;
+}
+
+
 /* --------------------------------------------------------------- options */
 
 void sid_oe_options_init(sid_oe_options *o) {
@@ -158,6 +191,8 @@ void sid_oe_options_init(sid_oe_options *o) {
   o->atol = 1e-10;
   o->warn_correlation = 0.95;
   o->warn_condition = 1e8;
+  o->max_seconds = 60;
+  o->restart = 1;
 }
 
 sid_oe_setting *sid_oe_options_setting(sid_oe_options *o, const char *name) {
@@ -448,8 +483,12 @@ static ds_status integ_run(oe_integrator *it, oe_run *r, int sens, size_t nfree,
         }
       }
     }
-    if ((k & 255) == 255 && ds_interrupt_pending())
-      return ds_fail(err, DS_EINTERRUPTED, "interrupted");
+    /* every sample: one CVode call can take long when the parameters make
+    ** the model stiff or explosive, and Ctrl-C must answer within a second */
+    if (ds_interrupt_pending()) return ds_fail(err, DS_EINTERRUPTED, "interrupted");
+    if ((k & 63) == 63 && r->p && out_of_time(r->p))
+      return ds_fail(err, DS_ESOLVER, "the fit's time limit (max_seconds = %g s) was reached",
+                     r->p->opt.max_seconds);
     inputs_at(r, tk, u);
     double *yk = y_out + k * ny;
     m->ops->output(m, tk, x, r->theta, u, yk, ns ? C : NULL, ns ? D : NULL);
@@ -1076,6 +1115,7 @@ static void noise_from_data(sid_oe_problem *p) {
     if (!(var > floor)) var = floor;
     p->R[o * ny + o] = var;
     p->W[o * ny + o] = 1.0 / var;
+    p->noise_var[o] = var;
   }
   p->cache_state = 0;
 }
@@ -1180,6 +1220,7 @@ static Bool ip_intermediate(Index alg_mod, Index iter, Number obj, Number inf_pr
     p->interrupted = 1;
     return FALSE;
   }
+  if (out_of_time(p)) return FALSE;
   /* the iterate's gradient and Hessian are in the cache (evaluate always
   ** computes them with the cost) */
   IPOPT_CALLBACK_ENTER();
@@ -1245,6 +1286,10 @@ static double nl_cost(unsigned nd, const double *xd, double *grad, void *ud) {
     nlopt_force_stop(p->nl);
     return HUGE_VAL;
   }
+  if (out_of_time(p)) {
+    nlopt_force_stop(p->nl);
+    return HUGE_VAL;
+  }
   for (unsigned i = 0; i < nd; i++) p->nl_x[p->nl_dim[i]] = xd[i];
   ds_status st = evaluate(p, p->nl_x, grad != NULL, &e);
   if (st == DS_EINTERRUPTED) {
@@ -1266,7 +1311,8 @@ static double nl_cost(unsigned nd, const double *xd, double *grad, void *ud) {
 ** is a wrong frequency), while the per-run initial states and biases are
 ** well started from the data and would only multiply the search volume.
 ** Writes the best point into x when it is better than x. */
-static ds_status global_search(sid_oe_problem *p, double *x, sid_oe_report *rep, ds_error *err) {
+static ds_status global_search(sid_oe_problem *p, double *x, sid_oe_global algo_kind,
+                               sid_oe_report *rep, ds_error *err) {
   size_t n = p->nfree, nd = 0;
   for (size_t i = 0; i < n; i++)
     if (p->fr[i].run < 0) p->nl_dim[nd++] = (int)i;
@@ -1289,7 +1335,7 @@ static ds_status global_search(sid_oe_problem *p, double *x, sid_oe_report *rep,
                                                   : (int)(300 * (nd + 1));
   /* NLopt's generator is per thread: seeding it makes the search reproducible */
   nlopt_srand(p->opt.global_seed);
-  if (p->opt.global == SID_OE_GLOBAL_CRS2) {
+  if (algo_kind == SID_OE_GLOBAL_CRS2) {
     p->nl = nlopt_create(NLOPT_GN_CRS2_LM, (unsigned)nd);
   } else {
     p->nl = nlopt_create(NLOPT_G_MLSL_LDS, (unsigned)nd);
@@ -1312,7 +1358,7 @@ static ds_status global_search(sid_oe_problem *p, double *x, sid_oe_report *rep,
   nlopt_result res = nlopt_optimize(p->nl, xg, &fg);
   nlopt_destroy(p->nl);
   p->nl = NULL;
-  const char *algo = p->opt.global == SID_OE_GLOBAL_CRS2 ? "CRS2" : "multistart";
+  const char *algo = algo_kind == SID_OE_GLOBAL_CRS2 ? "CRS2" : "multistart";
   if (rep) {
     rep->global_evaluations = p->nl_evals;
     rep->global_cost = fg;
@@ -1659,6 +1705,11 @@ static int gn_step_negligible(sid_oe_problem *p) {
   for (size_t r = 0; r < p->nruns; r++) nvalid += p->runs[r].nvalid;
   double s2 = nvalid ? 2 * p->data_cost / (double)(nvalid * p->ny) : 1.0;
   if (p->has_prior && s2 > 1) s2 = 1;
+  /* far from the optimum the residuals are far above the noise, and bounds
+  ** scaled to them would call any step negligible: a poor start was
+  ** "converged" at its first iterate. Beyond the level that marks a missed
+  ** response (assess) the scale is the noise's. */
+  if (s2 > OE_NOISE_RATIO_MAX) s2 = OE_NOISE_RATIO_MAX;
   /* A parameter held by a bound: within 1e-2 σ of it, the descent direction
   ** −∇J pointing out. Ipopt's interior iterates approach such a bound only
   ** as its barrier parameter falls, and the unconstrained Gauss–Newton step
@@ -1693,46 +1744,64 @@ static int gn_step_negligible(sid_oe_problem *p) {
   return 1;
 }
 
-ds_status sid_oe_problem_solve(sid_oe_problem *p, sid_estimate *e, sid_oe_report *rep,
-                               ds_error *err) {
+
+/* A message that may be cut short at the buffer's end (messages of
+** nested failures can be long). */
+static void set_why(char *buf, size_t size, const char *fmt, ...)
+#if defined(__GNUC__)
+  __attribute__((format(printf, 3, 4)))
+#endif
+  ;
+static void set_why(char *buf, size_t size, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(buf, size, fmt, ap);
+  va_end(ap);
+}
+
+/* One local solve (the relaxation loop around Ipopt) from one start, and
+** what the checks make of its end point. */
+typedef struct oe_attempt {
+  const char *from;          /* "the given start", "the data-derived start", ... */
+  double x[NMAX];
+  int status;                /* Ipopt's last status */
+  int converged;             /* Ipopt (or the Gauss–Newton test) converged */
+  int failed;                /* no usable end point */
+  int relax;
+  double R[NYMAX * NYMAX], W[NYMAX * NYMAX];
+  double score;              /* Σ residual² / measured noise variance (HUGE_VAL: failed) */
+  double ratio;              /* largest residual variance / noise variance over runs and outputs */
+  double explained;          /* Σ (variance explained / residual variance) over outputs */
+  int singular;
+  char why[320];             /* why the end point is not trusted; "" when it is */
+} oe_attempt;
+
+/* The relaxation loop from x: Ipopt at fixed R, R from the residuals,
+** until R settles. Fails only on Ctrl-C (and a simulation that cannot run
+** at a point Ipopt reported converged); a solve that ends badly is an
+** attempt with `failed` or without `converged`, for the caller to judge. */
+static ds_status relax_solve(sid_oe_problem *p, double *x, oe_attempt *a, ds_error *err) {
   size_t n = p->nfree, ny = p->ny;
-  double x[NMAX], obj = NAN;
+  double obj = NAN;
   char vals[200];
-  /* Ipopt is opened on first use (lazy_library.h): say so if it cannot be */
-  if (ds_lazy_library_require(&ds_ipopt_library, err)) return ds_error_prefix(err, "output error: ");
-  sid_oe_problem_start(p, x);
-  p->nhist = 0;
-  p->iterations = 0;
-  p->interrupted = 0;
-  p->cb_failed = 0;
-  /* the first weights from the noise seen in the data, not from the
-  ** residuals of the start: a poor start would make R huge and the cost
-  ** tiny, and Ipopt's barrier terms would then outweigh the data */
+  a->failed = 0;
+  a->converged = 0;
+  a->status = Solve_Succeeded;
+  a->relax = 0;
+  a->why[0] = '\0';
   noise_from_data(p);
-  /* with the gradient when Ipopt starts here (its first calls are then
-  ** cache hits); the global search only needs the cost */
-  ds_status st = evaluate(p, x, p->opt.global == SID_OE_GLOBAL_NONE, err);
+  ds_error e2;
+  ds_status st = evaluate(p, x, 1, &e2);
+  if (st == DS_EINTERRUPTED) return ds_fail(err, st, "output error: interrupted");
   if (st) {
-    if (st == DS_EINTERRUPTED) return ds_fail(err, st, "output error: interrupted");
     last_values(p, x, vals, sizeof vals);
-    return ds_error_prefix(err, "output error: the simulation at the start point failed (%s): ",
-                           vals);
+    a->failed = 1;
+    set_why(a->why, sizeof a->why, "the simulation at the start failed (%s; %s)", e2.message, vals);
+    return DS_OK;
   }
-  if (p->opt.global != SID_OE_GLOBAL_NONE && (st = global_search(p, x, rep, err))) {
-    if (st == DS_EINTERRUPTED) {
-      last_values(p, p->have_last ? p->last : x, vals, sizeof vals);
-      return ds_fail(err, st, "output error: interrupted by the user during the global search; "
-                     "last values: %s", vals);
-    }
-    return st;
-  }
-  if (rep) {
-    rep->nfree = n;
-    memcpy(rep->start, x, n * sizeof *x);
-    if (evaluate(p, x, 0, err) == DS_OK) rep->start_cost = p->cost;
-  }
-  int status = Solve_Succeeded, relax = 0, converged = 0;
-  for (relax = 0; relax < (p->opt.max_relaxations > 0 ? p->opt.max_relaxations : 1); relax++) {
+  int status = Solve_Succeeded, relax, converged = 0;
+  int maxrel = p->opt.max_relaxations > 0 ? p->opt.max_relaxations : 1;
+  for (relax = 0; relax < maxrel; relax++) {
     double Rold[NYMAX * NYMAX];
     memcpy(Rold, p->R, sizeof Rold);
     p->cb_failed = 0;
@@ -1746,12 +1815,21 @@ ds_status sid_oe_problem_solve(sid_oe_problem *p, sid_estimate *e, sid_oe_report
     converged = ipopt_converged(status);
     if (!converged) {
       /* x is Ipopt's last iterate; is it a usable estimate? */
-      ds_error e2;
       if (evaluate(p, x, 1, &e2) != DS_OK) {
+        if (e2.status == DS_EINTERRUPTED)
+          return ds_fail(err, DS_EINTERRUPTED, "output error: interrupted");
         last_values(p, p->have_last ? p->last : x, vals, sizeof vals);
-        return ds_fail(err, DS_ESOLVER, "output error: Ipopt: %s (%s); last values: %s",
-                       sid_oe_ipopt_status_string(status),
-                       p->cb_failed ? p->cb_err.message : e2.message, vals);
+        a->failed = 1;
+        set_why(a->why, sizeof a->why, "Ipopt: %s (%s); last values: %s",
+                 sid_oe_ipopt_status_string(status), p->cb_failed ? p->cb_err.message : e2.message,
+                 vals);
+        break;
+      }
+      if (p->timed_out) {
+        set_why(a->why, sizeof a->why,
+                 "stopped at the time limit (max_seconds = %g s of CPU) after %d Ipopt "
+                 "iterations", p->opt.max_seconds, p->iterations);
+        break;
       }
       if (status == Search_Direction_Becomes_Too_Small || status == Maximum_Iterations_Exceeded) {
         converged = gn_step_negligible(p);
@@ -1762,13 +1840,23 @@ ds_status sid_oe_problem_solve(sid_oe_problem *p, sid_estimate *e, sid_oe_report
           status != Search_Direction_Becomes_Too_Small && status != Restoration_Failed &&
           status != Diverging_Iterates) {
         last_values(p, x, vals, sizeof vals);
-        return ds_fail(err, DS_ESOLVER, "output error: Ipopt: %s%s%s; last values: %s",
-                       sid_oe_ipopt_status_string(status), p->cb_failed ? " — " : "",
-                       p->cb_failed ? p->cb_err.message : "", vals);
+        a->failed = 1;
+        set_why(a->why, sizeof a->why, "Ipopt: %s%s%s; last values: %s",
+                 sid_oe_ipopt_status_string(status), p->cb_failed ? " — " : "",
+                 p->cb_failed ? p->cb_err.message : "", vals);
+        break;
       }
-      if (!converged) break;
+      if (!converged) {
+        set_why(a->why, sizeof a->why, "Ipopt: %s", sid_oe_ipopt_status_string(status));
+        break;
+      }
     }
-    if ((st = evaluate(p, x, 1, err))) return st;
+    if ((st = evaluate(p, x, 1, &e2))) {
+      if (st == DS_EINTERRUPTED) return ds_fail(err, st, "output error: interrupted");
+      a->failed = 1;
+      set_why(a->why, sizeof a->why, "%s", e2.message);
+      break;
+    }
     update_noise(p);
     /* with one output and no prior, R only scales the cost: θ̂ is final */
     if (ny == 1 && !p->has_prior) {
@@ -1776,14 +1864,291 @@ ds_status sid_oe_problem_solve(sid_oe_problem *p, sid_estimate *e, sid_oe_report
       break;
     }
     double change = 0;
-    for (size_t a = 0; a < ny; a++) {
-      double c = fabs(p->R[a * ny + a] - Rold[a * ny + a]) / p->R[a * ny + a];
+    for (size_t o = 0; o < ny; o++) {
+      double c = fabs(p->R[o * ny + o] - Rold[o * ny + o]) / p->R[o * ny + o];
       if (c > change) change = c;
     }
     if (change < 1e-4) {
       relax++;
       break;
     }
+  }
+  a->status = status;
+  a->converged = converged && !a->failed;
+  a->relax = relax;
+  memcpy(a->x, x, n * sizeof *x);
+  memcpy(a->R, p->R, sizeof a->R);
+  memcpy(a->W, p->W, sizeof a->W);
+  return DS_OK;
+}
+
+/* The names of the parameters that are not estimated (held at the data's,
+** the user's or the model's value), for a message. */
+static void held_names(const sid_oe_problem *p, char *buf, size_t size) {
+  buf[0] = '\0';
+  const oe_run *run = &p->runs[0];
+  const sid_oe_model *m = run->model;
+  int shown = 0;
+  for (size_t i = 0; i < m->np; i++) {
+    int is_free = 0;
+    for (size_t f = 0; f < p->nfree; f++) is_free |= p->fr[f].pidx == (int)i;
+    if (is_free) continue;
+    append(buf, size, "%s%s = %.4g", shown++ ? ", " : "", m->param[i].name, run->theta_default[i]);
+  }
+  if (!shown) append(buf, size, "none");
+}
+
+/* The parameters along the null directions of the information matrix H:
+** those with a large share in an eigenvector of a (numerically) zero
+** eigenvalue of the correlation-scaled H. */
+static void unidentified_names(const sid_oe_problem *p, const double *H, char *buf, size_t size) {
+  size_t n = p->nfree;
+  double d[NMAX], S[NMAX * NMAX], lam[NMAX];
+  buf[0] = '\0';
+  for (size_t i = 0; i < n; i++) d[i] = H[i * n + i] > 0 ? sqrt(H[i * n + i]) : 1.0;
+  for (size_t i = 0; i < n; i++)
+    for (size_t j = 0; j < n; j++) S[i * n + j] = H[i * n + j] / (d[i] * d[j]);
+  int shown = 0;
+  for (size_t i = 0; i < n; i++)
+    if (!(H[i * n + i] > 0)) append(buf, size, "%s%s", shown++ ? ", " : "", p->fr[i].name);
+  if (LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'V', 'L', (lapack_int)n, S, (lapack_int)n, lam) != 0) return;
+  int named[NMAX] = { 0 };
+  for (size_t k = 0; k < n; k++) {
+    if (lam[k] > 1e-14 * lam[n - 1]) continue;
+    for (size_t i = 0; i < n; i++)
+      if (fabs(S[i * n + k]) > 0.3 && !named[i] && H[i * n + i] > 0) {
+        named[i] = 1;
+        append(buf, size, "%s%s", shown++ ? ", " : "", p->fr[i].name);
+      }
+  }
+  if (!shown) append(buf, size, "(no single parameter dominates)");
+}
+
+/* Judges an attempt's end point: the residual level against the measured
+** noise (per run and output), how much of the record the model explains,
+** whether the information matrix can be inverted. Leaves the attempt's
+** weights in p and the cache at a->x. */
+static void assess(sid_oe_problem *p, oe_attempt *a) {
+  size_t n = p->nfree, ny = p->ny;
+  a->score = HUGE_VAL;
+  a->ratio = NAN;
+  a->explained = NAN;
+  a->singular = 0;
+  if (a->failed) return;
+  memcpy(p->R, a->R, sizeof p->R);
+  memcpy(p->W, a->W, sizeof p->W);
+  p->cache_state = 0;
+  ds_error e;
+  if (evaluate(p, a->x, 1, &e) != DS_OK) {
+    a->failed = 1;
+    set_why(a->why, sizeof a->why, "%s", e.message);
+    return;
+  }
+  double score = 0, ratio = 0, explained = 0;
+  size_t worst_run = 0, worst_out = 0;
+  for (size_t o = 0; o < ny; o++) {
+    double ss_all = 0, zsum = 0, zss = 0;
+    size_t cnt_all = 0;
+    for (size_t r = 0; r < p->nruns; r++) {
+      const oe_run *run = &p->runs[r];
+      double ss = 0;
+      size_t cnt = 0;
+      for (size_t k = 0; k < run->n; k++) {
+        double z = run->z[o][k];
+        if (!isfinite(z)) continue;
+        double v = p->v[(run->offset + k) * ny + o];
+        ss += v * v;
+        cnt++;
+      }
+      /* the explained variance about each run's own mean: the runs may sit
+      ** at different trims */
+      double zm = 0;
+      for (size_t k = 0; k < run->n; k++)
+        if (isfinite(run->z[o][k])) zm += run->z[o][k];
+      zm = cnt ? zm / (double)cnt : 0;
+      for (size_t k = 0; k < run->n; k++)
+        if (isfinite(run->z[o][k])) zss += (run->z[o][k] - zm) * (run->z[o][k] - zm);
+      ss_all += ss;
+      cnt_all += cnt;
+      zsum += zm;
+      if (cnt == 0) continue;
+      /* below the integration's own precision the residual is no sign of a
+      ** missed response, whatever the (noise-free) data's noise estimate */
+      double floor = 100.0 * p->opt.rtol * p->zscale[o];
+      double var = ss / (double)cnt;
+      double rr = var > floor * floor ? var / p->noise_var[o] : 0.0;
+      if (rr > ratio) ratio = rr, worst_run = r, worst_out = o;
+    }
+    score += ss_all / p->noise_var[o];
+    double s2 = cnt_all > n ? ss_all / (double)(cnt_all - n) : ss_all;
+    explained += s2 > 0 ? (zss - ss_all) / s2 : HUGE_VAL;
+  }
+  a->score = score;
+  a->ratio = ratio;
+  a->explained = explained;
+  double Hinv[NMAX * NMAX], cond;
+  a->singular = info_inverse(p->H, n, Hinv, &cond);
+  for (size_t i = 0; i < n && !a->singular; i++)
+    if (!(Hinv[i * n + i] > 0) || !isfinite(Hinv[i * n + i])) a->singular = 1;
+  char names[240];
+  if (a->why[0]) return;   /* Ipopt's own reason stands */
+  if (a->singular) {
+    unidentified_names(p, p->H, names, sizeof names);
+    set_why(a->why, sizeof a->why,
+             "the information matrix is singular (the bounds are not finite): %s cannot be "
+             "identified from these data", names);
+  } else if (ratio > OE_NOISE_RATIO_MAX) {
+    held_names(p, names, sizeof names);
+    char runname[48] = "";
+    if (p->nruns > 1)
+      snprintf(runname, sizeof runname, " of run %zu%s%s%s", worst_run + 1,
+               p->runs[worst_run].model->label[0] ? " (" : "", p->runs[worst_run].model->label,
+               p->runs[worst_run].model->label[0] ? ")" : "");
+    set_why(a->why, sizeof a->why,
+             "the residuals%s are %.3g times the measured noise variance of '%s' (rms %.3g "
+             "against %.3g): the model misses the response — a local minimum, or a held "
+             "parameter that is wrong (held: %s)",
+             runname, ratio, p->runs[worst_run].model->output[worst_out],
+             sqrt(ratio * p->noise_var[worst_out]), sqrt(p->noise_var[worst_out]), names);
+  } else if (!(explained >= OE_EXPLAINED_MIN_PER_PARAM * (double)n)) {
+    set_why(a->why, sizeof a->why,
+             "the model explains no more of the record than a fit of noise would (%.3g residual "
+             "variances for %zu parameters; at least %.0f per parameter expected): the record "
+             "shows no response this model follows",
+             explained, n, OE_EXPLAINED_MIN_PER_PARAM);
+  }
+}
+
+ds_status sid_oe_problem_solve(sid_oe_problem *p, sid_estimate *e, sid_oe_report *rep,
+                               ds_error *err) {
+  size_t n = p->nfree, ny = p->ny;
+  double x[NMAX];
+  /* Ipopt is opened on first use (lazy_library.h): say so if it cannot be */
+  if (ds_lazy_library_require(&ds_ipopt_library, err)) return ds_error_prefix(err, "output error: ");
+  sid_oe_problem_start(p, x);
+  p->nhist = 0;
+  p->iterations = 0;
+  p->interrupted = 0;
+  p->cb_failed = 0;
+  p->timed_out = 0;
+  p->deadline = p->opt.max_seconds > 0 ? thread_seconds() + p->opt.max_seconds : 0;
+  /* the first weights from the noise seen in the data, not from the
+  ** residuals of the start: a poor start would make R huge and the cost
+  ** tiny, and Ipopt's barrier terms would then outweigh the data */
+  noise_from_data(p);
+  ds_status st;
+  if (p->opt.global != SID_OE_GLOBAL_NONE) {
+    ds_error e0;
+    if (evaluate(p, x, 0, &e0) == DS_EINTERRUPTED) return ds_fail(err, DS_EINTERRUPTED, "output error: interrupted");
+    if ((st = global_search(p, x, p->opt.global, rep, err))) {
+      if (st == DS_EINTERRUPTED) {
+        char vals[200];
+        last_values(p, p->have_last ? p->last : x, vals, sizeof vals);
+        return ds_fail(err, st, "output error: interrupted by the user during the global search; "
+                       "last values: %s", vals);
+      }
+      return st;
+    }
+  }
+  if (rep) {
+    rep->nfree = n;
+    memcpy(rep->start, x, n * sizeof *x);
+    ds_error e0;
+    if (evaluate(p, x, 0, &e0) == DS_OK) rep->start_cost = p->cost;
+  }
+  /* Up to three local solves. The candidate starts are the one given (or
+  ** the global search's) and the one the data suggest (the model's guesses:
+  ** initial states from the first samples, stiffness from the frequency,
+  ** clipped to the bounds); the one with the lower cost goes first, and when
+  ** its solve ends badly the other follows, then a CRS2 global search of the
+  ** model's default box. The best trusted end point wins; with none
+  ** trusted, the best end point is returned not converged. */
+  oe_attempt att[3];
+  size_t na = 0;
+  memset(att, 0, sizeof att);
+  double cand[2][NMAX], ccost[2] = { HUGE_VAL, HUGE_VAL };
+  const char *cfrom[2] = { p->opt.global == SID_OE_GLOBAL_NONE ? "the given start"
+                                                                : "the global search's start",
+                           "the data-derived start" };
+  size_t ncand = 1;
+  memcpy(cand[0], x, n * sizeof *x);
+  int differs = 0;
+  for (size_t i = 0; i < n; i++) {
+    const oe_free *f = &p->fr[i];
+    double v = p->runs[f->run < 0 ? 0 : f->run].model->theta[f->pidx];
+    v = v < f->lo ? f->lo : v > f->hi ? f->hi : v;
+    cand[1][i] = v;
+    differs |= v != x[i];
+  }
+  int order[2] = { 0, 1 };
+  if (p->opt.restart && differs) {
+    ncand = 2;
+    for (size_t c = 0; c < 2; c++) {
+      ds_error ec;
+      st = evaluate(p, cand[c], 0, &ec);
+      if (st == DS_EINTERRUPTED) return ds_fail(err, st, "output error: interrupted");
+      if (st == DS_OK) ccost[c] = p->cost;
+    }
+    if (ccost[1] < ccost[0]) order[0] = 1, order[1] = 0;
+  }
+  char started[240] = "";
+  if (order[0] == 1)
+    set_why(started, sizeof started,
+            "started from the data-derived start (cost %.4g) rather than the given one (%s)",
+            ccost[1], isfinite(ccost[0]) && ccost[0] < HUGE_VAL ? "higher cost" : "its simulation failed");
+  for (size_t c = 0; c < ncand; c++) {
+    if (c > 0 && (!att[na - 1].why[0] || p->timed_out)) break;
+    memcpy(x, cand[order[c]], n * sizeof *x);
+    att[na].from = cfrom[order[c]];
+    if ((st = relax_solve(p, x, &att[na], err))) return st;
+    assess(p, &att[na]);
+    na++;
+  }
+  if (p->opt.restart && att[na - 1].why[0] && !p->timed_out &&
+      p->opt.global == SID_OE_GLOBAL_NONE) {
+    memcpy(x, cand[1], n * sizeof *x);
+    noise_from_data(p);
+    ds_error eg;
+    st = global_search(p, x, SID_OE_GLOBAL_CRS2, rep, &eg);
+    if (st == DS_EINTERRUPTED)
+      return ds_fail(err, st, "output error: interrupted during the global search");
+    if (st == DS_OK) {
+      att[na].from = "an NLopt CRS2 global start";
+      if ((st = relax_solve(p, x, &att[na], err))) return st;
+      assess(p, &att[na]);
+      na++;
+    }
+  }
+  /* the best: trusted before untrusted, then the lowest cost under the
+  ** measured noise */
+  size_t best = 0;
+  for (size_t i = 1; i < na; i++) {
+    int ti = !att[i].why[0], tb = !att[best].why[0];
+    if ((ti && !tb) || (ti == tb && att[i].score < att[best].score)) best = i;
+  }
+  oe_attempt *A = &att[best];
+  if (A->failed) {
+    char more[400] = "";
+    for (size_t i = 1; i < na; i++)
+      append(more, sizeof more, "; from %s: %s", att[i].from, att[i].why);
+    return ds_fail(err, DS_ESOLVER, "output error: %s%s", att[0].why, more);
+  }
+  memcpy(x, A->x, n * sizeof *x);
+  memcpy(p->R, A->R, sizeof p->R);
+  memcpy(p->W, A->W, sizeof p->W);
+  p->cache_state = 0;
+  int status = A->status, relax = A->relax;
+  int converged = A->converged && !A->why[0];
+  char restarts[700] = "";
+  if (started[0]) append(restarts, sizeof restarts, "%s", started);
+  if (na > 1) {
+    if (restarts[0]) append(restarts, sizeof restarts, "; ");
+    append(restarts, sizeof restarts, "restarted: the fit from %s ended badly (%s)", att[0].from,
+           att[0].why);
+    for (size_t i = 1; i < na; i++)
+      append(restarts, sizeof restarts, "; from %s: %s", att[i].from,
+             att[i].why[0] ? att[i].why : "trusted");
+    append(restarts, sizeof restarts, "; the estimate is the one from %s", A->from);
   }
   if ((st = evaluate(p, x, 1, err))) return st;
   /* uncertainty at the estimate with the final R */
@@ -1862,6 +2227,13 @@ ds_status sid_oe_problem_solve(sid_oe_problem *p, sid_estimate *e, sid_oe_report
     e->fit_error = nvalid > n ? sqrt(ss / (double)(nvalid - n)) : NAN;
     e->r2 = zss > 0 ? 1.0 - ss / zss : NAN;
   }
+  /* a bound that is not a finite positive number is no bound */
+  for (size_t i = 0; i < e->nparams && converged; i++)
+    if (!(e->param[i].crb > 0) || !isfinite(e->param[i].crb) ||
+        !isfinite(e->param[i].std_error_colored)) {
+      converged = 0;
+      set_why(A->why, sizeof A->why, "the bound of %s is not finite", e->param[i].name);
+    }
   e->converged = converged;
   e->iterations = p->iterations;
   e->message[0] = '\0';
@@ -1869,9 +2241,13 @@ ds_status sid_oe_problem_solve(sid_oe_problem *p, sid_estimate *e, sid_oe_report
     append(e->message, sizeof e->message, "Ipopt: %s (%d iterations)",
            status == Solve_Succeeded ? "converged" : sid_oe_ipopt_status_string(status),
            p->iterations);
+  else if (A->why[0])
+    append(e->message, sizeof e->message, "NOT CONVERGED: %s (Ipopt: %s, %d iterations)",
+           A->why, sid_oe_ipopt_status_string(status), p->iterations);
   else
     append(e->message, sizeof e->message, "NOT CONVERGED: Ipopt: %s (%d iterations)",
            sid_oe_ipopt_status_string(status), p->iterations);
+  if (restarts[0]) append(e->message, sizeof e->message, "; %s", restarts);
   /* identifiability warnings */
   if (singular)
     append(e->message, sizeof e->message,
@@ -1914,6 +2290,9 @@ ds_status sid_oe_problem_solve(sid_oe_problem *p, sid_estimate *e, sid_oe_report
     rep->nfree = n;
     memcpy(rep->last, x, n * sizeof *x);
     rep->max_colour_lag = maxlag;
+    rep->restarts = (int)na - 1;
+    snprintf(rep->restart_message, sizeof rep->restart_message, "%s", restarts);
+    rep->noise_ratio = A->ratio;
     rep->colour_ar_order = arorder;
   }
   return DS_OK;

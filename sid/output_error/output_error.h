@@ -72,6 +72,12 @@ typedef struct sid_oe_options {
   double rtol, atol;               /* CVODES tolerances (default 1e-7, 1e-10) */
   double warn_correlation;         /* 0.95 */
   double warn_condition;           /* 1e8: condition number of the scaled information matrix */
+  double max_seconds;              /* CPU time of the fitting thread for the whole fit, restarts
+                                      included (default 60; 0: no limit): past it the fit ends
+                                      with converged = 0 and says so */
+  int restart;                     /* 1 (default): a local solve that ends badly is restarted
+                                      from the data-derived start, then from an NLopt CRS2 start
+                                      in the model's default box */
 } sid_oe_options;
 
 void sid_oe_options_init(sid_oe_options *o);
@@ -102,6 +108,10 @@ typedef struct sid_oe_report {
   double last[SID_MAX_PARAMS];     /* the last point (also on failure) */
   size_t max_colour_lag;           /* lags of the cross-output correlations in the colour correction */
   size_t colour_ar_order;          /* highest order of the residual autoregressions (0: white) */
+  int restarts;                    /* local solves after the first (0, 1 or 2) */
+  char restart_message[700];       /* why, from where, and which end point won; "" without */
+  double noise_ratio;              /* largest residual variance / measured noise variance
+                                      (per run and output) at the estimate */
 } sid_oe_report;
 
 void sid_oe_report_init(sid_oe_report *r);
