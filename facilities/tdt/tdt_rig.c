@@ -114,17 +114,53 @@ void ds_tdt_loads_to_coefficients(const ds_body *b, const ds_tdt_geometry *geo, 
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <stdio.h>
+
+#include "integrator.h"
 #include "interrupt.h"
 
 typedef struct ode_ctx {
   ds_tdt_rhs rhs;
   void *user;
   int n;
+  char message[256];   /* CVODES's own words for its last error (not on stderr) */
 } ode_ctx;
 
 static int cv_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud) {
   ode_ctx *c = ud;
   return c->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), c->user) ? -1 : 0;
+}
+
+/* SUNDIALS prints its errors on stderr unless given a handler: keep the
+** message for the ds_error instead. */
+static void cv_error_handler(int code, const char *module, const char *function, char *msg,
+                             void *ud) {
+  ode_ctx *c = ud;
+  if (code < 0) snprintf(c->message, sizeof c->message, "%s: %s", function, msg);
+}
+
+/* After a failed CVode call: the translator's sentence (integrator.h) with
+** the time CVODES reached, a hint that fits the rig and the state it was
+** in, and CVODES's own message. */
+static ds_status ode_failure(void *mem, int flag, const ode_ctx *c, const ds_tdt_ode_opts *opts,
+                             N_Vector y, double t_last, ds_error *err) {
+  sunrealtype tc = t_last;
+  if (CVodeGetCurrentTime(mem, &tc) != CV_SUCCESS) tc = t_last;
+  double th = NAN, q = NAN;
+  if (CVodeGetDky(mem, tc, 0, y) == CV_SUCCESS) th = NV_Ith_S(y, 0), q = NV_Ith_S(y, 1);
+  ds_error base;
+  ds_cvode_check(flag, "CVode", tc, &base);
+  char hint[200] = "";
+  if (!isfinite(th) || fabs(th) > 1.0 || fabs(q) > 200.0)
+    snprintf(hint, sizeof hint,
+             "; the motion diverges (theta = %.3g rad, q = %.3g rad/s): an unstable aerodynamic "
+             "stiffness (Cma > 0 about the pivot) or negative damping?", th, q);
+  else if (opts->stiff && (flag == CV_TOO_MUCH_WORK || flag == CV_ERR_FAILURE || flag == CV_CONV_FAILURE))
+    snprintf(hint, sizeof hint,
+             "; theta = %.3g rad: a stop contact or the friction too stiff for the tolerances?", th);
+  const char *when = tc < 0 ? " (during the settling before the record, which starts at t = 0)" : "";
+  return ds_fail(err, base.status, "%s%s%s%s%s", base.message, when, hint,
+                 c->message[0] ? "; CVODES: " : "", c->message);
 }
 
 ds_status ds_tdt_ode_solve(ds_tdt_rhs rhs, void *user, const ds_error *rhs_err, int n,
@@ -137,22 +173,27 @@ ds_status ds_tdt_ode_solve(ds_tdt_rhs rhs, void *user, const ds_error *rhs_err, 
   void *mem = CVodeCreate(opts->stiff ? CV_BDF : CV_ADAMS, sctx);
   SUNMatrix A = SUNDenseMatrix(n, n, sctx);
   SUNLinearSolver LS = y && A ? SUNLinSol_Dense(y, A, sctx) : NULL;
-  ode_ctx c = { rhs, user, n };
+  ode_ctx c = { rhs, user, n, "" };
   if (!y || !mem || !A || !LS) {
     st = ds_fail(err, DS_ENOMEM, "CVODES: out of memory setting up the pitch integrator");
     goto done;
   }
   for (int i = 0; i < n; i++) NV_Ith_S(y, i) = y0[i];
-  if (CVodeInit(mem, cv_rhs, t0, y) != CV_SUCCESS || CVodeSetUserData(mem, &c) != CV_SUCCESS ||
-      CVodeSStolerances(mem, opts->rtol, opts->atol) != CV_SUCCESS ||
-      CVodeSetLinearSolver(mem, LS, A) != CV_SUCCESS || CVodeSetMaxNumSteps(mem, 2000000) != CV_SUCCESS ||
-      (opts->max_step > 0 && CVodeSetMaxStep(mem, opts->max_step) != CV_SUCCESS)) {
-    st = ds_fail(err, DS_ESOLVER, "CVODES: the pitch integrator could not be configured");
+  /* every set-up call through the one translator (integrator.h) */
+  if ((st = ds_cvode_check(CVodeSetErrHandlerFn(mem, cv_error_handler, &c), "CVodeSetErrHandlerFn", t0, err)) ||
+      (st = ds_cvode_check(CVodeInit(mem, cv_rhs, t0, y), "CVodeInit", t0, err)) ||
+      (st = ds_cvode_check(CVodeSetUserData(mem, &c), "CVodeSetUserData", t0, err)) ||
+      (st = ds_cvode_check(CVodeSStolerances(mem, opts->rtol, opts->atol), "CVodeSStolerances", t0, err)) ||
+      (st = ds_cvode_check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver", t0, err)) ||
+      (st = ds_cvode_check(CVodeSetMaxNumSteps(mem, 2000000), "CVodeSetMaxNumSteps", t0, err)) ||
+      (opts->max_step > 0 &&
+       (st = ds_cvode_check(CVodeSetMaxStep(mem, opts->max_step), "CVodeSetMaxStep", t0, err))))
     goto done;
-  }
   double t = t0;
   for (size_t k = 0; k < nt; k++) {
-    if ((k & 1023) == 0 && ds_interrupt_pending()) {
+    /* every output: a CVode call can take long when the motion is stiff or
+    ** diverging, and Ctrl-C must answer within a second */
+    if (ds_interrupt_pending()) {
       st = ds_fail(err, DS_EINTERRUPTED, "interrupted at t=%.4g s", t);
       goto done;
     }
@@ -162,12 +203,8 @@ ds_status ds_tdt_ode_solve(ds_tdt_rhs rhs, void *user, const ds_error *rhs_err, 
         if (rhs_err && rhs_err->status != DS_OK) {
           ds_fail(err, rhs_err->status, "%s", rhs_err->message);
           st = rhs_err->status;
-        } else if (flag == CV_TOO_MUCH_WORK) {
-          st = ds_fail(err, DS_ESOLVER, "CVODES: too many steps before t=%.4g s (the motion is chattering on a stop?)", times[k]);
-        } else if (flag == CV_CONV_FAILURE || flag == CV_ERR_FAILURE) {
-          st = ds_fail(err, DS_ESOLVER, "CVODES: step size underflow at t=%.4g s (a stop contact or friction too stiff for the tolerances?)", t);
         } else {
-          st = ds_fail(err, DS_ESOLVER, "CVODES: integration failed (flag %d) at t=%.4g s", flag, t);
+          st = ode_failure(mem, flag, &c, opts, y, t, err);
         }
         goto done;
       }

@@ -38,7 +38,7 @@ typedef struct sid_estimate {
   double *correlation;           /* nparams × nparams row-major, or NULL; owned */
   int converged;                 /* iterative methods; 1 for direct ones */
   int iterations;
-  char message[256];             /* why an iterative method stopped, warnings */
+  char message[1024];            /* why an iterative method stopped, warnings */
 } sid_estimate;
 
 void sid_estimate_init(sid_estimate *e, const char *method);

@@ -47,7 +47,9 @@ typedef struct sid_oe_model sid_oe_model;
 typedef struct sid_oe_model_ops {
   const char *name;        /* "pitch" */
   void (*destroy)(sid_oe_model *m);
-  /* f = ẋ. Returns 0, or nonzero when the state left the model's domain. */
+  /* f = ẋ. Returns 0; > 0 when f cannot be evaluated at this state (CVODES
+  ** retries with a smaller step); < 0 when the state has left the model's
+  ** domain for good (the simulation ends at once: a diverging motion). */
   int (*rhs)(const sid_oe_model *m, double t, const double *x, const double *theta,
              const double *u, double *f);
   /* A = ∂f/∂x (nx × nx), B = ∂f/∂θ (nx × np). */

@@ -145,9 +145,12 @@ static int pitch_rhs(const sid_oe_model *mm, double t, const double *x, const do
   const pitch_model *m = (const pitch_model *)mm;
   double a = x[0], ad = x[1];
   /* beyond a turn either way the parameters have made the motion explode
-  ** (a positive damping or stiffness far from the record): a recoverable
-  ** failure ends the simulation at once instead of integrating e^30 growth */
-  if (!isfinite(a) || !isfinite(ad) || fabs(a) > PITCH_ALPHA_MAX_RAD) return 1;
+  ** (a positive damping or stiffness far from the record): an unrecoverable
+  ** failure ends the simulation at once instead of integrating e^30 growth
+  ** (a recoverable one would let CVODES creep up to the edge in ever
+  ** smaller steps) */
+  if (fabs(a) > PITCH_ALPHA_MAX_RAD) return -1;
+  if (!isfinite(a) || !isfinite(ad)) return 1;
   double eps = m->c.coulomb_epsilon;
   double moment = m->K * (th[P_CM0] + th[P_CMA] * a + th[P_CMQ] * m->k * ad) +
                   m->c.gravity_sin_nm * sin(a) + m->c.gravity_cos_nm * cos(a) -

@@ -143,6 +143,7 @@ struct sid_oe_problem {
   ds_error cb_err;
   int interrupted;
   int timed_out;          /* the fit passed its time limit */
+  int in_solver;          /* inside Ipopt or NLopt: the time limit may end a simulation */
   double deadline;        /* thread CPU seconds; 0: none */
   double noise_var[NYMAX]; /* measurement-noise variance of each output, from the data */
   /* report */
@@ -303,7 +304,9 @@ static int cv_rhs(realtype t, N_Vector y, N_Vector ydot, void *ud) {
   inputs_at(r, t, r->ubuf);
   int st = r->model->ops->rhs(r->model, t, N_VGetArrayPointer(y), r->theta, r->ubuf,
                               N_VGetArrayPointer(ydot));
-  return st ? 1 : 0;   /* positive: recoverable, CVODES retries with a smaller step */
+  /* positive: recoverable, CVODES retries with a smaller step; negative:
+  ** the model's domain is left, the simulation ends */
+  return st > 0 ? 1 : st < 0 ? -1 : 0;
 }
 
 /* A and B at (t, x), computed once for all the sensitivity equations CVODES
@@ -486,7 +489,7 @@ static ds_status integ_run(oe_integrator *it, oe_run *r, int sens, size_t nfree,
     /* every sample: one CVode call can take long when the parameters make
     ** the model stiff or explosive, and Ctrl-C must answer within a second */
     if (ds_interrupt_pending()) return ds_fail(err, DS_EINTERRUPTED, "interrupted");
-    if ((k & 63) == 63 && r->p && out_of_time(r->p))
+    if ((k & 63) == 63 && r->p && r->p->in_solver && out_of_time(r->p))
       return ds_fail(err, DS_ESOLVER, "the fit's time limit (max_seconds = %g s) was reached",
                      r->p->opt.max_seconds);
     inputs_at(r, tk, u);
@@ -1240,6 +1243,7 @@ static int ipopt_solve(sid_oe_problem *p, double *x, double *obj) {
     lo[i] = isfinite(p->fr[i].lo) ? p->fr[i].lo : -1e20;
     hi[i] = isfinite(p->fr[i].hi) ? p->fr[i].hi : 1e20;
   }
+  p->in_solver = 1;
   pthread_mutex_lock(&ipopt_lock);
   IpoptProblem ip = CreateIpoptProblem((Index)n, lo, hi, 0, NULL, NULL, 0,
                                        (Index)(n * (n + 1) / 2), 0, ip_f, ip_g, ip_grad, ip_jac_g,
@@ -1259,6 +1263,7 @@ static int ipopt_solve(sid_oe_problem *p, double *x, double *obj) {
   enum ApplicationReturnStatus st = IpoptSolve(ip, x, NULL, obj, NULL, NULL, NULL, p);
   FreeIpoptProblem(ip);
   pthread_mutex_unlock(&ipopt_lock);
+  p->in_solver = 0;
   p->iterations += p->iter_this_solve;
   if (st == User_Requested_Stop && p->gn_converged) {
     /* stopped by the Gauss–Newton test: the estimate is the iterate whose
@@ -1355,7 +1360,9 @@ static ds_status global_search(sid_oe_problem *p, double *x, sid_oe_global algo_
   /* the search only has to land in the right basin; Ipopt does the rest */
   nlopt_set_xtol_rel(p->nl, 1e-4);
   p->nl_evals = 0;
+  p->in_solver = 1;
   nlopt_result res = nlopt_optimize(p->nl, xg, &fg);
+  p->in_solver = 0;
   nlopt_destroy(p->nl);
   p->nl = NULL;
   const char *algo = algo_kind == SID_OE_GLOBAL_CRS2 ? "CRS2" : "multistart";
@@ -1705,11 +1712,13 @@ static int gn_step_negligible(sid_oe_problem *p) {
   for (size_t r = 0; r < p->nruns; r++) nvalid += p->runs[r].nvalid;
   double s2 = nvalid ? 2 * p->data_cost / (double)(nvalid * p->ny) : 1.0;
   if (p->has_prior && s2 > 1) s2 = 1;
-  /* far from the optimum the residuals are far above the noise, and bounds
-  ** scaled to them would call any step negligible: a poor start was
-  ** "converged" at its first iterate. Beyond the level that marks a missed
-  ** response (assess) the scale is the noise's. */
-  if (s2 > OE_NOISE_RATIO_MAX) s2 = OE_NOISE_RATIO_MAX;
+  /* Far from the optimum the residuals are far above the noise and these
+  ** bounds, scaled to them, call almost any step negligible: a poor start
+  ** could stop at its first iterate. Such an end point is caught by assess()
+  ** (residuals far above the measured noise, or a singular information
+  ** matrix) and restarted; the scale stays the residuals' so that a
+  ** minimum whose misfit is real (a held parameter that is wrong) is
+  ** recognised as one instead of being polished to round-off. */
   /* A parameter held by a bound: within 1e-2 σ of it, the descent direction
   ** −∇J pointing out. Ipopt's interior iterates approach such a bound only
   ** as its barrier parameter falls, and the unconstrained Gauss–Newton step
@@ -1773,7 +1782,9 @@ typedef struct oe_attempt {
   double ratio;              /* largest residual variance / noise variance over runs and outputs */
   double explained;          /* Σ (variance explained / residual variance) over outputs */
   int singular;
-  char why[320];             /* why the end point is not trusted; "" when it is */
+  int retry;                 /* another start may do better (not a structural singularity) */
+  char brief[96];            /* the reason in a few words, for the list of restarts */
+  char why[600];             /* why the end point is not trusted; "" when it is */
 } oe_attempt;
 
 /* The relaxation loop from x: Ipopt at fixed R, R from the residuals,
@@ -1797,6 +1808,7 @@ static ds_status relax_solve(sid_oe_problem *p, double *x, oe_attempt *a, ds_err
     last_values(p, x, vals, sizeof vals);
     a->failed = 1;
     set_why(a->why, sizeof a->why, "the simulation at the start failed (%s; %s)", e2.message, vals);
+    set_why(a->brief, sizeof a->brief, "its simulation failed");
     return DS_OK;
   }
   int status = Solve_Succeeded, relax, converged = 0;
@@ -1820,12 +1832,14 @@ static ds_status relax_solve(sid_oe_problem *p, double *x, oe_attempt *a, ds_err
           return ds_fail(err, DS_EINTERRUPTED, "output error: interrupted");
         last_values(p, p->have_last ? p->last : x, vals, sizeof vals);
         a->failed = 1;
+        set_why(a->brief, sizeof a->brief, "Ipopt: %s", sid_oe_ipopt_status_string(status));
         set_why(a->why, sizeof a->why, "Ipopt: %s (%s); last values: %s",
                  sid_oe_ipopt_status_string(status), p->cb_failed ? p->cb_err.message : e2.message,
                  vals);
         break;
       }
       if (p->timed_out) {
+        set_why(a->brief, sizeof a->brief, "the time limit");
         set_why(a->why, sizeof a->why,
                  "stopped at the time limit (max_seconds = %g s of CPU) after %d Ipopt "
                  "iterations", p->opt.max_seconds, p->iterations);
@@ -1841,6 +1855,7 @@ static ds_status relax_solve(sid_oe_problem *p, double *x, oe_attempt *a, ds_err
           status != Diverging_Iterates) {
         last_values(p, x, vals, sizeof vals);
         a->failed = 1;
+        set_why(a->brief, sizeof a->brief, "Ipopt: %s", sid_oe_ipopt_status_string(status));
         set_why(a->why, sizeof a->why, "Ipopt: %s%s%s; last values: %s",
                  sid_oe_ipopt_status_string(status), p->cb_failed ? " — " : "",
                  p->cb_failed ? p->cb_err.message : "", vals);
@@ -1848,6 +1863,7 @@ static ds_status relax_solve(sid_oe_problem *p, double *x, oe_attempt *a, ds_err
       }
       if (!converged) {
         set_why(a->why, sizeof a->why, "Ipopt: %s", sid_oe_ipopt_status_string(status));
+        set_why(a->brief, sizeof a->brief, "%s", a->why);
         break;
       }
     }
@@ -1855,6 +1871,7 @@ static ds_status relax_solve(sid_oe_problem *p, double *x, oe_attempt *a, ds_err
       if (st == DS_EINTERRUPTED) return ds_fail(err, st, "output error: interrupted");
       a->failed = 1;
       set_why(a->why, sizeof a->why, "%s", e2.message);
+      set_why(a->brief, sizeof a->brief, "its simulation failed");
       break;
     }
     update_noise(p);
@@ -1889,6 +1906,11 @@ static void held_names(const sid_oe_problem *p, char *buf, size_t size) {
   const oe_run *run = &p->runs[0];
   const sid_oe_model *m = run->model;
   int shown = 0;
+  /* the free ones a bound holds first: the likeliest culprits */
+  for (size_t f = 0; f < p->nfree; f++)
+    if (p->last[f] == p->fr[f].lo || p->last[f] == p->fr[f].hi)
+      append(buf, size, "%s%s is held on its %s bound %.4g", shown++ ? ", " : "", p->fr[f].name,
+             p->last[f] == p->fr[f].lo ? "lower" : "upper", p->last[f]);
   for (size_t i = 0; i < m->np; i++) {
     int is_free = 0;
     for (size_t f = 0; f < p->nfree; f++) is_free |= p->fr[f].pidx == (int)i;
@@ -1934,6 +1956,7 @@ static void assess(sid_oe_problem *p, oe_attempt *a) {
   a->ratio = NAN;
   a->explained = NAN;
   a->singular = 0;
+  a->retry = 1;
   if (a->failed) return;
   memcpy(p->R, a->R, sizeof p->R);
   memcpy(p->W, a->W, sizeof p->W);
@@ -1942,6 +1965,7 @@ static void assess(sid_oe_problem *p, oe_attempt *a) {
   if (evaluate(p, a->x, 1, &e) != DS_OK) {
     a->failed = 1;
     set_why(a->why, sizeof a->why, "%s", e.message);
+    set_why(a->brief, sizeof a->brief, "its simulation failed");
     return;
   }
   double score = 0, ratio = 0, explained = 0;
@@ -1990,15 +2014,22 @@ static void assess(sid_oe_problem *p, oe_attempt *a) {
   a->singular = info_inverse(p->H, n, Hinv, &cond);
   for (size_t i = 0; i < n && !a->singular; i++)
     if (!(Hinv[i * n + i] > 0) || !isfinite(Hinv[i * n + i])) a->singular = 1;
-  char names[240];
+  char names[400];
+  a->retry = 1;
   if (a->why[0]) return;   /* Ipopt's own reason stands */
-  if (a->singular) {
+  a->retry = 0;
+  if (a->singular && ratio <= OE_NOISE_RATIO_MAX) {
+    /* at the noise level: the data cannot tell these parameters apart, and
+    ** no other start changes that */
     unidentified_names(p, p->H, names, sizeof names);
+    set_why(a->brief, sizeof a->brief, "a singular information matrix");
     set_why(a->why, sizeof a->why,
              "the information matrix is singular (the bounds are not finite): %s cannot be "
              "identified from these data", names);
   } else if (ratio > OE_NOISE_RATIO_MAX) {
+    a->retry = 1;
     held_names(p, names, sizeof names);
+    set_why(a->brief, sizeof a->brief, "residuals %.3g times the noise", ratio);
     char runname[48] = "";
     if (p->nruns > 1)
       snprintf(runname, sizeof runname, " of run %zu%s%s%s", worst_run + 1,
@@ -2011,6 +2042,8 @@ static void assess(sid_oe_problem *p, oe_attempt *a) {
              runname, ratio, p->runs[worst_run].model->output[worst_out],
              sqrt(ratio * p->noise_var[worst_out]), sqrt(p->noise_var[worst_out]), names);
   } else if (!(explained >= OE_EXPLAINED_MIN_PER_PARAM * (double)n)) {
+    a->retry = 1;
+    set_why(a->brief, sizeof a->brief, "no more explained than noise");
     set_why(a->why, sizeof a->why,
              "the model explains no more of the record than a fit of noise would (%.3g residual "
              "variances for %zu parameters; at least %.0f per parameter expected): the record "
@@ -2095,16 +2128,26 @@ ds_status sid_oe_problem_solve(sid_oe_problem *p, sid_estimate *e, sid_oe_report
   if (order[0] == 1)
     set_why(started, sizeof started,
             "started from the data-derived start (cost %.4g) rather than the given one (%s)",
-            ccost[1], isfinite(ccost[0]) && ccost[0] < HUGE_VAL ? "higher cost" : "its simulation failed");
+            ccost[1], ccost[0] < HUGE_VAL ? "higher cost" : "its simulation failed");
   for (size_t c = 0; c < ncand; c++) {
-    if (c > 0 && (!att[na - 1].why[0] || p->timed_out)) break;
+    if (c > 0 && (!att[na - 1].retry || p->timed_out)) break;
     memcpy(x, cand[order[c]], n * sizeof *x);
     att[na].from = cfrom[order[c]];
     if ((st = relax_solve(p, x, &att[na], err))) return st;
     assess(p, &att[na]);
     na++;
   }
-  if (p->opt.restart && att[na - 1].why[0] && !p->timed_out &&
+  /* two local solves from different starts that end at the same point have
+  ** found the minimum the model has: a global search would find it again */
+  int same = na == 2 && !att[0].failed && !att[1].failed;
+  for (size_t i = 0; i < n && same; i++) {
+    double sc = fabs(att[0].x[i]) > p->fr[i].scale ? fabs(att[0].x[i]) : p->fr[i].scale;
+    same = fabs(att[0].x[i] - att[1].x[i]) <= 1e-3 * sc;
+  }
+  if (same)
+    set_why(started + strlen(started), sizeof started - strlen(started),
+            "%sboth starts end at the same point (no global search)", started[0] ? "; " : "");
+  if (p->opt.restart && att[na - 1].retry && !p->timed_out && !same &&
       p->opt.global == SID_OE_GLOBAL_NONE) {
     memcpy(x, cand[1], n * sizeof *x);
     noise_from_data(p);
@@ -2143,11 +2186,10 @@ ds_status sid_oe_problem_solve(sid_oe_problem *p, sid_estimate *e, sid_oe_report
   if (started[0]) append(restarts, sizeof restarts, "%s", started);
   if (na > 1) {
     if (restarts[0]) append(restarts, sizeof restarts, "; ");
-    append(restarts, sizeof restarts, "restarted: the fit from %s ended badly (%s)", att[0].from,
-           att[0].why);
+    append(restarts, sizeof restarts, "restarted: from %s: %s", att[0].from, att[0].brief);
     for (size_t i = 1; i < na; i++)
       append(restarts, sizeof restarts, "; from %s: %s", att[i].from,
-             att[i].why[0] ? att[i].why : "trusted");
+             att[i].why[0] ? att[i].brief : "a trusted end point");
     append(restarts, sizeof restarts, "; the estimate is the one from %s", A->from);
   }
   if ((st = evaluate(p, x, 1, err))) return st;

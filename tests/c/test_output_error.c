@@ -138,6 +138,7 @@ static void test_global_start(void) {
   sid_oe_options o;
   sid_oe_options_init(&o);
   fix_estimate(&o, (const char *[]){ "Cma", "Cmq", "alpha0", "alpha_dot0", NULL });
+  o.restart = 0;   /* the engine's own global start, not the automatic restarts */
   sid_oe_setting *s = sid_oe_options_setting(&o, "Cma");
   s->start = POOR_CMA, s->lo = -2.0, s->hi = -0.01;
   s = sid_oe_options_setting(&o, "Cmq");
@@ -151,6 +152,8 @@ static void test_global_start(void) {
   printf("local from a poor start: Cma %.6g Cmq %.6g residual variance %.6g (%s)\n", local_Cma,
          param(&e, "Cmq")->value, local_cost, e.message);
   CHECK(fabs(local_Cma - fix_Cma) > 0.1 * fabs(fix_Cma));
+  /* and it says it is not to be trusted (issue 13: it said converged) */
+  CHECK(!e.converged);
   sid_estimate_clear(&e);
   sid_oe_report_free(&rep);
   for (int g = 0; g < 2; g++) {
@@ -186,9 +189,14 @@ static void test_bounds(void) {
   sid_estimate e;
   ds_error err;
   CHECK_OK(fit(ds, &o, &e, NULL, &err), err);
-  /* converged (the Gauss–Newton test on the parameters the bound leaves
-  ** free), not stopped at the iteration limit, and said so */
-  CHECK(e.converged);
+  /* stopped by the Gauss–Newton test on the parameters the bound leaves
+  ** free, not at the iteration limit, and said so; and since the bound
+  ** excludes the truth the model misses the record (residuals far above the
+  ** noise): not converged, naming the held parameter */
+  printf("bound excluding the truth: %s\n", e.message);
+  CHECK(!e.converged);
+  CHECK(strstr(e.message, "maximum number of iterations") == NULL);
+  CHECK(strstr(e.message, "times the measured noise") != NULL);
   CHECK(strstr(e.message, "Cmq is held on its lower bound") != NULL);
   CHECK_NEAR(param(&e, "Cmq")->value, -0.01, 1e-6, 0);
   CHECK(fabs(param(&e, "Cma")->value - fix_Cma) < 0.01);
@@ -284,6 +292,7 @@ static void test_failures(void) {
   sid_oe_options o;
   sid_oe_options_init(&o);
   o.max_iterations = 2;
+  o.restart = 0;
   fix_start(&o, "Cma", -0.3);
   sid_estimate e;
   ds_error err;
@@ -293,12 +302,21 @@ static void test_failures(void) {
   printf("iteration limit: %s\n", e.message);
   sid_estimate_clear(&e);
   sid_oe_options_init(&o);
+  o.restart = 0;
   fix_start(&o, "Cma", 80);   /* divergent: e^(600 t) overflows within the record */
   ds_status st = fit(ds, &o, &e, NULL, &err);
   CHECK(st == DS_ESOLVER);
   CHECK(strstr(err.message, "CVODES") != NULL);
   CHECK(strstr(err.message, "Cma = 80") != NULL);
   printf("blown-up start: %s\n", err.message);
+  /* with the restarts (the default) the fit starts from the data instead */
+  sid_oe_options_init(&o);
+  fix_start(&o, "Cma", 80);
+  CHECK_OK(fit(ds, &o, &e, NULL, &err), err);
+  printf("blown-up start, restarts on: %s\n", e.message);
+  CHECK(e.converged);
+  CHECK(strstr(e.message, "data-derived start") != NULL);
+  CHECK(fabs(param(&e, "Cma")->value - fix_Cma) < 4 * param(&e, "Cma")->crb);
   sid_estimate_clear(&e);
   /* unknown names and contradictions */
   sid_oe_options_init(&o);
