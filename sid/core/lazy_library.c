@@ -15,6 +15,18 @@
 ** fast path is one atomic load. */
 static pthread_mutex_t load_lock = PTHREAD_MUTEX_INITIALIZER;
 
+/* OpenBLAS (under LAPACKE, and under Ipopt's MUMPS) runs its routines on a
+** pool of worker threads that keep spinning after each call and count as the
+** process's CPU; dynstab's matrices are tiny and its campaigns parallelise
+** across runs, so the BLAS runs on the calling thread — unless the user set
+** OPENBLAS_NUM_THREADS. Any library of the dependency tree may bring it. */
+static void blas_on_calling_thread(void *h) {
+  if (getenv("OPENBLAS_NUM_THREADS")) return;
+  dlerror();
+  void *f = dlsym(h, "openblas_set_num_threads");
+  if (f) ((void (*)(int))f)(1);
+}
+
 static void load(ds_lazy_library *lib) {
   void *h = NULL;
   char tried[DS_ERROR_MAX / 2] = "";
@@ -33,6 +45,7 @@ static void load(ds_lazy_library *lib) {
                                used ? ", " : "", *f);
     }
   }
+  if (h) blas_on_calling_thread(h);
   if (!h) {
     snprintf(lib->message, sizeof lib->message, "cannot load %s (tried %s%s%s): %s; install the Debian package %s%s%s",
              lib->what, tried, override && *override ? " from " : "", override && *override ? lib->env : "",

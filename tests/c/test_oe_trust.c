@@ -7,7 +7,7 @@
 **    "converged" more than 5 CRB from the truth (a right fit is beyond 5σ
 **    with probability 6e-7), and every fit must reach the truth (restarting
 **    by itself when its first local solve ends badly);
-**  - the same poor starts with restart = 0: the fits that end in a local
+**  - 40 of the same poor starts with restart = 0: the fits that end in a local
 **    minimum say converged = 0 and why (residuals far above the noise);
 **  - a record of pure noise: converged = 0, "explains no more ... than a fit
 **    of noise", within the time limit;
@@ -23,7 +23,10 @@
 #include "oe_fixture.h"
 #include "unit.h"
 
+/* 120 poor starts with the restarts (the measurement the issue asks for);
+** 40 without, enough to see local minima and failures said so */
 #define NPOOR 120
+#define NPOOR_NO_RESTART 40
 
 static sid_oe_pitch_conditions cond;
 static const fix_noise encoder = { 0.05 * FIX_DEG, 0, 13, 0 };
@@ -53,11 +56,12 @@ static int right(sid_estimate *e, double k) {
 }
 
 static void poor_starts(int restart) {
+  int npoor = restart ? NPOOR : NPOOR_NO_RESTART;
   ds_rng rng;
   ds_rng_init_named(&rng, 2026, 0, "poor starts");
   int nright = 0, wrong_conv = 0, honest = 0, errors = 0, restarted = 0;
   double t0 = cpu_seconds();
-  for (int i = 0; i < NPOOR; i++) {
+  for (int i = 0; i < npoor; i++) {
     fix_noise nz = encoder;
     nz.run = (uint64_t)i + 1;
     ds_dataset *ds = fix_decay(&cond, fix_Cma, fix_Cmq, 12 * FIX_DEG, 0, 3, 250, &nz);
@@ -97,11 +101,11 @@ static void poor_starts(int restart) {
   printf("poor starts, restart %s: %d fits, right and converged %d (%.1f %%), wrong but "
          "'converged' %d, honestly not converged %d, errors %d, with a restart or another start "
          "%d; %.3f s CPU (%.1f ms a fit)\n",
-         restart ? "on" : "off", NPOOR, nright, 100.0 * nright / NPOOR, wrong_conv, honest, errors,
-         restarted, dt, 1e3 * dt / NPOOR);
+         restart ? "on" : "off", npoor, nright, 100.0 * nright / npoor, wrong_conv, honest, errors,
+         restarted, dt, 1e3 * dt / npoor);
   CHECK(wrong_conv == 0);
   if (restart) {
-    CHECK(nright == NPOOR);
+    CHECK(nright == npoor);
     CHECK(errors == 0);
   } else {
     /* without restarts some poor starts end in a local minimum or fail; the
@@ -120,7 +124,7 @@ static void pure_noise(void) {
   for (size_t i = 0; i < ds->nsamples; i++) a[i] = 0.005 * (2 * ds_rng_uniform(&rng) - 1);
   sid_oe_options o;
   sid_oe_options_init(&o);
-  o.max_seconds = 20;
+  o.max_seconds = 5;
   fix_start(&o, "Cma", -0.1);
   fix_start(&o, "Cmq", 0);
   sid_estimate e;

@@ -5,9 +5,9 @@
 -- (the default), so that the mechanism is estimated, not absorbed into Cma
 -- and Cmq. Checks, with tolerances from the sampling error of 250 runs:
 --   - every fit succeeds and converges;
---   - the Monte Carlo can resolve a 1 % bias: 1 % of the truth is at least
---     5 standard errors of the mean (std/√250), so passing is not luck;
---   - |mean Cmq − truth| < 1 % of the truth (the issue's bound);
+--   - |mean − truth| < 3 standard errors of the mean (std/√250) for Cmq and
+--     Cma (issue 13 item 6; the 1 % it had was 282 standard errors);
+--   - the mean σ̂ over the sample std within 1 ± 3/√(2·250);
 --   - the ±2σ coverage of the bounds (Cmq, and Cma, whose bound includes
 --     the error of the measured q̄) lies in the 3σ binomial band of 250
 --     draws around the Gaussian 95.45 % (the bounds are honest).
@@ -52,13 +52,26 @@ for _, r in ipairs(res:summary()) do row[r.name] = r end
 local q = row.Cmq
 check.eq(q.n, runs, "Cmq estimates")
 local se = q.std / math.sqrt(q.n)
-local bound = 0.01 * math.abs(q.truth)
-print(string.format("Cmq: truth %.6g, mean %.8g, bias %.3g (%.4f %% of truth), std %.3g, " ..
-                    "standard error of the mean %.3g (%.4f %%), bound 1 %% = %.3g (%.0f standard errors)",
-                    q.truth, q.mean, q.bias, 100 * q.bias / math.abs(q.truth), q.std, se,
-                    100 * se / math.abs(q.truth), bound, bound / se))
-check.ok(bound >= 5 * se, "the Monte Carlo cannot resolve a 1 % bias (1 % < 5 standard errors)")
-check.ok(math.abs(q.bias) < bound, "mean Cmq more than 1 % from the truth")
+print(string.format("Cmq: truth %.6g, mean %.8g, bias %.3g (%.4f %% of truth, %.2f standard errors), std %.3g, " ..
+                    "standard error of the mean %.3g (%.4f %%)",
+                    q.truth, q.mean, q.bias, 100 * q.bias / math.abs(q.truth), q.bias / se, q.std, se,
+                    100 * se / math.abs(q.truth)))
+-- issue 13 item 6: the bias within 3 standard errors of the mean (not 1 %,
+-- which was 282 of them), and the bounds the right size: the mean σ̂ over
+-- the sample std within 1 ± 3/√(2n) (the sampling error of a std from n
+-- Gaussian draws is std/√(2n))
+check.ok(math.abs(q.bias) < 3 * se, "mean Cmq more than 3 standard errors from the truth")
+local band = 3 / math.sqrt(2 * q.n)
+for _, name in ipairs { "Cmq", "Cma" } do
+  local r = row[name]
+  local ratio = r.std_error / r.std
+  print(string.format("%s: mean std_error %.4g, sample std %.4g, ratio %.4f (band 1 ± %.4f)", name,
+                      r.std_error, r.std, ratio, band))
+  check.ok(math.abs(ratio - 1) < band, name .. ": mean std_error / std outside 1 ± 3/sqrt(2n)")
+end
+local sea = row.Cma.std / math.sqrt(row.Cma.n)
+print(string.format("Cma: bias %.3g (%.2f standard errors)", row.Cma.bias, row.Cma.bias / sea))
+check.ok(math.abs(row.Cma.bias) < 3 * sea, "mean Cma more than 3 standard errors from the truth")
 
 -- coverage: Binomial(250, 0.9545), 3σ band
 local p0 = 0.9545
