@@ -3,11 +3,12 @@
 ** (module `sid`): sid.smooth(ds, channels, opts), sid.savgol(ds,
 ** channels, opts), sid.regression(ds or {ds, ...}, formula, opts),
 ** sid.stepwise(ds or {ds, ...}, formula, opts),
-** sid.method.regression(formula, opts). The C
+** sid.method.regression(formula, opts), sid.free_flight(ds, opts). The C
 ** engines are sid/regression/regression.c and friends; this file only checks
 ** arguments, calls them and pushes results.
 */
 #include <lauxlib.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,6 +16,7 @@
 #include "argcheck.h"
 #include "l_data.h"
 #include "l_estimate.h"
+#include "ff_reduce.h"
 #include "l_method.h"
 #include "regression.h"
 #include "savgol.h"
@@ -294,9 +296,122 @@ static int sid_method_regression_l(lua_State *L) {
   return 1;
 }
 
+/* ------------------------------------------------ free-flight reduction */
+
+/* opts.cutoff: a frequency for all six channels or { RX = .., TZ = .. }. */
+static void get_cutoffs(lua_State *L, int idx, const char *fname, double cutoff[SID_FF_NSMOOTH]) {
+  int t = dsl_push_field(L, idx, "cutoff");           /* ... c */
+  lua_pop(L, 1);                                      /* ... */
+  if (t == LUA_TNIL) return;
+  if (t == LUA_TNUMBER) {
+    double c = dsl_get_number(L, idx, fname, "cutoff", 0, DSL_POSITIVE, "Hz");
+    for (int i = 0; i < SID_FF_NSMOOTH; i++) cutoff[i] = c;
+    return;
+  }
+  if (t != LUA_TTABLE)
+    dsl_error(L, fname, "field 'cutoff' must be a frequency or a table { RX = 5*Hz, ..., TZ = 3*Hz }");
+  const char *known[SID_FF_NSMOOTH + 1];
+  for (int i = 0; i < SID_FF_NSMOOTH; i++) known[i] = sid_ff_smoothed_names[i];
+  known[SID_FF_NSMOOTH] = NULL;
+  dsl_push_field(L, idx, "cutoff");                   /* ... c */
+  dsl_check_known_fields(L, -1, fname, known);
+  lua_pop(L, 1);                                      /* ... */
+  for (int i = 0; i < SID_FF_NSMOOTH; i++) {
+    char path[32];
+    snprintf(path, sizeof path, "cutoff.%s", sid_ff_smoothed_names[i]);
+    cutoff[i] = dsl_get_number(L, idx, fname, path, 0, DSL_POSITIVE, "Hz");
+  }
+}
+
+static void get_ff_options(lua_State *L, int idx, const char *fname, sid_ff_options *o) {
+  static const char *const fields[] = { "cutoff", "end_fit", "qbar", "trim", "mass", "inertia", "cg",
+                                        "diameter", "area", "gravity", NULL };
+  static const char *const inertia_keys[] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", NULL };
+  static const char *const qbar_modes[] = { "scaled", "measured", NULL };
+  sid_ff_defaults(o);
+  if (lua_isnoneornil(L, idx)) return;
+  dsl_check_table(L, idx, fname);
+  dsl_check_known_fields(L, idx, fname, fields);
+  get_cutoffs(L, idx, fname, o->cutoff_hz);
+  o->end_fit = dsl_get_boolean(L, idx, fname, "end_fit", 1);
+  o->qbar = (sid_ff_qbar)dsl_get_option(L, idx, fname, "qbar", qbar_modes, 0);
+  o->trim_s = dsl_get_number(L, idx, fname, "trim", 0, DSL_NONNEGATIVE, "s");
+  if (dsl_has_field(L, idx, "mass")) o->mass_kg = dsl_get_number(L, idx, fname, "mass", 0, DSL_POSITIVE, "kg");
+  if (dsl_has_field(L, idx, "diameter"))
+    o->diameter_m = dsl_get_number(L, idx, fname, "diameter", 0, DSL_POSITIVE, "m");
+  if (dsl_has_field(L, idx, "area")) o->area_m2 = dsl_get_number(L, idx, fname, "area", 0, DSL_POSITIVE, "m^2");
+  if (dsl_has_field(L, idx, "gravity"))
+    o->gravity_m_s2 = dsl_get_number(L, idx, fname, "gravity", 0, DSL_NONNEGATIVE, "m/s^2");
+  if (dsl_has_field(L, idx, "inertia")) {
+    if (dsl_push_field(L, idx, "inertia") != LUA_TTABLE) /* ... I */
+      dsl_error(L, fname, "field 'inertia' must be a table { Ixx = .., Iyy = .., Izz = .., Ixy = .., Ixz = .., Iyz = .. }");
+    dsl_check_known_fields(L, -1, fname, inertia_keys);
+    lua_pop(L, 1);                                    /* ... */
+    for (int i = 0; i < 6; i++) {
+      char path[32];
+      snprintf(path, sizeof path, "inertia.%s", inertia_keys[i]);
+      /* a diagonal entry given alone leaves the others to the metadata */
+      if (dsl_has_field(L, idx, path)) o->inertia[i] = dsl_get_number(L, idx, fname, path, 0, 0, "kg*m^2");
+    }
+  }
+  if (dsl_has_field(L, idx, "cg")) {
+    if (dsl_push_field(L, idx, "cg") != LUA_TTABLE || lua_rawlen(L, -1) != 3) /* ... cg */
+      dsl_error(L, fname, "field 'cg' must be { x, y, z } (the CG from the nose, body axes, m)");
+    for (int i = 0; i < 3; i++) {
+      lua_geti(L, -1, i + 1);                         /* ... cg v */
+      int isnum = 0;
+      double v = lua_tonumberx(L, -1, &isnum);
+      if (!isnum || !isfinite(v)) dsl_error(L, fname, "field 'cg' element %d must be a finite number (m)", i + 1);
+      o->cg_m[i] = v;
+      lua_pop(L, 1);                                  /* ... cg */
+    }
+    lua_pop(L, 1);                                    /* ... */
+  }
+}
+
+/* sid.free_flight(ds [, { cutoff, end_fit, qbar, trim, mass, inertia, cg,
+** diameter, area, gravity }]) → reduced data set, info */
+static int sid_free_flight_l(lua_State *L) {
+  const char *fname = "sid.free_flight";
+  ds_dataset *in = dsl_check_dataset(L, 1, fname);
+  sid_ff_options o;
+  get_ff_options(L, 2, fname, &o);
+  sid_ff_result res;
+  ds_dataset *out = NULL;
+  ds_error err;
+  if (sid_free_flight(in, &o, &out, &res, &err)) dsl_raise(L, fname, &err);
+  dsl_push_dataset(L, out);                           /* out */
+  lua_createtable(L, 0, 8);                           /* out info */
+  lua_createtable(L, 0, SID_FF_NSMOOTH);              /* out info cutoff */
+  for (int i = 0; i < SID_FF_NSMOOTH; i++) set_number(L, sid_ff_smoothed_names[i], res.smooth[i].cutoff_hz);
+  lua_setfield(L, -2, "cutoff");                      /* out info */
+  lua_createtable(L, 0, SID_FF_NSMOOTH);              /* out info noise */
+  for (int i = 0; i < SID_FF_NSMOOTH; i++) set_number(L, sid_ff_smoothed_names[i], res.smooth[i].noise_std);
+  lua_setfield(L, -2, "noise");                       /* out info */
+  lua_createtable(L, 0, SID_FF_NSMOOTH);              /* out info end */
+  for (int i = 0; i < SID_FF_NSMOOTH; i++) set_number(L, sid_ff_smoothed_names[i], res.smooth[i].end_window_s);
+  lua_setfield(L, -2, "end_window");                  /* out info */
+  lua_pushinteger(L, (lua_Integer)res.first + 1);     /* out info first */
+  lua_setfield(L, -2, "first");                       /* out info */
+  lua_pushinteger(L, (lua_Integer)res.count);         /* out info count */
+  lua_setfield(L, -2, "count");                       /* out info */
+  set_number(L, "mass", res.mass_kg);
+  set_number(L, "diameter", res.diameter_m);
+  set_number(L, "area", res.area_m2);
+  set_number(L, "gravity", res.gravity_m_s2);
+  lua_createtable(L, 3, 0);                           /* out info cg */
+  for (int i = 0; i < 3; i++) {
+    lua_pushnumber(L, res.cg_m[i]);                   /* out info cg v */
+    lua_rawseti(L, -2, i + 1);                        /* out info cg */
+  }
+  lua_setfield(L, -2, "cg");                          /* out info */
+  return 2;
+}
+
 int dsl_open_sid(lua_State *L) {
   static const luaL_Reg funcs[] = {
     { "regression", sid_regression_l },
+    { "free_flight", sid_free_flight_l },
     { "smooth", sid_smooth_l },
     { "savgol", sid_savgol_l },
     { "stepwise", sid_stepwise_l },

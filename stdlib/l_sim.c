@@ -1,8 +1,9 @@
 /*
 ** l_sim.c — Lua binding of the low-level free flight (free_flight.h):
-** sim.free_flight{ body, aero, air, gravity, initial = { position,
-** velocity, attitude = {phi, theta, psi}, rates = {p, q, r} }, duration,
-** sample_rate, rtol, atol, method, turbulence, seed, volume } → data set.
+** sim.free_flight{ body, aero, air, gravity, gravity_direction, wind,
+** initial = { position, velocity, attitude = {phi, theta, psi}, rates =
+** {p, q, r} }, duration, sample_rate, rtol, atol, method, turbulence, seed,
+** volume } → data set.
 */
 #include <lauxlib.h>
 #include <math.h>
@@ -48,7 +49,7 @@ static void get_vec3(lua_State *L, const char *fname, const char *field, const c
 
 static int sim_free_flight(lua_State *L) {
   static const char *fname = "sim.free_flight";
-  static const char *const known[] = { "body", "aero", "air", "altitude", "gravity", "initial", "duration",
+  static const char *const known[] = { "body", "aero", "air", "altitude", "gravity", "gravity_direction", "wind", "initial", "duration",
                                        "sample_rate", "rtol", "atol", "method", "max_step", "turbulence",
                                        "seed", "run", "volume", NULL };
   static const char *const known_initial[] = { "position", "velocity", "attitude", "rates", NULL };
@@ -85,6 +86,14 @@ static int sim_free_flight(lua_State *L) {
   }
   lua_pop(L, 1);                                     /* (empty) */
   s.gravity_m_s2 = dsl_get_number(L, 1, fname, "gravity", 9.80665, DSL_NONNEGATIVE, "m/s^2");
+  {
+    static const char *const xyz[3] = { "x", "y", "z" };
+    get_vec3(L, fname, "gravity_direction", xyz, NULL, s.gravity_direction);
+    if (dsl_has_field(L, 1, "gravity_direction") && s.gravity_direction[0] == 0 && s.gravity_direction[1] == 0 &&
+        s.gravity_direction[2] == 0)
+      dsl_error(L, fname, "field 'gravity_direction' must not be the zero vector");
+    get_vec3(L, fname, "wind", xyz, "m/s", s.wind_m_s);
+  }
 
   if (dsl_has_field(L, 1, "initial")) {
     if (dsl_push_field(L, 1, "initial") != LUA_TTABLE) /* init */

@@ -36,6 +36,29 @@ typedef struct flight {
   ds_error err;
 } flight;
 
+/* The air: the constant wind plus the gusts when turbulence is on. */
+static void flight_wind(void *ctx, double t, const double pos_m[3], double wind[3], double wind_rate[3]) {
+  const flight *f = ctx;
+  if (f->spec->turbulence) {
+    ds_turbulence_wind((void *)&f->turb, t, pos_m, wind, wind_rate);
+  } else {
+    for (int i = 0; i < 3; i++) wind[i] = wind_rate[i] = 0;
+  }
+  for (int i = 0; i < 3; i++) wind[i] += f->spec->wind_m_s[i];
+}
+
+/* Unit vector of gravity in the earth frame (+z when none is given). */
+static void gravity_unit(const ds_free_flight_spec *s, double g[3]) {
+  double n = sqrt(s->gravity_direction[0] * s->gravity_direction[0] + s->gravity_direction[1] * s->gravity_direction[1] +
+                  s->gravity_direction[2] * s->gravity_direction[2]);
+  if (n == 0) {
+    g[0] = g[1] = 0;
+    g[2] = 1;
+    return;
+  }
+  for (int i = 0; i < 3; i++) g[i] = s->gravity_direction[i] / n;
+}
+
 static int flight_rhs(double t, const double *y, double *ydot, void *ctx) {
   flight *f = ctx;
   return ds_rb_derivatives(&f->rb, t, y, ydot, NULL, &f->err) == DS_OK ? 0 : -1;
@@ -87,6 +110,9 @@ static ds_status check_spec(const ds_free_flight_spec *s, ds_error *err) {
     if (!isfinite(s->position_m[i]) || !isfinite(s->velocity_m_s[i]) || !isfinite(s->euler_rad[i]) ||
         !isfinite(s->rates_rad_s[i]))
       return ds_fail(err, DS_EINVAL, "the initial state must be finite");
+  for (int i = 0; i < 3; i++)
+    if (!isfinite(s->gravity_direction[i]) || !isfinite(s->wind_m_s[i]))
+      return ds_fail(err, DS_EINVAL, "gravity_direction and wind must be finite");
   return DS_OK;
 }
 
@@ -104,8 +130,10 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   double dt = 1.0 / s->sample_rate_hz;
 
   if ((st = ds_rb_init(&f->rb, s->body, err)) != DS_OK) goto done;
+  double gdir[3];
+  gravity_unit(s, gdir);
   if (s->gravity_m_s2 != 0) {
-    f->gravity.g_earth[2] = s->gravity_m_s2;
+    for (int i = 0; i < 3; i++) f->gravity.g_earth[i] = s->gravity_m_s2 * gdir[i];
     if ((st = ds_rb_add_provider(&f->rb, "gravity", ds_rb_gravity_provider, &f->gravity, err)) != DS_OK) goto done;
   }
   f->aero.aero = s->aero;
@@ -126,11 +154,14 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   ds_rb_state_init(y0, s->position_m, s->velocity_m_s, s->euler_rad[0], s->euler_rad[1], s->euler_rad[2],
                    s->rates_rad_s);
   if (s->turbulence) {
-    /* Gust axes: u along the initial flight direction (earth frame), w
-    ** towards earth +z as nearly as possible, v completing the triad. */
+    /* Gust axes: u along the initial flight direction through the air
+    ** (earth frame), w towards gravity as nearly as possible, v completing
+    ** the triad. */
     double c[3][3], ve[3], ax[3][3];
     ds_quat_to_dcm(y0 + DS_RB_QUAT, c);
-    for (int i = 0; i < 3; i++) ve[i] = c[i][0] * s->velocity_m_s[0] + c[i][1] * s->velocity_m_s[1] + c[i][2] * s->velocity_m_s[2];
+    /* air-relative: the body's earth velocity less the constant wind */
+    for (int i = 0; i < 3; i++)
+      ve[i] = c[i][0] * s->velocity_m_s[0] + c[i][1] * s->velocity_m_s[1] + c[i][2] * s->velocity_m_s[2] - s->wind_m_s[i];
     double V0 = sqrt(ve[0] * ve[0] + ve[1] * ve[1] + ve[2] * ve[2]);
     ds_dryden_spec dry = s->dryden;
     if (!(dry.airspeed_m_s > 0)) dry.airspeed_m_s = V0;
@@ -139,8 +170,10 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
       goto done;
     }
     for (int i = 0; i < 3; i++) ax[0][i] = ve[i] / V0;
-    double zref[3] = { 0, 0, 1 };
-    if (fabs(ax[0][2]) > 0.9) zref[0] = 1, zref[2] = 0;   /* near-vertical flight: w along earth x */
+    /* near-vertical flight: w along the next earth axis after gravity's */
+    double zref[3] = { gdir[0], gdir[1], gdir[2] };
+    if (fabs(ax[0][0] * gdir[0] + ax[0][1] * gdir[1] + ax[0][2] * gdir[2]) > 0.9)
+      zref[0] = gdir[2], zref[1] = gdir[0], zref[2] = gdir[1];
     double d = zref[0] * ax[0][0] + zref[1] * ax[0][1] + zref[2] * ax[0][2], n = 0;
     for (int i = 0; i < 3; i++) ax[2][i] = zref[i] - d * ax[0][i], n += ax[2][i] * ax[2][i];
     for (int i = 0; i < 3; i++) ax[2][i] /= sqrt(n);
@@ -156,8 +189,10 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
     double tau = fmin(L[0], fmin(L[1], L[2])) / dry.airspeed_m_s, h = fmin(dt, tau / 10);
     if ((st = ds_turbulence_generate(&f->turb, &dry, s->duration_s, h, (const double(*)[3])ax, &rng, err)) != DS_OK)
       goto done;
-    f->rb.wind = ds_turbulence_wind;
-    f->rb.wind_ctx = &f->turb;
+  }
+  if (s->turbulence || s->wind_m_s[0] != 0 || s->wind_m_s[1] != 0 || s->wind_m_s[2] != 0) {
+    f->rb.wind = flight_wind;
+    f->rb.wind_ctx = f;
   }
 
   if (!it) {
@@ -270,6 +305,9 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   ds_dataset_set_number(ds, "Ixy", s->body->inertia[0][1]);
   ds_dataset_set_number(ds, "Ixz", s->body->inertia[0][2]);
   ds_dataset_set_number(ds, "Iyz", s->body->inertia[1][2]);
+  ds_dataset_set_number(ds, "cg_x", s->body->cg_m[0]);
+  ds_dataset_set_number(ds, "cg_y", s->body->cg_m[1]);
+  ds_dataset_set_number(ds, "cg_z", s->body->cg_m[2]);
   ds_dataset_set_number(ds, "sample_rate", s->sample_rate_hz);
   ds_dataset_set_number(ds, "seed", (double)s->seed);
   ds_dataset_set_number(ds, "steps", (double)res.steps);

@@ -14,9 +14,16 @@
 ** with turbulence, ug vg wg (gust velocity, earth frame).
 ** Metadata: facility = "free_flight", truth.<param> for every aerodynamic
 ** parameter, conditions (density, temperature, pressure, speed_of_sound,
-** viscosity, gravity, mass, diameter, area), the integrator's steps and
-** rhs_evals, and, when an event ended the
-** run early, event = "left the test volume" and event_time.
+** viscosity, gravity, mass, diameter, area), the inertia tensor about the
+** CG (Ixx Iyy Izz Ixy Ixz Iyz, kg m²), the CG from the nose (cg_x cg_y
+** cg_z, body axes, m), the integrator's steps and rhs_evals, and, when an
+** event ended the run early, event = "left the test volume" and event_time.
+**
+** The earth frame need not have z down: gravity_direction points gravity
+** along any earth axis (a vertical tunnel's frame has it along +x), and a
+** constant wind (a tunnel's free stream, earth frame) moves the air, so a
+** tunnel flight is integrated in the tunnel's own frame. Channels u v w
+** are then relative to that frame, alpha beta V qbar relative to the air.
 */
 #ifndef DS_FREE_FLIGHT_H
 #define DS_FREE_FLIGHT_H
@@ -36,7 +43,9 @@ typedef struct ds_free_flight_spec {
   ds_air air;                 /* conditions when !use_atmosphere */
   int use_atmosphere;         /* 1976 standard atmosphere at altitude_m − z */
   double altitude_m;
-  double gravity_m_s2;        /* along earth +z; 0 switches gravity off */
+  double gravity_m_s2;        /* magnitude; 0 switches gravity off */
+  double gravity_direction[3];/* earth frame, normalised here; all zero (default): +z */
+  double wind_m_s[3];         /* constant air velocity, earth frame (default 0: still air) */
   double position_m[3];       /* CG, earth frame */
   double velocity_m_s[3];     /* CG, body axes */
   double euler_rad[3];        /* phi, theta, psi (3-2-1) */
