@@ -20,6 +20,7 @@
 
 #include "dynstab_config.h"
 #include "interrupt.h"
+#include "ds_limits.h"
 #include "rng.h"
 #include "store.h"
 
@@ -188,6 +189,11 @@ cleanup:
 static ds_status check_spec(const dsl_campaign_spec *spec, ds_error *err) {
   if (!spec->facility) return ds_fail(err, DS_EINVAL, "field 'facility' is required");
   if (spec->runs == 0) return ds_fail(err, DS_EINVAL, "field 'runs' must be at least 1");
+  /* the result holds every run's inputs and estimates, plus the work list */
+  double per_run = (double)(spec->nestimators * sizeof(dsl_run_estimate) +
+                            (spec->npoint_fields + spec->nvary) * sizeof(double) + sizeof(size_t) + 1);
+  ds_status budget = ds_check_run_budget((double)spec->runs, per_run, "the campaign", err);
+  if (budget) return budget;
   if (spec->nestimators == 0) return ds_fail(err, DS_EINVAL, "an estimator is required ('estimator' or 'estimators')");
   if (spec->npoint_fields && !spec->point_values)
     return ds_fail(err, DS_EINVAL, "design points have %zu fields but no values", spec->npoint_fields);

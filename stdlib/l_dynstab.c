@@ -10,12 +10,17 @@
 **   dynstab.reference(name)    text of docs/reference/<name>.md, or nil
 **   dynstab.reference()        sorted array of the reference document names
 **   dynstab.mpi                true when built with MPI support
+**   dynstab.limits{ max_samples, max_bytes, max_runs }
+**                              sets the size limits (ds_limits.h); returns them
 */
 #include <lauxlib.h>
+#include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "argcheck.h"
 #include "dynstab_config.h"
+#include "ds_limits.h"
 #include "stdlib_registry.h"
 #include "versions.h"
 
@@ -38,6 +43,33 @@ static int dynstab_reference(lua_State *L) {
     return 2;
   }
   lua_pushlstring(L, f->text, f->size);            /* text */
+  return 1;
+}
+
+/* dynstab.limits{ ... } sets any of the limits and returns them all;
+** dynstab.limits() only returns them. */
+static int dynstab_limits(lua_State *L) {
+  static const char *fname = "dynstab.limits";
+  static const char *const known[] = { "max_samples", "max_bytes", "max_runs", NULL };
+  if (!lua_isnoneornil(L, 1)) {
+    dsl_check_table(L, 1, fname);
+    dsl_check_known_fields(L, 1, fname, known);
+    ds_limits want;
+    want.max_samples = dsl_get_number(L, 1, fname, "max_samples", NAN, DSL_POSITIVE, NULL);
+    want.max_bytes = dsl_get_number(L, 1, fname, "max_bytes", NAN, DSL_POSITIVE, NULL);
+    want.max_runs = dsl_get_number(L, 1, fname, "max_runs", NAN, DSL_POSITIVE, NULL);
+    ds_error err;
+    if (ds_limits_set(&want, &err) != DS_OK) dsl_raise(L, fname, &err);
+  }
+  ds_limits now;
+  ds_limits_get(&now);
+  lua_createtable(L, 0, 3);                        /* t */
+  lua_pushnumber(L, now.max_samples);              /* t n */
+  lua_setfield(L, -2, "max_samples");              /* t */
+  lua_pushnumber(L, now.max_bytes);                /* t n */
+  lua_setfield(L, -2, "max_bytes");                /* t */
+  lua_pushnumber(L, now.max_runs);                 /* t n */
+  lua_setfield(L, -2, "max_runs");                 /* t */
   return 1;
 }
 
@@ -101,6 +133,11 @@ int dsl_open_dynstab(lua_State *L) {
   lua_setfield(L, -2, "mpi");                      /* dynstab */
   lua_pushcfunction(L, dynstab_reference);         /* dynstab fn */
   lua_setfield(L, -2, "reference");                /* dynstab */
+  /* a limit set in the environment but unusable is said once, at start */
+  const char *problem = ds_limits_env_problem();
+  if (problem) fprintf(stderr, "warning: %s\n", problem);
+  lua_pushcfunction(L, dynstab_limits);            /* dynstab fn */
+  lua_setfield(L, -2, "limits");                   /* dynstab */
   lua_pop(L, 1);                                   /* (empty) */
   return 0;
 }

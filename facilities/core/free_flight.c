@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "angles.h"
+#include "ds_limits.h"
 #include "quaternion.h"
 #include "rigid_body.h"
 
@@ -80,9 +81,6 @@ static ds_status check_spec(const ds_free_flight_spec *s, ds_error *err) {
     return ds_fail(err, DS_EINVAL, "duration must be positive (got %g s)", s->duration_s);
   if (!(s->sample_rate_hz > 0) || !isfinite(s->sample_rate_hz))
     return ds_fail(err, DS_EINVAL, "sample_rate must be positive (got %g Hz)", s->sample_rate_hz);
-  if (s->duration_s * s->sample_rate_hz > 5e7)
-    return ds_fail(err, DS_EINVAL, "%.0f samples is too many (duration x sample_rate at most 5e7)",
-                   s->duration_s * s->sample_rate_hz);
   for (int i = 0; i < 3; i++)
     if (!isfinite(s->position_m[i]) || !isfinite(s->velocity_m_s[i]) || !isfinite(s->euler_rad[i]) ||
         !isfinite(s->rates_rad_s[i]))
@@ -94,6 +92,9 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   *out = NULL;
   ds_status st = check_spec(s, err);
   if (st != DS_OK) return st;
+  /* the states, then the output's 25 channels (ds_free_flight_run below) */
+  if ((st = ds_check_sample_budget(s->duration_s * s->sample_rate_hz + 1, DS_RB_NSTATE + 25, "sim.free_flight", err)))
+    return st;
   flight *f = calloc(1, sizeof *f);
   if (!f) return ds_fail(err, DS_ENOMEM, "out of memory");
   f->spec = s;

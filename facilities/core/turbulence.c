@@ -15,6 +15,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ds_limits.h"
+
 ds_status ds_dryden_resolve(const ds_dryden_spec *in, double sigma[3], double length[3], ds_error *err) {
   if (!(in->airspeed_m_s > 0))
     return ds_fail(err, DS_EINVAL, "turbulence needs a positive airspeed (got %g m/s)", in->airspeed_m_s);
@@ -84,7 +86,7 @@ ds_status ds_turbulence_generate(ds_turbulence *tb, const ds_dryden_spec *spec, 
     return ds_fail(err, DS_EINVAL, "turbulence grid step and duration must be positive (got %g s, %g s)", dt,
                    duration_s);
   double steps = ceil(duration_s / dt - 1e-9);
-  if (steps > 1e8) return ds_fail(err, DS_EINVAL, "turbulence grid of %.0f points is too large", steps);
+  if ((st = ds_check_sample_budget(steps + 3, 3, "turbulence grid", err)) != DS_OK) return st;
   tb->n = (size_t)steps + 3; /* one point either side for the cubic's end slopes */
   tb->dt = dt;
   for (int i = 0; i < 3; i++) {

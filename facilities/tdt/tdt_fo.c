@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "balance.h"
+#include "ds_limits.h"
 #include "rng.h"
 #include "sensors.h"
 #include "tdt_reduce.h"
@@ -403,6 +404,8 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   *out = NULL;
   ds_status st = ds_tdt_fo_check(f, err);
   if (st != DS_OK) return st;
+  /* before anything is allocated: the internal grid holds 20 signals (NSIG below) */
+  if ((st = ds_check_sample_budget(f->cycles / f->frequency * f->sample_rate * f->oversample + 1, 20, "tdt_fo run", err))) return st;
   if (!req->body) return ds_fail(err, DS_EINVAL, "a run needs a body");
   if (!req->aero) return ds_fail(err, DS_EINVAL, "a run needs the truth aerodynamics (aero)");
   if ((st = ds_body_check(req->body, err)) != DS_OK) return st;

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ds_limits.h"
 #include "rng.h"
 #include "sensors.h"
 
@@ -234,6 +235,8 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   *out = NULL;
   ds_status st = ds_tdt_fto_check(f, err);
   if (st != DS_OK) return st;
+  /* before anything is allocated: the internal grid holds 5 signals (work below) */
+  if ((st = ds_check_sample_budget(f->duration * f->sample_rate * f->oversample + 1, 5, "tdt_fto run", err))) return st;
   if (!req->body) return ds_fail(err, DS_EINVAL, "a run needs a body");
   if (!req->aero) return ds_fail(err, DS_EINVAL, "a run needs the truth aerodynamics (aero)");
   if ((st = ds_body_check(req->body, err)) != DS_OK) return st;
