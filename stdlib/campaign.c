@@ -74,6 +74,7 @@ static cJSON *facility_json(const ds_facility *f) {
     cJSON_AddNumberToObject(n, "amplitude", s->amplitude);
     cJSON_AddNumberToObject(n, "blades", s->blades);
     cJSON_AddNumberToObject(n, "frequency", s->frequency_hz);
+    if (s->kind == DS_NOISE_TONE) cJSON_AddNumberToObject(n, "rpm", s->rpm);
     cJSON_AddNumberToObject(n, "scale", s->scale);
     cJSON_AddItemToArray(noise, n);
   }

@@ -71,18 +71,24 @@ static int noise_dryden(lua_State *L) {
   return 1;
 }
 
+/* noise.tone{ amplitude = a, frequency = f } or { amplitude = a, blades = n
+** [, rpm = r] }: without rpm the facility's fan speed drives the tone. */
 static int noise_tone(lua_State *L) {
   const char *fname = "noise.tone";
-  static const char *const known[] = { "amplitude", "blades", "frequency", "scale", NULL };
+  static const char *const known[] = { "amplitude", "blades", "rpm", "frequency", "scale", NULL };
   dsl_check_table(L, 1, fname);
   dsl_check_known_fields(L, 1, fname, known);
   double amp = dsl_get_number(L, 1, fname, "amplitude", 0, DSL_REQUIRED | DSL_NONNEGATIVE, NULL);
   double blades = dsl_get_number(L, 1, fname, "blades", 0, DSL_NONNEGATIVE, NULL);
+  double rpm = dsl_get_number(L, 1, fname, "rpm", 0, DSL_NONNEGATIVE, NULL);
   double fr = dsl_get_number(L, 1, fname, "frequency", 0, DSL_NONNEGATIVE, "Hz");
-  if (!(blades > 0) && !(fr > 0)) dsl_error(L, fname, "give 'blades' (tone at blades × rpm / 60) or 'frequency'");
   double scale = dsl_get_number(L, 1, fname, "scale", 1, DSL_NONNEGATIVE, NULL);
   ds_noise_source *s = push_source(L, DS_NOISE_TONE);
-  s->amplitude = amp, s->blades = blades, s->frequency_hz = fr, s->scale = scale;
+  s->amplitude = amp, s->blades = blades, s->rpm = rpm, s->frequency_hz = fr, s->scale = scale;
+  ds_error err;
+  /* Whether a fan speed is needed is the facility's to say (at its run):
+  ** here only the combinations that can never be right. */
+  if (ds_noise_tone_check(s, 1, &err) != DS_OK) dsl_error(L, fname, "%s", err.message);
   return 1;
 }
 
@@ -163,6 +169,7 @@ static void describe_source(const ds_noise_source *s, char *buf, size_t size) {
   case DS_NOISE_TONE:
     u += (size_t)snprintf(buf + u, size - u, "amplitude = %g", s->amplitude);
     if (s->blades > 0) u += (size_t)snprintf(buf + u, size - u, ", blades = %g", s->blades);
+    if (s->rpm > 0) u += (size_t)snprintf(buf + u, size - u, ", rpm = %g", s->rpm);
     if (s->frequency_hz > 0) u += (size_t)snprintf(buf + u, size - u, ", frequency = %g Hz", s->frequency_hz);
     break;
   default:
@@ -223,6 +230,7 @@ static int source_index(lua_State *L) {
   else if (strcmp(key, "length_scale") == 0) lua_pushnumber(L, s->length_scale_m);
   else if (strcmp(key, "amplitude") == 0) lua_pushnumber(L, s->amplitude);
   else if (strcmp(key, "blades") == 0) lua_pushnumber(L, s->blades);
+  else if (strcmp(key, "rpm") == 0) lua_pushnumber(L, s->rpm);
   else if (strcmp(key, "frequency") == 0) lua_pushnumber(L, s->frequency_hz);
   else if (strcmp(key, "scale") == 0) lua_pushnumber(L, s->scale);
   else lua_pushnil(L);

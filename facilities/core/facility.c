@@ -15,6 +15,7 @@ static double *noise_param(ds_noise_source *s, const char *param) {
   if (strcmp(param, "length_scale") == 0) return &s->length_scale_m;
   if (strcmp(param, "amplitude") == 0) return &s->amplitude;
   if (strcmp(param, "blades") == 0) return &s->blades;
+  if (strcmp(param, "rpm") == 0) return &s->rpm;
   if (strcmp(param, "frequency") == 0) return &s->frequency_hz;
   return NULL;
 }

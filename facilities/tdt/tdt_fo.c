@@ -398,6 +398,22 @@ static void set_truth(ds_dataset *ds, const ds_aero *aero) {
   }
 }
 
+/* Every source is read by its channel in the way its kind says: a kind the
+** channel cannot take would otherwise be silently ignored. */
+static ds_status check_noise_kinds(const ds_noise_set *ns, ds_error *err) {
+  const unsigned white_or_tone = DS_NOISE_KIND(DS_NOISE_WHITE) | DS_NOISE_KIND(DS_NOISE_TONE);
+  static const char *const channels[] = { "balance", "q", "encoder" };
+  ds_status st = DS_OK;
+  for (int c = 0; c < 3 && st == DS_OK; c++) {
+    st = ds_noise_check_kind(ns, channels[c], white_or_tone, "tdt_fo", err);
+    const ds_noise_source *src = ds_noise_find(ns, channels[c]);
+    if (st == DS_OK && src && src->kind == DS_NOISE_TONE && (st = ds_noise_tone_check(src, 0, err)) != DS_OK)
+      ds_error_prefix(err, "tdt_fo: ");
+  }
+  if (st == DS_OK) st = ds_noise_check_kind(ns, "turbulence", DS_NOISE_KIND(DS_NOISE_DRYDEN), "tdt_fo", err);
+  return st;
+}
+
 static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_dataset **out, ds_error *err) {
   const ds_tdt_fo *f = (const ds_tdt_fo *)fac;
   *out = NULL;
@@ -406,6 +422,7 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   if (!req->body) return ds_fail(err, DS_EINVAL, "a run needs a body");
   if (!req->aero) return ds_fail(err, DS_EINVAL, "a run needs the truth aerodynamics (aero)");
   if ((st = ds_body_check(req->body, err)) != DS_OK) return st;
+  if ((st = check_noise_kinds(&f->base.noise, err)) != DS_OK) return st;
 
   fo_setup s;
   memset(&s, 0, sizeof s);
@@ -562,6 +579,26 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   ds_balance_draw_errors(ns, s.fs, req->seed, req->run_index, "tare", &be);
   ds_rng_init_named(&r, req->seed, req->run_index, "balance:tare");
   ds_balance_corrupt(ns, s.fs, &be, &r, t, nout, choff);
+  /* Tones: a channel whose source is a noise.tone carries it instead of
+  ** white noise; the wind-off record is another time, so its own phase.
+  ** One disturbance on the balance: the same phase on every component. */
+  const double *const tone_on[] = { alpha, qbar, chon[0], chon[1], chon[2], chon[3], chon[4], chon[5] };
+  const double *const tone_off[] = { tare_alpha, NULL, choff[0], choff[1], choff[2], choff[3], choff[4], choff[5] };
+  static const char *const tone_src[] = { "encoder", "q", "balance", "balance", "balance", "balance", "balance", "balance" };
+  for (int c = 0; c < 8 && st == DS_OK; c++) {
+    const ds_noise_source *tone = ds_noise_find(ns, tone_src[c]);
+    if (!tone || tone->kind != DS_NOISE_TONE) continue;
+    char tare_stream[48];
+    snprintf(tare_stream, sizeof tare_stream, "%s:tare", tone_src[c]);
+    st = ds_noise_tone_corrupt(tone, req->seed, req->run_index, NULL, t, NULL, nout, (double *)tone_on[c], err);
+    if (st == DS_OK && tone_off[c])
+      st = ds_noise_tone_corrupt(tone, req->seed, req->run_index, tare_stream, t, NULL, nout, (double *)tone_off[c], err);
+  }
+  if (st != DS_OK) {
+    ds_error_prefix(err, "tdt_fo: ");
+    ds_dataset_free(ds);
+    return st;
+  }
 
   /* Conditions and geometry: what the reduction (and a user) needs. */
   ds_dataset_set_text(ds, "facility", "tdt_fo");

@@ -229,6 +229,22 @@ static ds_status release(fto_ctx *c, const double *ti, size_t nint, double *thet
   return st;
 }
 
+/* Every source is read by its channel in the way its kind says: a kind the
+** channel cannot take would otherwise be silently ignored. */
+static ds_status check_noise_kinds(const ds_noise_set *ns, ds_error *err) {
+  const unsigned white_or_tone = DS_NOISE_KIND(DS_NOISE_WHITE) | DS_NOISE_KIND(DS_NOISE_TONE);
+  static const char *const channels[] = { "q", "encoder" };
+  ds_status st = DS_OK;
+  for (int c = 0; c < 2 && st == DS_OK; c++) {
+    st = ds_noise_check_kind(ns, channels[c], white_or_tone, "tdt_fto", err);
+    const ds_noise_source *src = ds_noise_find(ns, channels[c]);
+    if (st == DS_OK && src && src->kind == DS_NOISE_TONE && (st = ds_noise_tone_check(src, 0, err)) != DS_OK)
+      ds_error_prefix(err, "tdt_fto: ");
+  }
+  if (st == DS_OK) st = ds_noise_check_kind(ns, "turbulence", DS_NOISE_KIND(DS_NOISE_DRYDEN), "tdt_fto", err);
+  return st;
+}
+
 static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_dataset **out, ds_error *err) {
   const ds_tdt_fto *f = (const ds_tdt_fto *)fac;
   *out = NULL;
@@ -238,6 +254,7 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   if (!req->aero) return ds_fail(err, DS_EINVAL, "a run needs the truth aerodynamics (aero)");
   if ((st = ds_body_check(req->body, err)) != DS_OK) return st;
   if (!(f->velocity > 0)) return ds_fail(err, DS_EINVAL, "field 'velocity' must be positive for a wind-on run (got %g m/s)", f->velocity);
+  if ((st = check_noise_kinds(&f->base.noise, err)) != DS_OK) return st;
 
   fto_ctx c;
   memset(&c, 0, sizeof c);
@@ -316,10 +333,23 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   }
   double qs = ds_noise_magnitude(ns, "q", qfs), qm = 0;
   ds_rng_init_named(&r, req->seed, req->run_index, "q");
-  for (size_t k = 0; k < nout; k++) {
-    qc[k] = qbar + (qs > 0 ? qs * ds_rng_normal(&r) : 0);
-    qm += qc[k];
+  for (size_t k = 0; k < nout; k++) qc[k] = qbar + (qs > 0 ? qs * ds_rng_normal(&r) : 0);
+  /* Tones: a channel whose source is a noise.tone carries it instead of
+  ** white noise (noise.h); the wind-off record has its own phase. */
+  const ds_noise_source *tone = ds_noise_find(ns, "encoder");
+  if (tone && tone->kind == DS_NOISE_TONE) {
+    st = ds_noise_tone_corrupt(tone, req->seed, req->run_index, NULL, t, NULL, nout, alpha, err);
+    if (st == DS_OK) st = ds_noise_tone_corrupt(tone, req->seed, req->run_index, "encoder:tare", t, NULL, nout, tare, err);
   }
+  tone = ds_noise_find(ns, "q");
+  if (st == DS_OK && tone && tone->kind == DS_NOISE_TONE)
+    st = ds_noise_tone_corrupt(tone, req->seed, req->run_index, NULL, t, NULL, nout, qc, err);
+  if (st != DS_OK) {
+    ds_error_prefix(err, "tdt_fto: ");
+    ds_dataset_free(ds);
+    return st;
+  }
+  for (size_t k = 0; k < nout; k++) qm += qc[k];
   qm /= (double)nout;
 
   ds_dataset_set_text(ds, "facility", "tdt_fto");
