@@ -48,15 +48,6 @@ int dsl_raise(lua_State *L, const char *fname, const ds_error *err) {
   dsl_error(L, fname, "%s", err && err->message[0] ? err->message : ds_status_string(err ? err->status : DS_EINVAL));
 }
 
-const char *dsl_format_value(char *buf, size_t size, double si_value, const char *unit) {
-  double shown = si_value;
-  if (unit && *unit && dsl_unit_from_si(unit, si_value, &shown))
-    snprintf(buf, size, "%.6g %s", shown, unit);
-  else
-    snprintf(buf, size, "%.6g", si_value);
-  return buf;
-}
-
 void dsl_check_table(lua_State *L, int idx, const char *fname) {
   if (lua_type(L, idx) != LUA_TTABLE)
     dsl_error(L, fname, "expected a table of fields as argument #%d (got %s)", idx, luaL_typename(L, idx));

@@ -16,6 +16,7 @@
 #include <lua.h>
 #include <lauxlib.h>
 #include "ds_status.h"
+#include "units.h"
 
 enum {
   DSL_OPTIONAL = 0,
@@ -85,7 +86,6 @@ void dsl_new_class(lua_State *L, const char *tname, const luaL_Reg *methods, con
 ** functions to one module regardless of the order they are opened in. */
 void dsl_push_module(lua_State *L, const char *name);
 
-/* Formats a number for messages: %.6g, with the unit when given. */
-const char *dsl_format_value(char *buf, size_t size, double si_value, const char *unit);
+/* dsl_format_value (units.h) formats a value in its unit for messages. */
 
 #endif

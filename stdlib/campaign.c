@@ -56,10 +56,11 @@ static cJSON *facility_json(const ds_facility *f) {
   cJSON *o = cJSON_CreateObject();
   cJSON_AddStringToObject(o, "name", f->ops->name);
   cJSON *fields = cJSON_AddObjectToObject(o, "fields");
-  for (const char *const *p = f->ops->fields; p && *p; p++) {
+  const char *name;
+  for (size_t fi = 0; (name = ds_facility_field_name(f->ops, fi)) != NULL; fi++) {
     double v;
     ds_error err;
-    if (f->ops->get(f, *p, &v, &err) == DS_OK) cJSON_AddNumberToObject(fields, *p, v);
+    if (ds_facility_get(f, name, &v, &err) == DS_OK) cJSON_AddNumberToObject(fields, name, v);
   }
   cJSON *noise = cJSON_AddArrayToObject(o, "noise");
   for (size_t i = 0; i < f->noise.count; i++) {
@@ -205,11 +206,12 @@ static ds_status check_spec(const dsl_campaign_spec *spec, ds_error *err) {
     double v;
     ds_error ferr;
     ds_error_clear(&ferr);
-    if (spec->facility->ops->get(spec->facility, field, &v, &ferr) != DS_OK) {
+    if (ds_facility_get(spec->facility, field, &v, &ferr) != DS_OK) {
       char list[512] = "";
       size_t len = 0;
-      for (const char *const *p = spec->facility->ops->fields; p && *p && len + 40 < sizeof list; p++)
-        len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", len ? ", " : "", *p);
+      const char *p;
+      for (size_t k = 0; (p = ds_facility_field_name(spec->facility->ops, k)) != NULL && len + 40 < sizeof list; k++)
+        len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", len ? ", " : "", p);
       return ds_fail(err, DS_ENOTFOUND, "%s '%s': %s (the %s facility's fields: %s; noise sources as noise.<source>)",
                      i < spec->npoint_fields ? "design field" : "vary", field,
                      ferr.message[0] ? ferr.message : "no such field", spec->facility->ops->name, list);
@@ -299,7 +301,7 @@ static run_msg *compute_run(const engine *E, ds_facility *f, sid_method **method
   ds_status st = DS_OK;
   for (size_t i = 0; i < E->ninputs && !st; i++) {
     const char *field = i < np ? spec->point_fields[i] : spec->vary[i - np].field;
-    st = f->ops->set(f, field, m->inputs[i], &err);
+    st = ds_facility_set(f, field, m->inputs[i], 1, &err);
     if (st) ds_error_prefix(&err, "setting %s = %.6g: ", field, m->inputs[i]);
   }
   ds_dataset *ds = NULL;

@@ -306,11 +306,12 @@ static int campaign_monte_carlo(lua_State *L) {
     double v;
     ds_error err;
     ds_error_clear(&err);
-    if (fac->ops->get(fac, field, &v, &err) != DS_OK) {
+    if (ds_facility_get(fac, field, &v, &err) != DS_OK) {
       char list[600] = "";
       size_t len = 0;
-      for (const char *const *p = fac->ops->fields; p && *p && len + 40 < sizeof list; p++)
-        len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", len ? ", " : "", *p);
+      const char *p;
+      for (size_t k = 0; (p = ds_facility_field_name(fac->ops, k)) != NULL && len + 40 < sizeof list; k++)
+        len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", len ? ", " : "", p);
       dsl_error(L, fname, "field '%s.%s': %s (the %s facility's fields: %s; noise as noise.<source>[.<param>])",
                 i < c->spec.npoint_fields ? "points.fields" : "vary", field,
                 err.message[0] ? err.message : "no such field", fac->ops->name, list);

@@ -29,6 +29,105 @@ void dsl_push_facility(lua_State *L, ds_facility *f) {
   luaL_setmetatable(L, DSL_FACILITY);
 }
 
+/* ------------------------------------------------ declared construction */
+
+/* Refuses keys of the (nested) table at idx that no declared field, extra
+** field or "noise" names; `prefix` is the dotted path to that table. */
+static void check_declared_keys(lua_State *L, int idx, const ds_facility_ops *ops, const char *fname,
+                                const char *prefix, const char *const *extra_fields) {
+  const char *known[160];
+  char storage[160][64];
+  size_t nk = 0, plen = strlen(prefix);
+  for (size_t i = 0; i < ops->ndecl && nk < 150; i++) {
+    const char *n = ops->decl[i].name;
+    if (strncmp(n, prefix, plen) != 0) continue;
+    const char *rest = n + plen;
+    size_t len = strcspn(rest, ".");
+    if (len == 0 || len >= sizeof storage[0]) continue;
+    int dup = 0;
+    for (size_t k = 0; k < nk; k++) dup |= strlen(known[k]) == len && strncmp(known[k], rest, len) == 0;
+    if (dup) continue;
+    memcpy(storage[nk], rest, len);
+    storage[nk][len] = '\0';
+    known[nk] = storage[nk];
+    nk++;
+  }
+  if (!plen) {
+    known[nk++] = "noise";
+    for (const char *const *e = extra_fields; e && *e && nk < 158; e++) known[nk++] = *e;
+  }
+  known[nk] = NULL;
+  char where[160];
+  if (plen)
+    snprintf(where, sizeof where, "%s: %.*s", fname, (int)(plen - 1), prefix);
+  else
+    snprintf(where, sizeof where, "%s", fname);
+  dsl_check_known_fields(L, idx, where, known);
+  /* Recurse into nested tables that are groups of declared fields. */
+  idx = lua_absindex(L, idx);
+  lua_pushnil(L);                                     /* key */
+  while (lua_next(L, idx)) {                          /* key value */
+    if (lua_type(L, -2) == LUA_TSTRING && lua_type(L, -1) == LUA_TTABLE) {
+      char sub[128];
+      snprintf(sub, sizeof sub, "%s%s.", prefix, lua_tostring(L, -2));
+      int group = 0;
+      for (size_t i = 0; i < ops->ndecl; i++) group |= strncmp(ops->decl[i].name, sub, strlen(sub)) == 0;
+      if (group) check_declared_keys(L, -1, ops, fname, sub, NULL);
+    }
+    lua_pop(L, 1);                                    /* key */
+  }
+}
+
+/* Reads one declared field from the table at idx into f (absent: kept). */
+static void read_declared(lua_State *L, int idx, ds_facility *f, const ds_field *d, const char *fname) {
+  int t = dsl_push_field(L, idx, d->name);           /* value */
+  lua_pop(L, 1);
+  if (t == LUA_TNIL) return;
+  double v;
+  switch (d->type) {
+  case DS_FIELD_OPTION:
+    v = dsl_get_option(L, idx, fname, d->name, d->options, 0);
+    break;
+  case DS_FIELD_BOOLEAN:
+    v = dsl_get_boolean(L, idx, fname, d->name, 0);
+    break;
+  default:
+    v = dsl_get_number(L, idx, fname, d->name, 0, (d->flags & DS_FIELD_AUTO) ? DSL_ALLOW_NAN : 0, d->unit);
+    break;
+  }
+  ds_error err;
+  ds_error_clear(&err);
+  if (ds_field_check(d, v, &err) != DS_OK) dsl_raise(L, fname, &err);
+  if (d->type == DS_FIELD_NUMBER || d->type == DS_FIELD_INTEGER)
+    *(double *)((char *)f + d->offset) = v;
+  else
+    *(int *)((char *)f + d->offset) = (int)v;
+}
+
+ds_facility *dsl_facility_construct(lua_State *L, const ds_facility_ops *ops, const char *fname,
+                                    const char *const *extra_fields,
+                                    void (*extra)(lua_State *L, ds_facility *f, const char *fname)) {
+  if (lua_isnoneornil(L, 1)) lua_newtable(L), lua_replace(L, 1);
+  dsl_check_table(L, 1, fname);
+  check_declared_keys(L, 1, ops, fname, "", extra_fields);
+  /* The userdata exists before the spec does, so an error below frees the
+  ** spec through __gc. */
+  l_facility *u = lua_newuserdatauv(L, sizeof *u, 0);   /* fac */
+  u->f = NULL;
+  luaL_setmetatable(L, DSL_FACILITY);
+  u->f = ds_facility_new(ops);
+  if (!u->f) dsl_error(L, fname, "out of memory");
+  for (size_t i = 0; i < ops->ndecl; i++) read_declared(L, 1, u->f, &ops->decl[i], fname);
+  if (dsl_push_field(L, 1, "noise") != LUA_TNIL)    /* fac noise */
+    u->f->noise = *dsl_check_noise_set(L, -1, fname, "field 'noise' (a noise set)");
+  lua_pop(L, 1);                                      /* fac */
+  if (extra) extra(L, u->f, fname);
+  ds_error err;
+  ds_error_clear(&err);
+  if (ds_facility_check(u->f, &err) != DS_OK) dsl_raise(L, fname, &err);
+  return u->f;
+}
+
 static l_facility *check_ud(lua_State *L, int idx, const char *fname) {
   l_facility *u = dsl_check_object(L, idx, DSL_FACILITY, fname, "a facility (facility.tdt_fo{...}, ...)");
   if (!u->f) dsl_error(L, fname, "the facility has been closed");
@@ -79,7 +178,12 @@ static int facility_fields(lua_State *L) {
   l_facility *u = check_ud(L, 1, "facility:fields");
   lua_newtable(L);                                    /* names */
   int i = 0;
-  for (const char *const *p = u->f->ops->fields; p && *p; p++) {
+  const ds_facility_ops *ops = u->f->ops;
+  for (size_t k = 0; ops->decl && k < ops->ndecl; k++) {
+    lua_pushstring(L, ops->decl[k].name);               /* names name */
+    lua_rawseti(L, -2, ++i);                            /* names */
+  }
+  for (const char *const *p = ops->decl ? NULL : ops->fields; p && *p; p++) {
     lua_pushstring(L, *p);
     lua_rawseti(L, -2, ++i);
   }
@@ -103,12 +207,30 @@ static void apply_fields(lua_State *L, ds_facility *f, int idx, const char *fnam
       snprintf(sub, sizeof sub, "%s.", name);
       apply_fields(L, f, -1, fname, sub);
     } else {
-      int isnum = 0;
-      double v = lua_tonumberx(L, -1, &isnum);
-      if (!isnum) dsl_error(L, fname, "field '%s' must be a number (got %s)", name, luaL_typename(L, -1));
+      const ds_field *d = ds_facility_find_field(f->ops, name);
+      double v;
+      if (d && d->type == DS_FIELD_OPTION && lua_type(L, -1) == LUA_TSTRING) {
+        const char *o = lua_tostring(L, -1);
+        int k = 0;
+        while (d->options[k] && strcmp(d->options[k], o) != 0) k++;
+        if (!d->options[k]) {
+          char list[256] = "";
+          size_t used = 0;
+          for (int j = 0; d->options[j] && used < sizeof list - 40; j++)
+            used += (size_t)snprintf(list + used, sizeof list - used, "%s'%s'", j ? ", " : "", d->options[j]);
+          dsl_error(L, fname, "field '%s' must be one of %s (got '%s')", name, list, o);
+        }
+        v = k;
+      } else if (d && d->type == DS_FIELD_BOOLEAN && lua_isboolean(L, -1)) {
+        v = lua_toboolean(L, -1);
+      } else {
+        int isnum = 0;
+        v = lua_tonumberx(L, -1, &isnum);
+        if (!isnum) dsl_error(L, fname, "field '%s' must be a number (got %s)", name, luaL_typename(L, -1));
+      }
       ds_error err;
       ds_error_clear(&err);
-      if (f->ops->set(f, name, v, &err) != DS_OK) dsl_raise(L, fname, &err);
+      if (ds_facility_set(f, name, v, 0, &err) != DS_OK) dsl_raise(L, fname, &err);
     }
     lua_pop(L, 1);                                    /* key */
   }
@@ -142,10 +264,19 @@ static int facility_index(lua_State *L) {
     dsl_push_noise_set(L, &u->f->noise);
     return 1;
   }
+  const ds_field *d = ds_facility_find_field(u->f->ops, key);
+  if (d && d->type == DS_FIELD_OPTION) {
+    lua_pushstring(L, ds_field_option_name(u->f, d));
+    return 1;
+  }
+  if (d && d->type == DS_FIELD_BOOLEAN) {
+    lua_pushboolean(L, ds_field_value(u->f, d) != 0);
+    return 1;
+  }
   double v;
   ds_error err;
   ds_error_clear(&err);
-  ds_status st = u->f->ops->get(u->f, key, &v, &err);
+  ds_status st = ds_facility_get(u->f, key, &v, &err);
   if (st == DS_ENOTFOUND && strncmp(key, "noise.", 6) != 0) return 0;   /* nil */
   if (st != DS_OK) dsl_raise(L, "facility", &err);
   lua_pushnumber(L, v);
@@ -159,7 +290,22 @@ static int facility_tostring(lua_State *L) {
   luaL_buffinit(L, &b);
   lua_pushfstring(L, "facility.%s {\n", ops->name);
   luaL_addvalue(&b);
-  for (size_t i = 0; ops->fields && ops->fields[i]; i++) {
+  for (size_t i = 0; ops->decl && i < ops->ndecl; i++) {
+    const ds_field *d = &ops->decl[i];
+    double v = ds_field_value(u->f, d);
+    char val[64];
+    if (d->type == DS_FIELD_OPTION)
+      snprintf(val, sizeof val, "\"%s\"", ds_field_option_name(u->f, d));
+    else if (d->type == DS_FIELD_BOOLEAN)
+      snprintf(val, sizeof val, "%s", v != 0 ? "true" : "false");
+    else if (isnan(v))
+      snprintf(val, sizeof val, "auto");
+    else
+      dsl_format_value(val, sizeof val, v, d->unit);
+    lua_pushfstring(L, "  %s = %s\n", d->name, val);
+    luaL_addvalue(&b);
+  }
+  for (size_t i = 0; !ops->decl && ops->fields && ops->fields[i]; i++) {
     double v;
     char val[64];
     if (ops->get(u->f, ops->fields[i], &v, NULL) != DS_OK) continue;

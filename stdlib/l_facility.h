@@ -13,6 +13,17 @@
 
 #define DSL_FACILITY "dynstab.facility"
 
+/* Builds the facility `ops` (which has a field declaration) from the
+** table at argument 1, pushes it and returns the spec: every declared field
+** read in its unit and checked against its declaration, unknown names
+** (nested ones too) refused with a suggestion, `noise` taken as a noise set.
+** `extra_fields` (NULL-ended, may be NULL) are further top-level names the
+** facility reads itself in `extra` (may be NULL), called before the final
+** ds_facility_check. Errors name `fname` and the field. */
+ds_facility *dsl_facility_construct(lua_State *L, const ds_facility_ops *ops, const char *fname,
+                                    const char *const *extra_fields,
+                                    void (*extra)(lua_State *L, ds_facility *f, const char *fname));
+
 /* Pushes an object owning f (destroyed with the object). */
 void dsl_push_facility(lua_State *L, ds_facility *f);
 const ds_facility *dsl_check_facility(lua_State *L, int idx, const char *fname, const char *what);

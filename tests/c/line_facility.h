@@ -28,43 +28,22 @@ typedef struct line_facility {
   double delay;          /* seconds each run takes (sleeps), for kill tests */
 } line_facility;
 
-static const char *const line_fields[] = { "a", "b", "n", "span", "fail_above", "delay", NULL };
-
-static double *line_field(line_facility *f, const char *name) {
-  if (!strcmp(name, "a")) return &f->a;
-  if (!strcmp(name, "b")) return &f->b;
-  if (!strcmp(name, "n")) return &f->n;
-  if (!strcmp(name, "span")) return &f->span;
-  if (!strcmp(name, "fail_above")) return &f->fail_above;
-  if (!strcmp(name, "delay")) return &f->delay;
-  return NULL;
-}
-
-static ds_facility *line_clone(const ds_facility *f) {
-  line_facility *c = malloc(sizeof *c);
-  if (c) *c = *(const line_facility *)f;
-  return c ? &c->base : NULL;
-}
-static void line_destroy(ds_facility *f) { free(f); }
-
-static ds_status line_set(ds_facility *f, const char *field, double v, ds_error *err) {
-  ds_status st = ds_facility_noise_set(&f->noise, field, v, err);
-  if (st != DS_ENOTFOUND || !strncmp(field, "noise.", 6)) return st;
-  double *p = line_field((line_facility *)f, field);
-  if (!p) return ds_fail(err, DS_ENOTFOUND, "the line facility has no field '%s'", field);
-  if (!strcmp(field, "n") && !(v >= 3)) return ds_fail(err, DS_EINVAL, "n must be at least 3 (got %g)", v);
-  *p = v;
-  return DS_OK;
-}
-
-static ds_status line_get(const ds_facility *f, const char *field, double *v, ds_error *err) {
-  ds_status st = ds_facility_noise_get(&f->noise, field, v, err);
-  if (st != DS_ENOTFOUND || !strncmp(field, "noise.", 6)) return st;
-  double *p = line_field((line_facility *)f, field);
-  if (!p) return ds_fail(err, DS_ENOTFOUND, "the line facility has no field '%s'", field);
-  *v = *p;
-  return DS_OK;
-}
+/* The declaration is all the facility says about its fields: defaults,
+** ranges, docs and which a campaign may vary (the framework, facility.h). */
+#define LINE_F(member) .offset = offsetof(line_facility, member)
+static const ds_field line_decl[] = {
+  { .name = "a", LINE_F(a), .flags = DS_FIELD_VARY, .doc = "slope" },
+  { .name = "b", LINE_F(b), .flags = DS_FIELD_VARY, .doc = "intercept" },
+  { .name = "n", LINE_F(n), .default_value = 10, .min = 3,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY, .doc = "points measured (a run takes the whole part)" },
+  { .name = "span", LINE_F(span), .default_value = 1, .min = 0, .flags = DS_FIELD_GT_MIN | DS_FIELD_VARY,
+    .doc = "x range" },
+  { .name = "fail_above", LINE_F(fail_above), .default_value = NAN, .flags = DS_FIELD_AUTO | DS_FIELD_VARY,
+    .doc = "a run fails when a exceeds this (NaN: never)" },
+  { .name = "delay", .unit = "sec", LINE_F(delay), .min = 0, .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY,
+    .doc = "seconds each run sleeps" },
+};
+#undef LINE_F
 
 static ds_status line_run(const ds_facility *fb, const ds_run_request *req, ds_dataset **out, ds_error *err) {
   const line_facility *f = (const line_facility *)fb;
@@ -101,17 +80,18 @@ static ds_status line_run(const ds_facility *fb, const ds_run_request *req, ds_d
   return DS_OK;
 }
 
-static const ds_facility_ops line_ops = { "line", line_fields, line_clone, line_destroy, line_set, line_get, line_run, NULL };
+static const ds_facility_ops line_ops = {
+  .name = "line", .clone = ds_facility_clone_plain, .destroy = ds_facility_destroy_plain, .run = line_run,
+  .decl = line_decl, .ndecl = sizeof line_decl / sizeof line_decl[0], .spec_size = sizeof(line_facility),
+  .doc = "a straight line measured with white noise (campaign tests)",
+};
 
 static line_facility *line_new(double a, double b, size_t n, double sigma) {
-  line_facility *f = calloc(1, sizeof *f);
-  f->base.ops = &line_ops;
+  line_facility *f = (line_facility *)ds_facility_new(&line_ops);
   f->a = a;
   f->b = b;
   f->n = (double)n;
-  f->span = 1.0;
-  f->fail_above = HUGE_VAL;
-  f->interrupt_at = -1;
+  f->interrupt_at = -1;   /* test-harness state, not a declared field */
   ds_noise_source s;
   memset(&s, 0, sizeof s);
   strcpy(s.name, "meas");

@@ -138,7 +138,7 @@ int main(void) {
   }
   dsl_campaign_result_free(rf);
   dsl_campaign_result_free(rf1);
-  fac->fail_above = HUGE_VAL;
+  fac->fail_above = NAN;   /* never fails */
 
   /* a setting the facility refuses fails that run only */
   dsl_vary vn = { "n", { 0 } };

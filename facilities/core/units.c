@@ -5,6 +5,7 @@
 #include "units.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #define LBM_KG 0.45359237
@@ -61,4 +62,13 @@ int dsl_unit_from_si(const char *name, double si_value, double *out) {
   if (si == 0.0) return 0;
   *out = si_value / si;
   return 1;
+}
+
+const char *dsl_format_value(char *buf, size_t size, double si_value, const char *unit) {
+  double shown = si_value;
+  if (unit && *unit && dsl_unit_from_si(unit, si_value, &shown))
+    snprintf(buf, size, "%.6g %s", shown, unit);
+  else
+    snprintf(buf, size, "%.6g", si_value);
+  return buf;
 }

@@ -22,4 +22,9 @@ double dsl_unit_si(const char *name);
 ** returns 0 and leaves *out alone when the unit is unknown. */
 int dsl_unit_from_si(const char *name, double si_value, double *out);
 
+/* Formats a number for messages: %.6g in `unit` (converted from SI) when
+** the unit is known, plain SI otherwise. Returns buf. */
+#include <stddef.h>
+const char *dsl_format_value(char *buf, size_t size, double si_value, const char *unit);
+
 #endif
