@@ -10,6 +10,7 @@
 # an ASan/UBSan build of the binary (tools/sanitize.sh, tools/test.sh).
 set -u
 : "${DYNSTAB:?DYNSTAB must name the dynstab binary}"
+source_dir=${DYNSTAB_SOURCE_DIR:-$(cd "$(dirname "$0")/../.." && pwd)}
 
 work=$(pwd)/bad-input
 rm -rf "$work"
@@ -248,10 +249,77 @@ corpus() {
     failed "status $status, want 1 with 'interrupted!'"; fi
 }
 
+# ------------------------------------------------- tests/bad_input/ cases
+# The file corpus (tests/bad_input/README.md): one case per <area>/<name>.lua,
+# directives in its leading comments; each run in a fresh working directory,
+# which must be unchanged afterwards unless the case names what it writes.
+cases_dir=$source_dir/tests/bad_input
+
+directive() { # directive NAME FILE: the values of "-- NAME: value" lines
+  sed -n "s/^-- $1: //p" "$2"
+}
+
+snapshot() { # the working directory's files and their hashes
+  (cd "$1" && find . -type f ! -name '.snapshot*' -exec sha256sum {} + | sort -k 2)
+}
+
+file_cases() {
+  local case area dir want class text f
+  for case in "$cases_dir"/*/*.lua; do
+    [ -e "$case" ] || continue
+    area=$(basename "$(dirname "$case")")
+    case "$(basename "$case")" in setup_*|make_*|gen_*) continue ;; esac
+    name="$area/$(basename "$case" .lua)"
+    dir=$work/case/$area/$(basename "$case" .lua)
+    rm -rf "$dir"
+    mkdir -p "$dir"
+    cp "$case" "$dir/"
+    while IFS= read -r f; do cp "$(dirname "$case")/$f" "$dir/" ||
+      { failed "input '$f' is missing"; continue 2; }; done < <(directive input "$case")
+    local setup_ok=1
+    while IFS= read -r f; do
+      if ! (cd "$dir" && timeout 120 "$BIN" "$(dirname "$case")/$f" >"$out" 2>"$err"); then
+        failed "setup '$f' failed"
+        setup_ok=0
+      fi
+    done < <(directive setup "$case")
+    [ "$setup_ok" -eq 1 ] || continue
+    snapshot "$dir" >"$work/before.txt"
+    want=$(directive status "$case" | head -n 1)
+    cd "$dir"
+    run "$name" "${want:-1}" -- "$(basename "$case")"
+    cd "$work"
+    class=$(directive class "$case" | head -n 1)
+    if [ -n "$class" ]; then
+      if head -n 1 "$err" | grep -qF -- "$class: "; then pass=$((pass + 1)); else failed "first line does not name '$class'"; fi
+    fi
+    while IFS= read -r text; do
+      if head -n 1 "$err" | grep -qF -- "$text"; then pass=$((pass + 1)); else failed "first line lacks '$text'"; fi
+    done < <(directive expect "$case")
+    snapshot "$dir" >"$work/after.txt"
+    local allowed
+    allowed=$(directive writes "$case" | head -n 1)
+    if [ -z "$allowed" ] || [ "$allowed" = nothing ]; then
+      if diff "$work/before.txt" "$work/after.txt" >"$work/diff.txt"; then pass=$((pass + 1)); else
+        failed "the working directory changed: $(tr '\n' ' ' <"$work/diff.txt")"; fi
+    else
+      local extra
+      extra=$(diff "$work/before.txt" "$work/after.txt" | sed -n 's/^> [0-9a-f]*  \.\///p' | grep -vxF -- "$allowed")
+      if [ -z "$extra" ]; then pass=$((pass + 1)); else failed "wrote more than '$allowed': $extra"; fi
+    fi
+    ncases=$((ncases + 1))
+  done
+}
+
+ncases=0
 for BIN in "$DYNSTAB" ${DYNSTAB_SANITIZED:+"$DYNSTAB_SANITIZED"}; do
   bin_label=$(basename "$(dirname "$BIN")")/$(basename "$BIN")
   corpus
+  file_cases
 done
+echo "tests/bad_input: $ncases case runs"
+# an empty corpus would pass silently
+if [ "$ncases" -lt 1 ]; then echo "FAIL: no case found in $cases_dir"; fail=$((fail + 1)); fi
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
