@@ -495,6 +495,8 @@ typedef struct collector {
   ds_error err;
   int in_txn;
   double last_commit;
+  size_t pending;             /* runs written in the open transaction */
+  size_t kept;                /* runs safely in the store: resumed plus committed */
 } collector;
 
 static void collect_one(collector *c, size_t run, double *inputs, dsl_run_estimate *est, double seconds) {
@@ -506,6 +508,7 @@ static void collect_one(collector *c, size_t run, double *inputs, dsl_run_estima
       c->in_txn = !c->st;
     }
     if (!c->st) c->st = dsl_store_put(c->store, r, run, seconds, &c->err);
+    if (!c->st) c->pending++;
   }
 }
 
@@ -518,6 +521,8 @@ static void collect_commit(collector *c, int force) {
     c->last_commit = t;
     ds_status st = dsl_store_commit(c->store, &c->err);
     if (st && !c->st) c->st = st;
+    if (!st) c->kept += c->pending;
+    c->pending = 0;
     c->in_txn = 0;
   }
 }
@@ -697,6 +702,7 @@ ds_status dsl_campaign_run(const dsl_campaign_spec *spec, const dsl_campaign_opt
   if (w.rank == 0 && opt.store) {
     st0 = dsl_store_open(opt.store, r->spec_json, hash, r, nthreads, w.size, &store, err);
     if (!st0) st0 = dsl_store_load(store, r, err);
+    if (!st0) st0 = dsl_store_start(store, err);   /* the first write: after every check */
   }
   if ((st = world_agree(&w, st0, err))) goto cleanup;
   size_t ntodo = 0;
@@ -748,6 +754,7 @@ ds_status dsl_campaign_run(const dsl_campaign_spec *spec, const dsl_campaign_opt
   progress pg = { opt.progress && w.rank == 0 && isatty(2), now_seconds(), 0, spec->runs };
   c.r = r;
   c.store = store;
+  c.kept = r->nfinished;   /* the runs read back from the store */
   int remote_done = 0, interrupted = 0;
   for (;;) {
     pthread_mutex_lock(&E.mu);
@@ -808,7 +815,13 @@ ds_status dsl_campaign_run(const dsl_campaign_spec *spec, const dsl_campaign_opt
   /* errors that stop the campaign: a worker could not start, the store
   ** failed; the finished runs are committed either way */
   ds_status st1 = E.fatal ? E.fatal : c.st;
-  if (st1 && w.rank == 0) ds_fail(err, st1, "%s", E.fatal ? E.fatal_err.message : c.err.message);
+  if (st1 && w.rank == 0) {
+    if (E.fatal)
+      ds_fail(err, st1, "%s", E.fatal_err.message);
+    else   /* the store failed (disk full, file-size limit): say what is safe */
+      ds_fail(err, st1, "%s. %zu of %zu runs are finished and kept in '%s'; run the same campaign again to resume "
+              "from them", c.err.message, c.kept, spec->runs, opt.store);
+  }
   if ((st = world_agree(&w, st1, err))) goto cleanup;
   if (w.size > 1 && (st = mpi_share_result(&w, r, &interrupted, err))) goto cleanup;
   r->interrupted = interrupted;

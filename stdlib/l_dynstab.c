@@ -24,6 +24,9 @@
 #include "stdlib_registry.h"
 #include "versions.h"
 
+/* after argcheck.h: <signal.h> defines si_value, a parameter name there */
+#include <signal.h>
+
 static int dynstab_reference(lua_State *L) {
   if (lua_isnoneornil(L, 1)) {
     lua_newtable(L);                               /* names */
@@ -133,6 +136,10 @@ int dsl_open_dynstab(lua_State *L) {
   lua_setfield(L, -2, "mpi");                      /* dynstab */
   lua_pushcfunction(L, dynstab_reference);         /* dynstab fn */
   lua_setfield(L, -2, "reference");                /* dynstab */
+  /* A file-size limit (ulimit -f) must give a write error that the store
+  ** and the report writers turn into a message, not kill the process with
+  ** SIGXFSZ and no word: ignored once, here, for the whole process. */
+  signal(SIGXFSZ, SIG_IGN);
   /* a limit set in the environment but unusable is said once, at start */
   const char *problem = ds_limits_env_problem();
   if (problem) fprintf(stderr, "warning: %s\n", problem);

@@ -22,11 +22,17 @@ typedef struct dsl_store dsl_store;
 
 /* Opens or creates the store for the campaign whose canonical spec is
 ** spec_json (hash `hash`); `shape` gives the estimators and input names of
-** a new store. Records a session row (version, threads, ranks). */
+** a new store. Locks it against a second writing process and validates it
+** (integrity check, schema, metadata); writes nothing — a refused file is
+** left as it was. Then: dsl_store_load, dsl_store_start. */
 ds_status dsl_store_open(const char *path, const char *spec_json, uint64_t hash, const dsl_campaign_result *shape,
                          int threads, int ranks, dsl_store **out, ds_error *err);
-/* Loads every finished run with index < r->runs into r. */
+/* Loads every finished run with index < r->runs into r, checking every
+** value (DS_EPARSE naming table, row and column when one is wrong). */
 ds_status dsl_store_load(dsl_store *s, dsl_campaign_result *r, ds_error *err);
+/* The first write: creates the schema and metadata of a new store, extends
+** `runs`, records a session row (version, threads, ranks). */
+ds_status dsl_store_start(dsl_store *s, ds_error *err);
 ds_status dsl_store_begin(dsl_store *s, ds_error *err);
 /* Writes finished run `run` of r (inputs, estimates or failures). */
 ds_status dsl_store_put(dsl_store *s, const dsl_campaign_result *r, size_t run, double seconds, ds_error *err);

@@ -13,6 +13,8 @@ packages=(
   liblapacke-dev libopenblas-dev
   librandom123-dev         # Philox counter-based streams
   libsqlite3-dev
+  sqlite3                  # tests only: the bad-input corpus damages stores with the sqlite3 shell
+  clang                    # tests only: the libFuzzer harness of the store reader (skipped without it)
   libedit-dev              # REPL line editing (BSD licence, not GNU readline)
   libcjson-dev             # JSON (MIT)
   openmpi-bin libopenmpi-dev   # optional distributed campaigns

@@ -268,7 +268,7 @@ file_cases() {
   for case in "$cases_dir"/*/*.lua; do
     [ -e "$case" ] || continue
     area=$(basename "$(dirname "$case")")
-    case "$(basename "$case")" in setup_*|make_*|gen_*) continue ;; esac
+    case "$(basename "$case")" in setup_*|make_*|gen_*|*_spec.lua) continue ;; esac
     name="$area/$(basename "$case" .lua)"
     dir=$work/case/$area/$(basename "$case" .lua)
     rm -rf "$dir"
@@ -277,9 +277,16 @@ file_cases() {
     while IFS= read -r f; do cp "$(dirname "$case")/$f" "$dir/" ||
       { failed "input '$f' is missing"; continue 2; }; done < <(directive input "$case")
     local setup_ok=1
-    while IFS= read -r f; do
-      if ! (cd "$dir" && timeout 120 "$BIN" "$(dirname "$case")/$f" >"$out" 2>"$err"); then
-        failed "setup '$f' failed"
+    local script rest
+    while read -r script rest; do
+      # a setup is a Lua script run by the binary under test, or a shell
+      # script; words after its name are its arguments
+      local runner=("$BIN")
+      case "$script" in *.sh) runner=(bash) ;; esac
+      local args=()
+      eval "args=($rest)"   # the arguments as the shell would split them (quotes kept)
+      if ! (cd "$dir" && timeout 120 "${runner[@]}" "$(dirname "$case")/$script" "${args[@]}" >"$out" 2>"$err"); then
+        failed "setup '$script $rest' failed"
         setup_ok=0
       fi
     done < <(directive setup "$case")
