@@ -15,6 +15,7 @@
 #include "argcheck.h"
 #include "dataset_csv.h"
 #include "units.h"
+#include "vst_table1.h"
 
 typedef struct l_dataset {
   ds_dataset *ds;
@@ -255,15 +256,17 @@ static const char *const file_formats[] = { "csv", "tsv", "vst", NULL };
 /* Reads { format = "csv" | "tsv" } (and, for loading, time / convert) from
 ** the options table at idx into o. */
 static void get_csv_options(lua_State *L, int idx, const char *fname, int loading, ds_csv_options *o,
-                            int *convert) {
+                            int *convert, int *format) {
   static const char *const save_fields[] = { "format", NULL };
   static const char *const load_fields[] = { "format", "time", "convert", NULL };
   ds_csv_defaults(o);
   *convert = 0;
+  *format = 0;
   if (lua_isnoneornil(L, idx)) return;
   dsl_check_table(L, idx, fname);
   dsl_check_known_fields(L, idx, fname, loading ? load_fields : save_fields);
   int fmt = dsl_get_option(L, idx, fname, "format", file_formats, 0);
+  *format = fmt;
   o->delimiter = fmt == 1 ? '\t' : ',';
   if (loading) {
     o->require_time = dsl_get_boolean(L, idx, fname, "time", 1);
@@ -271,16 +274,18 @@ static void get_csv_options(lua_State *L, int idx, const char *fname, int loadin
   }
 }
 
-/* ds:save(path [, { format = "csv" | "tsv" }]) */
+/* ds:save(path [, { format = "csv" | "tsv" | "vst" }]) */
 static int dataset_save(lua_State *L) {
   const char *fname = "ds:save";
   ds_dataset *ds = dsl_check_dataset(L, 1, fname);
   const char *path = dsl_check_string_arg(L, 2, fname, "file name");
   ds_csv_options o;
-  int convert;
-  get_csv_options(L, 3, fname, 0, &o, &convert);
+  int convert, format;
+  get_csv_options(L, 3, fname, 0, &o, &convert, &format);
   ds_error err;
-  if (ds_csv_save(ds, path, &o, &err)) dsl_raise(L, fname, &err);
+  /* "vst": the Table-1 layout (facilities/vst/vst_table1.h) */
+  if (format == 2 ? ds_vst_record_save(ds, path, o.delimiter, &err) : ds_csv_save(ds, path, &o, &err))
+    dsl_raise(L, fname, &err);
   lua_settop(L, 1);
   return 1;
 }
@@ -331,10 +336,10 @@ static int data_load(lua_State *L) {
   const char *fname = "data.load";
   const char *path = dsl_check_string_arg(L, 1, fname, "file name");
   ds_csv_options o;
-  int convert;
-  get_csv_options(L, 2, fname, 1, &o, &convert);
+  int convert, format;
+  get_csv_options(L, 2, fname, 1, &o, &convert, &format);
   ds_error err;
-  ds_dataset *ds = ds_csv_load(path, &o, &err);
+  ds_dataset *ds = format == 2 ? ds_vst_record_load(path, o.delimiter, o.require_time, &err) : ds_csv_load(path, &o, &err);
   if (!ds) dsl_raise(L, fname, &err);
   if (convert) convert_to_si(ds);
   dsl_push_dataset(L, ds);

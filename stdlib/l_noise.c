@@ -38,15 +38,19 @@ static ds_noise_source *push_source(lua_State *L, ds_noise_kind kind) {
   return s;
 }
 
-/* noise.white{ sigma = x } or { fraction_of_full_scale = f } */
+/* noise.white{ sigma = x } or { fraction_of_full_scale = f } or, for a
+** camera's centroids, { px = x } (sigma in pixels; dsl.md's name). */
 static int noise_white_kind(lua_State *L, const char *fname, ds_noise_kind kind) {
-  static const char *const known[] = { "sigma", "fraction_of_full_scale", "scale", NULL };
+  static const char *const known[] = { "sigma", "fraction_of_full_scale", "px", "scale", NULL };
   dsl_check_table(L, 1, fname);
   dsl_check_known_fields(L, 1, fname, known);
   int has_s = dsl_has_field(L, 1, "sigma"), has_f = dsl_has_field(L, 1, "fraction_of_full_scale");
-  if (has_s == has_f)
-    dsl_error(L, fname, "give exactly one of 'sigma' (in the measured quantity's units) or 'fraction_of_full_scale'");
-  double sigma = dsl_get_number(L, 1, fname, "sigma", 0, DSL_NONNEGATIVE, NULL);
+  int has_px = dsl_has_field(L, 1, "px");
+  if (has_s + has_f + has_px != 1)
+    dsl_error(L, fname,
+              "give exactly one of 'sigma' (in the measured quantity's units), 'px' (pixels) or 'fraction_of_full_scale'");
+  double sigma = has_px ? dsl_get_number(L, 1, fname, "px", 0, DSL_NONNEGATIVE, NULL)
+                        : dsl_get_number(L, 1, fname, "sigma", 0, DSL_NONNEGATIVE, NULL);
   double frac = dsl_get_number_range(L, 1, fname, "fraction_of_full_scale", 0, DSL_NONNEGATIVE, NULL, 0, 1);
   double scale = dsl_get_number(L, 1, fname, "scale", 1, DSL_NONNEGATIVE, NULL);
   ds_noise_source *s = push_source(L, kind);

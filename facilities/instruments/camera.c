@@ -64,7 +64,7 @@ ds_status ds_camera_check(const ds_camera *c, ds_error *err) {
 
 size_t ds_camera_vst_layout(ds_camera cams[DS_CAMERAS_MAX]) {
   const double up[3] = { -1, 0, 0 }, origin[3] = { 0, 0, 0 };
-  const double f = 0.012, pitch = 5.5e-6, res = 2048, rate = 100, radius = 2.9, below = 2.4;
+  const double f = 0.012, pitch = 5.5e-6, res = 2048, rate = 100, radius = 2.9, below = 3.2;
   size_t n = 0;
   for (int k = 0; k < 7; k++) {
     double az = (360.0 * k / 7 + 10) * M_PI / 180;

@@ -69,10 +69,10 @@ ds_status ds_camera_check(const ds_camera *c, ds_error *err);
 /* The default layout of the Vertical Spin Tunnel's eight cameras in the
 ** tunnel frame T (X_T down, origin at the test-section centre; *assumed*,
 ** the paper gives only "eight cameras, seven see the nose pattern, one the
-** back shell"): seven cameras on the walls 2.4 m BELOW the test height (the
+** back shell"): seven cameras on the walls 3.2 m BELOW the test height (the
 ** nose of a falling capsule points down, +X_T), at radius 2.9 m (the
 ** 20-ft section is 3.05 m to the flats) and azimuths 360°·k/7 + 10°, aimed
-** at the origin; one camera 2.4 m ABOVE at azimuth 200°, radius 2.9 m,
+** at the origin; one camera 3.2 m ABOVE at azimuth 200°, radius 2.9 m,
 ** aimed at the origin, for the back shell. Optics: 12 mm lens, 5.5 µm
 ** pixels, 2048 × 2048 (half field of view 25°), 100 frames/s. Returns 8. */
 size_t ds_camera_vst_layout(ds_camera cams[DS_CAMERAS_MAX]);
