@@ -1,0 +1,629 @@
+/*
+** two_step.c — the two-step method (two_step.h): kinematic state
+** estimation by EKF + RTS smoother, then regression with bounds that carry
+** the state estimate's uncertainty.
+*/
+#include "two_step.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ff_kinematics.h"
+#include "kalman.h"
+#include "regression.h"
+#include "rng.h"
+#include "smooth.h"
+#include "units.h"
+
+void sid_two_step_defaults(sid_two_step_options *o) {
+  memset(o, 0, sizeof *o);
+  o->position_is_nose = -1;
+  for (int i = 0; i < 3; i++) o->gravity_direction[i] = o->wind_m_s[i] = o->cg_m[i] = NAN;
+  o->sigma_angle_rad = o->sigma_position_m = o->q_rot = o->q_trans = NAN;
+  o->samples = 40;
+  o->seed = 1;
+  o->mass_kg = o->diameter_m = o->density_kg_m3 = NAN;
+  for (int i = 0; i < 6; i++) o->inertia[i] = NAN;
+}
+
+/* ------------------------------------------------------------ inputs */
+
+/* SI value of one unit of a channel's label ("deg", "ft", "m", "ft/s", ...);
+** 0 when the label is not a unit of that kind. An empty label is SI. */
+static double label_si(const char *unit, const char *kind) {
+  if (!unit[0] || !strcmp(unit, "m") || !strcmp(unit, "rad") || !strcmp(unit, "m/s") || !strcmp(unit, "Pa")) return 1;
+  if (!strcmp(unit, "ft/s")) return 0.3048;
+  if (!strcmp(unit, "in")) return 0.0254;
+  double si = dsl_unit_si(unit);
+  (void)kind;
+  return si;
+}
+
+static ds_status channel_si(const ds_dataset *in, const char *name, const char *kind, double *out, ds_error *err) {
+  const ds_channel *c = ds_dataset_find(in, name);
+  if (!c) {
+    ds_dataset_values(in, name, err);
+    ds_error_prefix(err, "two-step: ");
+    return DS_ENOTFOUND;
+  }
+  double s = label_si(c->unit, kind);
+  if (!(s > 0)) return ds_fail(err, DS_EINVAL, "two-step: channel '%s' has unit '%s', which is not %s", name, c->unit, kind);
+  for (size_t k = 0; k < in->nsamples; k++) {
+    if (!isfinite(c->values[k]))
+      return ds_fail(err, DS_EINVAL, "two-step: channel '%s' sample %zu is not finite (the smoother takes NaN "
+                     "dropouts only through the C API's missing values)", name, k + 1);
+    out[k] = s * c->values[k];
+  }
+  return DS_OK;
+}
+
+static ds_status meta_or(const ds_dataset *in, double option, const char *key, double *v, ds_error *err) {
+  if (isfinite(option)) {
+    *v = option;
+    return DS_OK;
+  }
+  if (ds_dataset_get_number(in, key, v) && isfinite(*v)) return DS_OK;
+  return ds_fail(err, DS_ENOTFOUND, "two-step: the record has no metadata '%s' (give it as an option)", key);
+}
+
+/* ------------------------------------------------- rotational model */
+
+typedef struct rot_model {
+  int sequence;
+  double q;            /* jerk density */
+} rot_model;
+
+/* Angle rates of the sequence from body rates; nonzero at the singularity. */
+static int angle_rates(int seq, const double *ang, const double *w, double *d) {
+  if (seq == 123) {
+    if (fabs(cos(ang[1])) < 1e-6) return -1;
+    sid_ff_angle_rates123(ang[1], ang[2], w, d);
+    return 0;
+  }
+  double sf = sin(ang[0]), cf = cos(ang[0]), ct = cos(ang[1]), tt = tan(ang[1]);
+  if (fabs(ct) < 1e-6) return -1;
+  d[0] = w[0] + (w[1] * sf + w[2] * cf) * tt;
+  d[1] = w[1] * cf - w[2] * sf;
+  d[2] = (w[1] * sf + w[2] * cf) / ct;
+  return 0;
+}
+
+typedef struct rot_step {
+  const rot_model *m;
+  double dt;
+} rot_step;
+
+/* One step: ω̇ constant, ω linear in time, the angles by one RK4 step. */
+static int rot_advance(void *u, const double *x, double *y) {
+  const rot_step *s = u;
+  const int seq = s->m->sequence;
+  const double dt = s->dt;
+  double k[4][3], a[3], w[3];
+  for (int st = 0; st < 4; st++) {
+    double tau = st == 0 ? 0 : st == 3 ? dt : dt / 2;
+    for (int i = 0; i < 3; i++) {
+      const double *prev = st ? k[st - 1] : NULL;
+      double h = st == 0 ? 0 : st == 3 ? dt : dt / 2;
+      a[i] = x[i] + (prev ? h * prev[i] : 0);
+      w[i] = x[3 + i] + tau * x[6 + i];
+    }
+    if (angle_rates(seq, a, w, k[st])) return -1;
+  }
+  for (int i = 0; i < 3; i++) {
+    y[i] = x[i] + dt / 6 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+    y[3 + i] = x[3 + i] + dt * x[6 + i];
+    y[6 + i] = x[6 + i];
+  }
+  return 0;
+}
+
+static int rot_propagate(void *u, double t, double dt, const double *x, double *xn, double *F) {
+  (void)t;
+  rot_step s = { u, dt };
+  if (rot_advance(&s, x, xn)) return -1;
+  return sid_kf_numeric_jacobian(rot_advance, &s, 9, 9, x, F);
+}
+
+static int first3_measure(void *u, double t, const double *x, double *z, double *H) {
+  (void)u, (void)t;
+  memset(H, 0, 3 * 9 * sizeof *H);
+  for (int i = 0; i < 3; i++) z[i] = x[i], H[i * 9 + i] = 1;
+  return 0;
+}
+
+/* White jerk of density q on each axis's (value, rate, acceleration)
+** triple at indices i, 3+i, 6+i: the exact constant-acceleration
+** discretisation (for the angles an approximation: their rates are the
+** body rates only to first order). */
+static void triple_Q(double q, double dt, double *Q) {
+  memset(Q, 0, 81 * sizeof *Q);
+  double d2 = dt * dt, d3 = d2 * dt, d4 = d3 * dt, d5 = d4 * dt;
+  double m[3][3] = { { d5 / 20, d4 / 8, d3 / 6 }, { d4 / 8, d3 / 3, d2 / 2 }, { d3 / 6, d2 / 2, dt } };
+  for (int i = 0; i < 3; i++)
+    for (int a = 0; a < 3; a++)
+      for (int b = 0; b < 3; b++) Q[(3 * a + i) * 9 + 3 * b + i] = q * m[a][b];
+}
+
+static void rot_Q(void *u, double dt, double *Q) { triple_Q(((rot_model *)u)->q, dt, Q); }
+
+/* --------------------------------------------- translational model */
+
+typedef struct trans_model {
+  double q;
+} trans_model;
+
+static int trans_propagate(void *u, double t, double dt, const double *x, double *xn, double *F) {
+  (void)u, (void)t;
+  memset(F, 0, 81 * sizeof *F);
+  for (int i = 0; i < 9; i++) F[i * 9 + i] = 1;
+  for (int i = 0; i < 3; i++) {
+    F[i * 9 + 3 + i] = dt, F[i * 9 + 6 + i] = dt * dt / 2;
+    F[(3 + i) * 9 + 6 + i] = dt;
+  }
+  for (int i = 0; i < 9; i++) {
+    double s = 0;
+    for (int j = 0; j < 9; j++) s += F[i * 9 + j] * x[j];
+    xn[i] = s;
+  }
+  return 0;
+}
+
+static void trans_Q(void *u, double dt, double *Q) { triple_Q(((trans_model *)u)->q, dt, Q); }
+
+/* ------------------------------------------------------- step 1 core */
+
+typedef struct inputs {
+  size_t n;
+  const double *t;
+  double *z_rot, *z_trans;        /* n×3 each, SI */
+  double *V;                      /* measured airspeed, or NULL */
+  double *known[3];               /* known moments, or NULL */
+  int sequence, nose;
+  double g_dir[3], wind[3], g;
+  double m, I[3][3], cg[3], d, S, rho;
+  char angle_name[3][DS_NAME_MAX];
+} inputs;
+
+static void inputs_free(inputs *in) {
+  free(in->z_rot);
+  free(in->z_trans);
+  free(in->V);
+  for (int i = 0; i < 3; i++) free(in->known[i]);
+}
+
+static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o, inputs *in, ds_error *err) {
+  memset(in, 0, sizeof *in);
+  size_t n = ds->nsamples;
+  in->n = n;
+  in->t = ds_dataset_values(ds, "t", err);
+  if (!in->t) return DS_ENOTFOUND;
+  if (n < 16) return ds_fail(err, DS_EINVAL, "two-step: %zu samples (at least 16)", n);
+  int vst = ds_dataset_find(ds, "RX") != NULL;
+  const char *ang[3], *pos[3];
+  for (int i = 0; i < 3; i++) {
+    static const char *const a123[3] = { "RX", "RY", "RZ" }, *const a321[3] = { "phi", "theta", "psi" };
+    static const char *const p_vst[3] = { "TX", "TY", "TZ" }, *const p_cg[3] = { "x", "y", "z" };
+    ang[i] = o->angles[i] ? o->angles[i] : vst ? a123[i] : a321[i];
+    pos[i] = o->positions[i] ? o->positions[i] : ds_dataset_find(ds, "TX") ? p_vst[i] : p_cg[i];
+    snprintf(in->angle_name[i], sizeof in->angle_name[i], "%s", ang[i]);
+  }
+  in->sequence = o->sequence ? o->sequence : (o->angles[0] ? 321 : vst ? 123 : 321);
+  if (in->sequence != 123 && in->sequence != 321)
+    return ds_fail(err, DS_EINVAL, "two-step: sequence must be 123 or 321 (got %d)", in->sequence);
+  in->nose = o->position_is_nose >= 0 ? o->position_is_nose : !strcmp(pos[0], "TX");
+  in->z_rot = malloc(3 * n * sizeof(double));
+  in->z_trans = malloc(3 * n * sizeof(double));
+  double *col = malloc(n * sizeof(double));
+  ds_status st = DS_OK;
+  if (!in->z_rot || !in->z_trans || !col) {
+    st = ds_fail(err, DS_ENOMEM, "two-step: out of memory for %zu samples", n);
+    goto done;
+  }
+  for (int i = 0; i < 3; i++) {
+    if ((st = channel_si(ds, ang[i], "an angle (deg or rad)", col, err))) goto done;
+    for (size_t k = 0; k < n; k++) {
+      if (k && fabs(col[k] - col[k - 1]) > M_PI) {
+        st = ds_fail(err, DS_EINVAL, "two-step: channel '%s' jumps by %.4g deg between samples %zu and %zu (an angle "
+                     "wrapping at ±180 deg is not unwrapped)", ang[i], (col[k] - col[k - 1]) * 180 / M_PI, k, k + 1);
+        goto done;
+      }
+      in->z_rot[3 * k + i] = col[k];
+    }
+    if ((st = channel_si(ds, pos[i], "a length (m, ft, inch, mm, cm)", col, err))) goto done;
+    for (size_t k = 0; k < n; k++) in->z_trans[3 * k + i] = col[k];
+  }
+  for (int i = 0; i < 3; i++) {
+    if (!o->known_moments[i]) continue;
+    if (!(in->known[i] = malloc(n * sizeof(double)))) {
+      st = ds_fail(err, DS_ENOMEM, "two-step: out of memory");
+      goto done;
+    }
+    if ((st = channel_si(ds, o->known_moments[i], "a moment (N m)", in->known[i], err))) goto done;
+  }
+  /* Air: a V channel is the free stream along −X (the VST's upward flow). */
+  int have_wind = isfinite(o->wind_m_s[0]) && isfinite(o->wind_m_s[1]) && isfinite(o->wind_m_s[2]);
+  for (int i = 0; i < 3; i++) in->wind[i] = have_wind ? o->wind_m_s[i] : 0;
+  if (!have_wind && vst && ds_dataset_find(ds, "V")) {
+    if (!(in->V = malloc(n * sizeof(double)))) {
+      st = ds_fail(err, DS_ENOMEM, "two-step: out of memory");
+      goto done;
+    }
+    if ((st = channel_si(ds, "V", "a speed (ft/s, fps, m/s)", in->V, err))) goto done;
+  }
+  int have_g = isfinite(o->gravity_direction[0]) && isfinite(o->gravity_direction[1]) && isfinite(o->gravity_direction[2]);
+  for (int i = 0; i < 3; i++) in->g_dir[i] = have_g ? o->gravity_direction[i] : (in->sequence == 123 ? i == 0 : i == 2);
+  double gn = sqrt(in->g_dir[0] * in->g_dir[0] + in->g_dir[1] * in->g_dir[1] + in->g_dir[2] * in->g_dir[2]);
+  if (!(gn > 0)) {
+    st = ds_fail(err, DS_EINVAL, "two-step: gravity_direction must not be zero");
+    goto done;
+  }
+  for (int i = 0; i < 3; i++) in->g_dir[i] /= gn;
+  if (!ds_dataset_get_number(ds, "gravity", &in->g)) in->g = 9.80665;
+  static const char *const ikeys[6] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz" };
+  static const char *const cgkeys[3] = { "cg_x", "cg_y", "cg_z" };
+  double Iv[6];
+  if ((st = meta_or(ds, o->mass_kg, "mass", &in->m, err)) || (st = meta_or(ds, o->diameter_m, "diameter", &in->d, err)))
+    goto done;
+  for (int i = 0; i < 6; i++)
+    if ((st = meta_or(ds, o->inertia[i], ikeys[i], &Iv[i], err))) goto done;
+  for (int i = 0; i < 3; i++)
+    if ((st = meta_or(ds, o->cg_m[i], cgkeys[i], &in->cg[i], err))) goto done;
+  if ((st = meta_or(ds, o->density_kg_m3, "density", &in->rho, err))) goto done;
+  double I[3][3] = { { Iv[0], Iv[3], Iv[4] }, { Iv[3], Iv[1], Iv[5] }, { Iv[4], Iv[5], Iv[2] } };
+  memcpy(in->I, I, sizeof I);
+  in->S = M_PI * in->d * in->d / 4;
+  if (!(in->m > 0 && in->d > 0 && in->rho > 0 && Iv[0] > 0 && Iv[1] > 0 && Iv[2] > 0))
+    st = ds_fail(err, DS_EINVAL, "two-step: mass, diameter, density and the principal inertias must be positive");
+done:
+  free(col);
+  if (st != DS_OK) inputs_free(in);
+  return st;
+}
+
+/* Noise level of each measured column from its spectrum (smooth.h). */
+static ds_status noise_levels(const inputs *in, const double *z, double out[3], ds_error *err) {
+  double *col = malloc(in->n * sizeof(double));
+  if (!col) return ds_fail(err, DS_ENOMEM, "two-step: out of memory");
+  double dt = (in->t[in->n - 1] - in->t[0]) / (double)(in->n - 1);
+  sid_smooth_options so;
+  sid_smooth_defaults(&so);
+  ds_status st = DS_OK;
+  for (int i = 0; i < 3 && st == DS_OK; i++) {
+    for (size_t k = 0; k < in->n; k++) col[k] = z[3 * k + i];
+    sid_smooth_result r;
+    st = sid_smooth(col, in->n, dt, &so, NULL, NULL, NULL, &r, err);
+    /* A noise-free channel still needs a positive variance for the filter:
+    ** the rounding of the record's printed digits. */
+    out[i] = st == DS_OK ? fmax(r.noise_std, 1e-9 * (fabs(col[0]) + 1e-6)) : NAN;
+  }
+  free(col);
+  return st;
+}
+
+/* Runs a smoother at jerk density q; returns the log-likelihood. */
+typedef struct smooth_job {
+  sid_kf_model *m;
+  double *q;                 /* the model's q, set before each run */
+  const inputs *in;
+  const double *z, *R, *m0, *P0;
+} smooth_job;
+
+static ds_status run_at(const smooth_job *j, double q, sid_kf_result *res, ds_error *err) {
+  *j->q = q;
+  return sid_kf_smooth(j->m, j->in->n, j->in->t, j->z, j->R, j->m0, j->P0, res, err);
+}
+
+/* Maximum-likelihood jerk density: a scan in log10 q, then golden section. */
+static ds_status tune_q(const smooth_job *j, double *q_best, ds_error *err) {
+  double best = -INFINITY, lq_best = 0;
+  for (double lq = -4; lq <= 10.01; lq += 1) {
+    sid_kf_result r;
+    ds_error e2;
+    if (run_at(j, pow(10, lq), &r, &e2) != DS_OK) continue;
+    if (r.log_likelihood > best) best = r.log_likelihood, lq_best = lq;
+    sid_kf_result_free(&r);
+  }
+  if (!isfinite(best)) return ds_fail(err, DS_ESOLVER, "two-step: no process-noise level gave a usable Kalman smoother");
+  double a = lq_best - 1, b = lq_best + 1, gr = (sqrt(5) - 1) / 2;
+  double c = b - gr * (b - a), d = a + gr * (b - a), fc, fd;
+  sid_kf_result r;
+  ds_status st;
+  if ((st = run_at(j, pow(10, c), &r, err))) return st;
+  fc = r.log_likelihood, sid_kf_result_free(&r);
+  if ((st = run_at(j, pow(10, d), &r, err))) return st;
+  fd = r.log_likelihood, sid_kf_result_free(&r);
+  for (int it = 0; it < 12; it++) {
+    if (fc > fd) {
+      b = d, d = c, fd = fc, c = b - gr * (b - a);
+      if ((st = run_at(j, pow(10, c), &r, err))) return st;
+      fc = r.log_likelihood, sid_kf_result_free(&r);
+    } else {
+      a = c, c = d, fc = fd, d = a + gr * (b - a);
+      if ((st = run_at(j, pow(10, d), &r, err))) return st;
+      fd = r.log_likelihood, sid_kf_result_free(&r);
+    }
+  }
+  *q_best = pow(10, fc > fd ? c : d);
+  return DS_OK;
+}
+
+/* Channels of the step-1 data set, in order. */
+enum {
+  C_T, C_A0, C_A1, C_A2, C_P, C_Q, C_R, C_PD, C_QD, C_RD, C_U, C_V, C_W, C_VA, C_ALPHA, C_BETA, C_PH, C_QH, C_RH,
+  C_QBAR, C_L, C_M, C_N, C_X, C_Y, C_Z, C_CL, C_CM, C_CN, C_CX, C_CY, C_CZ, C_SP, C_SQ, C_SR, C_SPD, C_SQD, C_SRD,
+  C_COUNT
+};
+static const char *const out_names[C_COUNT] = {
+  "t", NULL, NULL, NULL, "p", "q", "r", "pdot", "qdot", "rdot", "u", "v", "w", "V", "alpha", "beta", "phat", "qhat",
+  "rhat", "qbar", "L", "M", "N", "X", "Y", "Z", "Cl", "Cm", "Cn", "CX", "CY", "CZ", "sigma_p", "sigma_q", "sigma_r",
+  "sigma_pdot", "sigma_qdot", "sigma_rdot"
+};
+static const char *const out_units[C_COUNT] = {
+  "s", "rad", "rad", "rad", "rad/s", "rad/s", "rad/s", "rad/s^2", "rad/s^2", "rad/s^2", "m/s", "m/s", "m/s", "m/s",
+  "rad", "rad", "", "", "", "Pa", "N m", "N m", "N m", "N", "N", "N", "", "", "", "", "", "", "rad/s", "rad/s", "rad/s",
+  "rad/s^2", "rad/s^2", "rad/s^2"
+};
+
+/* Coefficient histories from rotational and translational state
+** trajectories xr, xt (n×9) into the channel arrays ch. */
+static ds_status compose(const inputs *in, const double *xr, const double *xt, double *const *ch, ds_error *err) {
+  for (size_t k = 0; k < in->n; k++) {
+    const double *a = xr + 9 * k, *w = a + 3, *wd = a + 6, *p = xt + 9 * k, *v = p + 3, *acc = p + 6;
+    double C[3][3];   /* C_bT */
+    if (in->sequence == 123)
+      sid_ff_dcm123(a[0], a[1], a[2], C);
+    else
+      sid_ff_dcm321(a[0], a[1], a[2], C);
+    /* CG velocity and acceleration in the frame: the tracked point's plus
+    ** the rigid-body terms of the CG offset r (C_Tb r_cg). */
+    double r[3] = { 0, 0, 0 }, wT[3], wdT[3];
+    for (int i = 0; i < 3; i++) {
+      wT[i] = C[0][i] * w[0] + C[1][i] * w[1] + C[2][i] * w[2];
+      wdT[i] = C[0][i] * wd[0] + C[1][i] * wd[1] + C[2][i] * wd[2];
+      if (in->nose) r[i] = C[0][i] * in->cg[0] + C[1][i] * in->cg[1] + C[2][i] * in->cg[2];
+    }
+    double wxr[3] = { wT[1] * r[2] - wT[2] * r[1], wT[2] * r[0] - wT[0] * r[2], wT[0] * r[1] - wT[1] * r[0] };
+    double wdxr[3] = { wdT[1] * r[2] - wdT[2] * r[1], wdT[2] * r[0] - wdT[0] * r[2], wdT[0] * r[1] - wdT[1] * r[0] };
+    double wwr[3] = { wT[1] * wxr[2] - wT[2] * wxr[1], wT[2] * wxr[0] - wT[0] * wxr[2], wT[0] * wxr[1] - wT[1] * wxr[0] };
+    double vcg[3], acg[3], air[3];
+    for (int i = 0; i < 3; i++) {
+      vcg[i] = v[i] + wxr[i];
+      acg[i] = acc[i] + wdxr[i] + wwr[i];
+      double wind = in->V ? (i == 0 ? -in->V[k] : 0) : in->wind[i];
+      air[i] = vcg[i] - wind;
+    }
+    double ub[3], fb[3];
+    for (int i = 0; i < 3; i++) {
+      ub[i] = C[i][0] * air[0] + C[i][1] * air[1] + C[i][2] * air[2];
+      double spec = 0;   /* m (a_cg − g ĝ) in body axes */
+      for (int j = 0; j < 3; j++) spec += C[i][j] * (acg[j] - in->g * in->g_dir[j]);
+      fb[i] = in->m * spec;
+    }
+    double Va = sqrt(ub[0] * ub[0] + ub[1] * ub[1] + ub[2] * ub[2]);
+    if (!(Va > 0)) return ds_fail(err, DS_ERANGE, "two-step: zero airspeed at t = %g s: no coefficients", in->t[k]);
+    double Iw[3], Iwd[3];
+    for (int i = 0; i < 3; i++) {
+      Iw[i] = in->I[i][0] * w[0] + in->I[i][1] * w[1] + in->I[i][2] * w[2];
+      Iwd[i] = in->I[i][0] * wd[0] + in->I[i][1] * wd[1] + in->I[i][2] * wd[2];
+    }
+    double M[3] = { Iwd[0] + w[1] * Iw[2] - w[2] * Iw[1], Iwd[1] + w[2] * Iw[0] - w[0] * Iw[2],
+                    Iwd[2] + w[0] * Iw[1] - w[1] * Iw[0] };
+    for (int i = 0; i < 3; i++)
+      if (in->known[i]) M[i] -= in->known[i][k];
+    double qbar = 0.5 * in->rho * Va * Va, qs = qbar * in->S, half = in->d / (2 * Va);
+    ch[C_T][k] = in->t[k];
+    for (int i = 0; i < 3; i++) {
+      ch[C_A0 + i][k] = a[i], ch[C_P + i][k] = w[i], ch[C_PD + i][k] = wd[i], ch[C_U + i][k] = ub[i];
+      ch[C_PH + i][k] = w[i] * half, ch[C_L + i][k] = M[i], ch[C_X + i][k] = fb[i];
+      ch[C_CL + i][k] = M[i] / (qs * in->d), ch[C_CX + i][k] = fb[i] / qs;
+    }
+    ch[C_VA][k] = Va, ch[C_QBAR][k] = qbar;
+    ch[C_ALPHA][k] = atan2(ub[2], ub[0]);
+    ch[C_BETA][k] = asin(ub[1] / Va);
+  }
+  return DS_OK;
+}
+
+typedef struct step1 {
+  inputs in;
+  sid_kf_result rot, trans;
+  sid_two_step_info info;
+} step1;
+
+static void step1_free(step1 *s) {
+  inputs_free(&s->in);
+  sid_kf_result_free(&s->rot);
+  sid_kf_result_free(&s->trans);
+}
+
+static ds_status run_step1(const ds_dataset *ds, const sid_two_step_options *o, step1 *s, ds_error *err) {
+  memset(s, 0, sizeof *s);
+  ds_status st = read_inputs(ds, o, &s->in, err);
+  if (st) return st;
+  const inputs *in = &s->in;
+  const size_t n = in->n;
+  double sa[3], sp[3];
+  if (isfinite(o->sigma_angle_rad)) sa[0] = sa[1] = sa[2] = o->sigma_angle_rad;
+  else if ((st = noise_levels(in, in->z_rot, sa, err))) goto fail;
+  if (isfinite(o->sigma_position_m)) sp[0] = sp[1] = sp[2] = o->sigma_position_m;
+  else if ((st = noise_levels(in, in->z_trans, sp, err))) goto fail;
+  double Rr[9] = { 0 }, Rt[9] = { 0 };
+  for (int i = 0; i < 3; i++) Rr[4 * i] = sa[i] * sa[i], Rt[4 * i] = sp[i] * sp[i];
+  /* Priors: the first sample, rates from the first few samples, wide. */
+  double dt = (in->t[n - 1] - in->t[0]) / (double)(n - 1);
+  double m0r[9] = { 0 }, m0t[9] = { 0 }, P0r[81] = { 0 }, P0t[81] = { 0 };
+  for (int i = 0; i < 3; i++) {
+    m0r[i] = in->z_rot[i], m0t[i] = in->z_trans[i];
+    m0t[3 + i] = (in->z_trans[3 * 4 + i] - in->z_trans[i]) / (in->t[4] - in->t[0]);
+    P0r[i * 10] = 100 * Rr[4 * i] + 1e-12, P0t[i * 10] = 100 * Rt[4 * i] + 1e-12;
+    P0r[(3 + i) * 10] = 100.0, P0r[(6 + i) * 10] = 1e4;    /* rad/s, rad/s² */
+    P0t[(3 + i) * 10] = 100.0, P0t[(6 + i) * 10] = 1e4;    /* m/s, m/s² */
+  }
+  (void)dt;
+  /* The body rates at the start from the angle rates of the first samples. */
+  {
+    double d[3], w[3];
+    for (int i = 0; i < 3; i++) d[i] = (in->z_rot[3 * 4 + i] - in->z_rot[i]) / (in->t[4] - in->t[0]);
+    if (in->sequence == 123)
+      sid_ff_rates123(m0r[1], m0r[2], d, w);
+    else {
+      double sf = sin(m0r[0]), cf = cos(m0r[0]), st0 = sin(m0r[1]), ct = cos(m0r[1]);
+      w[0] = d[0] - st0 * d[2], w[1] = cf * d[1] + sf * ct * d[2], w[2] = -sf * d[1] + cf * ct * d[2];
+    }
+    for (int i = 0; i < 3; i++) m0r[3 + i] = w[i];
+  }
+  rot_model rm = { in->sequence, 1 };
+  trans_model tm = { 1 };
+  sid_kf_model mr = { 9, 3, rot_propagate, first3_measure, rot_Q, &rm };
+  sid_kf_model mt = { 9, 3, trans_propagate, first3_measure, trans_Q, &tm };
+  smooth_job jr = { &mr, &rm.q, in, in->z_rot, Rr, m0r, P0r }, jt = { &mt, &tm.q, in, in->z_trans, Rt, m0t, P0t };
+  double qr = o->q_rot, qt = o->q_trans;
+  if (!isfinite(qr) && (st = tune_q(&jr, &qr, err))) goto fail;
+  if (!isfinite(qt) && (st = tune_q(&jt, &qt, err))) goto fail;
+  if ((st = run_at(&jr, qr, &s->rot, err)) || (st = run_at(&jt, qt, &s->trans, err))) goto fail;
+  s->info.q_rot = qr, s->info.q_trans = qt, s->info.sequence = in->sequence;
+  s->info.nis_rot = s->rot.nis_mean, s->info.nis_trans = s->trans.nis_mean;
+  memcpy(s->info.sigma_angle_rad, sa, sizeof sa);
+  memcpy(s->info.sigma_position_m, sp, sizeof sp);
+  return DS_OK;
+fail:
+  step1_free(s);
+  return st;
+}
+
+/* A new data set with the step-1 channels of trajectories xr, xt. */
+static ds_status states_dataset(const ds_dataset *src, const step1 *s, const double *xr, const double *xt, int with_sigma,
+                                ds_dataset **out, ds_error *err) {
+  const size_t n = s->in.n;
+  ds_dataset *ds = ds_dataset_new(n);
+  if (!ds) return ds_fail(err, DS_ENOMEM, "two-step: out of memory");
+  double *ch[C_COUNT];
+  ds_status st = DS_OK;
+  size_t nch = with_sigma ? C_COUNT : C_SP;
+  for (size_t c = 0; c < nch; c++) {
+    char name[DS_NAME_MAX];
+    if (!out_names[c]) snprintf(name, sizeof name, "%s_s", s->in.angle_name[c - C_A0]);
+    else snprintf(name, sizeof name, "%s", out_names[c]);
+    if (!(ch[c] = ds_dataset_add_unset(ds, name, out_units[c], err))) {
+      st = DS_ENOMEM;
+      goto fail;
+    }
+  }
+  if ((st = compose(&s->in, xr, xt, ch, err))) goto fail;
+  if (with_sigma)
+    for (size_t k = 0; k < n; k++)
+      for (int i = 0; i < 3; i++) {
+        ch[C_SP + i][k] = sqrt(s->rot.P_smoothed[81 * k + 10 * (3 + i)]);
+        ch[C_SPD + i][k] = sqrt(s->rot.P_smoothed[81 * k + 10 * (6 + i)]);
+      }
+  for (size_t i = 0; src && i < src->nmeta; i++) {
+    const ds_meta *mt = &src->meta[i];
+    st = mt->text ? ds_dataset_set_text(ds, mt->key, mt->text) : ds_dataset_set_number(ds, mt->key, mt->number);
+    if (st) {
+      ds_fail(err, st, "two-step: out of memory copying the record's metadata");
+      goto fail;
+    }
+  }
+  ds_dataset_set_text(ds, "reduction", "two_step");
+  *out = ds;
+  return DS_OK;
+fail:
+  ds_dataset_free(ds);
+  return st;
+}
+
+ds_status sid_two_step_states(const ds_dataset *in, const sid_two_step_options *o, ds_dataset **states,
+                              sid_two_step_info *info, ds_error *err) {
+  step1 s;
+  ds_status st = run_step1(in, o, &s, err);
+  if (st) return st;
+  st = states_dataset(in, &s, s.rot.x_smoothed, s.trans.x_smoothed, 1, states, err);
+  if (st == DS_OK && info) *info = s.info;
+  if (st == DS_OK) {
+    ds_dataset_set_number(*states, "two_step.q_rot", s.info.q_rot);
+    ds_dataset_set_number(*states, "two_step.q_trans", s.info.q_trans);
+    ds_dataset_set_number(*states, "two_step.nis_rot", s.info.nis_rot);
+    ds_dataset_set_number(*states, "two_step.nis_trans", s.info.nis_trans);
+  }
+  step1_free(&s);
+  return st;
+}
+
+static double rng_normal(void *r) { return ds_rng_normal((ds_rng *)r); }
+
+ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_step_options *o, sid_estimate *e,
+                       ds_dataset **states, sid_two_step_info *info, ds_error *err) {
+  step1 s;
+  ds_status st = run_step1(in, o, &s, err);
+  if (st) return st;
+  ds_dataset *smoothed = NULL, *draw_ds = NULL;
+  double *xr = NULL, *xt = NULL, *draws = NULL;
+  sid_regression_options ro;
+  sid_regression_defaults(&ro);
+  if ((st = states_dataset(in, &s, s.rot.x_smoothed, s.trans.x_smoothed, 1, &smoothed, err))) goto done;
+  const ds_dataset *runs[1] = { smoothed };
+  sid_estimate_init(e, "two_step");
+  if ((st = sid_regression(runs, 1, formula, &ro, e, err))) goto done;
+  snprintf(e->method, sizeof e->method, "two_step");
+  /* Step-1 bounds: the regression repeated on trajectories drawn from
+  ** the smoother's posterior. */
+  size_t K = o->samples, p = e->nparams, n = s.in.n;
+  if (K >= 2) {
+    xr = malloc(9 * n * sizeof(double)), xt = malloc(9 * n * sizeof(double));
+    draws = malloc(K * p * sizeof(double));
+    if (!xr || !xt || !draws) {
+      st = ds_fail(err, DS_ENOMEM, "two-step: out of memory for the posterior draws");
+      goto done;
+    }
+    ds_rng rng;
+    ds_rng_init_named(&rng, o->seed, 0, "two_step");
+    for (size_t d = 0; d < K; d++) {
+      if ((st = sid_kf_sample(&s.rot, rng_normal, &rng, xr, err)) || (st = sid_kf_sample(&s.trans, rng_normal, &rng, xt, err)))
+        goto done;
+      if ((st = states_dataset(NULL, &s, xr, xt, 0, &draw_ds, err))) goto done;
+      sid_estimate ed;
+      sid_regression_options rq = ro;
+      rq.colored_bounds = 0;
+      const ds_dataset *dr[1] = { draw_ds };
+      sid_estimate_init(&ed, "two_step_draw");
+      st = sid_regression(dr, 1, formula, &rq, &ed, err);
+      ds_dataset_free(draw_ds);
+      draw_ds = NULL;
+      if (st) {
+        sid_estimate_clear(&ed);
+        ds_error_prefix(err, "two-step posterior draw: ");
+        goto done;
+      }
+      for (size_t j = 0; j < p; j++) draws[d * p + j] = ed.param[j].value;
+      sid_estimate_clear(&ed);
+    }
+    for (size_t j = 0; j < p; j++) {
+      double m = 0, v = 0;
+      for (size_t d = 0; d < K; d++) m += draws[d * p + j];
+      m /= (double)K;
+      for (size_t d = 0; d < K; d++) v += (draws[d * p + j] - m) * (draws[d * p + j] - m);
+      double s1 = sqrt(v / (double)(K - 1));
+      sid_param *pp = &e->param[j];
+      pp->std_error = sqrt(pp->std_error * pp->std_error + s1 * s1);
+      if (isfinite(pp->std_error_colored)) pp->std_error_colored = sqrt(pp->std_error_colored * pp->std_error_colored + s1 * s1);
+    }
+  }
+  sid_estimate_set_truth(e, in);
+  snprintf(e->message, sizeof e->message, "step 1: EKF+RTS, q_rot %.3g, q_trans %.3g, NIS %.3g/%.3g; %zu posterior draws",
+           s.info.q_rot, s.info.q_trans, s.info.nis_rot, s.info.nis_trans, K);
+  if (info) *info = s.info;
+  if (states) {
+    *states = smoothed;
+    smoothed = NULL;
+  }
+done:
+  ds_dataset_free(smoothed);
+  ds_dataset_free(draw_ds);
+  free(xr), free(xt), free(draws);
+  step1_free(&s);
+  if (st != DS_OK) sid_estimate_clear(e);
+  return st;
+}

@@ -1,0 +1,85 @@
+/*
+** two_step.h — the two-step method (estimation before modelling, after
+** Cox and after Klein & Morelli's "flight path reconstruction" + regression)
+** for free-flight and magnetically suspended records (VST, MSBS, or any
+** record with measured attitude angles and positions).
+**
+** Step 1, state estimation: an extended Kalman filter with a
+** Rauch–Tung–Striebel smoother (kalman.h) on two kinematic models —
+** rotational: [three attitude angles of the record's sequence, body rates
+** p q r, their derivatives], the angles driven by the rates through the
+** sequence's kinematics, the rate derivatives a random walk (white angular
+** jerk); translational: [position, velocity, acceleration] of the tracked
+** point in the record's frame, white jerk. Measurements: the angles and
+** the positions. The measurement noise is estimated from each channel's
+** spectrum (smooth.h) unless given, and each model's jerk density is the
+** maximum of the innovations' likelihood (a golden-section search in log q)
+** unless given. From the smoothed states: the CG's air-relative velocity
+** in body axes, α, β, V, p̂ q̂ r̂, q̄ = ½ ρ V², the total moment about the
+** CG M = I ω̇ + ω × I ω less any known (e.g. magnetic) moments, the
+** aerodynamic force m C_bT (a_cg − g ĝ), and their coefficients.
+**
+** Step 2, modelling: regression of a coefficient on the smoothed states
+** (regression.h). The bounds carry step 1's uncertainty: `samples`
+** trajectories are drawn from the smoother's posterior (both models),
+** each turned into coefficient histories and regressed; the scatter of
+** those estimates is the step-1 standard error. std_error is that scatter
+** combined (in quadrature) with the regression's own conventional bound;
+** std_error_colored combines it with the colour-corrected bound.
+**
+** Conventions: sequence 123 (a VST record's RX RY RZ, ff_kinematics.h) or
+** 321 (phi theta psi); gravity along +X of the record's frame for 123 (the
+** VST's tunnel frame) and +Z for 321 (earth axes) unless given. Angles are
+** not unwrapped: a record crossing ±180° in an angle is refused.
+*/
+#ifndef SID_TWO_STEP_H
+#define SID_TWO_STEP_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "dataset.h"
+#include "ds_status.h"
+#include "estimate.h"
+
+typedef struct sid_two_step_options {
+  const char *angles[3];        /* NULL: RX RY RZ when present (sequence 123), else phi theta psi (321) */
+  int sequence;                 /* 123 or 321; 0: 123 for RX.., 321 otherwise */
+  const char *positions[3];     /* NULL: TX TY TZ (the tracked nose) when present, else x y z (the CG) */
+  int position_is_nose;         /* -1 (default): 1 for TX TY TZ, 0 otherwise */
+  double gravity_direction[3];  /* NaN: +X for sequence 123, +Z for 321 */
+  double wind_m_s[3];           /* air velocity in the record's frame; NaN: for a VST record (RX RY RZ) −V
+                                ** along X from its V channel (the upward flow), else 0 */
+  const char *known_moments[3]; /* channels of non-aerodynamic moments (N m, body axes, about the CG), or NULL */
+  double sigma_angle_rad, sigma_position_m;   /* NaN: estimated per channel */
+  double q_rot, q_trans;        /* jerk densities (rad²/s⁵, m²/s⁵); NaN: maximum likelihood */
+  size_t samples;               /* posterior draws for the step-1 bounds (default 40; 0: none) */
+  uint64_t seed;                /* for the draws (Philox stream "two_step") */
+  double mass_kg, inertia[6], cg_m[3], diameter_m, density_kg_m3;   /* NaN: the record's metadata */
+} sid_two_step_options;
+
+void sid_two_step_defaults(sid_two_step_options *o);
+
+typedef struct sid_two_step_info {
+  double q_rot, q_trans;                 /* the jerk densities used */
+  double sigma_angle_rad[3], sigma_position_m[3];
+  double nis_rot, nis_trans;             /* mean normalised innovation squared (≈ 1 when the models fit) */
+  int sequence;
+} sid_two_step_info;
+
+/* Step 1: the smoothed states and coefficient histories as a new data set
+** (channels: t, the smoothed angles <name>_s, p q r pdot qdot rdot, u v w
+** (air-relative, CG, body axes), V alpha beta phat qhat rhat qbar,
+** L M N (aerodynamic moments, N m), X Y Z (aerodynamic force, N), Cl Cm Cn
+** CX CY CZ and sigma_p sigma_q sigma_r sigma_pdot sigma_qdot sigma_rdot
+** (the smoother's standard deviations); the input's metadata copied). */
+ds_status sid_two_step_states(const ds_dataset *in, const sid_two_step_options *o, ds_dataset **states,
+                              sid_two_step_info *info, ds_error *err);
+
+/* Steps 1 and 2: the regression `formula` ("Cn ~ 1 + beta + rhat") on the
+** smoothed states, with the step-1 bounds. *states (may be NULL) receives
+** the step-1 data set. */
+ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_step_options *o, sid_estimate *e,
+                       ds_dataset **states, sid_two_step_info *info, ds_error *err);
+
+#endif
