@@ -309,6 +309,62 @@ static ds_status linearise(const fo_setup *s, double *k, double *c, double *M0, 
   return DS_OK;
 }
 
+/* Refines y0 onto the periodic solution through t0 by shooting: the lightly
+** damped pitch mode (ζ ≈ 0.5 %) would otherwise carry any mismatch
+** (gravity's cos θ with an offset pivot, limits, the motor) as a free
+** oscillation at its own frequency through the whole record. Newton on
+** y(t0 + T) − y0 = 0, Jacobian by forward differences, without gusts (the
+** turbulence is switched on for the run itself). */
+static ds_status shoot_periodic(torque_ctx *c, double y0[3], double t0, const double scale[3],
+                                const ds_tdt_ode_opts *o, ds_error *err) {
+  const double *sgu = c->gu, *sgw = c->gw;
+  c->gu = c->gw = NULL;
+  double tT = t0 + 2 * M_PI / c->s->omega;
+  ds_status st = DS_OK;
+  for (int it = 0; it < 6; it++) {
+    double P[3], Pj[3], J[9], r[3];
+    if ((st = ds_tdt_ode_solve(torque_rhs, c, &c->err, 3, y0, t0, &tT, 1, o, P, err)) != DS_OK) break;
+    double res = 0;
+    for (int i = 0; i < 3; i++) r[i] = -(P[i] - y0[i]), res = fmax(res, fabs(r[i]) / scale[i]);
+    if (res < 1e-11) break;
+    for (int j = 0; j < 3; j++) {
+      double yp[3] = { y0[0], y0[1], y0[2] }, h = 1e-6 * scale[j];
+      yp[j] += h;
+      if ((st = ds_tdt_ode_solve(torque_rhs, c, &c->err, 3, yp, t0, &tT, 1, o, Pj, err)) != DS_OK) break;
+      for (int i = 0; i < 3; i++) J[i * 3 + j] = (Pj[i] - P[i]) / h - (i == j);
+    }
+    if (st != DS_OK) break;
+    if (ds_small_solve(J, r, 3, NULL) != DS_OK) break;   /* keep the start */
+    for (int i = 0; i < 3; i++) y0[i] += r[i];
+  }
+  c->gu = sgu, c->gw = sgw;
+  return st;
+}
+
+/* Mean and first-harmonic amplitude of θ over one period from y0 (gusts
+** off): the trapezoidal rule over a whole period of a smooth periodic
+** function converges spectrally, so 256 points give them to rounding. */
+static ds_status period_moments(torque_ctx *c, const double y0[3], double t0, const ds_tdt_ode_opts *o,
+                                double *mean, double *amplitude, ds_error *err) {
+  enum { NP = 256 };
+  double times[NP], ys[3 * NP];
+  const double T = 2 * M_PI / c->s->omega;
+  for (int k = 0; k < NP; k++) times[k] = t0 + T * (k + 1) / NP;   /* t0 + T ≡ t0 */
+  const double *sgu = c->gu, *sgw = c->gw;
+  c->gu = c->gw = NULL;
+  ds_status st = ds_tdt_ode_solve(torque_rhs, c, &c->err, 3, y0, t0, times, NP, o, ys, err);
+  c->gu = sgu, c->gw = sgw;
+  if (st != DS_OK) return st;
+  double m = 0, re = 0, im = 0;
+  for (int k = 0; k < NP; k++) {
+    double th = ys[3 * k], ph = c->s->omega * times[k];
+    m += th, re += th * cos(ph), im += th * sin(ph);
+  }
+  *mean = m / NP;
+  *amplitude = 2 * hypot(re, im) / NP;
+  return DS_OK;
+}
+
 static ds_status simulate_torque(const fo_setup *s, const double *ti, size_t nint, const double *gu,
                                  const double *gw, double *theta, double *q, double *qd, double *tau,
                                  ds_error *err) {
@@ -325,12 +381,17 @@ static ds_status simulate_torque(const fo_setup *s, const double *ti, size_t nin
   double w = s->omega;
   double complex D = k - c.IP * w * w + I * cd * w;     /* θ/τ = 1/D */
   double complex Gm = 1.0 / (1.0 + I * w * c.Tm);      /* motor lag */
-  c.tau0 = isnan(f->torque_mean) ? k * f->mean_alpha - M0 : f->torque_mean;
-  c.tauA = isnan(f->torque_amplitude) ? f->amplitude * cabs(D) / cabs(Gm) : f->torque_amplitude;
+  /* linearise() expands the pivot moment about the mean attitude α0:
+  ** M(θ) ≈ M0 − k (θ − α0), so the mean torque that holds α0 is −M0 (not
+  ** k α0 − M0, which is the expansion about θ = 0 and put the motion at
+  ** twice the requested mean angle). */
+  const int trim_mean = isnan(f->torque_mean), trim_amplitude = isnan(f->torque_amplitude);
+  c.tau0 = trim_mean ? -M0 : f->torque_mean;
+  c.tauA = trim_amplitude ? f->amplitude * cabs(D) / cabs(Gm) : f->torque_amplitude;
   c.tlim = isnan(f->torque_limit) ? 3 * (fabs(c.tau0) + fabs(c.tauA)) : f->torque_limit;
   /* Mean attitude the linear prediction gives for the mean torque. */
   double Theta_mean = f->mean_alpha;
-  if (k != 0) Theta_mean += (c.tau0 - (k * f->mean_alpha - M0)) / k;
+  if (k != 0) Theta_mean += (c.tau0 + M0) / k;
   double complex Th = c.tauA * Gm / D;
   c.rlim = isnan(f->rate_limit) ? 2 * cabs(Th) * w : f->rate_limit;
   /* Start on the linear periodic solution at the first internal time:
@@ -338,33 +399,40 @@ static ds_status simulate_torque(const fo_setup *s, const double *ti, size_t nin
   double complex e = cexp(I * w * ti[0]);
   double y0[3] = { Theta_mean + cimag(Th * e), cimag(I * w * Th * e), c.tau0 + cimag(c.tauA * Gm * e) };
   ds_tdt_ode_opts o = { 0, 1e-10, 1e-12, 0 };
-  /* Refine the start onto the true periodic solution by shooting: the
-  ** lightly damped pitch mode (ζ ≈ 0.5 %) would otherwise carry any
-  ** mismatch (gravity's cos θ with an offset pivot, limits, the motor) as a
-  ** free oscillation at its own frequency through the whole record. Newton
-  ** on y(t0 + T) − y0 = 0, Jacobian by forward differences, without gusts
-  ** (the turbulence is then switched on for the run itself). */
-  {
-    const double *sgu = c.gu, *sgw = c.gw;
-    c.gu = c.gw = NULL;
-    double T = 2 * M_PI / w, tT = ti[0] + T;
-    double scale[3] = { fmax(cabs(Th), 1e-3), fmax(cabs(Th) * w, 1e-3), fmax(fabs(c.tauA) + fabs(c.tau0), 1e-6) };
-    for (int it = 0; it < 6; it++) {
-      double P[3], Pj[3], J[9], r[3];
-      if ((st = ds_tdt_ode_solve(torque_rhs, &c, &c.err, 3, y0, ti[0], &tT, 1, &o, P, err)) != DS_OK) return st;
-      double res = 0;
-      for (int i = 0; i < 3; i++) r[i] = -(P[i] - y0[i]), res = fmax(res, fabs(r[i]) / scale[i]);
-      if (res < 1e-11) break;
-      for (int j = 0; j < 3; j++) {
-        double yp[3] = { y0[0], y0[1], y0[2] }, h = 1e-6 * scale[j];
-        yp[j] += h;
-        if ((st = ds_tdt_ode_solve(torque_rhs, &c, &c.err, 3, yp, ti[0], &tT, 1, &o, Pj, err)) != DS_OK) return st;
-        for (int i = 0; i < 3; i++) J[i * 3 + j] = (Pj[i] - P[i]) / h - (i == j);
-      }
-      if (ds_small_solve(J, r, 3, NULL) != DS_OK) break;   /* keep the linear start */
-      for (int i = 0; i < 3; i++) y0[i] += r[i];
+  double scale[3] = { fmax(cabs(Th), 1e-3), fmax(cabs(Th) * w, 1e-3), fmax(fabs(c.tauA) + fabs(c.tau0), 1e-6) };
+  if ((st = shoot_periodic(&c, y0, ti[0], scale, &o, err)) != DS_OK) return st;
+  /* Trim the drive as the test engineer does until the encoder shows the
+  ** requested motion: the linear prediction misses the mean and amplitude
+  ** by the model's nonlinearity (gravity's cos θ, a table whose Cmq varies
+  ** with α). Newton on (mean − α0, first harmonic − A) with the linear
+  ** sensitivities 1/k and |Gm/D|; converges linearly at the rate of the
+  ** nonlinearity. A torque the user gave is not trimmed. */
+  if (trim_mean || trim_amplitude) {
+    const double tol = 1e-9 * f->amplitude;
+    double mean = NAN, amp = NAN;
+    int it = 0;
+    for (;; it++) {
+      if ((st = period_moments(&c, y0, ti[0], &o, &mean, &amp, err)) != DS_OK) return st;
+      double em = f->mean_alpha - mean, ratio = f->amplitude / amp;
+      int ok = (!trim_mean || fabs(em) < tol) && (!trim_amplitude || fabs(amp - f->amplitude) < tol);
+      if (ok) break;
+      if (it == 30 || !(amp > 0) || !(k > 0))
+        return ds_fail(err, DS_ESOLVER,
+                       "torque mode: the drive could not be trimmed to mean %g deg, amplitude %g deg (reached %g "
+                       "and %g deg after %d trims; stiffness %g N m/rad); a torque_limit or rate_limit may be "
+                       "holding it back — give torque_mean and torque_amplitude to run the drive untrimmed",
+                       DEG(f->mean_alpha), DEG(f->amplitude), DEG(mean), DEG(amp), it, k);
+      /* New drive, and the start moved the same way (mean shifted, the
+      ** oscillating part scaled) so the shooting starts close. */
+      double target_mean = trim_mean ? f->mean_alpha : mean, r = trim_amplitude ? ratio : 1;
+      double tau0_before = c.tau0;
+      if (trim_mean) c.tau0 += k * em;
+      if (trim_amplitude) c.tauA *= ratio;
+      y0[0] = target_mean + (y0[0] - mean) * r;
+      y0[1] *= r;
+      y0[2] = c.tau0 + (y0[2] - tau0_before) * r;
+      if ((st = shoot_periodic(&c, y0, ti[0], scale, &o, err)) != DS_OK) return st;
     }
-    c.gu = sgu, c.gw = sgw;
   }
   double *ys = malloc(nint * 3 * sizeof *ys);
   if (!ys) return ds_fail(err, DS_ENOMEM, "out of memory for the torque-mode states");
