@@ -109,6 +109,22 @@ target_include_directories(kissfft_double SYSTEM PUBLIC ${KISSFFT_DIR})
 target_compile_options(kissfft_double PRIVATE -w)
 set_target_properties(kissfft_double PROPERTIES POSITION_INDEPENDENT_CODE ON)
 find_library(MATH_LIB m REQUIRED)
+# UDUNITS-2 (UCAR licence, BSD-like) converts the units of measured files to
+# SI (facilities/core/units_si.h). Debian's libudunits2-dev ships no
+# udunits2.pc, hence find_path/find_library; statically linked with its
+# expat when the archives are there, as the other small libraries.
+find_path(UDUNITS2_INCLUDE udunits2.h PATH_SUFFIXES udunits2)
+find_library(UDUNITS2_LIB udunits2)
+if(NOT UDUNITS2_INCLUDE OR NOT UDUNITS2_LIB)
+  message(FATAL_ERROR "UDUNITS-2 not found: run tools/setup-deps.sh (Debian package libudunits2-dev)")
+endif()
+set(DYNSTAB_UDUNITS_LIBS ${UDUNITS2_LIB})
+if(DYNSTAB_STATIC_DEPS)
+  dynstab_static_lib(a udunits2 expat)
+  if(a)
+    set(DYNSTAB_UDUNITS_LIBS ${a})
+  endif()
+endif()
 
 set(DYNSTAB_HAVE_MPI 0)
 if(DYNSTAB_MPI)
@@ -147,7 +163,8 @@ file(GLOB_RECURSE FACILITIES_SRC CONFIGURE_DEPENDS facilities/*.c)
 dynstab_subdirs(FACILITIES_DIRS facilities)
 add_library(facilities STATIC ${FACILITIES_SRC})
 target_include_directories(facilities PUBLIC ${FACILITIES_DIRS} ${CMAKE_BINARY_DIR}/generated ${RANDOM123_INCLUDE})
-target_link_libraries(facilities PUBLIC ${DYNSTAB_SUNDIALS_LIBS} ${MATH_LIB} Threads::Threads)
+target_include_directories(facilities SYSTEM PRIVATE ${UDUNITS2_INCLUDE})
+target_link_libraries(facilities PUBLIC ${DYNSTAB_SUNDIALS_LIBS} ${DYNSTAB_UDUNITS_LIBS} ${MATH_LIB} Threads::Threads)
 
 file(GLOB_RECURSE SID_SRC CONFIGURE_DEPENDS sid/*.c)
 dynstab_subdirs(SID_DIRS sid)

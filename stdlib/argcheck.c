@@ -297,6 +297,17 @@ const char *dsl_check_string_arg(lua_State *L, int arg, const char *fname, const
   return lua_tostring(L, arg);
 }
 
+const char *dsl_check_path_arg(lua_State *L, int arg, const char *fname) {
+  if (lua_type(L, arg) != LUA_TSTRING)
+    dsl_error(L, fname, "argument #%d (file name) must be a string (got %s)", arg, luaL_typename(L, arg));
+  size_t len;
+  const char *s = lua_tolstring(L, arg, &len);
+  if (strlen(s) != len)
+    dsl_error(L, fname, "argument #%d (file name) contains a NUL byte after '%s': a file name cannot hold one", arg, s);
+  if (len == 0) dsl_error(L, fname, "argument #%d (file name) is empty", arg);
+  return s;
+}
+
 void *dsl_check_object(lua_State *L, int arg, const char *tname, const char *fname, const char *what) {
   void *p = luaL_testudata(L, arg, tname);
   if (!p) {

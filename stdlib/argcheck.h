@@ -74,6 +74,9 @@ double *dsl_get_number_array(lua_State *L, int idx, const char *fname, const cha
 /* Positional argument checks with the same message style. */
 double dsl_check_number_arg(lua_State *L, int arg, const char *fname, const char *what);
 const char *dsl_check_string_arg(lua_State *L, int arg, const char *fname, const char *what);
+/* A file name argument: a string without NUL bytes (C would silently open
+** the shorter name before the NUL). */
+const char *dsl_check_path_arg(lua_State *L, int arg, const char *fname);
 void *dsl_check_object(lua_State *L, int arg, const char *tname, const char *fname, const char *what);
 
 /* Registers a class: metatable `tname` with __index = methods, the given

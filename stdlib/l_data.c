@@ -14,7 +14,6 @@
 
 #include "argcheck.h"
 #include "dataset_csv.h"
-#include "units.h"
 
 typedef struct l_dataset {
   ds_dataset *ds;
@@ -248,96 +247,114 @@ static int dataset_copy(lua_State *L) {
 
 /* ------------------------------------------------------------------ files */
 
-/* "vst": the VST acquisition's CSV, in engineering units (deg, ft/s, psf,
-** degF, ...) which are converted to SI on loading. */
-static const char *const file_formats[] = { "csv", "tsv", "vst", NULL };
+/* File formats by name. A named format is a CSV dialect plus, optionally, a
+** function that adapts the data set after loading (renaming a facility's
+** columns, checking its layout) and one that prepares a copy before saving;
+** a facility registers its layout here by filling those two hooks with a
+** function of facilities/<name>/ (plain C, no Lua). "vst" is the VST
+** acquisition's CSV in engineering units (deg, ft, ft/s, psf, degF, rpm),
+** which the reader converts to SI like any other file. */
+typedef struct file_format {
+  const char *name;
+  char delimiter;      /* 0: detected on loading, ',' on saving */
+  ds_status (*after_load)(ds_dataset *ds, ds_error *err);
+  ds_status (*before_save)(const ds_dataset *ds, ds_dataset **out, ds_error *err);
+} file_format;
 
-/* Reads { format = "csv" | "tsv" } (and, for loading, time / convert) from
-** the options table at idx into o. */
-static void get_csv_options(lua_State *L, int idx, const char *fname, int loading, ds_csv_options *o,
-                            int *convert) {
-  static const char *const save_fields[] = { "format", NULL };
-  static const char *const load_fields[] = { "format", "time", "convert", NULL };
-  ds_csv_defaults(o);
-  *convert = 0;
-  if (lua_isnoneornil(L, idx)) return;
-  dsl_check_table(L, idx, fname);
-  dsl_check_known_fields(L, idx, fname, loading ? load_fields : save_fields);
-  int fmt = dsl_get_option(L, idx, fname, "format", file_formats, 0);
-  o->delimiter = fmt == 1 ? '\t' : ',';
-  if (loading) {
-    o->require_time = dsl_get_boolean(L, idx, fname, "time", 1);
-    *convert = dsl_get_boolean(L, idx, fname, "convert", fmt == 2);
-  }
+static const file_format file_formats[] = {
+  { "csv", 0, NULL, NULL },
+  { "tsv", '\t', NULL, NULL },
+  { "vst", 0, NULL, NULL },
+  { NULL, 0, NULL, NULL },
+};
+
+static const char *const *format_names(void) {
+  static const char *names[sizeof file_formats / sizeof file_formats[0]];
+  for (size_t i = 0; file_formats[i].name; i++) names[i] = file_formats[i].name;
+  return names;
 }
 
-/* ds:save(path [, { format = "csv" | "tsv" }]) */
+static const char *const missing_names[] = { "error", "drop", "interpolate", NULL };
+
+/* Reads { format, delimiter } (and, for loading, time / convert / missing)
+** from the options table at idx into o; returns the format. */
+static const file_format *get_csv_options(lua_State *L, int idx, const char *fname, int loading, ds_csv_options *o) {
+  static const char *const save_fields[] = { "format", "delimiter", NULL };
+  static const char *const load_fields[] = { "format", "delimiter", "time", "convert", "missing", NULL };
+  ds_csv_defaults(o);
+  if (lua_isnoneornil(L, idx)) return &file_formats[0];
+  dsl_check_table(L, idx, fname);
+  dsl_check_known_fields(L, idx, fname, loading ? load_fields : save_fields);
+  const file_format *fmt = &file_formats[dsl_get_option(L, idx, fname, "format", format_names(), 0)];
+  o->delimiter = fmt->delimiter;
+  if (dsl_has_field(L, idx, "delimiter")) {
+    const char *d = dsl_get_string(L, idx, fname, "delimiter", ",", 0);
+    if (strcmp(d, "tab") == 0 || strcmp(d, "\t") == 0) o->delimiter = '\t';
+    else if (strcmp(d, ",") == 0 || strcmp(d, ";") == 0) o->delimiter = d[0];
+    else dsl_error(L, fname, "field 'delimiter' must be \",\", \";\" or \"tab\" (got '%s')", d);
+  }
+  if (loading) {
+    if (dsl_push_field(L, idx, "time") == LUA_TSTRING) {   /* ... time */
+      o->time_name = lua_tostring(L, -1);   /* kept alive by the options table */
+      if (!o->time_name[0]) dsl_error(L, fname, "field 'time' must name the time column (got \"\")");
+    } else if (!lua_isnil(L, -1)) {
+      o->require_time = dsl_get_boolean(L, idx, fname, "time", 1);
+    }
+    lua_pop(L, 1);                                       /* ... */
+    o->convert_units = dsl_get_boolean(L, idx, fname, "convert", 1);
+    o->missing = (ds_csv_missing)dsl_get_option(L, idx, fname, "missing", missing_names, 0);
+  }
+  return fmt;
+}
+
+/* ds:save(path [, { format = "csv" | "tsv", delimiter = "," | ";" | "tab" }]) */
 static int dataset_save(lua_State *L) {
   const char *fname = "ds:save";
   ds_dataset *ds = dsl_check_dataset(L, 1, fname);
-  const char *path = dsl_check_string_arg(L, 2, fname, "file name");
+  const char *path = dsl_check_path_arg(L, 2, fname);
   ds_csv_options o;
-  int convert;
-  get_csv_options(L, 3, fname, 0, &o, &convert);
+  const file_format *fmt = get_csv_options(L, 3, fname, 0, &o);
   ds_error err;
-  if (ds_csv_save(ds, path, &o, &err)) dsl_raise(L, fname, &err);
+  ds_dataset *prepared = NULL;
+  if (fmt->before_save && fmt->before_save(ds, &prepared, &err)) dsl_raise(L, fname, &err);
+  ds_status st = ds_csv_save(prepared ? prepared : ds, path, &o, &err);
+  ds_dataset_free(prepared);
+  if (st) dsl_raise(L, fname, &err);
   lua_settop(L, 1);
   return 1;
 }
 
-/* Converts the channels whose unit the unit table knows (deg, ft, psf,
-** degF, ...) to SI values and relabels them with the SI unit's name, so a
-** file written by another tool in engineering units becomes an ordinary
-** (SI inside) data set. */
-static void convert_to_si(ds_dataset *ds) {
-  static const struct { const char *from, *to; } affine[] = {
-    { "degF", "K" }, { "degC", "K" }, { NULL, NULL },
-  };
-  for (size_t k = 0; k < ds->nchannels; k++) {
-    ds_channel *c = &ds->channels[k];
-    if (!c->unit[0]) continue;
-    int is_affine = 0;
-    for (int i = 0; affine[i].from; i++) is_affine |= strcmp(c->unit, affine[i].from) == 0;
-    double si = dsl_unit_si(c->unit);
-    if (!is_affine && (si == 0 || si == 1)) continue;
-    double one;
-    if (is_affine) {
-      /* kelvin from the affine scale: x_K = (x - x(0 K)) / (x(1 K) - x(0 K)) */
-      double z, u;
-      if (!dsl_unit_from_si(c->unit, 0.0, &z) || !dsl_unit_from_si(c->unit, 1.0, &u)) continue;
-      for (size_t i = 0; i < ds->nsamples; i++) c->values[i] = (c->values[i] - z) / (u - z);
-      snprintf(c->unit, sizeof c->unit, "K");
-      continue;
-    }
-    one = si;
-    for (size_t i = 0; i < ds->nsamples; i++) c->values[i] *= one;
-    /* the SI name of the quantity: the first unit in the table with SI value 1
-    ** for the same dimension is not knowable from a scale alone, so name the
-    ** common ones */
-    static const struct { const char *unit, *si; } names[] = {
-      { "deg", "rad" }, { "inch", "m" }, { "ft", "m" }, { "cm", "m" }, { "mm", "m" }, { "msec", "s" },
-      { "rpm", "rad/s" }, { "lbm", "kg" }, { "slug", "kg" }, { "lbf", "N" }, { "kPa", "Pa" }, { "psf", "Pa" },
-      { "psi", "Pa" }, { "fps", "m/s" }, { "knot", "m/s" }, { NULL, NULL },
-    };
-    const char *to = "SI";
-    for (int i = 0; names[i].unit; i++)
-      if (strcmp(c->unit, names[i].unit) == 0) to = names[i].si;
-    snprintf(c->unit, sizeof c->unit, "%s", to);
-  }
-}
-
-/* data.load(path [, { format = "csv" | "tsv", time = true, convert = false }]) */
+/* data.load(path [, { format, delimiter, time = true | false | "name",
+** convert = true, missing = "error" | "drop" | "interpolate" }]) */
 static int data_load(lua_State *L) {
   const char *fname = "data.load";
-  const char *path = dsl_check_string_arg(L, 1, fname, "file name");
+  const char *path = dsl_check_path_arg(L, 1, fname);
   ds_csv_options o;
-  int convert;
-  get_csv_options(L, 2, fname, 1, &o, &convert);
+  const file_format *fmt = get_csv_options(L, 2, fname, 1, &o);
   ds_error err;
   ds_dataset *ds = ds_csv_load(path, &o, &err);
   if (!ds) dsl_raise(L, fname, &err);
-  if (convert) convert_to_si(ds);
+  if (fmt->after_load && fmt->after_load(ds, &err)) {
+    ds_dataset_free(ds);
+    dsl_raise(L, fname, &err);
+  }
   dsl_push_dataset(L, ds);
+  return 1;
+}
+
+/* ds:resample(rate_hz): a new data set on the uniform grid t0, t0 + 1/rate,
+** ... up to the last sample, every channel interpolated linearly: for a
+** record with real gaps that a smoother (which needs uniform times) refuses. */
+static int dataset_resample(lua_State *L) {
+  const char *fname = "ds:resample";
+  ds_dataset *ds = dsl_check_dataset(L, 1, fname);
+  double rate_hz = dsl_check_number_arg(L, 2, fname, "rate in Hz");
+  if (!(rate_hz > 0) || !isfinite(rate_hz))
+    dsl_error(L, fname, "argument #2 (rate in Hz) must be a positive number (got %g)", rate_hz);
+  ds_error err;
+  ds_dataset *out = ds_dataset_resample(ds, 1.0 / rate_hz, &err);
+  if (!out) dsl_raise(L, fname, &err);
+  dsl_push_dataset(L, out);
   return 1;
 }
 
@@ -524,7 +541,8 @@ int dsl_open_data(lua_State *L) {
   static const luaL_Reg dataset_methods[] = {
     { "channel", dataset_channel }, { "channels", dataset_channels }, { "unit", dataset_unit },
     { "slice", dataset_slice },     { "add", dataset_add },           { "set_meta", dataset_set_meta },
-    { "copy", dataset_copy },       { "save", dataset_save },         { NULL, NULL },
+    { "copy", dataset_copy },       { "save", dataset_save },         { "resample", dataset_resample },
+    { NULL, NULL },
   };
   static const luaL_Reg dataset_meta[] = {
     { "__index", dataset_index }, { "__len", dataset_len }, { "__tostring", dataset_tostring },

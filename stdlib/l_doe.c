@@ -23,6 +23,7 @@
 #include "response_surface.h"
 #include "sobol.h"
 #include "units.h"
+#include "units_si.h"
 
 typedef struct l_design {
   doe_design *d;
@@ -425,7 +426,7 @@ static int l_d_optimal(lua_State *L) {
 
 static int l_load(lua_State *L) {
   const char *fname = "doe.load";
-  const char *path = dsl_check_string_arg(L, 1, fname, "path");
+  const char *path = dsl_check_path_arg(L, 1, fname);
   const char *resp[64];
   size_t nresp = 0;
   int has_opts = lua_type(L, 2) == LUA_TTABLE;
@@ -463,12 +464,27 @@ static int l_load(lua_State *L) {
       const char *fn = lua_tostring(L, -2), *un = lua_tostring(L, -1);
       int j = lua_type(L, -2) == LUA_TSTRING ? doe_find_factor(d, fn) : -1;
       if (j < 0) dsl_error(L, fname, "units: '%s' is not a factor column", lua_type(L, -2) == LUA_TSTRING ? fn : "?");
-      double si = lua_type(L, -1) == LUA_TSTRING ? dsl_unit_si(un) : 0;
-      if (si == 0 || strlen(un) >= DOE_UNIT_MAX) dsl_error(L, fname, "units: unknown unit for factor '%s'", fn);
+      if (lua_type(L, -1) != LUA_TSTRING) dsl_error(L, fname, "units.%s must be a unit name such as \"deg\"", fn);
+      /* UDUNITS-2 conversion (affine units such as degC included): the
+      ** column and its range become SI; the coding, linear, is unchanged */
       doe_factor *fa = &d->factors[j];
-      for (size_t r = 0; r < d->n; r++) d->x[r * d->k + (size_t)j] *= si;
-      fa->low *= si, fa->high *= si;
-      snprintf(fa->unit, sizeof fa->unit, "%s", un);
+      double *col = malloc((d->n + 2) * sizeof *col);
+      if (!col) dsl_error(L, fname, "out of memory");
+      for (size_t r = 0; r < d->n; r++) col[r] = d->x[r * d->k + (size_t)j];
+      col[d->n] = fa->low, col[d->n + 1] = fa->high;
+      ds_unit_si si;
+      ds_error uerr;
+      if (ds_unit_convert_to_si(un, col, d->n + 2, &si, &uerr)) {
+        free(col);
+        dsl_error(L, fname, "units: factor '%s': %s", fn, uerr.message);
+      }
+      for (size_t r = 0; r < d->n; r++) d->x[r * d->k + (size_t)j] = col[r];
+      fa->low = col[d->n], fa->high = col[d->n + 1];
+      free(col);
+      /* the unit shown is the file's when the display table knows it, else SI */
+      double shown;
+      int displayable = strlen(un) < DOE_UNIT_MAX && dsl_unit_from_si(un, 1.0, &shown);
+      snprintf(fa->unit, sizeof fa->unit, "%s", displayable ? un : strlen(si.si_unit) < DOE_UNIT_MAX ? si.si_unit : "");
       lua_pop(L, 1);                                 /* ud units name */
     }
   }
@@ -571,12 +587,21 @@ static int design_add_response(lua_State *L) {
   return 1;
 }
 
+/* design:save(path [, { format = "dynstab" | "minitab" | "jmp" }]) */
 static int design_save(lua_State *L) {
   const char *fname = "design:save";
   doe_design *d = dsl_check_design(L, 1, fname);
-  const char *path = dsl_check_string_arg(L, 2, fname, "path");
+  const char *path = dsl_check_path_arg(L, 2, fname);
+  doe_file_layout layout = DOE_LAYOUT_DYNSTAB;
+  if (!lua_isnoneornil(L, 3)) {
+    static const char *const known[] = { "format", NULL };
+    static const char *const layouts[] = { "dynstab", "minitab", "jmp", NULL };
+    dsl_check_table(L, 3, fname);
+    dsl_check_known_fields(L, 3, fname, known);
+    layout = (doe_file_layout)dsl_get_option(L, 3, fname, "format", layouts, 0);
+  }
   ds_error err;
-  if (doe_file_save(d, path, &err) != DS_OK) dsl_raise(L, fname, &err);
+  if (doe_file_save_as(d, path, layout, &err) != DS_OK) dsl_raise(L, fname, &err);
   lua_settop(L, 1);
   return 1;
 }

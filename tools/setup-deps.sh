@@ -15,6 +15,7 @@ packages=(
   libsqlite3-dev
   libedit-dev              # REPL line editing (BSD licence, not GNU readline)
   libcjson-dev             # JSON (MIT)
+  libudunits2-dev          # unit strings of measured files to SI (UCAR licence, BSD-like)
   openmpi-bin libopenmpi-dev   # optional distributed campaigns
   tmux                     # REPL tests drive a real terminal
   chromium                 # report tests render the HTML headless

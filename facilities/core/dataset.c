@@ -208,16 +208,81 @@ ds_dataset *ds_dataset_slice(const ds_dataset *ds, double t0, double t1, ds_erro
 ds_status ds_dataset_sample_interval(const ds_dataset *ds, double *dt, ds_error *err) {
   const double *t = ds_dataset_values(ds, "t", err);
   if (!t) return DS_EINVAL;
-  if (ds->nsamples < 2) return ds_fail(err, DS_EINVAL, "data set has %zu samples; need at least 2", ds->nsamples);
-  double h = (t[ds->nsamples - 1] - t[0]) / (double)(ds->nsamples - 1);
+  size_t n = ds->nsamples;
+  if (n < 2) return ds_fail(err, DS_EINVAL, "data set has %zu samples; need at least 2", n);
+  double h = (t[n - 1] - t[0]) / (double)(n - 1);
   if (!(h > 0)) return ds_fail(err, DS_EINVAL, "sample times do not increase");
-  for (size_t i = 1; i < ds->nsamples; i++) {
-    if (fabs((t[i] - t[i - 1]) - h) > 1e-6 * h + 1e-12 * fabs(t[i])) {
-      return ds_fail(err, DS_EINVAL,
-                     "sample times are not uniform: step %zu is %.9g s, the mean step is %.9g s", i,
-                     t[i] - t[i - 1], h);
-    }
+  /* Stamps printed with few digits (6 decimals at 600 Hz) sit off the grid
+  ** by up to half their last digit: accept any stamp within a stated
+  ** fraction of a step of t0 + i h, and say how far the worst one is. */
+  size_t worst = 0;
+  double dev = 0;
+  for (size_t i = 1; i < n; i++) {
+    double d = fabs(t[i] - (t[0] + (double)i * h));
+    if (d > dev) dev = d, worst = i;
   }
+  if (dev > DS_UNIFORM_STEP_FRACTION * h)
+    return ds_fail(err, DS_EINVAL,
+                   "sample times are not uniform: sample %zu (t = %.9g s) is %.3g steps (%.3g s) from the uniform "
+                   "grid of step %.9g s (accepted: %g of a step, for stamps rounded to the printed digits); for "
+                   "gaps, resample onto a uniform grid first (ds:resample(rate_hz))",
+                   worst + 1, t[worst], dev / h, dev, h, DS_UNIFORM_STEP_FRACTION);
   *dt = h;
   return DS_OK;
+}
+
+ds_dataset *ds_dataset_resample(const ds_dataset *ds, double dt, ds_error *err) {
+  const double *t = ds_dataset_values(ds, "t", err);
+  if (!t) return NULL;
+  size_t n = ds->nsamples;
+  if (n < 2) {
+    ds_fail(err, DS_EINVAL, "data set has %zu samples; need at least 2 to resample", n);
+    return NULL;
+  }
+  if (!(dt > 0) || !isfinite(dt)) {
+    ds_fail(err, DS_EINVAL, "resampling step must be positive (got %g s)", dt);
+    return NULL;
+  }
+  for (size_t i = 1; i < n; i++)
+    if (!(t[i] > t[i - 1])) {
+      ds_fail(err, DS_EINVAL, "sample times must increase to resample: t[%zu] = %g is not after t[%zu] = %g", i + 1,
+              t[i], i, t[i - 1]);
+      return NULL;
+    }
+  double span = t[n - 1] - t[0];
+  /* the grid ends at the last sample, allowing for the rounding of span/dt */
+  double steps = floor(span / dt * (1 + 1e-12) + 1e-9);
+  if (steps > 1e9) {
+    ds_fail(err, DS_EINVAL, "resampling %g s at %g s steps would need %.3g samples (limit 1e9)", span, dt, steps + 1);
+    return NULL;
+  }
+  size_t m = (size_t)steps + 1;
+  ds_dataset *out = ds_dataset_new(m);
+  if (!out) goto nomem;
+  double *tn = ds_dataset_add_unset(out, "t", ds_dataset_find(ds, "t")->unit, err);
+  if (!tn) goto fail;
+  for (size_t j = 0; j < m; j++) tn[j] = t[0] + (double)j * dt;
+  for (size_t c = 0; c < ds->nchannels; c++) {
+    const ds_channel *ch = &ds->channels[c];
+    if (strcmp(ch->name, "t") == 0) continue;
+    double *v = ds_dataset_add_unset(out, ch->name, ch->unit, err);
+    if (!v) goto fail;
+    size_t i = 0;   /* t[i] <= tn[j] < t[i + 1]: one pass, both grids increase */
+    for (size_t j = 0; j < m; j++) {
+      while (i + 2 < n && t[i + 1] <= tn[j]) i++;
+      double s = (tn[j] - t[i]) / (t[i + 1] - t[i]);
+      v[j] = s == 0 ? ch->values[i] : ch->values[i] + s * (ch->values[i + 1] - ch->values[i]);
+    }
+  }
+  for (size_t i = 0; i < ds->nmeta; i++) {
+    const ds_meta *mt = &ds->meta[i];
+    if (mt->text ? ds_dataset_set_text(out, mt->key, mt->text) : ds_dataset_set_number(out, mt->key, mt->number))
+      goto nomem;
+  }
+  return out;
+nomem:
+  ds_fail(err, DS_ENOMEM, "out of memory resampling %zu samples", n);
+fail:
+  ds_dataset_free(out);
+  return NULL;
 }

@@ -63,8 +63,19 @@ ds_status ds_dataset_set_text(ds_dataset *ds, const char *key, const char *text)
 int ds_dataset_get_number(const ds_dataset *ds, const char *key, double *value);
 const char *ds_dataset_get_text(const ds_dataset *ds, const char *key);
 
-/* Sample interval of a uniformly sampled "t" channel; DS_EINVAL if t is
-** missing, has < 2 samples or is not uniform to 1e-6 relative. */
+/* Sample times within this fraction of a step of the uniform grid count as
+** uniform: stamps rounded to the digits a file prints (6 decimals at 600 Hz
+** are 0.03 % of a step off) pass, a missing sample (a whole step) does not. */
+#define DS_UNIFORM_STEP_FRACTION 0.01
+
+/* Sample interval h = (t_last - t_0)/(n - 1) of a uniformly sampled "t"
+** channel; DS_EINVAL if t is missing, has < 2 samples or a sample lies
+** farther than DS_UNIFORM_STEP_FRACTION * h from t_0 + i h (the message
+** says which sample and how far). */
 ds_status ds_dataset_sample_interval(const ds_dataset *ds, double *dt, ds_error *err);
+
+/* A new data set on the grid t_0, t_0 + dt, ... (up to the last sample),
+** every channel interpolated linearly; metadata copied. */
+ds_dataset *ds_dataset_resample(const ds_dataset *ds, double dt, ds_error *err);
 
 #endif

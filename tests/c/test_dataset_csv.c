@@ -95,7 +95,10 @@ static void test_reading_details(void) {
     "0, 1.5e0 ,2\r\n"
     "\r\n"
     "0.5,-2,  3   \r\n";
-  ds_dataset *ds = ds_csv_parse(text, strlen(text), "x.csv", NULL, &err);
+  ds_csv_options keep;
+  ds_csv_defaults(&keep);
+  keep.convert_units = 0;   /* this case is about parsing; units_si has its own tests */
+  ds_dataset *ds = ds_csv_parse(text, strlen(text), "x.csv", &keep, &err);
   CHECK(ds != NULL);
   if (!ds) {
     fprintf(stderr, "%s\n", err.message);
@@ -131,7 +134,7 @@ static void test_malformed(void) {
     { "blank", "\n  \n\n", "found an empty file" },
     { "only comments", "# a = 1\n# b = 2\n", "only comments.csv:2: expected a header line after the comments" },
     { "missing header", "0,1,2\n1,2,3\n", "missing header.csv:1:1: expected a header line of channel names" },
-    { "no t", "x [m],y\n1,2\n", "no t.csv:1: expected a 't' column" },
+    { "no t", "x [m],y\n1,2\n", "no t.csv:1:8: expected a time column ('t', or 'time'" },
     { "duplicate", "t,alpha,beta,alpha\n0,1,2,3\n", "duplicate.csv:1:14: duplicate channel name 'alpha' (also column 2" },
     { "empty name", "t,,alpha\n0,1,2\n", "empty name.csv:1:3: expected a channel name in the header, found nothing" },
     { "unit unclosed", "t [s,alpha\n0,1\n", "unit unclosed.csv:1:5: expected ']' to close the unit of channel 't'" },
@@ -141,7 +144,7 @@ static void test_malformed(void) {
     { "long row", "t,alpha\n0,1\n1,2,3,4\n", "long row.csv:3:5: expected 2 fields as in the header, found 4" },
     { "not a number", "t [s],alpha [rad]\n0,1\n0.01,abc\n", "not a number.csv:3:6: expected a number for channel 'alpha', found 'abc'" },
     { "trailing junk", "t,alpha\n0,1.5x\n", "trailing junk.csv:2:3: expected a number for channel 'alpha', found '1.5x'" },
-    { "empty field", "t,alpha,Cm\n0,,2\n", "empty field.csv:2:3: expected a number for channel 'alpha', found nothing" },
+    { "empty field", "t,alpha,Cm\n0,,2\n", "empty field.csv:2:3: empty cell for channel 'alpha'" },
     { "nan", "t,alpha\n0,NaN\n", "nan.csv:2:3: expected a finite number for channel 'alpha', found 'NaN'" },
     { "inf", "t,alpha\n0,-inf\n", "inf.csv:2:3: expected a finite number for channel 'alpha', found '-inf'" },
     { "overflow", "t,alpha\n0,1e999\n", "overflow.csv:2:3: expected a finite number for channel 'alpha', found '1e999'" },

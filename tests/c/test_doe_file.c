@@ -127,7 +127,7 @@ static void expect_parse_error(const char *csv, const char *json, const char *wa
 static void test_bad_files(void) {
   const char *hdr = "run_order,std_order,block,pt_type,a,b\n";
   char buf[512];
-  expect_parse_error("run,std_order,block,pt_type,a\n1,1,1,1,2\n", NULL, "bad.csv:1:1: expected column 'run_order'", "got 'run'");
+  expect_parse_error("run,std_order,block,pt_type,a\n1,1,1,1,2\n", NULL, "bad.csv:1:1: expected column 'run_order'", "got 'run,std_order");
   expect_parse_error("run_order,std_order,block,pt_type\n1,1,1,1\n", NULL, "bad.csv:1:34:", "at least one factor");
   snprintf(buf, sizeof buf, "%s1,1,1,1,0,1\n2,2,1,1,1,x7\n", hdr);
   expect_parse_error(buf, NULL, "bad.csv:3:11: expected a finite number", "column 'b', got 'x7'");
@@ -143,7 +143,7 @@ static void test_bad_files(void) {
   expect_parse_error(buf, "{\"format\": \"dynstab-design\", \"factors\": [{\"name\": \"a\", \"low\": 0, \"high\": 1}, {\"name\": \"c\", \"low\": 0, \"high\": 1}]}",
                      "sidecar bad.csv.json names factor 'c'", NULL);
   expect_parse_error(buf, "{\"format\": \"dynstab-design\", \"factors\": [{\"name\": \"a\", \"low\": 1, \"high\": 0}]}",
-                     "factor 'a': expected numbers \"low\" < \"high\"", NULL);
+                     "factor 'a': expected finite numbers \"low\" < \"high\"", NULL);
   expect_parse_error("run_order,std_order,block,pt_type,Mean Alpha\n1,1,1,1,0\n", NULL, "bad.csv:1:35:", "got 'Mean Alpha'");
   doe_design *d = NULL;
   ds_error err;

@@ -57,7 +57,7 @@ check.raises(function() bad:save("run.csv") end, "ds:save", "channel 'x' sample 
 check.eq(#data.load("run.csv"), 200, "old file intact")
 check.raises(function() ds:save("no/such/dir/x.csv") end, "ds:save", "cannot create a temporary file")
 
--- engineering units converted to SI on request
+-- engineering units converted to SI
 write("vst.csv", "t [s],theta [deg],V [fps],Q [psf],T [degF]\n0,90,10,1,32\n0.1,45,20,2,212\n")
 local v = data.load("vst.csv", { convert = true })
 check.near(v.theta[1], math.pi / 2, 1e-15, 0, "deg -> rad")
@@ -66,7 +66,8 @@ check.near(v.V[2], 20 * 0.3048, 1e-15, 0, "fps -> m/s")
 check.near(v.Q[1], psf, 1e-15, 0, "psf -> Pa")
 check.near(v.T[1], 273.15, 1e-12, 0, "degF -> K")
 check.near(v.T[2], 373.15, 1e-12, 0, "degF -> K")
-check.eq(data.load("vst.csv").theta[1], 90, "no conversion by default")
+check.near(data.load("vst.csv").theta[1], math.pi / 2, 1e-15, 0, "converted by default (issue 15)")
+check.eq(data.load("vst.csv", { convert = false }).theta[1], 90, "kept as written when asked")
 check.near(data.load("vst.csv", { format = "vst" }).theta[1], math.pi / 2, 1e-15, 0, "format vst converts")
 
 -- the Twin Otter reference data
