@@ -42,3 +42,7 @@ foreach(src ${SH_TESTS})
   add_test(NAME sh_${name} COMMAND bash ${src} WORKING_DIRECTORY ${wd})
   set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "${TEST_ENV}" LABELS "sh")
 endforeach()
+# The fuzz run needs clang's libFuzzer; without it the script exits 77.
+if(TEST sh_test_fuzz_readers)
+  set_tests_properties(sh_test_fuzz_readers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
