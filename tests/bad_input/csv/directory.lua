@@ -1,0 +1,3 @@
+-- class: data.load
+-- expect: '.' is a directory, expected a CSV file
+data.load(".")
