@@ -184,4 +184,26 @@ check.eq(#exact, 6, "integer grid")
 check.ok(exact.y[2] == 10 and exact.y[4] == 30 and exact.y[6] == 50, "on-grid samples kept, gap linear")
 check.ok(pcall(sid.smooth, rs, { "x" }), "resampled data smooth")
 check.raises(function() gap:resample(-1) end, "ds:resample", "rate")
+-- --------------------------------------- the example DAQ file of tests/data
+local src = os.getenv("DYNSTAB_SOURCE_DIR")
+check.raises(function() data.load(src .. "/tests/data/daq_units.csv") end, "daq_units.csv:6:", "channel 'q'", "'NaN'")
+local dq = data.load(src .. "/tests/data/daq_units.csv", { missing = "interpolate" })
+check.eq(table.concat(dq:channels(), ","), "t,Alpha,q,Q,V,T,Cm", "DAQ channels")
+check.eq(#dq, 5, "DAQ samples")
+check.eq(dq.meta["load.interpolated_samples"], 1, "one dropout interpolated")
+local want = {
+  t = { 0, 0.002, 0.004, 0.006, 0.008 },
+  Alpha = { 2.0 * deg, 2.1 * deg, 2.2 * deg, 2.3 * deg, 2.4 * deg },
+  q = { 10 * deg, 9.5 * deg, 9 * deg, 8.5 * deg, 8 * deg },
+  Q = { 50 * psf, 50.1 * psf, 50.2 * psf, 50.3 * psf, 50.4 * psf },
+  V = { 100 * ft, 100.2 * ft, 100.4 * ft, 100.6 * ft, 100.8 * ft },
+  T = { 288.15, 288.15, (59.1 + 459.67) * 5 / 9, (59.1 + 459.67) * 5 / 9, (59.2 + 459.67) * 5 / 9 },
+  Cm = { -0.0100, -0.0105, -0.0110, -0.0115, -0.0120 },
+}
+local units = { t = "s", Alpha = "rad", q = "rad/s", Q = "Pa", V = "m/s", T = "K", Cm = "" }
+for name, values in pairs(want) do
+  check.eq(dq:unit(name), units[name], "DAQ unit of " .. name)
+  for i = 1, 5 do check.near(dq[name][i], values[i], 1e-14, 1e-14, "DAQ " .. name .. "[" .. i .. "]") end
+end
+check.eq(dq.meta["load.interpolated_samples"] and #dq:channels(), 7, "nothing else added")
 check.done()
