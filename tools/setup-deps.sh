@@ -24,7 +24,7 @@ packages=(
   libcmark-dev             # CommonMark prose in reports (BSD-2)
   libxml2-utils            # xmllint: report tests check the SVG/XHTML is well formed
   valgrind
-  clang libclang-rt-14-dev # tests only: libFuzzer harness of the file readers (tests/fuzz)
+  libclang-rt-14-dev       # tests only: libFuzzer runtime (fuzz harnesses of the file readers)
 )
 
 missing=()
