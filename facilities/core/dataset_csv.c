@@ -770,10 +770,19 @@ ds_dataset *ds_csv_load(const char *path, const ds_csv_options *opt, ds_error *e
   return ds;
 }
 
-static int bad_name(const char *s, char delim) {
+/* Text a header field could not hold: the delimiter, brackets, quotes or
+** line breaks. */
+static int bad_text(const char *s, char delim) {
   for (; *s; s++)
-    if (*s == delim || *s == '[' || *s == ']' || *s == '\n' || *s == '\r') return 1;
+    if (*s == delim || *s == '[' || *s == ']' || *s == '"' || *s == '\n' || *s == '\r') return 1;
   return 0;
+}
+
+/* A channel name also must not end in ')' (the reader would take "a (b)" as
+** channel a in unit b) nor begin or end with a space (trimmed on reading). */
+static int bad_name(const char *s, char delim) {
+  size_t n = strlen(s);
+  return bad_text(s, delim) || (n && (s[n - 1] == ')' || s[0] == ' ' || s[n - 1] == ' '));
 }
 
 ds_status ds_csv_save(const ds_dataset *ds, const char *path, const ds_csv_options *opt, ds_error *err) {
@@ -788,8 +797,8 @@ ds_status ds_csv_save(const ds_dataset *ds, const char *path, const ds_csv_optio
   for (size_t k = 0; k < ds->nchannels; k++) {
     if (bad_name(ds->channels[k].name, delim) || ds->channels[k].name[0] == '#')
       return ds_fail(err, DS_EINVAL, "channel name '%s' cannot be written to a CSV header (it contains '%c', '[', ']', "
-                     "a line break or starts with '#')", ds->channels[k].name, delim);
-    if (bad_name(ds->channels[k].unit, delim))
+                     "'\"' or a line break, ends in ')' or a space, or starts with '#' or a space)", ds->channels[k].name, delim);
+    if (bad_text(ds->channels[k].unit, delim))
       return ds_fail(err, DS_EINVAL, "the unit '%s' of channel '%s' cannot be written to a CSV header",
                      ds->channels[k].unit, ds->channels[k].name);
   }

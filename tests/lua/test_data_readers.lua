@@ -128,6 +128,12 @@ local sim = data.new { t = { 0, 0.1, 0.2 }, alpha = { 0.1, 0.2, 0.3 }, M = { 1, 
 sim:save("sim.csv")
 local simb = data.load("sim.csv")
 check.eq(simb.alpha[2], 0.2, "SI units untouched"); check.eq(simb:unit("M"), "N m", "N m kept")
+-- names the header could not hold are refused on saving, not garbled on reading
+local odd = data.new { t = { 0, 1 }, ["a (b)"] = { 1, 2 } }
+check.raises(function() odd:save("odd.csv") end, "ds:save", "channel name 'a (b)'", "ends in ')'")
+local paren = data.new { t = { 0, 1 }, Q = { 1, 2 }, units = { Q = "lbf/(ft^2)" } }
+paren:save("paren.csv")
+check.near(data.load("paren.csv").Q[2], 2 * psf, 1e-14, 0, "a unit with parentheses written and read back")
 
 -- ------------------------------------------------------------ time column
 write("named.csv", "Zeit [s],a\n0,1\n1,2\n")
