@@ -179,13 +179,9 @@ static int facility_fields(lua_State *L) {
   lua_newtable(L);                                    /* names */
   int i = 0;
   const ds_facility_ops *ops = u->f->ops;
-  for (size_t k = 0; ops->decl && k < ops->ndecl; k++) {
+  for (size_t k = 0; k < ops->ndecl; k++) {
     lua_pushstring(L, ops->decl[k].name);               /* names name */
     lua_rawseti(L, -2, ++i);                            /* names */
-  }
-  for (const char *const *p = ops->decl ? NULL : ops->fields; p && *p; p++) {
-    lua_pushstring(L, *p);
-    lua_rawseti(L, -2, ++i);
   }
   return 1;
 }
@@ -290,7 +286,7 @@ static int facility_tostring(lua_State *L) {
   luaL_buffinit(L, &b);
   lua_pushfstring(L, "facility.%s {\n", ops->name);
   luaL_addvalue(&b);
-  for (size_t i = 0; ops->decl && i < ops->ndecl; i++) {
+  for (size_t i = 0; i < ops->ndecl; i++) {
     const ds_field *d = &ops->decl[i];
     double v = ds_field_value(u->f, d);
     char val[64];
@@ -303,18 +299,6 @@ static int facility_tostring(lua_State *L) {
     else
       dsl_format_value(val, sizeof val, v, d->unit);
     lua_pushfstring(L, "  %s = %s\n", d->name, val);
-    luaL_addvalue(&b);
-  }
-  for (size_t i = 0; !ops->decl && ops->fields && ops->fields[i]; i++) {
-    double v;
-    char val[64];
-    if (ops->get(u->f, ops->fields[i], &v, NULL) != DS_OK) continue;
-    const char *unit = ops->field_units ? ops->field_units[i] : NULL;
-    if (isnan(v))
-      snprintf(val, sizeof val, "auto");
-    else
-      dsl_format_value(val, sizeof val, v, unit);
-    lua_pushfstring(L, "  %s = %s\n", ops->fields[i], val);
     luaL_addvalue(&b);
   }
   lua_pushfstring(L, "  noise: %d source(s)", (int)u->f->noise.count);

@@ -64,8 +64,7 @@ const ds_field *ds_facility_find_field(const ds_facility_ops *ops, const char *n
 }
 
 const char *ds_facility_field_name(const ds_facility_ops *ops, size_t i) {
-  if (ops->decl) return i < ops->ndecl ? ops->decl[i].name : NULL;
-  return ops->fields ? ops->fields[i] : NULL;
+  return i < ops->ndecl ? ops->decl[i].name : NULL;
 }
 
 double ds_field_value(const ds_facility *f, const ds_field *d) {
@@ -140,7 +139,6 @@ static ds_status unknown_field(const ds_facility_ops *ops, const char *name, ds_
 
 ds_status ds_facility_set(ds_facility *f, const char *name, double value, int campaign, ds_error *err) {
   const ds_facility_ops *ops = f->ops;
-  if (!ops->decl) return ops->set(f, name, value, err);
   if (strncmp(name, "noise.", 6) == 0) return ds_facility_noise_set(&f->noise, name, value, err);
   const ds_field *d = ds_facility_find_field(ops, name);
   if (!d) return unknown_field(ops, name, err);
@@ -164,7 +162,6 @@ ds_status ds_facility_set(ds_facility *f, const char *name, double value, int ca
 
 ds_status ds_facility_get(const ds_facility *f, const char *name, double *value, ds_error *err) {
   const ds_facility_ops *ops = f->ops;
-  if (!ops->decl) return ops->get(f, name, value, err);
   if (strncmp(name, "noise.", 6) == 0) return ds_facility_noise_get(&f->noise, name, value, err);
   const ds_field *d = ds_facility_find_field(ops, name);
   if (!d) return unknown_field(ops, name, err);

@@ -78,23 +78,14 @@ typedef struct ds_run_request {
 
 typedef struct ds_facility_ops {
   const char *name;                      /* "tdt_fo", ... */
-  const char *const *fields;             /* addressable numeric fields, NULL-ended */
-  ds_facility *(*clone)(const ds_facility *f);
-  void (*destroy)(ds_facility *f);
-  /* Field by name: a spec field ("mean_alpha"), or a noise parameter
-  ** ("noise.balance" = scale, "noise.balance.sigma", ...). SI values. */
-  ds_status (*set)(ds_facility *f, const char *field, double value, ds_error *err);
-  ds_status (*get)(const ds_facility *f, const char *field, double *value, ds_error *err);
+  ds_facility *(*clone)(const ds_facility *f);   /* ds_facility_clone_plain unless the spec owns pointers */
+  void (*destroy)(ds_facility *f);               /* ds_facility_destroy_plain likewise */
   /* Simulates, measures and (where the facility does so) tares one run; *out
   ** receives a new data set with channels, conditions and truth metadata. */
   ds_status (*run)(const ds_facility *f, const ds_run_request *req, ds_dataset **out, ds_error *err);
-  /* Unit of each field, parallel to `fields` (a DSL unit name such as "deg",
-  ** "Hz", "mps", or "" when dimensionless); may be NULL. For printing. */
-  const char *const *field_units;
 
-  /* The declaration (facilities built on the framework; when `decl` is set,
-  ** `fields`, `field_units`, `set` and `get` may be NULL and the generic
-  ** ds_facility_set/get/check below are used). */
+  /* The declaration: every field, once. Fields are set and read by name
+  ** only through ds_facility_set/get below. */
   const ds_field *decl;
   size_t ndecl;
   size_t spec_size;                      /* sizeof the spec struct, for new and clone */
@@ -141,12 +132,10 @@ ds_status ds_field_check(const ds_field *d, double value, ds_error *err);
 ds_status ds_facility_check(const ds_facility *f, ds_error *err);
 /* Set/get by name: a declared field or "noise.<source>[.<param>]". A set is
 ** validated on a copy (ds_facility_check) and leaves f unchanged on error;
-** with `campaign` set, a field without DS_FIELD_VARY is refused. Facilities
-** without a declaration go through their ops->set/get. */
+** with `campaign` set, a field without DS_FIELD_VARY is refused. */
 ds_status ds_facility_set(ds_facility *f, const char *name, double value, int campaign, ds_error *err);
 ds_status ds_facility_get(const ds_facility *f, const char *name, double *value, ds_error *err);
-/* The addressable fields by position, declared or legacy (ops->fields):
-** for i = 0.. until NULL. */
+/* The declared fields by position: for i = 0.. until NULL. */
 const char *ds_facility_field_name(const ds_facility_ops *ops, size_t i);
 /* The option name of an OPTION field's current value ("motion"). */
 const char *ds_field_option_name(const ds_facility *f, const ds_field *d);

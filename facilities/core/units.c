@@ -65,10 +65,19 @@ int dsl_unit_from_si(const char *name, double si_value, double *out) {
 }
 
 const char *dsl_format_value(char *buf, size_t size, double si_value, const char *unit) {
+  /* A unit that is no name of the table ("N m", "kg/m^3") is an SI label:
+  ** the value is shown as it is, with the label. */
   double shown = si_value;
-  if (unit && *unit && dsl_unit_from_si(unit, si_value, &shown))
-    snprintf(buf, size, "%.6g %s", shown, unit);
+  const char *label = unit && *unit ? unit : NULL;
+  if (label) dsl_unit_from_si(label, si_value, &shown);
+  char num[40];
+  if (isnan(shown))
+    snprintf(num, sizeof num, "NaN");   /* printf's "-nan" says nothing to a user */
   else
-    snprintf(buf, size, "%.6g", si_value);
+    snprintf(num, sizeof num, "%.6g", shown);
+  if (label)
+    snprintf(buf, size, "%s %s", num, label);
+  else
+    snprintf(buf, size, "%s", num);
   return buf;
 }

@@ -1,6 +1,6 @@
 /*
-** tdt_fo.c — the TDT forced-oscillation facility (tdt_fo.h): spec, fields by
-** name, and one run = wind-on record + wind-off tare record with the same
+** tdt_fo.c — the TDT forced-oscillation facility (tdt_fo.h): spec, its field
+** declaration, and one run = wind-on record + wind-off tare record with the same
 ** motion, filtered, sampled, corrupted and reduced to coefficient histories.
 */
 #include "tdt_fo.h"
@@ -46,175 +46,100 @@ void ds_tdt_fo_default_noise(ds_noise_set *ns) {
 
 /* ------------------------------------------------------------ fields */
 
-typedef struct field_def {
-  const char *name;
-  size_t offset;
-  const char *unit;
-} field_def;
+/* The one declaration of tdt_fo's fields: the constructor, :with, a
+** campaign's vary, printing, help() and docs/reference/facility.md all
+** come from it (facility.h). Defaults marked "assumed" have no published
+** value behind them (docs/tdt.md). */
+static const char *const fo_modes[] = { "motion", "torque", NULL };
+static const char *const fo_gases[] = { "air", "r134a", NULL };
 
-#define F(name, member, unit) { name, offsetof(ds_tdt_fo, member), unit }
-static const field_def fields[] = {
-  F("velocity", velocity, "mps"),
-  F("mean_alpha", mean_alpha, "deg"),
-  F("amplitude", amplitude, "deg"),
-  F("frequency", frequency, "Hz"),
-  F("cycles", cycles, ""),
-  F("sample_rate", sample_rate, "Hz"),
-  F("oversample", oversample, ""),
-  F("filter_order", filter_order, ""),
-  F("filter_cutoff", filter_cutoff, "Hz"),
-  F("pressure", pressure, "Pa"),
-  F("temperature", temperature, "K"),
-  F("density", density, ""),
-  F("speed_of_sound", speed_of_sound, "mps"),
-  F("pivot", pivot, "meter"),
-  F("balance_station", balance_station, "meter"),
-  F("full_scale.FX", full_scale[0], "N"),
-  F("full_scale.FY", full_scale[1], "N"),
-  F("full_scale.FZ", full_scale[2], "N"),
-  F("full_scale.MX", full_scale[3], ""),
-  F("full_scale.MY", full_scale[4], ""),
-  F("full_scale.MZ", full_scale[5], ""),
-  F("q_full_scale", q_full_scale, "Pa"),
-  F("turbulence_length", turbulence_length, "meter"),
-  F("harmonics", harmonics, ""),
-  F("settle_cycles", settle_cycles, ""),
-  F("motor_time_constant", motor_time_constant, "sec"),
-  F("torque_mean", torque_mean, ""),
-  F("torque_amplitude", torque_amplitude, ""),
-  F("torque_limit", torque_limit, ""),
-  F("rate_limit", rate_limit, ""),
+#define FO(member) .offset = offsetof(ds_tdt_fo, member)
+#define POSITIVE (DS_FIELD_GT_MIN | DS_FIELD_VARY)
+#define AUTO_POSITIVE (DS_FIELD_AUTO | DS_FIELD_GT_MIN | DS_FIELD_VARY)
+#define FULL_SCALE(c, i, u)                                                                  \
+  { .name = "balance.full_scale." c, FO(full_scale[i]), .unit = u, .default_value = NAN,    \
+    .flags = AUTO_POSITIVE, .doc = "balance full scale, " c " (auto: assumed sizing from q̄ and the model)" }
+static const ds_field fo_decl[] = {
+  { .name = "mode", .type = DS_FIELD_OPTION, FO(mode), .default_value = DS_FO_MOTION, .options = fo_modes,
+    .doc = "\"motion\": α = α0 + A sin ωt prescribed; \"torque\": drive torque prescribed" },
+  { .name = "velocity", FO(velocity), .unit = "mps", .default_value = 60, .flags = POSITIVE, .doc = "free-stream speed" },
+  { .name = "mean_alpha", FO(mean_alpha), .unit = "deg", .default_value = 4 * M_PI / 180, .min = -M_PI / 2,
+    .max = M_PI / 2, .flags = DS_FIELD_GT_MIN | DS_FIELD_LT_MAX | DS_FIELD_VARY,
+    .doc = "mean angle of attack α0 (torque mode: the drive is sized for it)" },
+  { .name = "amplitude", FO(amplitude), .unit = "deg", .default_value = 10 * M_PI / 180, .max = M_PI / 2,
+    .flags = DS_FIELD_GT_MIN | DS_FIELD_LT_MAX | DS_FIELD_VARY, .doc = "oscillation amplitude A" },
+  { .name = "frequency", FO(frequency), .unit = "Hz", .default_value = 2, .flags = POSITIVE, .doc = "drive frequency" },
+  { .name = "cycles", FO(cycles), .default_value = 8, .min = 1, .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY,
+    .doc = "recorded cycles (a fraction is allowed: the methods trim)" },
+  { .name = "sample_rate", FO(sample_rate), .unit = "Hz", .default_value = 1000, .flags = POSITIVE,
+    .doc = "output sample rate (more than 8 × the frequency)" },
+  /* Internal rate twice the sample rate: room for the anti-alias filter's
+  ** roll-off above its fs/4 cut-off, at half the cost of 4×. */
+  { .name = "oversample", .type = DS_FIELD_INTEGER, FO(oversample), .default_value = 2, .min = 1, .max = 64,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY, .doc = "internal simulation rate = oversample × sample_rate" },
+  { .name = "filter_order", .type = DS_FIELD_INTEGER, FO(filter_order), .default_value = 4, .max = 8,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
+    .doc = "anti-alias Butterworth order on every channel: 0 (off), 2, 4, 6 or 8" },
+  { .name = "filter_cutoff", FO(filter_cutoff), .unit = "Hz", .default_value = NAN, .flags = AUTO_POSITIVE,
+    .doc = "anti-alias cut-off, between the frequency and half the internal rate (auto: sample_rate / 4)" },
+  { .name = "gas", .type = DS_FIELD_OPTION, FO(gas), .default_value = DS_GAS_AIR, .options = fo_gases,
+    .doc = "test gas (ideal gas): \"air\" or \"r134a\"" },
+  { .name = "pressure", FO(pressure), .unit = "Pa", .default_value = 101325, .flags = POSITIVE, .doc = "static pressure of the gas" },
+  { .name = "temperature", FO(temperature), .unit = "K", .default_value = 293.15, .flags = POSITIVE,
+    .doc = "static temperature of the gas" },
+  { .name = "density", FO(density), .unit = "kg/m^3", .default_value = NAN, .flags = AUTO_POSITIVE,
+    .doc = "overrides the gas density (auto: from pressure and temperature)" },
+  { .name = "speed_of_sound", FO(speed_of_sound), .unit = "mps", .default_value = NAN, .flags = AUTO_POSITIVE,
+    .doc = "overrides the speed of sound (auto: from the gas and temperature)" },
+  { .name = "pivot", FO(pivot), .unit = "meter", .default_value = NAN, .flags = DS_FIELD_AUTO | DS_FIELD_VARY,
+    .doc = "pitch pivot station from the nose, negative aft (auto: the CG)" },
+  { .name = "balance.station", FO(balance_station), .unit = "meter", .default_value = NAN,
+    .flags = DS_FIELD_AUTO | DS_FIELD_VARY, .doc = "balance moment centre (auto: the pivot)" },
+  FULL_SCALE("FX", 0, "N"), FULL_SCALE("FY", 1, "N"), FULL_SCALE("FZ", 2, "N"),
+  FULL_SCALE("MX", 3, "N m"), FULL_SCALE("MY", 4, "N m"), FULL_SCALE("MZ", 5, "N m"),
+  { .name = "q_full_scale", FO(q_full_scale), .unit = "Pa", .default_value = NAN, .flags = AUTO_POSITIVE,
+    .doc = "dynamic-pressure transducer range (auto: 2 q̄)" },
+  /* assumed: of the order of the model size, tunnel-grid scale */
+  { .name = "turbulence_length", FO(turbulence_length), .unit = "meter", .default_value = 0.5, .flags = POSITIVE,
+    .doc = "gust length scale when `turbulence` is in the noise set (assumed)" },
+  { .name = "harmonics", .type = DS_FIELD_INTEGER, FO(harmonics), .default_value = 3, .min = 1, .max = 7,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY, .doc = "harmonics of the reduction's encoder fit (rates)" },
+  { .name = "settle_cycles", FO(settle_cycles), .default_value = 2, .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY,
+    .doc = "torque mode: cycles simulated before recording" },
+  /* assumed: 5 ms current-loop/motor lag */
+  { .name = "motor_time_constant", FO(motor_time_constant), .unit = "sec", .default_value = 0.005,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY, .doc = "torque mode: first-order motor lag (assumed)" },
+  { .name = "torque_mean", FO(torque_mean), .unit = "N m", .default_value = NAN, .flags = DS_FIELD_AUTO | DS_FIELD_VARY,
+    .doc = "torque mode: mean drive torque τ0 (auto: sized from a linearised prediction)" },
+  { .name = "torque_amplitude", FO(torque_amplitude), .unit = "N m", .default_value = NAN,
+    .flags = DS_FIELD_AUTO | DS_FIELD_VARY, .doc = "torque mode: drive torque amplitude τA (auto: sized)" },
+  { .name = "torque_limit", FO(torque_limit), .unit = "N m", .default_value = NAN, .flags = AUTO_POSITIVE,
+    .doc = "torque mode: drive torque limit (auto: 3 × the sized peak)" },
+  { .name = "rate_limit", FO(rate_limit), .unit = "rad/s", .default_value = NAN, .flags = AUTO_POSITIVE,
+    .doc = "torque mode: drive rate limit (auto: 2 × A ω)" },
 };
-#undef F
-#define NFIELDS (sizeof fields / sizeof fields[0])
-
-static const char *field_names[NFIELDS + 1];
-static const char *field_units[NFIELDS + 1];
-
-static const field_def *find_field(const char *name) {
-  for (size_t i = 0; i < NFIELDS; i++)
-    if (strcmp(fields[i].name, name) == 0) return &fields[i];
-  return NULL;
-}
+#undef FULL_SCALE
+#undef AUTO_POSITIVE
+#undef POSITIVE
+#undef FO
 
 /* --------------------------------------------------------------- spec */
 
-static ds_facility *fo_clone(const ds_facility *f) {
-  ds_tdt_fo *c = malloc(sizeof *c);
-  if (c) memcpy(c, f, sizeof *c);
-  return &c->base;
-}
+ds_tdt_fo *ds_tdt_fo_new(void) { return (ds_tdt_fo *)ds_facility_new(&ds_tdt_fo_ops); }
 
-static void fo_destroy(ds_facility *f) { free(f); }
-
-ds_tdt_fo *ds_tdt_fo_new(void) {
-  ds_tdt_fo *f = calloc(1, sizeof *f);
-  if (!f) return NULL;
-  /* The name tables are constant data derived from `fields`; filling them is
-  ** idempotent, so concurrent first calls write the same values. */
-  for (size_t i = 0; i < NFIELDS; i++) field_names[i] = fields[i].name, field_units[i] = fields[i].unit;
-  f->base.ops = &ds_tdt_fo_ops;
-  ds_tdt_fo_default_noise(&f->base.noise);
-  f->mode = DS_FO_MOTION;
-  f->gas = DS_GAS_AIR;
-  f->velocity = 60;
-  f->mean_alpha = 4 * M_PI / 180;
-  f->amplitude = 10 * M_PI / 180;
-  f->frequency = 2;
-  f->cycles = 8;
-  f->sample_rate = 1000;
-  /* Internal rate twice the sample rate: room for the anti-alias filter's
-  ** roll-off above its fs/4 cut-off, at half the cost of 4×. */
-  f->oversample = 2;
-  f->filter_order = 4;
-  f->filter_cutoff = NAN;
-  f->pressure = 101325;
-  f->temperature = 293.15;
-  f->density = NAN;
-  f->speed_of_sound = NAN;
-  f->pivot = NAN;
-  f->balance_station = NAN;
-  for (int i = 0; i < 6; i++) f->full_scale[i] = NAN;
-  f->q_full_scale = NAN;
-  f->turbulence_length = 0.5;   /* assumed: of the order of the model size, tunnel-grid scale */
-  f->harmonics = 3;
-  f->settle_cycles = 2;
-  f->motor_time_constant = 0.005;   /* assumed: 5 ms current-loop/motor lag */
-  f->torque_mean = NAN;
-  f->torque_amplitude = NAN;
-  f->torque_limit = NAN;
-  f->rate_limit = NAN;
-  return f;
-}
-
-#define DEG(x) ((x) * 180 / M_PI)
-
-ds_status ds_tdt_fo_check(const ds_tdt_fo *f, ds_error *err) {
-  if (!(f->velocity >= 0)) return ds_fail(err, DS_EINVAL, "field 'velocity' must not be negative (got %g m/s)", f->velocity);
-  if (!(f->frequency > 0)) return ds_fail(err, DS_EINVAL, "field 'frequency' must be positive (got %g Hz)", f->frequency);
-  if (!(f->amplitude > 0 && f->amplitude < M_PI / 2))
-    return ds_fail(err, DS_EINVAL, "field 'amplitude' must lie in (0, 90) deg (got %g deg)", DEG(f->amplitude));
-  if (!(fabs(f->mean_alpha) < M_PI / 2))
-    return ds_fail(err, DS_EINVAL, "field 'mean_alpha' must lie in (-90, 90) deg (got %g deg)", DEG(f->mean_alpha));
-  if (!(f->cycles >= 1)) return ds_fail(err, DS_EINVAL, "field 'cycles' must be at least 1 (got %g)", f->cycles);
-  if (!(f->sample_rate > 0)) return ds_fail(err, DS_EINVAL, "field 'sample_rate' must be positive (got %g Hz)", f->sample_rate);
+/* What the declaration cannot say: checks across fields. */
+static ds_status fo_check(const ds_facility *fac, ds_error *err) {
+  const ds_tdt_fo *f = (const ds_tdt_fo *)fac;
   if (!(f->sample_rate > 8 * f->frequency))
     return ds_fail(err, DS_EINVAL, "field 'sample_rate' (%g Hz) must exceed 8 × the frequency (%g Hz)", f->sample_rate, f->frequency);
-  if (!(f->oversample >= 1 && f->oversample <= 64 && f->oversample == floor(f->oversample)))
-    return ds_fail(err, DS_EINVAL, "field 'oversample' must be an integer 1..64 (got %g)", f->oversample);
-  int order = (int)f->filter_order;
-  if (!(f->filter_order == order && order >= 0 && order <= 8 && order % 2 == 0))
+  if ((int)f->filter_order % 2 != 0)
     return ds_fail(err, DS_EINVAL, "field 'filter_order' must be 0 (off), 2, 4, 6 or 8 (got %g)", f->filter_order);
   if (!isnan(f->filter_cutoff) && !(f->filter_cutoff > f->frequency && f->filter_cutoff < 0.5 * f->sample_rate * f->oversample))
     return ds_fail(err, DS_EINVAL, "field 'filter_cutoff' must lie between the frequency and half the internal rate (got %g Hz)", f->filter_cutoff);
-  if (!(f->pressure > 0) || !(f->temperature > 0))
-    return ds_fail(err, DS_EINVAL, "fields 'pressure' and 'temperature' must be positive");
-  if (!isnan(f->density) && !(f->density > 0)) return ds_fail(err, DS_EINVAL, "field 'density' must be positive (got %g kg/m^3)", f->density);
-  if (!isnan(f->speed_of_sound) && !(f->speed_of_sound > 0))
-    return ds_fail(err, DS_EINVAL, "field 'speed_of_sound' must be positive (got %g m/s)", f->speed_of_sound);
-  for (int i = 0; i < 6; i++)
-    if (!isnan(f->full_scale[i]) && !(f->full_scale[i] > 0))
-      return ds_fail(err, DS_EINVAL, "field 'balance.full_scale.%s' must be positive (got %g)", ds_balance_components[i], f->full_scale[i]);
-  if (!isnan(f->q_full_scale) && !(f->q_full_scale > 0))
-    return ds_fail(err, DS_EINVAL, "field 'q_full_scale' must be positive (got %g Pa)", f->q_full_scale);
-  if (!(f->turbulence_length > 0)) return ds_fail(err, DS_EINVAL, "field 'turbulence_length' must be positive (got %g m)", f->turbulence_length);
-  if (!(f->harmonics >= 1 && f->harmonics <= 7 && f->harmonics == floor(f->harmonics)))
-    return ds_fail(err, DS_EINVAL, "field 'harmonics' must be an integer 1..7 (got %g)", f->harmonics);
-  if (f->mode == DS_FO_TORQUE) {
-    if (!(f->settle_cycles >= 0)) return ds_fail(err, DS_EINVAL, "field 'settle_cycles' must not be negative (got %g)", f->settle_cycles);
-    if (!(f->motor_time_constant >= 0))
-      return ds_fail(err, DS_EINVAL, "field 'motor_time_constant' must not be negative (got %g s)", f->motor_time_constant);
-    if (!isnan(f->torque_limit) && !(f->torque_limit > 0))
-      return ds_fail(err, DS_EINVAL, "field 'torque_limit' must be positive (got %g N m)", f->torque_limit);
-    if (!isnan(f->rate_limit) && !(f->rate_limit > 0))
-      return ds_fail(err, DS_EINVAL, "field 'rate_limit' must be positive (got %g rad/s)", f->rate_limit);
-  }
-  return ds_facility_check_noise_names(&f->base.noise, ds_tdt_fo_noise_sources, "tdt_fo", err);
-}
-
-static ds_status fo_set(ds_facility *fac, const char *field, double value, ds_error *err) {
-  ds_tdt_fo *f = (ds_tdt_fo *)fac;
-  ds_status st = ds_facility_noise_set(&f->base.noise, field, value, err);
-  if (st != DS_ENOTFOUND || strncmp(field, "noise.", 6) == 0) return st;
-  const field_def *d = find_field(field);
-  if (!d) return ds_fail(err, DS_ENOTFOUND, "tdt_fo has no field '%s'", field);
-  /* Validate on a copy so a bad value leaves the spec unchanged. */
-  ds_tdt_fo tmp = *f;
-  *(double *)((char *)&tmp + d->offset) = value;
-  if ((st = ds_tdt_fo_check(&tmp, err)) != DS_OK) return st;
-  *f = tmp;
   return DS_OK;
 }
 
-static ds_status fo_get(const ds_facility *fac, const char *field, double *value, ds_error *err) {
-  const ds_tdt_fo *f = (const ds_tdt_fo *)fac;
-  ds_status st = ds_facility_noise_get(&f->base.noise, field, value, err);
-  if (st != DS_ENOTFOUND || strncmp(field, "noise.", 6) == 0) return st;
-  const field_def *d = find_field(field);
-  if (!d) return ds_fail(err, DS_ENOTFOUND, "tdt_fo has no field '%s'", field);
-  *value = *(const double *)((const char *)f + d->offset);
-  return DS_OK;
-}
+ds_status ds_tdt_fo_check(const ds_tdt_fo *f, ds_error *err) { return ds_facility_check(&f->base, err); }
 
 /* ---------------------------------------------------------------- run */
 
@@ -653,11 +578,14 @@ fail:
 
 const ds_facility_ops ds_tdt_fo_ops = {
   .name = "tdt_fo",
-  .fields = field_names,
-  .clone = fo_clone,
-  .destroy = fo_destroy,
-  .set = fo_set,
-  .get = fo_get,
+  .clone = ds_facility_clone_plain,
+  .destroy = ds_facility_destroy_plain,
   .run = fo_run,
-  .field_units = field_units,
+  .decl = fo_decl,
+  .ndecl = sizeof fo_decl / sizeof fo_decl[0],
+  .spec_size = sizeof(ds_tdt_fo),
+  .doc = "TDT forced oscillation: a sting-mounted model driven in pitch, 6-component balance, wind-off tare",
+  .noise_sources = ds_tdt_fo_noise_sources,
+  .default_noise = ds_tdt_fo_default_noise,
+  .check = fo_check,
 };

@@ -35,7 +35,7 @@ typedef enum ds_fo_mode { DS_FO_MOTION = 0, DS_FO_TORQUE = 1 } ds_fo_mode;
 typedef struct ds_tdt_fo {
   ds_facility base;
   int mode;                    /* ds_fo_mode */
-  ds_gas gas;                  /* air or R-134a (air.h) */
+  int gas;                     /* ds_gas: air or R-134a (air.h) */
   double velocity;             /* m/s */
   double mean_alpha, amplitude;/* rad */
   double frequency;            /* Hz */
@@ -60,15 +60,17 @@ typedef struct ds_tdt_fo {
   double rate_limit;           /* rad/s (NaN: 2 × A ω) */
 } ds_tdt_fo;
 
-/* A spec with the defaults (motion mode, 60 m/s air, α0 = 4°, A = 10°,
-** 2 Hz, 8 cycles, 1 kHz, default noise). Free with ds_facility_destroy. */
+/* A spec with the declared defaults (motion mode, 60 m/s air, α0 = 4°,
+** A = 10°, 2 Hz, 8 cycles, 1 kHz, default noise; the field table is in
+** tdt_fo.c and help(facility.tdt_fo)). Free with ds_facility_destroy. */
 ds_tdt_fo *ds_tdt_fo_new(void);
 /* The default noise set: the white measurement sources of methods.md: balance 0.1 % FS, q 0.05 % FS,
 ** encoder 0.01° (assumed); turbulence by name only (see tdt_fo.c). */
 void ds_tdt_fo_default_noise(ds_noise_set *ns);
 /* Names a noise set of tdt_fo may contain, NULL-ended. */
 extern const char *const ds_tdt_fo_noise_sources[];
-/* Checks the spec (every field in its domain) with messages naming the field. */
+/* ds_facility_check: every declared field in its range, then the checks
+** across fields, then the noise-source names; messages name the field. */
 ds_status ds_tdt_fo_check(const ds_tdt_fo *f, ds_error *err);
 
 extern const ds_facility_ops ds_tdt_fo_ops;

@@ -1,6 +1,6 @@
 /*
-** tdt_fto.c — the TDT free-to-oscillate facility (tdt_fto.h): spec, fields
-** by name, and one run = wind-on release + wind-off tare release, each
+** tdt_fto.c — the TDT free-to-oscillate facility (tdt_fto.h): spec, its field
+** declaration, and one run = wind-on release + wind-off tare release, each
 ** integrated about the pivot, filtered, sampled and corrupted.
 */
 #include "tdt_fto.h"
@@ -33,140 +33,86 @@ void ds_tdt_fto_default_noise(ds_noise_set *ns) {
   /* Turbulence available by name, not in the default set (see tdt_fo.c). */
 }
 
-typedef struct field_def {
-  const char *name;
-  size_t offset;
-  const char *unit;
-} field_def;
+/* The one declaration of tdt_fto's fields (facility.h). The mechanism
+** defaults are assumed (no published values): a ball-bearing pivot. */
+static const char *const fto_gases[] = { "air", "r134a", NULL };
 
-#define F(name, member, unit) { name, offsetof(ds_tdt_fto, member), unit }
-static const field_def fields[] = {
-  F("velocity", velocity, "mps"),
-  F("release_alpha", release_alpha, "deg"),
-  F("duration", duration, "sec"),
-  F("sample_rate", sample_rate, "Hz"),
-  F("oversample", oversample, ""),
-  F("filter_order", filter_order, ""),
-  F("filter_cutoff", filter_cutoff, "Hz"),
-  F("pressure", pressure, "Pa"),
-  F("temperature", temperature, "K"),
-  F("density", density, ""),
-  F("speed_of_sound", speed_of_sound, "mps"),
-  F("pivot", pivot, "meter"),
-  F("friction.viscous", viscous, ""),
-  F("friction.coulomb", coulomb, ""),
-  F("friction.coulomb_rate", coulomb_rate, ""),
-  F("spring", spring, ""),
-  F("spring_alpha", spring_alpha, "deg"),
-  F("stops.low", stop_low, "deg"),
-  F("stops.high", stop_high, "deg"),
-  F("stops.stiffness", stop_stiffness, ""),
-  F("stops.damping", stop_damping, ""),
-  F("q_full_scale", q_full_scale, "Pa"),
-  F("turbulence_length", turbulence_length, "meter"),
-};
-#undef F
-#define NFIELDS (sizeof fields / sizeof fields[0])
-static const char *field_names[NFIELDS + 1];
-static const char *field_units[NFIELDS + 1];
-
-static const field_def *find_field(const char *name) {
-  for (size_t i = 0; i < NFIELDS; i++)
-    if (strcmp(fields[i].name, name) == 0) return &fields[i];
-  return NULL;
-}
-
-static ds_facility *fto_clone(const ds_facility *f) {
-  ds_tdt_fto *c = malloc(sizeof *c);
-  if (c) memcpy(c, f, sizeof *c);
-  return &c->base;
-}
-
-static void fto_destroy(ds_facility *f) { free(f); }
-
-ds_tdt_fto *ds_tdt_fto_new(void) {
-  ds_tdt_fto *f = calloc(1, sizeof *f);
-  if (!f) return NULL;
-  for (size_t i = 0; i < NFIELDS; i++) field_names[i] = fields[i].name, field_units[i] = fields[i].unit;
-  f->base.ops = &ds_tdt_fto_ops;
-  ds_tdt_fto_default_noise(&f->base.noise);
-  f->gas = DS_GAS_AIR;
-  f->velocity = 60;
-  f->release_alpha = 12 * M_PI / 180;
-  f->duration = 6;
-  f->sample_rate = 1000;
+#define FTO(member) .offset = offsetof(ds_tdt_fto, member)
+#define POSITIVE (DS_FIELD_GT_MIN | DS_FIELD_VARY)
+#define NONNEGATIVE (DS_FIELD_GE_MIN | DS_FIELD_VARY)
+#define AUTO_POSITIVE (DS_FIELD_AUTO | DS_FIELD_GT_MIN | DS_FIELD_VARY)
+static const ds_field fto_decl[] = {
+  { .name = "velocity", FTO(velocity), .unit = "mps", .default_value = 60, .flags = POSITIVE, .doc = "free-stream speed" },
+  { .name = "release_alpha", FTO(release_alpha), .unit = "deg", .default_value = 12 * M_PI / 180,
+    .flags = DS_FIELD_VARY, .doc = "angle the model is released from (between the stops)" },
+  { .name = "duration", FTO(duration), .unit = "sec", .default_value = 6, .flags = POSITIVE, .doc = "recorded time after release" },
+  { .name = "sample_rate", FTO(sample_rate), .unit = "Hz", .default_value = 1000, .flags = POSITIVE, .doc = "output sample rate" },
   /* Internal rate twice the sample rate: room for the anti-alias filter's
   ** roll-off above its fs/4 cut-off, at half the cost of 4×. */
-  f->oversample = 2;
-  f->filter_order = 4;
-  f->filter_cutoff = NAN;
-  f->pressure = 101325;
-  f->temperature = 293.15;
-  f->density = NAN;
-  f->speed_of_sound = NAN;
-  f->pivot = NAN;
-  /* Assumed mechanism (no published values): a ball-bearing pivot. */
-  f->viscous = 5e-5;
-  f->coulomb = 1e-4;
-  f->coulomb_rate = 1e-3;
-  f->spring = 0.5;
-  f->spring_alpha = 0;
-  f->stop_low = -25 * M_PI / 180;
-  f->stop_high = 25 * M_PI / 180;
-  f->stop_stiffness = 200;
-  f->stop_damping = 0.05;
-  f->q_full_scale = NAN;
-  f->turbulence_length = 0.5;
-  return f;
-}
+  { .name = "oversample", .type = DS_FIELD_INTEGER, FTO(oversample), .default_value = 2, .min = 1, .max = 64,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY, .doc = "internal simulation rate = oversample × sample_rate" },
+  { .name = "filter_order", .type = DS_FIELD_INTEGER, FTO(filter_order), .default_value = 4, .max = 8,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
+    .doc = "anti-alias Butterworth order on every channel: 0 (off), 2, 4, 6 or 8" },
+  { .name = "filter_cutoff", FTO(filter_cutoff), .unit = "Hz", .default_value = NAN, .flags = AUTO_POSITIVE,
+    .doc = "anti-alias cut-off, below half the internal rate (auto: sample_rate / 4)" },
+  { .name = "gas", .type = DS_FIELD_OPTION, FTO(gas), .default_value = DS_GAS_AIR, .options = fto_gases,
+    .doc = "test gas (ideal gas): \"air\" or \"r134a\"" },
+  { .name = "pressure", FTO(pressure), .unit = "Pa", .default_value = 101325, .flags = POSITIVE, .doc = "static pressure of the gas" },
+  { .name = "temperature", FTO(temperature), .unit = "K", .default_value = 293.15, .flags = POSITIVE,
+    .doc = "static temperature of the gas" },
+  { .name = "density", FTO(density), .unit = "kg/m^3", .default_value = NAN, .flags = AUTO_POSITIVE,
+    .doc = "overrides the gas density (auto: from pressure and temperature)" },
+  { .name = "speed_of_sound", FTO(speed_of_sound), .unit = "mps", .default_value = NAN, .flags = AUTO_POSITIVE,
+    .doc = "overrides the speed of sound (auto: from the gas and temperature)" },
+  { .name = "pivot", FTO(pivot), .unit = "meter", .default_value = NAN, .flags = DS_FIELD_AUTO | DS_FIELD_VARY,
+    .doc = "pitch pivot station from the nose, negative aft (auto: the CG)" },
+  { .name = "friction.viscous", FTO(viscous), .unit = "N m s/rad", .default_value = 5e-5, .flags = NONNEGATIVE,
+    .doc = "bearing viscous friction c_v (assumed)" },
+  { .name = "friction.coulomb", FTO(coulomb), .unit = "N m", .default_value = 1e-4, .flags = NONNEGATIVE,
+    .doc = "bearing Coulomb friction torque T_c (assumed)" },
+  { .name = "friction.coulomb_rate", FTO(coulomb_rate), .unit = "rad/s", .default_value = 1e-3, .flags = POSITIVE,
+    .doc = "rate ω_ε regularising the Coulomb sign as tanh(θ̇/ω_ε)" },
+  { .name = "spring", FTO(spring), .unit = "N m/rad", .default_value = 0.5, .flags = NONNEGATIVE,
+    .doc = "centring spring k_s (assumed; gives the wind-off tare its restoring moment)" },
+  { .name = "spring_alpha", FTO(spring_alpha), .unit = "deg", .default_value = 0, .flags = DS_FIELD_VARY,
+    .doc = "neutral angle θ_s of the centring spring" },
+  { .name = "stops.low", FTO(stop_low), .unit = "deg", .default_value = -25 * M_PI / 180, .flags = DS_FIELD_VARY,
+    .doc = "lower mechanical stop (below stops.high)" },
+  { .name = "stops.high", FTO(stop_high), .unit = "deg", .default_value = 25 * M_PI / 180, .flags = DS_FIELD_VARY,
+    .doc = "upper mechanical stop" },
+  { .name = "stops.stiffness", FTO(stop_stiffness), .unit = "N m/rad", .default_value = 200, .flags = POSITIVE,
+    .doc = "contact stiffness k_c of a stop (assumed)" },
+  { .name = "stops.damping", FTO(stop_damping), .unit = "N m s/rad", .default_value = 0.05, .flags = NONNEGATIVE,
+    .doc = "contact damping c_c of a stop (assumed)" },
+  { .name = "q_full_scale", FTO(q_full_scale), .unit = "Pa", .default_value = NAN, .flags = AUTO_POSITIVE,
+    .doc = "dynamic-pressure transducer range (auto: 2 q̄)" },
+  { .name = "turbulence_length", FTO(turbulence_length), .unit = "meter", .default_value = 0.5, .flags = POSITIVE,
+    .doc = "gust length scale when `turbulence` is in the noise set (assumed)" },
+};
+#undef AUTO_POSITIVE
+#undef NONNEGATIVE
+#undef POSITIVE
+#undef FTO
 
-ds_status ds_tdt_fto_check(const ds_tdt_fto *f, ds_error *err) {
-  if (!(f->velocity >= 0)) return ds_fail(err, DS_EINVAL, "field 'velocity' must not be negative (got %g m/s)", f->velocity);
-  if (!(f->duration > 0)) return ds_fail(err, DS_EINVAL, "field 'duration' must be positive (got %g s)", f->duration);
-  if (!(f->sample_rate > 0)) return ds_fail(err, DS_EINVAL, "field 'sample_rate' must be positive (got %g Hz)", f->sample_rate);
-  if (!(f->oversample >= 1 && f->oversample <= 64 && f->oversample == floor(f->oversample)))
-    return ds_fail(err, DS_EINVAL, "field 'oversample' must be an integer 1..64 (got %g)", f->oversample);
-  int order = (int)f->filter_order;
-  if (!(f->filter_order == order && order >= 0 && order <= 8 && order % 2 == 0))
+ds_tdt_fto *ds_tdt_fto_new(void) { return (ds_tdt_fto *)ds_facility_new(&ds_tdt_fto_ops); }
+
+/* What the declaration cannot say: checks across fields. */
+static ds_status fto_check(const ds_facility *fac, ds_error *err) {
+  const ds_tdt_fto *f = (const ds_tdt_fto *)fac;
+  if ((int)f->filter_order % 2 != 0)
     return ds_fail(err, DS_EINVAL, "field 'filter_order' must be 0 (off), 2, 4, 6 or 8 (got %g)", f->filter_order);
-  if (!isnan(f->filter_cutoff) && !(f->filter_cutoff > 0 && f->filter_cutoff < 0.5 * f->sample_rate * f->oversample))
+  if (!isnan(f->filter_cutoff) && !(f->filter_cutoff < 0.5 * f->sample_rate * f->oversample))
     return ds_fail(err, DS_EINVAL, "field 'filter_cutoff' must lie below half the internal rate (got %g Hz)", f->filter_cutoff);
-  if (!(f->viscous >= 0)) return ds_fail(err, DS_EINVAL, "field 'friction.viscous' must not be negative (got %g N m s/rad)", f->viscous);
-  if (!(f->coulomb >= 0)) return ds_fail(err, DS_EINVAL, "field 'friction.coulomb' must not be negative (got %g N m)", f->coulomb);
-  if (!(f->coulomb_rate > 0)) return ds_fail(err, DS_EINVAL, "field 'friction.coulomb_rate' must be positive (got %g rad/s)", f->coulomb_rate);
-  if (!(f->spring >= 0)) return ds_fail(err, DS_EINVAL, "field 'spring' must not be negative (got %g N m/rad)", f->spring);
   if (!(f->stop_low < f->stop_high)) return ds_fail(err, DS_EINVAL, "field 'stops': low (%g deg) must be below high (%g deg)",
                                                     f->stop_low * 180 / M_PI, f->stop_high * 180 / M_PI);
   if (!(f->release_alpha > f->stop_low && f->release_alpha < f->stop_high))
-    return ds_fail(err, DS_EINVAL, "field 'release_alpha' (%g deg) must lie between the stops", f->release_alpha * 180 / M_PI);
-  if (!(f->stop_stiffness > 0) || !(f->stop_damping >= 0))
-    return ds_fail(err, DS_EINVAL, "field 'stops': stiffness must be positive and damping not negative");
-  if (!(f->turbulence_length > 0)) return ds_fail(err, DS_EINVAL, "field 'turbulence_length' must be positive (got %g m)", f->turbulence_length);
-  return ds_facility_check_noise_names(&f->base.noise, ds_tdt_fto_noise_sources, "tdt_fto", err);
-}
-
-static ds_status fto_set(ds_facility *fac, const char *field, double value, ds_error *err) {
-  ds_tdt_fto *f = (ds_tdt_fto *)fac;
-  ds_status st = ds_facility_noise_set(&f->base.noise, field, value, err);
-  if (st != DS_ENOTFOUND || strncmp(field, "noise.", 6) == 0) return st;
-  const field_def *d = find_field(field);
-  if (!d) return ds_fail(err, DS_ENOTFOUND, "tdt_fto has no field '%s'", field);
-  ds_tdt_fto tmp = *f;
-  *(double *)((char *)&tmp + d->offset) = value;
-  if ((st = ds_tdt_fto_check(&tmp, err)) != DS_OK) return st;
-  *f = tmp;
+    return ds_fail(err, DS_EINVAL, "field 'release_alpha' (%g deg) must lie between the stops (%g deg, %g deg)",
+                   f->release_alpha * 180 / M_PI, f->stop_low * 180 / M_PI, f->stop_high * 180 / M_PI);
   return DS_OK;
 }
 
-static ds_status fto_get(const ds_facility *fac, const char *field, double *value, ds_error *err) {
-  const ds_tdt_fto *f = (const ds_tdt_fto *)fac;
-  ds_status st = ds_facility_noise_get(&f->base.noise, field, value, err);
-  if (st != DS_ENOTFOUND || strncmp(field, "noise.", 6) == 0) return st;
-  const field_def *d = find_field(field);
-  if (!d) return ds_fail(err, DS_ENOTFOUND, "tdt_fto has no field '%s'", field);
-  *value = *(const double *)((const char *)f + d->offset);
-  return DS_OK;
-}
+ds_status ds_tdt_fto_check(const ds_tdt_fto *f, ds_error *err) { return ds_facility_check(&f->base, err); }
 
 typedef struct fto_ctx {
   const ds_tdt_fto *f;
@@ -402,11 +348,14 @@ fail:
 
 const ds_facility_ops ds_tdt_fto_ops = {
   .name = "tdt_fto",
-  .fields = field_names,
-  .clone = fto_clone,
-  .destroy = fto_destroy,
-  .set = fto_set,
-  .get = fto_get,
+  .clone = ds_facility_clone_plain,
+  .destroy = ds_facility_destroy_plain,
   .run = fto_run,
-  .field_units = field_units,
+  .decl = fto_decl,
+  .ndecl = sizeof fto_decl / sizeof fto_decl[0],
+  .spec_size = sizeof(ds_tdt_fto),
+  .doc = "TDT free-to-oscillate: a model released on a pitch bearing decays freely; wind-off tare release",
+  .noise_sources = ds_tdt_fto_noise_sources,
+  .default_noise = ds_tdt_fto_default_noise,
+  .check = fto_check,
 };

@@ -33,7 +33,7 @@
 
 typedef struct ds_tdt_fto {
   ds_facility base;
-  ds_gas gas;                  /* air or R-134a (air.h) */
+  int gas;                     /* ds_gas: air or R-134a (air.h) */
   double velocity, release_alpha, duration, sample_rate, oversample;
   double filter_order, filter_cutoff;
   double pressure, temperature, density, speed_of_sound;

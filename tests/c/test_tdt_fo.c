@@ -92,8 +92,8 @@ int main(void) {
   ** now load the balance heavily; tare and transfer to the CG must still
   ** give the truth. */
   ds_error err = { 0 };
-  CHECK_OK(f->base.ops->set(&f->base, "pivot", b.cg_m[0] + 0.02, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "balance_station", b.cg_m[0] - 0.03, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "pivot", b.cg_m[0] + 0.02, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "balance.station", b.cg_m[0] - 0.03, 0, &err), err);
   ds = run(f, &b, a, 1, 0);
   reduce_all(ds, &r);
   for (int m = 0; m < 3; m++) {
@@ -134,7 +134,7 @@ int main(void) {
 
   /* 4. Whole cycles only: 8.5 cycles are trimmed (noted) or refused. */
   memset(&f->base.noise, 0, sizeof f->base.noise);
-  CHECK_OK(f->base.ops->set(&f->base, "cycles", 8.5, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "cycles", 8.5, 0, &err), err);
   ds = run(f, &b, a, 1, 0);
   sid_fo_opts o;
   sid_fo_opts_default(&o);
@@ -151,8 +151,8 @@ int main(void) {
   sid_estimate_clear(&e);
   ds_dataset_free(ds);
   /* A frequency whose period is not a whole number of samples. */
-  CHECK_OK(f->base.ops->set(&f->base, "cycles", 8, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "frequency", 2.37, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "cycles", 8, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "frequency", 2.37, 0, &err), err);
   ds = run(f, &b, a, 1, 0);
   reduce_all(ds, &r);
   for (int m = 0; m < 3; m++) {
@@ -161,13 +161,13 @@ int main(void) {
     CHECK_NEAR(r.cma[m], -0.17, 1e-6, 0);
   }
   ds_dataset_free(ds);
-  CHECK_OK(f->base.ops->set(&f->base, "frequency", 2, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "frequency", 2, 0, &err), err);
 
   /* 5. Torque mode, noise-free: the motion responds to the drive; the
   ** reductions still return the truth to integration precision. */
   f->mode = DS_FO_TORQUE;
-  CHECK_OK(f->base.ops->set(&f->base, "pivot", NAN, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "balance_station", NAN, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "pivot", NAN, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "balance.station", NAN, 0, &err), err);
   ds = run(f, &b, a, 1, 0);
   reduce_all(ds, &r);
   for (int m = 0; m < 3; m++) {
@@ -181,7 +181,7 @@ int main(void) {
   ** mode motion slightly non-sinusoidal: regression and integration still
   ** return the truth (they use the measured motion / whole cycles), the
   ** specific point method, which assumes a pure sinusoid, is off by ~1e-4. */
-  CHECK_OK(f->base.ops->set(&f->base, "pivot", b.cg_m[0] + 0.02, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "pivot", b.cg_m[0] + 0.02, 0, &err), err);
   ds = run(f, &b, a, 1, 0);
   reduce_all(ds, &r);
   printf("torque mode, offset pivot: Cmq %.10g (regression) %.10g (integration) %.10g (specific point)\n", r.cmq[0], r.cmq[1], r.cmq[2]);
@@ -189,14 +189,14 @@ int main(void) {
   CHECK_NEAR(r.cmq[1], -0.025, 1e-5, 0);
   CHECK_NEAR(r.cmq[2], -0.025, 1e-3, 0);
   ds_dataset_free(ds);
-  CHECK_OK(f->base.ops->set(&f->base, "pivot", NAN, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "pivot", NAN, 0, &err), err);
 
   /* 6. Default noise: torque and motion modes agree within their
   ** uncertainties (means of 40 runs each, compared with the standard error
   ** of the difference), and the 250-run motion-mode mean is within 1 %. */
   ds_tdt_fo_default_noise(&f->base.noise);
-  CHECK_OK(f->base.ops->set(&f->base, "pivot", NAN, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "balance_station", NAN, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "pivot", NAN, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "balance.station", NAN, 0, &err), err);
   double sum[2] = { 0, 0 }, sum2[2] = { 0, 0 };
   const int nmode = 40;
   for (int mode = 0; mode < 2; mode++) {

@@ -86,7 +86,7 @@ int main(void) {
   /* Coulomb friction: the viscous envelope over-subtracts the wind-off
   ** decay (where the spring is soft and friction dominates); the
   ** Coulomb-aware fit returns the truth. */
-  CHECK_OK(f->base.ops->set(&f->base, "friction.coulomb", 1e-3, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "friction.coulomb", 1e-3, 0, &err), err);
   double biased = decay_cmq(f, &b, a, 0, 0, 0), fixed = decay_cmq(f, &b, a, 0, 1, 0);
   printf("Coulomb 1 mN m: viscous envelope %.5g, Coulomb-aware %.5g\n", biased, fixed);
   CHECK(fabs(biased + 0.025) > 0.2 * 0.025);
@@ -111,9 +111,9 @@ int main(void) {
 
   /* Stops: released beyond a stop's reach, the model bounces off it and
   ** never goes far past it (contact stiffness 200 N m/rad). */
-  CHECK_OK(f->base.ops->set(&f->base, "friction.coulomb", 1e-4, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "stops.high", 12.5 * M_PI / 180, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "stops.low", -10 * M_PI / 180, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "friction.coulomb", 1e-4, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "stops.high", 12.5 * M_PI / 180, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "stops.low", -10 * M_PI / 180, 0, &err), err);
   ds_run_request rq = { &b, a, 9, 0 };
   ds_dataset *ds = NULL;
   CHECK_OK(ds_facility_run(&f->base, &rq, &ds, &err), err);
@@ -123,9 +123,9 @@ int main(void) {
   printf("stops at -10 deg: lowest alpha %.4g deg\n", lo * 180 / M_PI);
   CHECK(lo < -10 * M_PI / 180 && lo > -11 * M_PI / 180);
   ds_dataset_free(ds);
-  CHECK(f->base.ops->set(&f->base, "release_alpha", 20 * M_PI / 180, &err) == DS_EINVAL);   /* beyond a stop */
-  CHECK_OK(f->base.ops->set(&f->base, "stops.high", 25 * M_PI / 180, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "stops.low", -25 * M_PI / 180, &err), err);
+  CHECK(ds_facility_set(&f->base, "release_alpha", 20 * M_PI / 180, 0, &err) == DS_EINVAL);   /* beyond a stop */
+  CHECK_OK(ds_facility_set(&f->base, "stops.high", 25 * M_PI / 180, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "stops.low", -25 * M_PI / 180, 0, &err), err);
 
   /* Default noise and mechanism: mean Cmq of 16 runs within 5 % (the
   ** run-to-run scatter is ~0.1 %, the bias is the default Coulomb

@@ -30,7 +30,24 @@ check.raises(function() fo:with { frequency = -1 } end, "frequency", "positive")
 check.ok(tostring(fo):find("frequency = 2 Hz", 1, true), "tostring lists fields with units")
 local names = {}
 for _, n in ipairs(fo:fields()) do names[n] = true end
-check.ok(names.mean_alpha and names["full_scale.MY"], "fields()")
+check.ok(names.mean_alpha and names["balance.full_scale.MY"], "fields()")
+-- one declaration: the constructor, :with and a campaign's vary check a field alike
+check.raises(function() facility.tdt_fo { velocity = 0 } end, "field 'velocity' must be positive (got 0 mps)")
+check.raises(function() fo:with { velocity = 0 } end, "field 'velocity' must be positive (got 0 mps)")
+check.raises(function() facility.tdt_fto {}:with { velocity = 0 } end, "field 'velocity' must be positive (got 0 mps)")
+check.raises(function() facility.tdt_fo { oversample = 2.5 } end, "field 'oversample' must be a whole number")
+check.raises(function() fo:with { oversample = 2.5 } end, "field 'oversample' must be a whole number")
+check.raises(function() fo:with { settle_cycles = -1 } end, "field 'settle_cycles' must not be negative")
+check.raises(function() fo:with { filter_order = 3 } end, "field 'filter_order' must be 0 (off), 2, 4, 6 or 8")
+check.raises(function() fo:with { ["balance.full_scale.MY"] = -1 } end, "must be positive (got -1 N m)")
+check.near(fo:with { balance = { full_scale = { MY = 2 } } }["balance.full_scale.MY"], 2, 0, 0, "nested with")
+-- mode and gas are fields like any other: read, printed, set by name
+check.eq(fo.mode, "motion")
+check.eq(fo.gas, "air")
+check.eq(fo:with { gas = "r134a" }.gas, "r134a")
+check.eq(facility.tdt_fto { gas = "r134a" }.gas, "r134a")
+check.ok(tostring(fo):find('mode = "motion"', 1, true) and tostring(fo):find('gas = "air"', 1, true), "tostring: mode, gas")
+check.raises(function() fo:with { gas = "helium" } end, "field 'gas' must be one of 'air', 'r134a' (got 'helium')")
 check.near(fo["noise.balance"], 1, 0, 0, "noise scale by field name")
 check.near(fo:with { ["noise.balance"] = 2 }["noise.balance"], 2, 0, 0, "noise scale set by name")
 
