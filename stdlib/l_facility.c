@@ -188,7 +188,7 @@ static int facility_fields(lua_State *L) {
 
 /* Applies every key of the table at idx to f: numeric fields by name
 ** (dotted names address nested ones: "balance.full_scale.MY" is given as
-** ["full_scale.MY"] or as a nested table), noise = a noise set. */
+** ["balance.full_scale.MY"] or as a nested table), noise = a noise set. */
 static void apply_fields(lua_State *L, ds_facility *f, int idx, const char *fname, const char *prefix) {
   idx = lua_absindex(L, idx);
   lua_pushnil(L);                                     /* nil */

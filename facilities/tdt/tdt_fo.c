@@ -143,6 +143,8 @@ ds_status ds_tdt_fo_check(const ds_tdt_fo *f, ds_error *err) { return ds_facilit
 
 /* ---------------------------------------------------------------- run */
 
+#define DEG(x) ((x) * 180 / M_PI)
+
 /* Everything a run resolves from spec + body before simulating. */
 typedef struct fo_setup {
   const ds_tdt_fo *f;

@@ -114,9 +114,9 @@ int main(void) {
 
   /* 2. Pivot 2 cm ahead of the CG: gravity's cos θ is a nonlinearity the
   ** linear prediction misses; the trim takes it out. */
-  CHECK_OK(f->base.ops->set(&f->base, "pivot", b.cg_m[0] + 0.02, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "pivot", b.cg_m[0] + 0.02, 0, &err), err);
   compare("offset pivot", f, &b, lin, cmq);
-  CHECK_OK(f->base.ops->set(&f->base, "pivot", NAN, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "pivot", NAN, 0, &err), err);
 
   /* 3. Table with Cmq linear in α: −0.02 at 0°, +0.1 at 20° (6 × 10⁻³ per
   ** degree). For α = α0 + A sin ωt the integration method's damping,
@@ -144,7 +144,7 @@ int main(void) {
 
   /* 4. A torque the user gives is not trimmed: a zero mean torque leaves
   ** the model at the equilibrium of the aerodynamic moment, α ≈ 0. */
-  CHECK_OK(f->base.ops->set(&f->base, "torque_mean", 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "torque_mean", 0, 0, &err), err);
   ds = run(f, &b, lin);
   if (ds) moments(ds, f->frequency, &m, &A, &h);
   printf("given torque_mean = 0: mean %.4g deg\n", m / DEG);
