@@ -17,12 +17,14 @@ packages=(
   clang                    # tests only: the libFuzzer harness of the store reader (skipped without it)
   libedit-dev              # REPL line editing (BSD licence, not GNU readline)
   libcjson-dev             # JSON (MIT)
+  libudunits2-dev          # unit strings of measured files to SI (UCAR licence, BSD-like)
   openmpi-bin libopenmpi-dev   # optional distributed campaigns
   tmux                     # REPL tests drive a real terminal
   chromium                 # report tests render the HTML headless
   libcmark-dev             # CommonMark prose in reports (BSD-2)
   libxml2-utils            # xmllint: report tests check the SVG/XHTML is well formed
   valgrind
+  libclang-rt-14-dev       # tests only: libFuzzer runtime (fuzz harnesses of the file readers)
 )
 
 missing=()

@@ -17,7 +17,7 @@
 ** ones (Tdew may be absent: dry air). Loading reads any data-set CSV and
 ** gives the Table-1 channels whose header carries no unit (a measured file
 ** written without units) their Table-1 unit, so the reduction can convert
-** them; converting to SI is the caller's (data.load's `convert`).
+** them (the CSV reader converts only the units written in the file).
 ** (Named vst_table1, not vst_record, so as not to be shadowed by the test
 ** helper tests/c/vst_record.h.)
 */
@@ -35,6 +35,13 @@ extern const char *const ds_vst_table1_units[VST_TABLE1_COUNT];
 /* DS_OK when every Table-1 channel (Tdew optional) is present; else
 ** DS_ENOTFOUND listing the missing ones. */
 ds_status ds_vst_record_check(const ds_dataset *ds, ds_error *err);
+/* The data.load / ds:save hooks of format "vst" (stdlib/l_data.c):
+** after loading, unit-less Table-1 columns get their Table-1 unit (values
+** untouched); before saving, *out is a copy of ds with the Table-1
+** channels first (DS_ENOTFOUND, nothing made, when they are missing). */
+ds_status ds_vst_table1_after_load(ds_dataset *ds, ds_error *err);
+ds_status ds_vst_table1_before_save(const ds_dataset *ds, ds_dataset **out, ds_error *err);
+
 /* Writes ds in the Table-1 layout (see above) to path; delimiter ',' or '\t'. */
 ds_status ds_vst_record_save(const ds_dataset *ds, const char *path, char delimiter, ds_error *err);
 /* Reads path (delimiter ',' or '\t', require_time as the CSV reader's
