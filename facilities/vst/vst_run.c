@@ -131,7 +131,7 @@ ds_status ds_vst_run_timed(const ds_vst *f, const ds_run_request *req, ds_datase
     if (!(tr[c] = ds_dataset_add_unset(ds, truth_names[c], truth_units[c], err))) goto fail_add;
   const int ls = f->pose == DS_POSE_LEAST_SQUARES;
   double *sd[3] = { NULL, NULL, NULL }, *rms = NULL, *ndots = NULL;
-  if (!(rms = ds_dataset_add_unset(ds, "pose_rms", "px", err)) || !(ndots = ds_dataset_add_unset(ds, "pose_dots", "", err)))
+  if (!(rms = ds_dataset_add_unset(ds, "pose_rms_px", "", err)) || !(ndots = ds_dataset_add_unset(ds, "pose_dots", "", err)))
     goto fail_add;
   if (ls) {
     static const char *const sdn[3] = { "sd_RX", "sd_RY", "sd_RZ" };
