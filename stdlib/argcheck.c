@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "names.h"
 #include "units.h"
 
 /* Embedded stdlib chunks are named "=[dynstab] <module>"; errors should point
@@ -44,6 +45,46 @@ int dsl_error(lua_State *L, const char *fname, const char *fmt, ...) {
   abort(); /* not reached: lua_error does not return */
 }
 
+#define WARNINGS_REGISTRY "dynstab.warnings"
+
+void dsl_warning(lua_State *L, const char *fname, const char *fmt, ...) {
+  char msg[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  luaL_getsubtable(L, LUA_REGISTRYINDEX, WARNINGS_REGISTRY);   /* w */
+  /* once per message, whichever function says it: a campaign of 250 runs
+  ** of one slip, or the run after it, says it once */
+  lua_pushstring(L, msg);                          /* w msg */
+  if (lua_rawget(L, -2) == LUA_TNIL) {             /* w seen */
+    lua_pop(L, 1);                                 /* w */
+    lua_pushstring(L, msg);                        /* w msg */
+    lua_pushboolean(L, 1);                         /* w msg true */
+    lua_rawset(L, -3);                             /* w */
+    lua_pushfstring(L, "%s: %s", fname, msg);      /* w text */
+    lua_rawseti(L, -2, (lua_Integer)lua_rawlen(L, -2) + 1);   /* w */
+    push_where(L);                                 /* w where */
+    fprintf(stderr, "%swarning: %s: %s\n", lua_tostring(L, -1), fname, msg);
+    fflush(stderr);
+    lua_pop(L, 1);                                 /* w */
+  } else {
+    lua_pop(L, 1);                                 /* w */
+  }
+  lua_pop(L, 1);                                   /* (empty) */
+}
+
+void dsl_push_warnings(lua_State *L) {
+  luaL_getsubtable(L, LUA_REGISTRYINDEX, WARNINGS_REGISTRY);   /* w */
+  lua_Integer n = (lua_Integer)lua_rawlen(L, -1);
+  lua_createtable(L, (int)n, 0);                   /* w list */
+  for (lua_Integer i = 1; i <= n; i++) {
+    lua_rawgeti(L, -2, i);                         /* w list text */
+    lua_rawseti(L, -2, i);                         /* w list */
+  }
+  lua_remove(L, -2);                               /* list */
+}
+
 int dsl_raise(lua_State *L, const char *fname, const ds_error *err) {
   dsl_error(L, fname, "%s", err && err->message[0] ? err->message : ds_status_string(err ? err->status : DS_EINVAL));
 }
@@ -53,26 +94,6 @@ void dsl_check_table(lua_State *L, int idx, const char *fname) {
     dsl_error(L, fname, "expected a table of fields as argument #%d (got %s)", idx, luaL_typename(L, idx));
 }
 
-/* Levenshtein distance, for "did you mean" suggestions on short names. */
-static size_t edit_distance(const char *a, const char *b) {
-  size_t la = strlen(a), lb = strlen(b);
-  if (la > 63 || lb > 63) return 99;
-  size_t row[64];
-  for (size_t j = 0; j <= lb; j++) row[j] = j;
-  for (size_t i = 1; i <= la; i++) {
-    size_t prev = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= lb; j++) {
-      size_t cur = row[j];
-      size_t sub = prev + (a[i - 1] != b[j - 1]);
-      size_t best = row[j] + 1 < row[j - 1] + 1 ? row[j] + 1 : row[j - 1] + 1;
-      row[j] = sub < best ? sub : best;
-      prev = cur;
-    }
-  }
-  return row[lb];
-}
-
 void dsl_check_known_fields(lua_State *L, int idx, const char *fname, const char *const known[]) {
   idx = lua_absindex(L, idx);
   lua_pushnil(L);                                  /* nil */
@@ -80,19 +101,8 @@ void dsl_check_known_fields(lua_State *L, int idx, const char *fname, const char
     if (lua_type(L, -2) == LUA_TSTRING) {
       const char *key = lua_tostring(L, -2);
       int found = 0;
-      const char *nearest = NULL;
-      size_t best = 3;
-      for (int i = 0; known[i]; i++) {
-        if (strcmp(key, known[i]) == 0) {
-          found = 1;
-          break;
-        }
-        size_t d = edit_distance(key, known[i]);
-        if (d < best) {
-          best = d;
-          nearest = known[i];
-        }
-      }
+      for (int i = 0; known[i] && !found; i++) found = strcmp(key, known[i]) == 0;
+      const char *nearest = found ? NULL : ds_nearest_name(key, known, (size_t)-1);
       if (!found) {
         if (nearest) dsl_error(L, fname, "unknown field '%s' (did you mean '%s'?)", key, nearest);
         char list[512] = "";

@@ -34,6 +34,18 @@ int dsl_error(lua_State *L, const char *fname, const char *fmt, ...)
 #endif
   ;
 
+/* A warning, not an error ("study.lua:12: warning: facility.tdt_fo:
+** reduced frequency ..."): written to stderr once per distinct text per
+** Lua state, and kept for dynstab.warnings(). For what is probably a slip
+** but could be meant (a 6 m model of 0.62 kg). */
+void dsl_warning(lua_State *L, const char *fname, const char *fmt, ...)
+#if defined(__GNUC__)
+  __attribute__((format(printf, 3, 4)))
+#endif
+  ;
+/* Pushes the list of the warnings given so far, oldest first. */
+void dsl_push_warnings(lua_State *L);
+
 /* Translates a failed ds_status into a Lua error carrying err's message. */
 int dsl_raise(lua_State *L, const char *fname, const ds_error *err)
 #if defined(__GNUC__)

@@ -317,6 +317,7 @@ static int campaign_monte_carlo(lua_State *L) {
                 err.message[0] ? err.message : "no such field", fac->ops->name, list);
     }
   }
+  dsl_facility_warn(L, fac, c->spec.body, fname);   /* at the base point: Mach, Re, k */
   lua_settop(L, 2);                                        /* args c */
   return 1;
 }

@@ -27,6 +27,12 @@
 /* after argcheck.h: <signal.h> defines si_value, a parameter name there */
 #include <signal.h>
 
+/* dynstab.warnings(): the warnings given so far (dsl_warning), oldest first. */
+static int dynstab_warnings(lua_State *L) {
+  dsl_push_warnings(L);                            /* list */
+  return 1;
+}
+
 static int dynstab_reference(lua_State *L) {
   if (lua_isnoneornil(L, 1)) {
     lua_newtable(L);                               /* names */
@@ -143,6 +149,8 @@ int dsl_open_dynstab(lua_State *L) {
   /* a limit set in the environment but unusable is said once, at start */
   const char *problem = ds_limits_env_problem();
   if (problem) fprintf(stderr, "warning: %s\n", problem);
+  lua_pushcfunction(L, dynstab_warnings);          /* dynstab fn */
+  lua_setfield(L, -2, "warnings");                 /* dynstab */
   lua_pushcfunction(L, dynstab_limits);            /* dynstab fn */
   lua_setfield(L, -2, "limits");                   /* dynstab */
   lua_pop(L, 1);                                   /* (empty) */

@@ -8,9 +8,11 @@
 */
 #include "l_facility.h"
 
+#include <assert.h>
 #include <lauxlib.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "argcheck.h"
@@ -147,6 +149,26 @@ static int facility_gc(lua_State *L) {
   return 0;
 }
 
+typedef struct warn_ctx {
+  lua_State *L;
+  const char *fname;
+} warn_ctx;
+
+static void warn_note(void *ctx, const char *message) {
+  warn_ctx *w = ctx;
+  dsl_warning(w->L, w->fname, "%s", message);
+}
+
+void dsl_facility_warn(lua_State *L, const ds_facility *f, const ds_body *b, const char *fname) {
+  warn_ctx w = { L, fname };
+  if (f->ops->plausibility && b) f->ops->plausibility(f, b, warn_note, &w);
+}
+
+void dsl_body_warn(lua_State *L, const ds_body *b, const char *fname) {
+  warn_ctx w = { L, fname };
+  ds_note_body(b, warn_note, &w);
+}
+
 /* f:run{ body = capsule, aero = truth, seed = 1, run_index = 0 } */
 static int facility_run(lua_State *L) {
   const char *fname = "facility:run";
@@ -161,15 +183,14 @@ static int facility_run(lua_State *L) {
   lua_Integer seed = dsl_get_integer(L, 2, fname, "seed", 1, DSL_NONNEGATIVE);
   lua_Integer idx = dsl_get_integer(L, 2, fname, "run_index", 0, DSL_NONNEGATIVE);
   ds_run_request rq = { b, a, (uint64_t)seed, (uint64_t)idx };
+  char name[64];
+  snprintf(name, sizeof name, "facility.%s:run", u->f->ops->name);
+  dsl_facility_warn(L, u->f, b, name);
   ds_dataset *ds = NULL;
   ds_error err;
   ds_error_clear(&err);
   ds_status st = ds_facility_run(u->f, &rq, &ds, &err);
-  if (st != DS_OK) {
-    char name[64];
-    snprintf(name, sizeof name, "facility.%s:run", u->f->ops->name);
-    dsl_raise(L, name, &err);
-  }
+  if (st != DS_OK) dsl_raise(L, name, &err);
   dsl_push_dataset(L, ds);                            /* body aero ds */
   return 1;
 }
@@ -205,6 +226,10 @@ static void apply_fields(lua_State *L, ds_facility *f, int idx, const char *fnam
     } else {
       const ds_field *d = ds_facility_find_field(f->ops, name);
       double v;
+      ds_error err;
+      ds_error_clear(&err);
+      /* an unknown name is refused (with a suggestion) before its value is looked at */
+      if (!d && strncmp(name, "noise.", 6) != 0 && ds_facility_get(f, name, &v, &err) != DS_OK) dsl_raise(L, fname, &err);
       if (d && d->type == DS_FIELD_OPTION && lua_type(L, -1) == LUA_TSTRING) {
         const char *o = lua_tostring(L, -1);
         int k = 0;
@@ -224,8 +249,6 @@ static void apply_fields(lua_State *L, ds_facility *f, int idx, const char *fnam
         v = lua_tonumberx(L, -1, &isnum);
         if (!isnum) dsl_error(L, fname, "field '%s' must be a number (got %s)", name, luaL_typename(L, -1));
       }
-      ds_error err;
-      ds_error_clear(&err);
       if (ds_facility_set(f, name, v, 0, &err) != DS_OK) dsl_raise(L, fname, &err);
     }
     lua_pop(L, 1);                                    /* key */
@@ -312,6 +335,163 @@ static int facility_tostring(lua_State *L) {
   return 1;
 }
 
+/* ------------------------------------------- the declarations, for help */
+
+#define FACILITY_REGISTRY "dynstab.facility.registry"
+
+void dsl_register_facility(lua_State *L, const ds_facility_ops *ops) {
+  assert(ops && ops->decl && ops->name);
+  luaL_getsubtable(L, LUA_REGISTRYINDEX, FACILITY_REGISTRY);   /* reg */
+  lua_pushlightuserdata(L, (void *)ops);              /* reg ops */
+  lua_setfield(L, -2, ops->name);                     /* reg */
+  lua_pop(L, 1);
+}
+
+/* The ops named by argument idx: a technique's name ("tdt_fo",
+** "facility.tdt_fo"), a facility object, or its constructor function. */
+static const ds_facility_ops *check_ops(lua_State *L, int idx, const char *fname) {
+  if (lua_type(L, idx) == LUA_TUSERDATA) return check_ud(L, idx, fname)->f->ops;
+  luaL_getsubtable(L, LUA_REGISTRYINDEX, FACILITY_REGISTRY);   /* reg */
+  const char *name = NULL;
+  if (lua_type(L, idx) == LUA_TSTRING) {
+    name = lua_tostring(L, idx);
+    if (strncmp(name, "facility.", 9) == 0) name += 9;
+  } else if (lua_type(L, idx) == LUA_TFUNCTION) {
+    dsl_push_module(L, "facility");                   /* reg facility */
+    lua_pushnil(L);                                   /* reg facility key */
+    while (lua_next(L, -2)) {                         /* reg facility key value */
+      if (lua_type(L, -2) == LUA_TSTRING && lua_rawequal(L, -1, idx)) name = lua_tostring(L, -2);
+      lua_pop(L, 1);                                  /* reg facility key */
+      if (name) {
+        lua_pop(L, 1);                                /* reg facility */
+        break;
+      }
+    }
+    lua_pop(L, 1);                                    /* reg */
+  }
+  if (!name) {
+    lua_pop(L, 1);
+    dsl_error(L, fname, "argument #%d must name a facility (\"tdt_fo\", facility.tdt_fo or a facility object; got %s)", idx,
+              luaL_typename(L, idx));
+  }
+  lua_getfield(L, -1, name);                          /* reg ops */
+  const ds_facility_ops *ops = lua_touserdata(L, -1);
+  lua_pop(L, 2);
+  if (!ops) dsl_error(L, fname, "no facility '%s' is declared (facility.list() names them)", name);
+  return ops;
+}
+
+static int compare_names(const void *a, const void *b) { return strcmp(*(const char *const *)a, *(const char *const *)b); }
+
+/* facility.list(): the names of the declared techniques, sorted. */
+static int facility_list(lua_State *L) {
+  luaL_getsubtable(L, LUA_REGISTRYINDEX, FACILITY_REGISTRY);   /* reg */
+  const char *names[64];   /* the strings are the registry's keys, alive while reg is on the stack */
+  size_t n = 0;
+  lua_pushnil(L);                                     /* reg key */
+  while (lua_next(L, -2)) {                           /* reg key value */
+    if (n < 64) names[n++] = lua_tostring(L, -2);
+    lua_pop(L, 1);                                    /* reg key */
+  }
+  qsort(names, n, sizeof names[0], compare_names);
+  lua_createtable(L, (int)n, 0);                      /* reg list */
+  for (size_t i = 0; i < n; i++) lua_pushstring(L, names[i]), lua_rawseti(L, -2, (lua_Integer)i + 1);
+  return 1;
+}
+
+static const char *type_name(ds_field_type t) {
+  switch (t) {
+  case DS_FIELD_NUMBER: return "number";
+  case DS_FIELD_INTEGER: return "integer";
+  case DS_FIELD_OPTION: return "option";
+  case DS_FIELD_BOOLEAN: return "boolean";
+  }
+  return "?";
+}
+
+/* facility.declaration(x): one record per field, in declaration order:
+** { name, type, unit, default (SI; nil when auto), auto, min, max, range,
+** vary, options, doc }. */
+static int facility_declaration(lua_State *L) {
+  const ds_facility_ops *ops = check_ops(L, 1, "facility.declaration");
+  lua_createtable(L, (int)ops->ndecl, 0);             /* decl */
+  for (size_t i = 0; i < ops->ndecl; i++) {
+    const ds_field *d = &ops->decl[i];
+    char buf[160];
+    lua_createtable(L, 0, 11);                        /* decl rec */
+    lua_pushstring(L, d->name), lua_setfield(L, -2, "name");
+    lua_pushstring(L, type_name(d->type)), lua_setfield(L, -2, "type");
+    lua_pushstring(L, d->unit ? d->unit : ""), lua_setfield(L, -2, "unit");
+    if (d->type == DS_FIELD_OPTION)
+      lua_pushstring(L, d->options[(size_t)d->default_value]);
+    else if (d->type == DS_FIELD_BOOLEAN)
+      lua_pushboolean(L, d->default_value != 0);
+    else if (isnan(d->default_value))
+      lua_pushnil(L);
+    else
+      lua_pushnumber(L, d->default_value);
+    lua_setfield(L, -2, "default");                   /* decl rec */
+    lua_pushboolean(L, (d->flags & DS_FIELD_AUTO) != 0), lua_setfield(L, -2, "auto");
+    if (d->flags & (DS_FIELD_GE_MIN | DS_FIELD_GT_MIN)) lua_pushnumber(L, d->min), lua_setfield(L, -2, "min");
+    if (d->flags & (DS_FIELD_LE_MAX | DS_FIELD_LT_MAX)) lua_pushnumber(L, d->max), lua_setfield(L, -2, "max");
+    lua_pushstring(L, ds_field_range_text(d, buf, sizeof buf)), lua_setfield(L, -2, "range");
+    lua_pushboolean(L, (d->flags & DS_FIELD_VARY) != 0), lua_setfield(L, -2, "vary");
+    if (d->options) {
+      lua_newtable(L);                                /* decl rec opts */
+      for (int k = 0; d->options[k]; k++) lua_pushstring(L, d->options[k]), lua_rawseti(L, -2, k + 1);
+      lua_setfield(L, -2, "options");                 /* decl rec */
+    }
+    lua_pushstring(L, d->doc ? d->doc : ""), lua_setfield(L, -2, "doc");
+    lua_rawseti(L, -2, (lua_Integer)i + 1);           /* decl */
+  }
+  return 1;
+}
+
+/* Appends s to b with Markdown table cells' '|' escaped. */
+static void add_cell(luaL_Buffer *b, const char *s) {
+  for (; *s; s++) {
+    if (*s == '|') luaL_addchar(b, '\\');
+    luaL_addchar(b, *s);
+  }
+}
+
+/* facility.field_table(x): the Markdown field table of docs/reference,
+** generated from the declaration (help() shows it, a test compares the
+** docs with it, tools/facility_docs.lua writes it). */
+static int facility_field_table(lua_State *L) {
+  const ds_facility_ops *ops = check_ops(L, 1, "facility.field_table");
+  luaL_Buffer b;
+  luaL_buffinit(L, &b);
+  luaL_addstring(&b, "| field | unit | default | valid | vary | meaning |\n|---|---|---|---|---|---|\n");
+  for (size_t i = 0; i < ops->ndecl; i++) {
+    const ds_field *d = &ops->decl[i];
+    char def[64], range[160];
+    luaL_addstring(&b, "| `");
+    add_cell(&b, d->name);
+    luaL_addstring(&b, "` | ");
+    add_cell(&b, d->unit && *d->unit ? d->unit : "–");
+    luaL_addstring(&b, " | ");
+    add_cell(&b, ds_field_default_text(d, def, sizeof def));
+    luaL_addstring(&b, " | ");
+    add_cell(&b, ds_field_range_text(d, range, sizeof range));
+    luaL_addstring(&b, (d->flags & DS_FIELD_VARY) ? " | yes | " : " | no | ");
+    add_cell(&b, d->doc ? d->doc : "");
+    luaL_addstring(&b, " |\n");
+  }
+  luaL_addstring(&b, "| `noise` | | `facility.");
+  luaL_addstring(&b, ops->name);
+  luaL_addstring(&b, "_noise()` | sources: ");
+  for (const char *const *k = ops->noise_sources; k && *k; k++) {
+    if (k != ops->noise_sources) luaL_addstring(&b, ", ");
+    luaL_addchar(&b, '`');
+    luaL_addstring(&b, *k);
+    luaL_addchar(&b, '`');
+  }
+  luaL_addstring(&b, " | no | noise set; parameters as `noise.<source>[.<param>]`, which campaigns may vary |\n");
+  luaL_pushresult(&b);                                /* args text */
+  return 1;
+}
+
 int dsl_open_facility(lua_State *L) {
   static const luaL_Reg methods[] = {
     { "run", facility_run }, { "with", facility_with }, { "fields", facility_fields }, { NULL, NULL }
@@ -320,7 +500,12 @@ int dsl_open_facility(lua_State *L) {
     { "__index", facility_index }, { "__tostring", facility_tostring }, { "__gc", facility_gc }, { NULL, NULL }
   };
   dsl_new_class(L, DSL_FACILITY, methods, meta);
-  dsl_push_module(L, "facility");
+  static const luaL_Reg funcs[] = {
+    { "list", facility_list }, { "declaration", facility_declaration }, { "field_table", facility_field_table },
+    { NULL, NULL }
+  };
+  dsl_push_module(L, "facility");                     /* facility */
+  luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);
   return 0;
 }

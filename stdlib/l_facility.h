@@ -24,6 +24,16 @@ ds_facility *dsl_facility_construct(lua_State *L, const ds_facility_ops *ops, co
                                     const char *const *extra_fields,
                                     void (*extra)(lua_State *L, ds_facility *f, const char *fname));
 
+/* Makes a declared technique known to facility.list/declaration/
+** field_table and help() (its binding's open function calls this). */
+void dsl_register_facility(lua_State *L, const ds_facility_ops *ops);
+
+/* Plausibility warnings (dsl_warning) of running f with b: the facility's
+** ops->plausibility (Mach, Reynolds number, reduced frequency), and of a
+** body alone (its density: a diameter or mass in the wrong unit). */
+void dsl_facility_warn(lua_State *L, const ds_facility *f, const ds_body *b, const char *fname);
+void dsl_body_warn(lua_State *L, const ds_body *b, const char *fname);
+
 /* Pushes an object owning f (destroyed with the object). */
 void dsl_push_facility(lua_State *L, ds_facility *f);
 const ds_facility *dsl_check_facility(lua_State *L, int idx, const char *fname, const char *what);

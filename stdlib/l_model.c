@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "argcheck.h"
+#include "l_facility.h"
 
 typedef struct l_body {
   ds_body b;
@@ -74,6 +75,7 @@ static int model_body(lua_State *L) {
   }
   ds_error err;
   if (ds_body_check(&b, &err) != DS_OK) dsl_raise(L, fname, &err);
+  dsl_body_warn(L, &b, fname);   /* 6 m and 0.62 kg: diameter = 6 without *inch */
   dsl_push_body(L, &b);
   return 1;
 }

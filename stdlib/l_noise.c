@@ -92,26 +92,32 @@ static int noise_tone(lua_State *L) {
   return 1;
 }
 
+/* Puts every named source of the table at idx into *set (replacing a
+** source of the same name): noise.set{...} and set:with{...}. */
+static void put_sources(lua_State *L, int idx, ds_noise_set *set, const char *fname) {
+  lua_pushnil(L);                                     /* nil */
+  while (lua_next(L, idx)) {                          /* key value */
+    if (lua_type(L, -2) != LUA_TSTRING) dsl_error(L, fname, "sources are named: use name = noise.white{...}");
+    const char *name = lua_tostring(L, -2);
+    if (strlen(name) >= sizeof set->source[0].name) dsl_error(L, fname, "source name '%s' is too long", name);
+    ds_noise_source *src = luaL_testudata(L, -1, DSL_NOISE);
+    if (!src) dsl_error(L, fname, "field '%s' must be a noise source such as noise.white{...} (got %s)", name, luaL_typename(L, -1));
+    ds_noise_source s = *src;
+    snprintf(s.name, sizeof s.name, "%s", name);
+    ds_error err;
+    if (ds_noise_put(set, &s, &err) != DS_OK) dsl_raise(L, fname, &err);
+    lua_pop(L, 1);                                    /* key */
+  }
+}
+
 /* noise.set{ balance = noise.white{...}, q = ..., ... } */
 static int noise_set(lua_State *L) {
   const char *fname = "noise.set";
   dsl_check_table(L, 1, fname);
   ds_noise_set set;
   memset(&set, 0, sizeof set);
-  lua_pushnil(L);                                     /* nil */
-  while (lua_next(L, 1)) {                            /* key value */
-    if (lua_type(L, -2) != LUA_TSTRING) dsl_error(L, fname, "sources are named: use name = noise.white{...}");
-    const char *name = lua_tostring(L, -2);
-    if (strlen(name) >= sizeof set.source[0].name) dsl_error(L, fname, "source name '%s' is too long", name);
-    ds_noise_source *src = luaL_testudata(L, -1, DSL_NOISE);
-    if (!src) dsl_error(L, fname, "field '%s' must be a noise source such as noise.white{...} (got %s)", name, luaL_typename(L, -1));
-    ds_noise_source s = *src;
-    snprintf(s.name, sizeof s.name, "%s", name);
-    ds_error err;
-    if (ds_noise_put(&set, &s, &err) != DS_OK) dsl_raise(L, fname, &err);
-    lua_pop(L, 1);                                    /* key */
-  }
-  dsl_push_noise_set(L, &set);
+  put_sources(L, 1, &set, fname);
+  dsl_push_noise_set(L, &set);                        /* args set */
   return 1;
 }
 
@@ -146,6 +152,18 @@ static int set_scaled(lua_State *L) {
     lua_pop(L, 1);                                    /* key */
   }
   dsl_push_noise_set(L, &copy);
+  return 1;
+}
+
+/* set:with{ turbulence = noise.dryden{ intensity = 0.007 } }: a copy with
+** those sources added, or replaced when the set holds them already. */
+static int set_with(lua_State *L) {
+  const char *fname = "noise_set:with";
+  const ds_noise_set *set = dsl_check_noise_set(L, 1, fname, NULL);
+  dsl_check_table(L, 2, fname);
+  ds_noise_set copy = *set;
+  put_sources(L, 2, &copy, fname);
+  dsl_push_noise_set(L, &copy);                       /* set */
   return 1;
 }
 
@@ -247,7 +265,7 @@ static int source_tostring(lua_State *L) {
 static int no_gc(lua_State *L) { return 0; }
 
 int dsl_open_noise(lua_State *L) {
-  static const luaL_Reg set_methods[] = { { "scaled", set_scaled }, { "sources", set_sources }, { NULL, NULL } };
+  static const luaL_Reg set_methods[] = { { "scaled", set_scaled }, { "with", set_with }, { "sources", set_sources }, { NULL, NULL } };
   static const luaL_Reg set_meta[] = {
     { "__index", set_index }, { "__tostring", set_tostring }, { "__len", set_len }, { "__gc", no_gc }, { NULL, NULL }
   };

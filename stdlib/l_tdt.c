@@ -49,5 +49,7 @@ int dsl_open_tdt(lua_State *L) {
   dsl_push_module(L, "facility");                     /* facility */
   luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);
+  dsl_register_facility(L, &ds_tdt_fo_ops);
+  dsl_register_facility(L, &ds_tdt_fto_ops);
   return 0;
 }

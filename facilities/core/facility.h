@@ -76,6 +76,9 @@ typedef struct ds_run_request {
   uint64_t run_index;      /* 0 for a single run */
 } ds_run_request;
 
+/* Receives one plausibility warning (what was computed, the likely slip). */
+typedef void (*ds_note_fn)(void *ctx, const char *message);
+
 typedef struct ds_facility_ops {
   const char *name;                      /* "tdt_fo", ... */
   ds_facility *(*clone)(const ds_facility *f);   /* ds_facility_clone_plain unless the spec owns pointers */
@@ -94,6 +97,11 @@ typedef struct ds_facility_ops {
   void (*default_noise)(ds_noise_set *ns);
   /* Checks across fields, after every field passed its own range; may be NULL. */
   ds_status (*check)(const ds_facility *f, ds_error *err);
+  /* Warnings, not errors: derived quantities (Mach, Reynolds number,
+  ** reduced frequency) outside what the facility can produce with this
+  ** body, each said through note() with the value computed and the likely
+  ** slip (ds_unit_slip). May be NULL. */
+  void (*plausibility)(const ds_facility *f, const ds_body *b, ds_note_fn note, void *ctx);
 } ds_facility_ops;
 
 /* Every facility spec struct begins with this header. */
@@ -137,8 +145,35 @@ ds_status ds_facility_set(ds_facility *f, const char *name, double value, int ca
 ds_status ds_facility_get(const ds_facility *f, const char *name, double *value, ds_error *err);
 /* The declared fields by position: for i = 0.. until NULL. */
 const char *ds_facility_field_name(const ds_facility_ops *ops, size_t i);
+/* Texts of a declaration for help() and docs/reference (numbers in the
+** field's unit, without it): the default ("4", "auto", "\"motion\"") and the
+** valid range ("> 0", "[1, 64], whole", "(-90, 90)", "\"air\", \"r134a\"",
+** "any"). Return buf. */
+const char *ds_field_default_text(const ds_field *d, char *buf, size_t size);
+const char *ds_field_range_text(const ds_field *d, char *buf, size_t size);
 /* The option name of an OPTION field's current value ("motion"). */
 const char *ds_field_option_name(const ds_facility *f, const ds_field *d);
+
+/* ------------------------------------------------ plausibility warnings */
+
+/* When value_si is exactly a whole number (or a tenth) of one of the
+** `suspects` units (NULL-ended), writes " (it is exactly 60*rpm: was 60*mps
+** meant?)" with `intended` the unit the field wants, and returns 1; else
+** writes "" and returns 0. */
+int ds_unit_slip(double value_si, const char *const suspects[], const char *intended, char *buf, size_t size);
+/* The body's density, mass / volume of the sphere of its diameter
+** (kg/m^3); warns (note) outside [10, 20000] kg/m^3: from balsa to
+** tungsten, so a model outside it has a diameter or mass in the wrong unit. */
+void ds_note_body(const ds_body *b, ds_note_fn note, void *ctx);
+/* Mach, Reynolds number (on the diameter) and, with frequency_hz > 0, the
+** reduced frequency ω d / 2V of a tunnel run, each checked against the
+** range given (the facility's own); `facility` names it in the messages. */
+typedef struct ds_tunnel_range {
+  double mach_min, mach_max, reynolds_min, reynolds_max, k_min, k_max;
+} ds_tunnel_range;
+void ds_note_tunnel(const char *facility, const ds_tunnel_range *range, const ds_body *b, double velocity_m_s,
+                    double density_kg_m3, double speed_of_sound_m_s, double viscosity_Pa_s, double frequency_hz,
+                    ds_note_fn note, void *ctx);
 
 /* Generic handling of "noise.<source>[.<param>]" fields, for the set/get
 ** of every facility. Returns DS_ENOTFOUND when `field` is not a noise field. */

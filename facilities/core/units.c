@@ -75,7 +75,7 @@ const char *dsl_format_value(char *buf, size_t size, double si_value, const char
     snprintf(num, sizeof num, "NaN");   /* printf's "-nan" says nothing to a user */
   else
     snprintf(num, sizeof num, "%.6g", shown);
-  if (label)
+  if (label && !isnan(shown))
     snprintf(buf, size, "%s %s", num, label);
   else
     snprintf(buf, size, "%s", num);

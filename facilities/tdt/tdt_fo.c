@@ -65,9 +65,10 @@ static const ds_field fo_decl[] = {
   { .name = "velocity", FO(velocity), .unit = "mps", .default_value = 60, .flags = POSITIVE, .doc = "free-stream speed" },
   { .name = "mean_alpha", FO(mean_alpha), .unit = "deg", .default_value = 4 * M_PI / 180, .min = -M_PI / 2,
     .max = M_PI / 2, .flags = DS_FIELD_GT_MIN | DS_FIELD_LT_MAX | DS_FIELD_VARY,
-    .doc = "mean angle of attack α0 (torque mode: the drive is sized for it)" },
+    .doc = "mean angle of attack α0 (torque mode: the drive is sized and trimmed until the recorded α has this mean)" },
   { .name = "amplitude", FO(amplitude), .unit = "deg", .default_value = 10 * M_PI / 180, .max = M_PI / 2,
-    .flags = DS_FIELD_GT_MIN | DS_FIELD_LT_MAX | DS_FIELD_VARY, .doc = "oscillation amplitude A" },
+    .flags = DS_FIELD_GT_MIN | DS_FIELD_LT_MAX | DS_FIELD_VARY,
+    .doc = "oscillation amplitude A (torque mode: the first-harmonic amplitude the drive is trimmed to)" },
   { .name = "frequency", FO(frequency), .unit = "Hz", .default_value = 2, .flags = POSITIVE, .doc = "drive frequency" },
   { .name = "cycles", FO(cycles), .default_value = 8, .min = 1, .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY,
     .doc = "recorded cycles (a fraction is allowed: the methods trim)" },
@@ -110,9 +111,9 @@ static const ds_field fo_decl[] = {
   { .name = "motor_time_constant", FO(motor_time_constant), .unit = "sec", .default_value = 0.005,
     .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY, .doc = "torque mode: first-order motor lag (assumed)" },
   { .name = "torque_mean", FO(torque_mean), .unit = "N m", .default_value = NAN, .flags = DS_FIELD_AUTO | DS_FIELD_VARY,
-    .doc = "torque mode: mean drive torque τ0 (auto: sized from a linearised prediction)" },
+    .doc = "torque mode: mean drive torque τ0 (auto: a linearised prediction, trimmed to the requested motion; a value given is used untrimmed)" },
   { .name = "torque_amplitude", FO(torque_amplitude), .unit = "N m", .default_value = NAN,
-    .flags = DS_FIELD_AUTO | DS_FIELD_VARY, .doc = "torque mode: drive torque amplitude τA (auto: sized)" },
+    .flags = DS_FIELD_AUTO | DS_FIELD_VARY, .doc = "torque mode: drive torque amplitude τA (auto: sized and trimmed as torque_mean)" },
   { .name = "torque_limit", FO(torque_limit), .unit = "N m", .default_value = NAN, .flags = AUTO_POSITIVE,
     .doc = "torque mode: drive torque limit (auto: 3 × the sized peak)" },
   { .name = "rate_limit", FO(rate_limit), .unit = "rad/s", .default_value = NAN, .flags = AUTO_POSITIVE,
@@ -140,6 +141,22 @@ static ds_status fo_check(const ds_facility *fac, ds_error *err) {
 }
 
 ds_status ds_tdt_fo_check(const ds_tdt_fo *f, ds_error *err) { return ds_facility_check(&f->base, err); }
+
+/* The TDT's envelope, for warnings: Mach 0.03 (≈ 10 m/s, where a
+** balance-sized model's loads vanish in the noise) to 1.2 (the tunnel's top
+** speed); Reynolds number on a model diameter 1e4 to 3e7 (R-134a at full
+** pressure on a 0.3 m model is ~1e7). */
+static const ds_tunnel_range tdt_range = { 0.03, 1.2, 1e4, 3e7, 1e-3, 1 };
+
+static void fo_plausibility(const ds_facility *fac, const ds_body *b, ds_note_fn note, void *ctx) {
+  const ds_tdt_fo *f = (const ds_tdt_fo *)fac;
+  ds_air gas;
+  ds_error err;
+  if (ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, NAN, &err) != DS_OK) return;   /* the run says why */
+  double rho = isnan(f->density) ? gas.density_kg_m3 : f->density;
+  double a = isnan(f->speed_of_sound) ? gas.speed_of_sound_m_s : f->speed_of_sound;
+  ds_note_tunnel("TDT", &tdt_range, b, f->velocity, rho, a, gas.viscosity_Pa_s, f->frequency, note, ctx);
+}
 
 /* ---------------------------------------------------------------- run */
 
@@ -658,4 +675,5 @@ const ds_facility_ops ds_tdt_fo_ops = {
   .noise_sources = ds_tdt_fo_noise_sources,
   .default_noise = ds_tdt_fo_default_noise,
   .check = fo_check,
+  .plausibility = fo_plausibility,
 };

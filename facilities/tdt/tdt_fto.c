@@ -114,6 +114,22 @@ static ds_status fto_check(const ds_facility *fac, ds_error *err) {
 
 ds_status ds_tdt_fto_check(const ds_tdt_fto *f, ds_error *err) { return ds_facility_check(&f->base, err); }
 
+/* The TDT's envelope, for warnings: Mach 0.03 (≈ 10 m/s, where a
+** balance-sized model's loads vanish in the noise) to 1.2 (the tunnel's top
+** speed); Reynolds number on a model diameter 1e4 to 3e7 (R-134a at full
+** pressure on a 0.3 m model is ~1e7). */
+static const ds_tunnel_range tdt_range = { 0.03, 1.2, 1e4, 3e7, 1e-3, 1 };
+
+static void fto_plausibility(const ds_facility *fac, const ds_body *b, ds_note_fn note, void *ctx) {
+  const ds_tdt_fto *f = (const ds_tdt_fto *)fac;
+  ds_air gas;
+  ds_error err;
+  if (ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, NAN, &err) != DS_OK) return;   /* the run says why */
+  double rho = isnan(f->density) ? gas.density_kg_m3 : f->density;
+  double a = isnan(f->speed_of_sound) ? gas.speed_of_sound_m_s : f->speed_of_sound;
+  ds_note_tunnel("TDT", &tdt_range, b, f->velocity, rho, a, gas.viscosity_Pa_s, 0, note, ctx);
+}
+
 typedef struct fto_ctx {
   const ds_tdt_fto *f;
   const ds_body *b;
@@ -358,4 +374,5 @@ const ds_facility_ops ds_tdt_fto_ops = {
   .noise_sources = ds_tdt_fto_noise_sources,
   .default_noise = ds_tdt_fto_default_noise,
   .check = fto_check,
+  .plausibility = fto_plausibility,
 };

@@ -187,9 +187,36 @@ end
 
 ------------------------------------------------------------------ texts
 
+-- A field table of docs/reference is generated from the facility's
+-- declaration between "<!-- fields: NAME -->" and "<!-- end fields -->"
+-- (tools/facility_docs.lua writes it; tests/lua/test_facility_docs.lua
+-- checks it). help() shows the declaration itself, so it is right even in
+-- a binary whose docs were not regenerated.
+local function live_field_table(name)
+  local fac = rawget(_G, "facility")
+  local gen = type(fac) == "table" and rawget(fac, "field_table")
+  if not gen then return nil end
+  local ok, text = pcall(gen, name)
+  return ok and text or nil
+end
+
 local function entry_text(e)
   local out = { e.heading, "" }
-  for _, l in ipairs(e.body) do out[#out + 1] = l end
+  local skipping = false
+  for _, l in ipairs(e.body) do
+    local name = l:match("^%s*<!%-%- fields: ([%w_]+) %-%->%s*$")
+    if name then
+      local text = live_field_table(name)
+      if text then
+        for row in text:gmatch("([^\n]*)\n") do out[#out + 1] = row end
+        skipping = true
+      end
+    elseif l:match("^%s*<!%-%- end fields %-%->%s*$") then
+      skipping = false
+    elseif not skipping then
+      out[#out + 1] = l
+    end
+  end
   out[#out + 1] = ""
   out[#out + 1] = string.format("(docs/reference/%s.md)", e.module)
   return table.concat(out, "\n")
@@ -350,6 +377,11 @@ local function class_text(v, tname)
   local mt0 = getmetatable(v)
   local alias = type(mt0) == "table" and documented_alias(class_methods(mt0)) or nil
   local e = idx.entries[tname] or idx.entries[short] or (alias and idx.entries[alias])
+  if tname == "dynstab.facility" then
+    -- an object of one technique: the entry of its constructor (facility.tdt_fo{...})
+    local ok, technique = pcall(function() return v.name end)
+    if ok and type(technique) == "string" then e = idx.entries["facility." .. technique] or e end
+  end
   if e then
     out[#out + 1] = entry_text(e)
   elseif idx.modules[short] then
