@@ -82,5 +82,6 @@ int dsl_open_vst(lua_State *L) {
   dsl_push_module(L, "facility");                     /* facility */
   luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);
+  dsl_register_facility(L, &ds_vst_ops);
   return 0;
 }
