@@ -508,9 +508,16 @@ static int l_scatter(lua_State *L) {
       icpt = lua_tonumber(L, -1) / ys;
       if (!ref_label) ref_label = "truth";
     } else if (t == LUA_TTABLE) {
+      /* the fields are read from opts by their dotted names: reading
+      ** "ref.slope" from the ref table itself looked for ref.ref.slope and
+      ** drew every sloped reference as y = 0 */
+      static const char *const ref_known[] = { "slope", "intercept", NULL };
+      dsl_check_known_fields(L, -1, fname, ref_known);
+      if (!dsl_has_field(L, opts, "ref.slope") && !dsl_has_field(L, opts, "ref.intercept"))
+        dsl_error(L, fname, "field 'ref' needs a slope, an intercept or both ({ slope = 1, intercept = 0 })");
       has_ref = 1;
-      slope = dsl_get_number(L, -1, fname, "ref.slope", 0, 0, NULL) * xs / ys;
-      icpt = dsl_get_number(L, -1, fname, "ref.intercept", 0, 0, NULL) / ys;
+      slope = dsl_get_number(L, opts, fname, "ref.slope", 0, 0, NULL) * xs / ys;
+      icpt = dsl_get_number(L, opts, fname, "ref.intercept", 0, 0, NULL) / ys;
     } else if (t != LUA_TNIL) {
       dsl_error(L, fname, "field 'ref' must be a number (a horizontal line) or { slope = ..., intercept = ... } (got %s)",
                 luaL_typename(L, -1));

@@ -7,6 +7,7 @@
 #include "report.h"
 
 #include <cmark.h>
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -152,13 +153,165 @@ ds_status rpt_code(rpt_report *r, const char *code, const char *lang, int flags,
   return DS_OK;
 }
 
+/* ------------------------------------------------ SVG handed in as text */
+
+/* A figure's SVG is copied into the HTML and written as an .svg file beside
+** the Markdown, where no Content-Security-Policy protects the reader: so
+** only drawing is let in. Elements come from an allow-list; event
+** attributes (on...), links other than to "#fragment" or an embedded
+** raster image, CSS that fetches (url() to anything but #fragment,
+** @import, expression()), DOCTYPE/ENTITY declarations, processing
+** instructions and CDATA are refused with a message saying what and where
+** — refused rather than stripped, so the author learns the figure is not
+** what they meant. Names compare case-insensitively, as an HTML parser
+** reads inline SVG. */
+static const char *const svg_elements[] = {
+  "svg", "g", "path", "line", "polyline", "polygon", "rect", "circle", "ellipse", "text", "tspan", "title",
+  "desc", "defs", "clippath", "mask", "pattern", "marker", "symbol", "use", "lineargradient", "radialgradient",
+  "stop", "metadata", "image", "style", NULL,
+};
+
+static int ascii_lower(int c) { return c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c; }
+
+static int starts_with_ci(const char *s, size_t n, const char *prefix) {
+  size_t k = strlen(prefix);
+  if (n < k) return 0;
+  for (size_t i = 0; i < k; i++)
+    if (ascii_lower((unsigned char)s[i]) != prefix[i]) return 0;
+  return 1;
+}
+
+static size_t line_of(const char *start, const char *at) {
+  size_t line = 1;
+  for (const char *p = start; p < at; p++) line += *p == '\n';
+  return line;
+}
+
+/* CSS (a style attribute or a <style> element's text) that could fetch or run. */
+static const char *css_problem(const char *s, size_t n) {
+  for (size_t i = 0; i < n; i++) {
+    if (starts_with_ci(s + i, n - i, "@import")) return "@import";
+    if (starts_with_ci(s + i, n - i, "expression(")) return "expression()";
+    if (starts_with_ci(s + i, n - i, "javascript:")) return "javascript:";
+    if (starts_with_ci(s + i, n - i, "url(")) {
+      size_t j = i + 4;
+      while (j < n && (s[j] == ' ' || s[j] == '\'' || s[j] == '"')) j++;
+      if (j >= n || s[j] != '#') return "url() to something other than #fragment";
+    }
+  }
+  return NULL;
+}
+
+static ds_status svg_refuse(ds_error *err, const char *svg, const char *at, const char *what, const char *name,
+                            size_t len) {
+  return ds_fail(err, DS_EINVAL,
+                 "the figure's SVG has %s '%.*s' (line %zu): a report carries drawings only — no scripts, event "
+                 "attributes, foreign objects or links that fetch. Remove it, or draw the figure with plot.*",
+                 what, (int)(len > 60 ? 60 : len), name, line_of(svg, at));
+}
+
+static ds_status svg_check(const char *svg, size_t n, ds_error *err) {
+  const char *p = svg, *end = svg + n;
+  while ((p = memchr(p, '<', (size_t)(end - p))) != NULL) {
+    const char *tag = p;
+    if (end - p >= 4 && !memcmp(p, "<!--", 4)) {
+      const char *close = NULL;
+      for (const char *q = p + 4; q + 3 <= end; q++)
+        if (!memcmp(q, "-->", 3)) { close = q; break; }
+      if (!close) return svg_refuse(err, svg, tag, "an unclosed", "<!--", 4);
+      p = close + 3;
+      continue;
+    }
+    if (end - p >= 2 && (p[1] == '!' || p[1] == '?'))
+      return svg_refuse(err, svg, tag, p[1] == '!' ? "a declaration" : "a processing instruction", p,
+                        (size_t)(memchr(p, '>', (size_t)(end - p)) ? (const char *)memchr(p, '>', (size_t)(end - p)) - p + 1 : 2));
+    if (end - p >= 2 && p[1] == '/') {
+      const char *gt = memchr(p, '>', (size_t)(end - p));
+      p = gt ? gt + 1 : end;
+      continue;
+    }
+    /* element name, without an svg: prefix */
+    const char *name = ++p;
+    while (p < end && (isalnum((unsigned char)*p) || *p == ':' || *p == '_' || *p == '-' || *p == '.')) p++;
+    size_t nlen = (size_t)(p - name);
+    const char *local = name;
+    if (starts_with_ci(name, nlen, "svg:")) local += 4;
+    size_t llen = (size_t)(p - local);
+    int allowed = 0;
+    for (int i = 0; svg_elements[i] && !allowed; i++)
+      allowed = llen == strlen(svg_elements[i]) && starts_with_ci(local, llen, svg_elements[i]);
+    if (!allowed) return svg_refuse(err, svg, tag, "the element", name, nlen);
+    int is_style = llen == 5 && starts_with_ci(local, llen, "style");
+    /* attributes */
+    for (;;) {
+      while (p < end && isspace((unsigned char)*p)) p++;
+      if (p >= end) return svg_refuse(err, svg, tag, "an unclosed tag", name, nlen);
+      if (*p == '>' || (*p == '/' && p + 1 < end && p[1] == '>')) break;
+      const char *an = p;
+      while (p < end && !isspace((unsigned char)*p) && *p != '=' && *p != '>' && *p != '/') p++;
+      size_t alen = (size_t)(p - an);
+      if (alen == 0) return svg_refuse(err, svg, tag, "a malformed tag", name, nlen);
+      const char *val = NULL;
+      size_t vlen = 0;
+      while (p < end && isspace((unsigned char)*p)) p++;
+      if (p < end && *p == '=') {
+        p++;
+        while (p < end && isspace((unsigned char)*p)) p++;
+        if (p < end && (*p == '"' || *p == '\'')) {
+          char q = *p++;
+          val = p;
+          while (p < end && *p != q) p++;
+          if (p >= end) return svg_refuse(err, svg, tag, "an unclosed attribute", an, alen);
+          vlen = (size_t)(p - val);
+          p++;
+        } else {
+          val = p;
+          while (p < end && !isspace((unsigned char)*p) && *p != '>') p++;
+          vlen = (size_t)(p - val);
+        }
+      }
+      /* the local name of the attribute, without a prefix such as xlink: */
+      const char *colon = memchr(an, ':', alen);
+      const char *aloc = colon ? colon + 1 : an;
+      size_t aloclen = (size_t)(an + alen - aloc);
+      if (starts_with_ci(aloc, aloclen, "on")) return svg_refuse(err, svg, tag, "the event attribute", an, alen);
+      if (aloclen == 4 && starts_with_ci(aloc, aloclen, "href") && val) {
+        const char *v = val;
+        size_t k = vlen;
+        while (k && isspace((unsigned char)*v)) v++, k--;
+        int ok = (k && v[0] == '#') || starts_with_ci(v, k, "data:image/png") || starts_with_ci(v, k, "data:image/jpeg") ||
+                 starts_with_ci(v, k, "data:image/gif") || starts_with_ci(v, k, "data:image/webp");
+        if (!ok) return svg_refuse(err, svg, tag, "a link", val, vlen);
+      }
+      if (val && css_problem(val, vlen)) return svg_refuse(err, svg, tag, "CSS with", css_problem(val, vlen), strlen(css_problem(val, vlen)));
+    }
+    const char *gt = memchr(p, '>', (size_t)(end - p));
+    p = gt ? gt + 1 : end;
+    if (is_style && !(gt > tag && gt[-1] == '/')) {
+      /* the style sheet's text, up to </style> */
+      const char *close = NULL;
+      for (const char *q = p; q + 8 <= end; q++)
+        if (starts_with_ci(q, (size_t)(end - q), "</style")) { close = q; break; }
+      if (!close) return svg_refuse(err, svg, tag, "an unclosed", "<style>", 7);
+      const char *why = css_problem(p, (size_t)(close - p));
+      if (why) return svg_refuse(err, svg, tag, "CSS with", why, strlen(why));
+      if (memchr(p, '<', (size_t)(close - p))) return svg_refuse(err, svg, tag, "markup inside", "<style>", 7);
+      p = close;
+    }
+  }
+  return DS_OK;
+}
+
 ds_status rpt_figure(rpt_report *r, const char *svg, const char *caption, ds_error *err) {
   if (!svg) return ds_fail(err, DS_EINVAL, "the figure has no SVG text");
   const char *start = strstr(svg, "<svg");
   if (!start) return ds_fail(err, DS_EINVAL, "the figure is not SVG (no <svg> element)");
   const char *end = strstr(start, "</svg>");
   if (!end) return ds_fail(err, DS_EINVAL, "the figure's SVG is not closed (no </svg>)");
-  ds_status st = add_text_block(r, B_FIGURE, start, err);
+  /* only the element is kept (what comes before or after it is dropped), and checked */
+  ds_status st = svg_check(start, (size_t)(end + 6 - start), err);
+  if (st != DS_OK) return st;
+  st = add_text_block(r, B_FIGURE, start, err);
   if (st != DS_OK) return st;
   block *b = &r->b[r->n - 1];
   b->text[end + 6 - start] = '\0'; /* drop anything after the element */
@@ -336,13 +489,15 @@ void rpt_format_uncertain(double v, double u, char *buf, size_t size) {
   int place = eu - 1;
   double mag = fmax(fabs(v), u);
   int ev = (int)floor(log10(mag));
-  if (ev >= 6 || place < -6) {
-    /* a shared power of ten: (m ± mu)×10^e */
-    double s = pow(10, ev);
-    int dec = ev - place;
+  if (ev >= 6 || ev < -3) {
+    /* engineering notation: a shared power of ten that is a multiple of 3,
+    ** the mantissa in [1, 1000), the digits the uncertainty fixes */
+    int e3 = 3 * (int)floor(ev / 3.0);
+    double s = pow(10, e3);
+    int dec = e3 - place;
     if (dec < 0) dec = 0;
     char sup[32];
-    superscript(ev, sup, sizeof sup);
+    superscript(e3, sup, sizeof sup);
     snprintf(buf, size, "(%.*f \u00b1 %.*f)\u00d710%s", dec, v / s, dec, u / s, sup);
   } else if (place >= 0) {
     double q = pow(10, place);
@@ -460,11 +615,12 @@ static const char CSS[] =
   ".kw{color:#8959a8;font-weight:600}.str{color:#3e7a25}.com{color:#8e908c;font-style:italic}.num{color:#c76b29}"
   "figure{margin:1.2em 0;text-align:center}figure .svg svg{max-width:100%;height:auto}"
   "figcaption{font-size:.92em;color:#444;margin-top:.3em}"
-  "table{border-collapse:collapse;margin:1em 0;font-size:.93em}"
+  "table{border-collapse:collapse;margin:1em 0;font-size:.93em;max-width:100%}"
   "table.data{font-variant-numeric:tabular-nums}caption{caption-side:top;text-align:left;font-size:.92em;"
   "color:#444;padding-bottom:.3em}"
   "th,td{border-bottom:1px solid #e3e6ea;padding:4px 10px;text-align:left;vertical-align:top}"
-  "th{border-bottom:2px solid #c9ced6;font-weight:600}td.n{text-align:right;white-space:nowrap}"
+  "th{border-bottom:2px solid #c9ced6;font-weight:600;overflow-wrap:anywhere}td.n{text-align:right;white-space:nowrap}"
+  "table.data+table.data{margin-top:-.4em}caption .part{color:#777;font-size:.9em}"
   "blockquote{margin:1em 0;padding:0 1em;color:#555;border-left:3px solid #d0d4da}"
   "footer.stamp{margin-top:2.5em;padding-top:.5em;border-top:2px solid #c9ced6;font-size:.85em;color:#444}"
   "footer.stamp h2{font-size:1.1em;border:none;margin:.4em 0}footer.stamp td:first-child{font-weight:600;"
@@ -576,20 +732,83 @@ static ds_status markdown_html(plot_buf *b, const char *md, ds_error *err) {
   return DS_OK;
 }
 
-static void html_table(plot_buf *b, const block *t, size_t number) {
-  plot_buf_puts(b, "<table class=\"data\">");
-  plot_buf_printf(b, "<caption><b>Table %zu.</b>", number);
-  if (t->caption) {
-    plot_buf_puts(b, " ");
-    plot_buf_xml(b, t->caption);
+/* A caption is inline Markdown (`**balance**` is bold): rendered by cmark in
+** safe mode like the prose, its paragraph wrapper dropped. Block syntax
+** (a leading "# ", a list) is not meant in a caption: only the inline
+** content of the first paragraph is kept, so a caption is one line. */
+static void caption_html(plot_buf *b, const char *caption) {
+  char *html = cmark_markdown_to_html(caption, strlen(caption), CMARK_OPT_DEFAULT | CMARK_OPT_SMART | CMARK_OPT_VALIDATE_UTF8);
+  if (!html) {
+    b->oom = 1;
+    return;
   }
+  const char *p = strstr(html, "<p>"), *q = p ? strstr(p, "</p>") : NULL;
+  if (p && q)
+    plot_buf_add(b, p + 3, (size_t)(q - p - 3));
+  else
+    plot_buf_xml(b, caption);   /* block syntax only (a heading, a rule): shown as typed */
+  free(html);
+}
+
+/* Display width of a cell in characters (UTF-8 code points). */
+static size_t text_width(const char *s) {
+  size_t n = 0;
+  for (; *s; s++) n += ((unsigned char)*s & 0xC0) != 0x80;
+  return n;
+}
+
+/* Estimated width of column c in px: its widest cell at the table font
+** (0.93 × 16 px, ~0.56 em a character for digits and lower case), plus the
+** cell padding. A header wraps at spaces and underscores, so it counts by
+** its longest word. */
+static double column_px(const block *t, size_t c) {
+  size_t w = 0;
+  const char *h = t->header[c];
+  size_t word = 0;
+  for (const char *p = h; ; p++) {
+    if (!*p || *p == ' ' || *p == '_') {
+      if (word > w) w = word;
+      word = 0;
+      if (!*p) break;
+    } else if (((unsigned char)*p & 0xC0) != 0x80) {
+      word++;
+    }
+  }
+  for (size_t r = 0; r < t->nrow; r++) {
+    const rpt_cell *cell = &t->cells[r * t->ncol + c];
+    char buf[128];
+    size_t cw;
+    if (cell->kind == RPT_CELL_TEXT) cw = text_width(cell->text);
+    else {
+      format_cell(cell, buf, sizeof buf);
+      cw = text_width(buf);
+    }
+    if (cw > w) w = cw;
+  }
+  return (double)w * 0.56 * 16 * 0.93 + 20;
+}
+
+/* The width a table may take: main's content box in a window of 800 px
+** (800 less main's 2 × 32 px padding, less a margin for the estimate). */
+#define TABLE_BUDGET_PX 700.0
+
+static void html_table_part(plot_buf *b, const block *t, size_t number, const size_t *cols, size_t ncols,
+                            size_t part, size_t nparts) {
+  plot_buf_puts(b, "<table class=\"data\">");
+  plot_buf_printf(b, "<caption><b>Table %zu%s.</b>", number, part > 1 ? " (continued)" : "");
+  if (t->caption && part == 1) {
+    plot_buf_puts(b, " ");
+    caption_html(b, t->caption);
+  }
+  if (nparts > 1) plot_buf_printf(b, " <span class=\"part\">(part %zu of %zu: the table is wider than the page)</span>", part, nparts);
   plot_buf_puts(b, "</caption>\n<thead><tr>");
-  for (size_t c = 0; c < t->ncol; c++) {
+  for (size_t k = 0; k < ncols; k++) {
+    size_t c = cols[k];
     /* a column of numbers is right-aligned, its header too */
     int numeric = t->nrow > 0;
     for (size_t r = 0; r < t->nrow && numeric; r++) {
-      rpt_cell_kind k = t->cells[r * t->ncol + c].kind;
-      numeric = k == RPT_CELL_NUMBER || k == RPT_CELL_UNCERTAIN || k == RPT_CELL_EMPTY;
+      rpt_cell_kind kind = t->cells[r * t->ncol + c].kind;
+      numeric = kind == RPT_CELL_NUMBER || kind == RPT_CELL_UNCERTAIN || kind == RPT_CELL_EMPTY;
     }
     plot_buf_puts(b, numeric ? "<th style=\"text-align:right\">" : "<th>");
     plot_buf_xml(b, t->header[c]);
@@ -598,8 +817,8 @@ static void html_table(plot_buf *b, const block *t, size_t number) {
   plot_buf_puts(b, "</tr></thead>\n<tbody>\n");
   for (size_t r = 0; r < t->nrow; r++) {
     plot_buf_puts(b, "<tr>");
-    for (size_t c = 0; c < t->ncol; c++) {
-      const rpt_cell *cell = &t->cells[r * t->ncol + c];
+    for (size_t k = 0; k < ncols; k++) {
+      const rpt_cell *cell = &t->cells[r * t->ncol + cols[k]];
       if (cell->kind == RPT_CELL_TEXT) {
         plot_buf_puts(b, "<td>");
         plot_buf_xml(b, cell->text);
@@ -614,6 +833,45 @@ static void html_table(plot_buf *b, const block *t, size_t number) {
     plot_buf_puts(b, "</tr>\n");
   }
   plot_buf_puts(b, "</tbody></table>\n");
+}
+
+/* A table wider than the page is cut into parts stacked one under the
+** other, each repeating the first column (the row's name), so every value
+** is on the page without a horizontal scroll bar. */
+static void html_table(plot_buf *b, const block *t, size_t number) {
+  double *px = malloc((t->ncol ? t->ncol : 1) * sizeof *px);
+  size_t *cols = malloc((t->ncol ? t->ncol : 1) * sizeof *cols);
+  if (!px || !cols) {
+    free(px);
+    free(cols);
+    b->oom = 1;
+    return;
+  }
+  double total = 0;
+  for (size_t c = 0; c < t->ncol; c++) total += px[c] = column_px(t, c);
+  if (total <= TABLE_BUDGET_PX || t->ncol < 3) {
+    for (size_t c = 0; c < t->ncol; c++) cols[c] = c;
+    html_table_part(b, t, number, cols, t->ncol, 1, 1);
+  } else {
+    /* count the parts first, for the captions */
+    size_t nparts = 0;
+    for (size_t c = 1; c < t->ncol;) {
+      double used = px[0];
+      size_t k = 0;
+      while (c < t->ncol && (k == 0 || used + px[c] <= TABLE_BUDGET_PX)) used += px[c++], k++;
+      nparts++;
+    }
+    size_t part = 0;
+    for (size_t c = 1; c < t->ncol;) {
+      double used = px[0];
+      size_t k = 0;
+      cols[k++] = 0;
+      while (c < t->ncol && (k == 1 || used + px[c] <= TABLE_BUDGET_PX)) used += px[c], cols[k++] = c++;
+      html_table_part(b, t, number, cols, k, ++part, nparts);
+    }
+  }
+  free(px);
+  free(cols);
 }
 
 ds_status rpt_render_html(const rpt_report *r, plot_buf *b, ds_error *err) {
@@ -666,7 +924,7 @@ ds_status rpt_render_html(const rpt_report *r, plot_buf *b, ds_error *err) {
       plot_buf_printf(b, "</div>\n<figcaption><b>Figure %zu.</b>", nfig);
       if (k->caption) {
         plot_buf_puts(b, " ");
-        plot_buf_xml(b, k->caption);
+        caption_html(b, k->caption);
       }
       plot_buf_puts(b, "</figcaption>\n</figure>\n");
       break;
@@ -712,25 +970,161 @@ static void md_fenced(plot_buf *b, const char *text, const char *info) {
   plot_buf_puts(b, "\n\n");
 }
 
-/* A table cell: pipes escaped, line breaks as spaces. */
-static void md_cell(plot_buf *b, const char *s) {
+/* Plain text into Markdown (a title, a table cell, a stamp entry): shown
+** exactly as given, never read as markup — HTML's <, > and & as entities
+** (so no tag reaches a renderer that passes raw HTML), Markdown's
+** punctuation backslash-escaped, line breaks as spaces, a pipe escaped for
+** tables. */
+static void md_text(plot_buf *b, const char *s) {
   for (; *s; s++) {
-    if (*s == '|') plot_buf_puts(b, "\\|");
-    else if (*s == '\n' || *s == '\r') plot_buf_puts(b, " ");
+    switch (*s) {
+    case '<': plot_buf_puts(b, "&lt;"); break;
+    case '>': plot_buf_puts(b, "&gt;"); break;
+    case '&': plot_buf_puts(b, "&amp;"); break;
+    case '\n':
+    case '\r': plot_buf_puts(b, " "); break;
+    case '\\': case '`': case '*': case '_': case '[': case ']': case '(': case ')': case '#': case '|':
+    case '!': case '~': case '{': case '}':
+      plot_buf_add(b, "\\", 1);
+      plot_buf_add(b, s, 1);
+      break;
+    default: plot_buf_add(b, s, 1);
+    }
+  }
+}
+
+static void md_cell(plot_buf *b, const char *s) { md_text(b, s); }
+
+/* A caption into Markdown: inline Markdown kept (emphasis, code), raw HTML
+** neutralised (< and & as entities outside code spans), one line. */
+static void md_caption(plot_buf *b, const char *s) {
+  int in_code = 0;
+  for (; *s; s++) {
+    if (*s == '`') in_code = !in_code;
+    if (*s == '\n' || *s == '\r') plot_buf_puts(b, " ");
+    else if (!in_code && *s == '<') plot_buf_puts(b, "&lt;");
+    else if (!in_code && *s == '&') plot_buf_puts(b, "&amp;");
     else plot_buf_add(b, s, 1);
   }
 }
 
+/* A link or image destination that cannot run or fetch anything unasked. */
+static int url_is_safe(const char *url) {
+  if (!url) return 1;
+  while (*url == ' ') url++;
+  static const char *const bad[] = { "javascript:", "vbscript:", "file:", "data:", NULL };
+  for (int i = 0; bad[i]; i++)
+    if (starts_with_ci(url, strlen(url), bad[i])) return starts_with_ci(url, strlen(url), "data:image/png") ||
+                                                          starts_with_ci(url, strlen(url), "data:image/jpeg") ||
+                                                          starts_with_ci(url, strlen(url), "data:image/gif");
+  return 1;
+}
+
+/* cmark writes a literal < in text as \<, which CommonMark reads as text
+** but older Markdown renderers pass on as the start of a tag: outside code
+** (fenced blocks, backtick spans) \< and \> become &lt; and &gt;. */
+static void md_entities(plot_buf *b, const char *s) {
+  int fenced = 0, at_line_start = 1;
+  size_t ticks = 0;   /* length of the open code span's backtick run, 0 outside */
+  while (*s) {
+    if (at_line_start && (!strncmp(s, "```", 3) || !strncmp(s, "~~~", 3))) fenced = !fenced;
+    at_line_start = 0;
+    if (*s == '\n') {
+      at_line_start = 1;
+      plot_buf_add(b, s++, 1);
+      continue;
+    }
+    if (!fenced && *s == '`') {
+      size_t run = 0;
+      while (s[run] == '`') run++;
+      if (ticks == 0) ticks = run;
+      else if (run == ticks) ticks = 0;
+      plot_buf_add(b, s, run);
+      s += run;
+      continue;
+    }
+    if (!fenced && !ticks && s[0] == '\\' && (s[1] == '<' || s[1] == '>')) {
+      plot_buf_puts(b, s[1] == '<' ? "&lt;" : "&gt;");
+      s += 2;
+      continue;
+    }
+    plot_buf_add(b, s++, 1);
+  }
+}
+
+/* Prose into the Markdown export as the HTML shows it: parsed by cmark, raw
+** HTML turned into literal text and unsafe link destinations emptied (what
+** safe mode does for HTML), rendered back to CommonMark. */
+static ds_status md_prose(plot_buf *b, const char *md, ds_error *err) {
+  cmark_node *doc = cmark_parse_document(md, strlen(md), CMARK_OPT_DEFAULT | CMARK_OPT_VALIDATE_UTF8);
+  if (!doc) return ds_fail(err, DS_ENOMEM, "out of memory rendering Markdown");
+  cmark_iter *it = cmark_iter_new(doc);
+  ds_status st = DS_OK;
+  cmark_event_type ev;
+  while (it && (ev = cmark_iter_next(it)) != CMARK_EVENT_DONE) {
+    cmark_node *n = cmark_iter_get_node(it);
+    cmark_node_type type = cmark_node_get_type(n);
+    if (ev != CMARK_EVENT_ENTER) continue;
+    if (type == CMARK_NODE_HTML_INLINE || type == CMARK_NODE_HTML_BLOCK) {
+      /* the raw HTML becomes text: shown, not interpreted */
+      cmark_node *text = cmark_node_new(CMARK_NODE_TEXT);
+      cmark_node *holder = text;
+      if (text && type == CMARK_NODE_HTML_BLOCK) {
+        holder = cmark_node_new(CMARK_NODE_PARAGRAPH);
+        if (holder && !cmark_node_append_child(holder, text)) holder = NULL;
+      }
+      /* the literal without its trailing line break (rendered as &#10;) */
+      const char *lit = cmark_node_get_literal(n);
+      size_t ll = lit ? strlen(lit) : 0;
+      while (ll && (lit[ll - 1] == '\n' || lit[ll - 1] == '\r')) ll--;
+      char *trimmed = malloc(ll + 1);
+      if (trimmed) {
+        if (ll) memcpy(trimmed, lit, ll);
+        trimmed[ll] = '\0';
+      }
+      int set = text && trimmed && cmark_node_set_literal(text, trimmed);
+      free(trimmed);
+      if (!text || !holder || !set ||
+          !cmark_node_replace(n, holder)) {
+        st = ds_fail(err, DS_ENOMEM, "out of memory rendering Markdown");
+        break;
+      }
+      /* n is detached: the iterator must not visit it again */
+      cmark_iter_reset(it, holder, CMARK_EVENT_EXIT);
+      cmark_node_free(n);
+    } else if ((type == CMARK_NODE_LINK || type == CMARK_NODE_IMAGE) && !url_is_safe(cmark_node_get_url(n))) {
+      if (!cmark_node_set_url(n, "")) {
+        st = ds_fail(err, DS_ENOMEM, "out of memory rendering Markdown");
+        break;
+      }
+    }
+  }
+  if (!it) st = ds_fail(err, DS_ENOMEM, "out of memory rendering Markdown");
+  cmark_iter_free(it);
+  if (!st) {
+    char *out = cmark_render_commonmark(doc, CMARK_OPT_DEFAULT, 0);
+    if (!out) st = ds_fail(err, DS_ENOMEM, "out of memory rendering Markdown");
+    else md_entities(b, out);
+    free(out);
+  }
+  cmark_node_free(doc);
+  return st;
+}
+
 ds_status rpt_render_markdown(const rpt_report *r, const char *stem, plot_buf *b, ds_error *err) {
-  plot_buf_printf(b, "# %s\n\n", r->title);
+  plot_buf_puts(b, "# ");
+  md_text(b, r->title);
+  plot_buf_puts(b, "\n\n");
   size_t nfig = 0, ntab = 0;
   for (size_t i = 0; i < r->n; i++) {
     const block *k = &r->b[i];
     switch (k->kind) {
-    case B_TEXT:
-      plot_buf_puts(b, k->text);
-      plot_buf_puts(b, "\n\n");
+    case B_TEXT: {
+      ds_status st = md_prose(b, k->text, err);
+      if (st != DS_OK) return st;
+      plot_buf_puts(b, "\n");
       break;
+    }
     case B_CODE:
       if (k->flags & RPT_CODE_NOT_RUN) plot_buf_puts(b, "*(not run)*\n\n");
       md_fenced(b, k->text, k->lang);
@@ -739,15 +1133,25 @@ ds_status rpt_render_markdown(const rpt_report *r, const char *stem, plot_buf *b
     case B_ERROR: md_fenced(b, k->text, "text error"); break;
     case B_FIGURE:
       nfig++;
-      plot_buf_printf(b, "![%s](%s-fig%zu.svg)\n\n*Figure %zu.", k->caption ? k->caption : "figure", stem, nfig, nfig);
-      if (k->caption) plot_buf_printf(b, " %s", k->caption);
-      plot_buf_puts(b, "*\n\n");
+      /* the alt text is plain; the caption inline Markdown after a bold label
+      ** (not inside emphasis, which the caption's own markup would break) */
+      plot_buf_printf(b, "![Figure %zu](", nfig);
+      md_text(b, stem);
+      plot_buf_printf(b, "-fig%zu.svg)\n\n**Figure %zu.**", nfig, nfig);
+      if (k->caption) {
+        plot_buf_puts(b, " ");
+        md_caption(b, k->caption);
+      }
+      plot_buf_puts(b, "\n\n");
       break;
     case B_TABLE: {
       ntab++;
-      plot_buf_printf(b, "*Table %zu.", ntab);
-      if (k->caption) plot_buf_printf(b, " %s", k->caption);
-      plot_buf_puts(b, "*\n\n|");
+      plot_buf_printf(b, "**Table %zu.**", ntab);
+      if (k->caption) {
+        plot_buf_puts(b, " ");
+        md_caption(b, k->caption);
+      }
+      plot_buf_puts(b, "\n\n|");
       for (size_t c = 0; c < k->ncol; c++) {
         plot_buf_puts(b, " ");
         md_cell(b, k->header[c]);
@@ -779,7 +1183,13 @@ ds_status rpt_render_markdown(const rpt_report *r, const char *stem, plot_buf *b
   stamp_row rows[32];
   size_t nr = stamp_rows(r, rows, 32);
   plot_buf_puts(b, "---\n\n## Reproducibility\n\n");
-  for (size_t i = 0; i < nr; i++) plot_buf_printf(b, "- **%s**: %s\n", rows[i].key, rows[i].value);
+  for (size_t i = 0; i < nr; i++) {
+    plot_buf_puts(b, "- **");
+    md_text(b, rows[i].key);
+    plot_buf_puts(b, "**: ");
+    md_text(b, rows[i].value);
+    plot_buf_puts(b, "\n");
+  }
   if (b->oom) return ds_fail(err, DS_ENOMEM, "out of memory rendering the report");
   return DS_OK;
 }

@@ -71,8 +71,9 @@ ds_status rpt_stamp_script_text(rpt_report *r, const char *path, const char *tex
 const char *rpt_script_hash(const rpt_report *r);
 
 /* "-0.02503 ± 0.00041": the uncertainty to two significant digits and the
-** value to the same decimal place; a shared power of ten for very small or
-** large numbers. */
+** value to the same decimal place, in fixed notation for magnitudes from
+** 1e-3 to 1e6 however many digits that takes ("-0.1200041 ± 0.0000025"),
+** else in engineering notation ("(12.35 ± 0.21)×10⁻⁶"). */
 void rpt_format_uncertain(double value, double unc, char *buf, size_t size);
 /* A table number: integers as integers, else 4 significant digits (fixed
 ** notation between 1e-3 and 1e6). */

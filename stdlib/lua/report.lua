@@ -109,6 +109,16 @@ local function normalize(t, opts, fname)
   end
   local rows_m = method_of(t, "rows")
   if rows_m then return rows_m(t) end
+  -- a campaign result presents itself by its summary: one row per
+  -- estimator and parameter (r:table(res) once said "the table is empty")
+  local summary = type(t) == "userdata" and method_of(t, "summary")
+  if summary then
+    local rows = summary(t)
+    if type(rows) == "table" and #rows == 0 then
+      error(fname .. ": the campaign has no finished run with estimates to tabulate", 3)
+    end
+    return keyed_rows(rows, opts, fname)
+  end
   if type(t) == "userdata" then
     local totable = method_of(t, "totable")
     if totable then

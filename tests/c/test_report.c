@@ -66,6 +66,16 @@ static void test_numbers(void) {
   CHECK(strcmp(buf, "0.000 \u00b1 0.012") == 0); /* no "-0.000" */
   rpt_format_uncertain(2.5034e-9, 4.1e-11, buf, sizeof buf);
   CHECK(strcmp(buf, "(2.503 \u00b1 0.041)\u00d710\u207b\u2079") == 0);
+  /* issue 15: fixed notation with the uncertainty's digits, not (-1.200041 ± 0.000025)×10⁻¹ */
+  rpt_format_uncertain(-0.1200041, 0.0000025, buf, sizeof buf);
+  CHECK(strcmp(buf, "-0.1200041 \u00b1 0.0000025") == 0);
+  rpt_format_uncertain(0.0012, 0.0000031, buf, sizeof buf);
+  CHECK(strcmp(buf, "0.0012000 \u00b1 0.0000031") == 0);
+  /* engineering notation outside [1e-3, 1e6): powers of ten in steps of 3 */
+  rpt_format_uncertain(1.23456e-5, 2.1e-7, buf, sizeof buf);
+  CHECK(strcmp(buf, "(12.35 \u00b1 0.21)\u00d710\u207b\u2076") == 0);
+  rpt_format_uncertain(4.5678e7, 1.2e5, buf, sizeof buf);
+  CHECK(strcmp(buf, "(45.68 \u00b1 0.12)\u00d710\u2076") == 0);
   rpt_format_uncertain(0.17, 0, buf, sizeof buf);
   CHECK(strcmp(buf, "0.17 \u00b1 0") == 0);
   rpt_format_uncertain(0.17, NAN, buf, sizeof buf);
@@ -185,8 +195,9 @@ static void test_report(const char *dir) {
   snprintf(path, sizeof path, "%s/engine.md", dir);
   CHECK_OK(rpt_save(r, path, &err), err);
   char *md = slurp(path);
-  CHECK(md && strncmp(md, "# Study <1> & \"two\"", 19) == 0);
-  CHECK(md && strstr(md, "![A line & a caption](engine-fig1.svg)") != NULL);
+  /* the title is text, not markup: entities for <, > and & (issue 14 item 5) */
+  CHECK(md && strncmp(md, "# Study &lt;1&gt; &amp; \"two\"", 29) == 0);
+  CHECK(md && strstr(md, "![Figure 1](engine-fig1.svg)\n\n**Figure 1.** A line &amp; a caption") != NULL);
   CHECK(md && strstr(md, "```lua\nlocal x = 10*deg") != NULL);
   CHECK(md && strstr(md, "| Cmq\\|x | -0.02503 \u00b1 0.00041 | 250 |") != NULL);
   CHECK(md && strstr(md, "## Reproducibility") != NULL);

@@ -87,6 +87,18 @@ report.figure(plot.surface(function(a, f) return -0.025 + 0.02 * (a - 5 * deg) ^
   { x = { 0, 10 * deg }, y = { 1, 3 }, xunit = "deg", xlabel = "mean alpha", ylabel = "frequency [Hz]",
     zlabel = "Cmq", title = "Response surface",
     points = { { 0, 1 }, { 10 * deg, 1 }, { 0, 3 }, { 10 * deg, 3 }, { 5 * deg, 2 } } }), { caption = "surface" })
+--' ## A campaign's summary
+--' `r:table(res)` on a campaign result: its summary, one row per parameter
+--' with a dozen columns, which must fit the page.
+local capsule = model.body { name = "capsule", diameter = 8*inch, mass = 0.953*kg,
+  inertia = { Ixx = 2.9e-3, Iyy = 2.2e-3, Izz = 2.2e-3 }, cg = { -0.30*8*inch, 0, 0 } }
+local fo = facility.tdt_fo { velocity = 60*mps, mean_alpha = 4*deg, amplitude = 10*deg, frequency = 2*Hz,
+  cycles = 2, sample_rate = 200*Hz }
+local res = campaign.monte_carlo { facility = fo, body = capsule,
+  aero = aero.linear { CA = 1.05, CNa = -0.1, Cma = -0.17, Cmq = -0.025 }, runs = 12, seed = 15,
+  vary = { mean_alpha = dist.normal(4*deg, 1*deg) },
+  estimator = sid.method.regression("Cm ~ 1 + alpha + qhat") }:run { progress = false }
+report.table(res, { caption = "campaign summary with **bold** caption" })
 report.stamp { seeds = { campaign = 2026 } }
 EOF
 
@@ -139,6 +151,48 @@ ndom=$(grep -o '<svg' gallery.dom | wc -l)
 nseries=$(grep -o 'class="panel"' gallery.dom | wc -l)
 [ "$nseries" -ge 8 ] && ok || bad "expected a panel per figure in the DOM, found $nseries"
 grep -q 'Reproducibility' gallery.dom && ok || bad "the stamp is missing from the rendered page"
+
+# ------------------------------------------- nothing wider than the page
+# A copy of the report with a measuring script (the report itself runs no
+# script, and its CSP forbids one): every element's right edge must stay
+# inside main's content box, and the page must not scroll sideways, at the
+# 1200 px window of the screenshot and at a narrower 800 px one.
+grep -q '<table class="data"' gallery.html && ok || bad "the campaign table is missing"
+grep -q 'campaign summary with <strong>bold</strong> caption' gallery.html && ok ||
+  bad "the caption's Markdown was not rendered inline"
+cat > measure.js <<'EOF'
+<script>
+(function () {
+  var main = document.querySelector("main"), cs = getComputedStyle(main);
+  var right = main.getBoundingClientRect().right - parseFloat(cs.paddingRight) + 0.5, bad = [];
+  document.querySelectorAll("main *").forEach(function (e) {
+    var r = e.getBoundingClientRect();
+    if (r.width > 0 && r.right > right && !e.closest("svg")) bad.push(e.tagName + ":" + Math.round(r.right - right) + "px");
+  });
+  if (document.documentElement.scrollWidth > document.documentElement.clientWidth) bad.push("page-scrolls");
+  document.body.setAttribute("data-overflow", bad.length ? bad.slice(0, 8).join(",") : "none");
+})();
+</script>
+EOF
+"$DYNSTAB" -e '
+  local f = assert(io.open("gallery.html", "rb")); local h = f:read("a"); f:close()
+  local j = assert(io.open("measure.js", "rb")); local js = j:read("a"); j:close()
+  h = h:gsub("<meta http%-equiv=\"Content%-Security%-Policy\"[^>]*>", "")
+  local wide = h:gsub("<main>", "<main><div style=\"width:3000px\">wide</div>", 1)
+  for name, text in pairs { ["measure.html"] = h, ["control_wide.html"] = wide } do
+    text = text:gsub("</body>", function() return js .. "</body>" end)
+    local o = assert(io.open(name, "wb")); o:write(text); o:close()
+  end'
+for width in 1200 800; do
+  run_chrome --window-size=$width,3000 --virtual-time-budget=5000 --dump-dom "file://$work/measure.html" \
+    > measure_$width.dom 2> measure.log || true
+  over=$(sed -n 's/.*data-overflow="\([^"]*\)".*/\1/p' measure_$width.dom | head -n 1)
+  if [ "$over" = none ]; then ok; else bad "at $width px, elements overflow the content width: ${over:-(not measured)}"; fi
+done
+# and the check can see an overflow: a 3000 px wide element is caught
+run_chrome --window-size=1200,3000 --virtual-time-budget=5000 --dump-dom "file://$work/control_wide.html" \
+  > control_wide.dom 2> /dev/null || true
+grep -q 'data-overflow="DIV:' control_wide.dom && ok || bad "the overflow check did not see a 3000 px element: it is blind"
 
 # --------------------------------------------------------- the screenshot
 shot="$DYNSTAB_BINARY_DIR/report.png"
