@@ -85,6 +85,12 @@ ds_status dsl_dist_make(dsl_dist *d, dsl_dist_kind kind, double a, double b, dou
     if (!(b > 0 && isfinite(b)))
       return ds_fail(err, DS_EINVAL, "dist.%s: %s must be positive (got %g)", name,
                      kind == DSL_DIST_NORMAL ? "the standard deviation" : "sigma", b);
+    /* a draw is exp(mu + sigma z) with |z| < 8.3 for every u a double
+    ** resolves: it must stay finite (exp overflows past 709.78) */
+    if (kind == DSL_DIST_LOGNORMAL && !(fabs(a) + 8.3 * b < 709.0))
+      return ds_fail(err, DS_EINVAL,
+                     "dist.lognormal: exp(mu \u00b1 8.3 sigma) overflows (mu = %g, sigma = %g): draws would be "
+                     "infinite; |mu| + 8.3 sigma must stay below 709", a, b);
     break;
   case DSL_DIST_UNIFORM:
     if (!(isfinite(a) && isfinite(b) && a < b))

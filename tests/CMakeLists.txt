@@ -42,3 +42,7 @@ foreach(src ${SH_TESTS})
   add_test(NAME sh_${name} COMMAND bash ${src} WORKING_DIRECTORY ${wd})
   set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "${TEST_ENV}" LABELS "sh")
 endforeach()
+# the fuzz harness needs clang with libFuzzer; without it the test says so and is skipped
+if(TEST sh_test_fuzz_store)
+  set_tests_properties(sh_test_fuzz_store PROPERTIES SKIP_RETURN_CODE 77)
+endif()

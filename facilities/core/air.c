@@ -21,6 +21,9 @@ static double r134a_viscosity(double T) { return 1.19e-5 + 3.6e-8 * (T - 298.15)
 
 ds_status ds_air_tunnel(ds_air *a, ds_gas gas, double T, double p, double Td, ds_error *err) {
   if (!(T > 0) || !isfinite(T)) return ds_fail(err, DS_EINVAL, "temperature must be positive (got %g K)", T);
+  /* Sutherland's law and the ideal gas hold well below this; past it the
+  ** viscosity overflows long before the model means anything */
+  if (T > 5000) return ds_fail(err, DS_EINVAL, "temperature must be below 5000 K, where the gas models end (got %g K)", T);
   if (!(p > 0) || !isfinite(p)) return ds_fail(err, DS_EINVAL, "pressure must be positive (got %g Pa)", p);
   a->gas = gas;
   a->temperature_K = T;
