@@ -14,7 +14,7 @@ packages=(
   librandom123-dev         # Philox counter-based streams
   libsqlite3-dev
   sqlite3                  # tests only: the bad-input corpus damages stores with the sqlite3 shell
-  clang                    # tests only: the libFuzzer harness of the store reader (skipped without it)
+  clang                    # tests only: the libFuzzer harnesses (store and file readers; skipped without it)
   libedit-dev              # REPL line editing (BSD licence, not GNU readline)
   libcjson-dev             # JSON (MIT)
   libudunits2-dev          # unit strings of measured files to SI (UCAR licence, BSD-like)
