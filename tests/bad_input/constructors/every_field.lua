@@ -40,9 +40,7 @@ end
 -- rewriting: facilities/tdt/*.c), listed so they are counted and shown
 -- rather than hidden; one that stops happening must be removed from here.
 local known = {
-  ["facility.tdt_fo pivot = -inf"] = true, ["facility.tdt_fo pivot = +inf"] = true,
   ["facility.tdt_fo pivot = huge"] = true, ["facility.tdt_fo pivot = -huge"] = true,
-  ["facility.tdt_fto q_full_scale = +inf"] = true,
 }
 local known_seen = {}
 
