@@ -13,6 +13,7 @@
 #include "angles.h"
 #include "ds_limits.h"
 #include "quaternion.h"
+#include "record_keys.h"
 #include "rigid_body.h"
 
 void ds_free_flight_defaults(ds_free_flight_spec *s) {
@@ -279,44 +280,38 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
       for (int i = 0; i < 3; i++) ch[CH_UG + i][k] = kin->wind_earth[i];
   }
 
-  ds_dataset_set_text(ds, "facility", "free_flight");
-  if (s->aero)
-    for (size_t i = 0; i < ds_aero_param_count(s->aero); i++) {
-      char key[DS_NAME_MAX];
-      double v = 0;
-      const char *name = ds_aero_param_name(s->aero, i);
-      ds_aero_get(s->aero, name, &v);
-      snprintf(key, sizeof key, "truth.%s", name);
-      ds_dataset_set_number(ds, key, v);
-    }
-  ds_dataset_set_text(ds, "aero", s->aero ? (ds_aero_kind_of(s->aero) == DS_AERO_TABLE ? "table" : "linear") : "none");
-  ds_dataset_set_text(ds, "gas", s->air.gas == DS_GAS_R134A ? "r134a" : "air");
-  ds_dataset_set_number(ds, "density", f->aero.air.density_kg_m3);
-  ds_dataset_set_number(ds, "temperature", f->aero.air.temperature_K);
-  ds_dataset_set_number(ds, "pressure", f->aero.air.pressure_Pa);
-  ds_dataset_set_number(ds, "speed_of_sound", f->aero.air.speed_of_sound_m_s);
-  ds_dataset_set_number(ds, "viscosity", f->aero.air.viscosity_Pa_s);
-  ds_dataset_set_number(ds, "gravity", s->gravity_m_s2);
-  ds_dataset_set_number(ds, "mass", s->body->mass_kg);
-  ds_dataset_set_number(ds, "diameter", s->body->diameter_m);
-  ds_dataset_set_number(ds, "area", s->body->area_m2);
-  ds_dataset_set_number(ds, "Ixx", s->body->inertia[0][0]);
-  ds_dataset_set_number(ds, "Iyy", s->body->inertia[1][1]);
-  ds_dataset_set_number(ds, "Izz", s->body->inertia[2][2]);
-  ds_dataset_set_number(ds, "Ixy", s->body->inertia[0][1]);
-  ds_dataset_set_number(ds, "Ixz", s->body->inertia[0][2]);
-  ds_dataset_set_number(ds, "Iyz", s->body->inertia[1][2]);
-  ds_dataset_set_number(ds, "cg_x", s->body->cg_m[0]);
-  ds_dataset_set_number(ds, "cg_y", s->body->cg_m[1]);
-  ds_dataset_set_number(ds, "cg_z", s->body->cg_m[2]);
-  ds_dataset_set_number(ds, "sample_rate", s->sample_rate_hz);
-  ds_dataset_set_number(ds, "seed", (double)s->seed);
-  ds_dataset_set_number(ds, "steps", (double)res.steps);
-  ds_dataset_set_number(ds, "rhs_evals", (double)res.rhs_evals);
+  ds_record rec = { ds, DS_OK };
+  ds_record_text(&rec, DS_KEY_FACILITY, "free_flight");
+  ds_record_truth(&rec, s->aero);   /* a parameter the model cannot give is left out, as every facility does */
+  ds_record_text(&rec, DS_KEY_AERO, s->aero ? (ds_aero_kind_of(s->aero) == DS_AERO_TABLE ? "table" : "linear") : "none");
+  ds_record_text(&rec, DS_KEY_GAS, s->air.gas == DS_GAS_R134A ? "r134a" : "air");
+  ds_record_number(&rec, DS_KEY_DENSITY, f->aero.air.density_kg_m3);
+  ds_record_number(&rec, DS_KEY_TEMPERATURE, f->aero.air.temperature_K);
+  ds_record_number(&rec, DS_KEY_PRESSURE, f->aero.air.pressure_Pa);
+  ds_record_number(&rec, DS_KEY_SPEED_OF_SOUND, f->aero.air.speed_of_sound_m_s);
+  ds_record_number(&rec, DS_KEY_VISCOSITY, f->aero.air.viscosity_Pa_s);
+  ds_record_number(&rec, DS_KEY_GRAVITY, s->gravity_m_s2);
+  ds_record_number(&rec, DS_KEY_MASS, s->body->mass_kg);
+  ds_record_number(&rec, DS_KEY_DIAMETER, s->body->diameter_m);
+  ds_record_number(&rec, DS_KEY_AREA, s->body->area_m2);
+  ds_record_number(&rec, DS_KEY_IXX, s->body->inertia[0][0]);
+  ds_record_number(&rec, DS_KEY_IYY, s->body->inertia[1][1]);
+  ds_record_number(&rec, DS_KEY_IZZ, s->body->inertia[2][2]);
+  ds_record_number(&rec, DS_KEY_IXY, s->body->inertia[0][1]);
+  ds_record_number(&rec, DS_KEY_IXZ, s->body->inertia[0][2]);
+  ds_record_number(&rec, DS_KEY_IYZ, s->body->inertia[1][2]);
+  ds_record_number(&rec, DS_KEY_CG_X, s->body->cg_m[0]);
+  ds_record_number(&rec, DS_KEY_CG_Y, s->body->cg_m[1]);
+  ds_record_number(&rec, DS_KEY_CG_Z, s->body->cg_m[2]);
+  ds_record_number(&rec, DS_KEY_SAMPLE_RATE, s->sample_rate_hz);
+  ds_record_number(&rec, DS_KEY_SEED, (double)s->seed);
+  ds_record_number(&rec, DS_KEY_STEPS, (double)res.steps);
+  ds_record_number(&rec, DS_KEY_RHS_EVALS, (double)res.rhs_evals);
   if (res.root >= 0) {
-    ds_dataset_set_text(ds, "event", "left the test volume");
-    ds_dataset_set_number(ds, "event_time", res.t_end);
+    ds_record_text(&rec, DS_KEY_EVENT, "left the test volume");
+    ds_record_number(&rec, DS_KEY_EVENT_TIME, res.t_end);
   }
+  if ((st = ds_record_done(&rec, "sim.free_flight", err)) != DS_OK) goto done;
   *out = ds;
   ds = NULL;
   st = DS_OK;

@@ -14,6 +14,7 @@
 
 #include "balance.h"
 #include "ds_limits.h"
+#include "record_keys.h"
 #include "rng.h"
 #include "sensors.h"
 #include "tdt_reduce.h"
@@ -398,19 +399,6 @@ static ds_status simulate_torque(const fo_setup *s, const double *ti, size_t nin
   return st;
 }
 
-static void set_truth(ds_dataset *ds, const ds_aero *aero) {
-  char key[DS_NAME_MAX];
-  size_t n = ds_aero_param_count(aero);
-  for (size_t i = 0; i < n; i++) {
-    const char *name = ds_aero_param_name(aero, i);
-    double v;
-    if (ds_aero_get(aero, name, &v)) {
-      snprintf(key, sizeof key, "truth.%s", name);
-      ds_dataset_set_number(ds, key, v);
-    }
-  }
-}
-
 /* Every source is read by its channel in the way its kind says: a kind the
 ** channel cannot take would otherwise be silently ignored. */
 static ds_status check_noise_kinds(const ds_noise_set *ns, ds_error *err) {
@@ -541,8 +529,6 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
     st = ds_fail(err, DS_ENOMEM, "out of memory for the data set");
     goto fail;
   }
-  static const char *const on_names[6] = { "bal_FX", "bal_FY", "bal_FZ", "bal_MX", "bal_MY", "bal_MZ" };
-  static const char *const off_names[6] = { "tare_FX", "tare_FY", "tare_FZ", "tare_MX", "tare_MY", "tare_MZ" };
   double *t = ds_dataset_add(ds, "t", "s", err);
   double *alpha = ds_dataset_add(ds, "alpha", "rad", err);
   double *tare_alpha = ds_dataset_add(ds, "tare_alpha", "rad", err);
@@ -550,8 +536,8 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   double *chon[6], *choff[6], *drive = NULL;
   int ok = t && alpha && tare_alpha && qbar;
   for (int c = 0; c < 6 && ok; c++) {
-    chon[c] = ds_dataset_add(ds, on_names[c], c < 3 ? "N" : "N m", err);
-    choff[c] = ds_dataset_add(ds, off_names[c], c < 3 ? "N" : "N m", err);
+    chon[c] = ds_dataset_add(ds, ds_channel_balance[c], c < 3 ? "N" : "N m", err);
+    choff[c] = ds_dataset_add(ds, ds_channel_tare[c], c < 3 ? "N" : "N m", err);
     ok = chon[c] && choff[c];
   }
   if (ok && f->mode == DS_FO_TORQUE) ok = (drive = ds_dataset_add(ds, "drive_torque", "N m", err)) != NULL;
@@ -616,40 +602,39 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   }
 
   /* Conditions and geometry: what the reduction (and a user) needs. */
-  ds_dataset_set_text(ds, "facility", "tdt_fo");
-  ds_dataset_set_text(ds, "mode", f->mode == DS_FO_TORQUE ? "torque" : "motion");
-  ds_dataset_set_text(ds, "gas", f->gas == DS_GAS_R134A ? "r134a" : "air");
-  ds_dataset_set_number(ds, "velocity", f->velocity);
-  ds_dataset_set_number(ds, "mean_alpha", f->mean_alpha);
-  ds_dataset_set_number(ds, "amplitude", f->amplitude);
-  ds_dataset_set_number(ds, "frequency", f->frequency);
-  ds_dataset_set_number(ds, "cycles", f->cycles);
-  ds_dataset_set_number(ds, "sample_rate", fsr);
-  ds_dataset_set_number(ds, "density", s.rho);
-  ds_dataset_set_number(ds, "speed_of_sound", s.a);
-  ds_dataset_set_number(ds, "mach", f->velocity / s.a);
-  ds_dataset_set_number(ds, "qbar", s.qbar);
-  ds_dataset_set_number(ds, "reduced_frequency", s.omega * s.b->diameter_m / (2 * f->velocity));
-  ds_dataset_set_number(ds, "reference_length", s.b->diameter_m);
-  ds_dataset_set_number(ds, "reference_area", s.b->area_m2);
-  ds_dataset_set_number(ds, "mass", s.b->mass_kg);
-  ds_dataset_set_number(ds, "Iyy", s.b->inertia[1][1]);
-  ds_dataset_set_number(ds, "cg_x", s.b->cg_m[0]);
-  ds_dataset_set_number(ds, "cg_y", s.b->cg_m[1]);
-  ds_dataset_set_number(ds, "cg_z", s.b->cg_m[2]);
-  ds_dataset_set_number(ds, "pivot", s.geo.pivot_x);
-  ds_dataset_set_number(ds, "balance_station", s.geo.balance_x);
-  ds_dataset_set_number(ds, "filter_cutoff", flt.nsections ? cutoff : 0);
-  ds_dataset_set_number(ds, "filter_order", f->filter_order);
-  ds_dataset_set_number(ds, "harmonics", f->harmonics);
-  ds_dataset_set_number(ds, "seed", (double)req->seed);
-  ds_dataset_set_number(ds, "run_index", (double)req->run_index);
+  ds_record rec = { ds, DS_OK };
+  ds_record_text(&rec, DS_KEY_FACILITY, "tdt_fo");
+  ds_record_text(&rec, DS_KEY_MODE, f->mode == DS_FO_TORQUE ? "torque" : "motion");
+  ds_record_text(&rec, DS_KEY_GAS, f->gas == DS_GAS_R134A ? "r134a" : "air");
+  ds_record_number(&rec, DS_KEY_VELOCITY, f->velocity);
+  ds_record_number(&rec, DS_KEY_MEAN_ALPHA, f->mean_alpha);
+  ds_record_number(&rec, DS_KEY_AMPLITUDE, f->amplitude);
+  ds_record_number(&rec, DS_KEY_FREQUENCY, f->frequency);
+  ds_record_number(&rec, DS_KEY_CYCLES, f->cycles);
+  ds_record_number(&rec, DS_KEY_SAMPLE_RATE, fsr);
+  ds_record_number(&rec, DS_KEY_DENSITY, s.rho);
+  ds_record_number(&rec, DS_KEY_SPEED_OF_SOUND, s.a);
+  ds_record_number(&rec, DS_KEY_MACH, f->velocity / s.a);
+  ds_record_number(&rec, DS_KEY_QBAR, s.qbar);
+  ds_record_number(&rec, DS_KEY_REDUCED_FREQUENCY, s.omega * s.b->diameter_m / (2 * f->velocity));
+  ds_record_body(&rec, s.b);
+  ds_record_number(&rec, DS_KEY_PIVOT, s.geo.pivot_x);
+  ds_record_number(&rec, DS_KEY_BALANCE_STATION, s.geo.balance_x);
+  ds_record_number(&rec, DS_KEY_FILTER_CUTOFF, flt.nsections ? cutoff : 0);
+  ds_record_number(&rec, DS_KEY_FILTER_ORDER, f->filter_order);
+  ds_record_number(&rec, DS_KEY_HARMONICS, f->harmonics);
+  ds_record_number(&rec, DS_KEY_SEED, (double)req->seed);
+  ds_record_number(&rec, DS_KEY_RUN_INDEX, (double)req->run_index);
   for (int c = 0; c < 6; c++) {
     char key[32];
-    snprintf(key, sizeof key, "full_scale.%s", ds_balance_components[c]);
-    ds_dataset_set_number(ds, key, s.fs[c]);
+    snprintf(key, sizeof key, DS_KEY_FULL_SCALE_PREFIX "%s", ds_balance_components[c]);
+    ds_record_number(&rec, key, s.fs[c]);
   }
-  set_truth(ds, s.aero);
+  ds_record_truth(&rec, s.aero);
+  if ((st = ds_record_done(&rec, "tdt_fo", err)) != DS_OK) {
+    ds_dataset_free(ds);
+    return st;
+  }
 
   if ((st = ds_tdt_fo_reduce(ds, err)) != DS_OK) {
     ds_error_prefix(err, "tdt_fo reduction: ");

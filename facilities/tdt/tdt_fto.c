@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "ds_limits.h"
+#include "record_keys.h"
 #include "rng.h"
 #include "sensors.h"
 
@@ -317,43 +318,33 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   for (size_t k = 0; k < nout; k++) qm += qc[k];
   qm /= (double)nout;
 
-  ds_dataset_set_text(ds, "facility", "tdt_fto");
-  ds_dataset_set_text(ds, "gas", f->gas == DS_GAS_R134A ? "r134a" : "air");
-  ds_dataset_set_number(ds, "velocity", f->velocity);
-  ds_dataset_set_number(ds, "release_alpha", f->release_alpha);
-  ds_dataset_set_number(ds, "duration", f->duration);
-  ds_dataset_set_number(ds, "sample_rate", fsr);
-  ds_dataset_set_number(ds, "density", rho);
-  ds_dataset_set_number(ds, "speed_of_sound", a);
-  ds_dataset_set_number(ds, "mach", f->velocity / a);
-  ds_dataset_set_number(ds, "qbar", qbar);
-  ds_dataset_set_number(ds, "qbar_measured", qm);
-  ds_dataset_set_number(ds, "velocity_measured", sqrt(2 * qm / rho));
-  ds_dataset_set_number(ds, "reference_length", c.b->diameter_m);
-  ds_dataset_set_number(ds, "reference_area", c.b->area_m2);
-  ds_dataset_set_number(ds, "mass", c.b->mass_kg);
-  ds_dataset_set_number(ds, "Iyy", c.b->inertia[1][1]);
-  ds_dataset_set_number(ds, "cg_x", c.b->cg_m[0]);
-  ds_dataset_set_number(ds, "cg_y", c.b->cg_m[1]);
-  ds_dataset_set_number(ds, "cg_z", c.b->cg_m[2]);
-  ds_dataset_set_number(ds, "pivot", c.geo.pivot_x);
-  ds_dataset_set_number(ds, "pivot_inertia", c.IP);
-  ds_dataset_set_number(ds, "filter_cutoff", flt.nsections ? cutoff : 0);
-  ds_dataset_set_number(ds, "seed", (double)req->seed);
-  ds_dataset_set_number(ds, "run_index", (double)req->run_index);
+  ds_record rec = { ds, DS_OK };
+  ds_record_text(&rec, DS_KEY_FACILITY, "tdt_fto");
+  ds_record_text(&rec, DS_KEY_GAS, f->gas == DS_GAS_R134A ? "r134a" : "air");
+  ds_record_number(&rec, DS_KEY_VELOCITY, f->velocity);
+  ds_record_number(&rec, DS_KEY_RELEASE_ALPHA, f->release_alpha);
+  ds_record_number(&rec, DS_KEY_DURATION, f->duration);
+  ds_record_number(&rec, DS_KEY_SAMPLE_RATE, fsr);
+  ds_record_number(&rec, DS_KEY_DENSITY, rho);
+  ds_record_number(&rec, DS_KEY_SPEED_OF_SOUND, a);
+  ds_record_number(&rec, DS_KEY_MACH, f->velocity / a);
+  ds_record_number(&rec, DS_KEY_QBAR, qbar);
+  ds_record_number(&rec, DS_KEY_QBAR_MEASURED, qm);
+  ds_record_number(&rec, DS_KEY_VELOCITY_MEASURED, sqrt(2 * qm / rho));
+  ds_record_body(&rec, c.b);
+  ds_record_number(&rec, DS_KEY_PIVOT, c.geo.pivot_x);
+  ds_record_number(&rec, DS_KEY_PIVOT_INERTIA, c.IP);
+  ds_record_number(&rec, DS_KEY_FILTER_CUTOFF, flt.nsections ? cutoff : 0);
+  ds_record_number(&rec, DS_KEY_SEED, (double)req->seed);
+  ds_record_number(&rec, DS_KEY_RUN_INDEX, (double)req->run_index);
   /* The mechanism's truth, so studies can check the tare identification. */
-  ds_dataset_set_number(ds, "truth.friction.viscous", f->viscous);
-  ds_dataset_set_number(ds, "truth.friction.coulomb", f->coulomb);
-  ds_dataset_set_number(ds, "truth.spring", f->spring);
-  size_t np = ds_aero_param_count(c.aero);
-  for (size_t i = 0; i < np; i++) {
-    const char *name = ds_aero_param_name(c.aero, i);
-    double v;
-    char key[DS_NAME_MAX];
-    if (ds_aero_get(c.aero, name, &v)) {
-      snprintf(key, sizeof key, "truth.%s", name);
-      ds_dataset_set_number(ds, key, v);
-    }
+  ds_record_number(&rec, DS_KEY_TRUTH_FRICTION_VISCOUS, f->viscous);
+  ds_record_number(&rec, DS_KEY_TRUTH_FRICTION_COULOMB, f->coulomb);
+  ds_record_number(&rec, DS_KEY_TRUTH_SPRING, f->spring);
+  ds_record_truth(&rec, c.aero);
+  if ((st = ds_record_done(&rec, "tdt_fto", err)) != DS_OK) {
+    ds_dataset_free(ds);
+    return st;
   }
   *out = ds;
   return DS_OK;

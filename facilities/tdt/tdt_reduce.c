@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "record_keys.h"
 #include "tdt_rig.h"
 
 ds_status ds_small_solve(double *A, double *b, int n, ds_error *err) {
@@ -92,14 +93,11 @@ void ds_harmonic_eval(const double *coef, int H, double omega, double t, double 
 }
 
 static ds_status need_meta(const ds_dataset *ds, const char *key, double *v, ds_error *err) {
-  if (!ds_dataset_get_number(ds, key, v))
-    return ds_fail(err, DS_ENOTFOUND, "the data set lacks the metadata '%s' the TDT reduction needs", key);
-  return DS_OK;
+  return ds_record_need(ds, key, v, "a record of facility.tdt_fo, which the TDT reduction reads,", err);
 }
 
 ds_status ds_tdt_fo_reduce(ds_dataset *ds, ds_error *err) {
-  static const char *const on[6] = { "bal_FX", "bal_FY", "bal_FZ", "bal_MX", "bal_MY", "bal_MZ" };
-  static const char *const off[6] = { "tare_FX", "tare_FY", "tare_FZ", "tare_MX", "tare_MY", "tare_MZ" };
+  const char *const *on = ds_channel_balance, *const *off = ds_channel_tare;
   static const char *const cn[6] = { "CX", "CY", "CZ", "Cl", "Cm", "Cn" };
   const double *t = ds_dataset_values(ds, "t", err);
   const double *alpha = t ? ds_dataset_values(ds, "alpha", err) : NULL;
@@ -115,13 +113,13 @@ ds_status ds_tdt_fo_reduce(ds_dataset *ds, ds_error *err) {
   ds_tdt_geometry geo = { 0, 0 };
   memset(&b, 0, sizeof b);
   ds_status st;
-  if ((st = need_meta(ds, "frequency", &freq, err)) || (st = need_meta(ds, "density", &rho, err)) ||
-      (st = need_meta(ds, "reference_length", &b.diameter_m, err)) ||
-      (st = need_meta(ds, "reference_area", &b.area_m2, err)) || (st = need_meta(ds, "cg_x", &b.cg_m[0], err)) ||
-      (st = need_meta(ds, "cg_y", &b.cg_m[1], err)) || (st = need_meta(ds, "cg_z", &b.cg_m[2], err)) ||
-      (st = need_meta(ds, "balance_station", &geo.balance_x, err)))
+  if ((st = need_meta(ds, DS_KEY_FREQUENCY, &freq, err)) || (st = need_meta(ds, DS_KEY_DENSITY, &rho, err)) ||
+      (st = need_meta(ds, DS_KEY_REFERENCE_LENGTH, &b.diameter_m, err)) ||
+      (st = need_meta(ds, DS_KEY_REFERENCE_AREA, &b.area_m2, err)) || (st = need_meta(ds, DS_KEY_CG_X, &b.cg_m[0], err)) ||
+      (st = need_meta(ds, DS_KEY_CG_Y, &b.cg_m[1], err)) || (st = need_meta(ds, DS_KEY_CG_Z, &b.cg_m[2], err)) ||
+      (st = need_meta(ds, DS_KEY_BALANCE_STATION, &geo.balance_x, err)))
     return st;
-  ds_dataset_get_number(ds, "harmonics", &H);
+  ds_dataset_get_number(ds, DS_KEY_HARMONICS, &H);
   size_t n = ds->nsamples;
   if (n < 16) return ds_fail(err, DS_EINVAL, "the record has only %zu samples", n);
 
@@ -168,7 +166,8 @@ ds_status ds_tdt_fo_reduce(ds_dataset *ds, ds_error *err) {
     add[k] = d[2];
     qh[k] = d[1] * b.diameter_m / (2 * V);
   }
-  ds_dataset_set_number(ds, "qbar_measured", qm);
-  ds_dataset_set_number(ds, "velocity_measured", V);
-  return DS_OK;
+  ds_record rec = { ds, DS_OK };
+  ds_record_number(&rec, DS_KEY_QBAR_MEASURED, qm);
+  ds_record_number(&rec, DS_KEY_VELOCITY_MEASURED, V);
+  return ds_record_done(&rec, "tdt_reduce", err);
 }

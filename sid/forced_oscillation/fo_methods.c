@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "record_keys.h"
 #include "regression.h"
 #include "smooth.h"
 #include "tdt_reduce.h"
@@ -33,9 +34,7 @@ typedef struct fo_window {
 } fo_window;
 
 static ds_status meta(const ds_dataset *ds, const char *key, double *v, ds_error *err) {
-  if (!ds_dataset_get_number(ds, key, v))
-    return ds_fail(err, DS_ENOTFOUND, "the data set lacks the metadata '%s' (a forced-oscillation record from facility.tdt_fo has it)", key);
-  return DS_OK;
+  return ds_record_need(ds, key, v, "a record of facility.tdt_fo or facility.tdt_fto", err);
 }
 
 static ds_status open_window(const ds_dataset *ds, const sid_fo_opts *o, const char *method, fo_window *w,
@@ -43,8 +42,8 @@ static ds_status open_window(const ds_dataset *ds, const sid_fo_opts *o, const c
   memset(w, 0, sizeof *w);
   double f;
   ds_status st;
-  if ((st = meta(ds, "frequency", &f, err)) || (st = meta(ds, "reference_length", &w->cbar, err))) return st;
-  if (!ds_dataset_get_number(ds, "velocity_measured", &w->V) && (st = meta(ds, "velocity", &w->V, err))) return st;
+  if ((st = meta(ds, DS_KEY_FREQUENCY, &f, err)) || (st = meta(ds, DS_KEY_REFERENCE_LENGTH, &w->cbar, err))) return st;
+  if (!ds_dataset_get_number(ds, DS_KEY_VELOCITY_MEASURED, &w->V) && (st = meta(ds, DS_KEY_VELOCITY, &w->V, err))) return st;
   if (!(f > 0) || !(w->V > 0)) return ds_fail(err, DS_EINVAL, "frequency and velocity must be positive");
   const double *t = ds_dataset_values(ds, "t", err);
   const double *alpha = t ? ds_dataset_values(ds, "alpha", err) : NULL;
@@ -407,11 +406,11 @@ ds_status sid_decay_fit(const double *t, const double *x, size_t n, double drop,
 static ds_status fto_conditions(const ds_dataset *ds, double *IP, double *qbar, double *V, double *cbar, double *S,
                                 ds_error *err) {
   ds_status st;
-  if ((st = meta(ds, "pivot_inertia", IP, err)) || (st = meta(ds, "reference_length", cbar, err)) ||
-      (st = meta(ds, "reference_area", S, err)))
+  if ((st = meta(ds, DS_KEY_PIVOT_INERTIA, IP, err)) || (st = meta(ds, DS_KEY_REFERENCE_LENGTH, cbar, err)) ||
+      (st = meta(ds, DS_KEY_REFERENCE_AREA, S, err)))
     return st;
-  if (!ds_dataset_get_number(ds, "qbar_measured", qbar) && (st = meta(ds, "qbar", qbar, err))) return st;
-  if (!ds_dataset_get_number(ds, "velocity_measured", V) && (st = meta(ds, "velocity", V, err))) return st;
+  if (!ds_dataset_get_number(ds, DS_KEY_QBAR_MEASURED, qbar) && (st = meta(ds, DS_KEY_QBAR, qbar, err))) return st;
+  if (!ds_dataset_get_number(ds, DS_KEY_VELOCITY_MEASURED, V) && (st = meta(ds, DS_KEY_VELOCITY, V, err))) return st;
   return DS_OK;
 }
 

@@ -14,6 +14,7 @@
 
 #include "angles.h"
 #include "ff_kinematics.h"
+#include "record_keys.h"
 
 const char *const sid_ff_smoothed_names[SID_FF_NSMOOTH] = { "RX", "RY", "RZ", "TX", "TY", "TZ" };
 
@@ -85,23 +86,23 @@ static ds_status body_value(const ds_dataset *in, double option, const char *key
 }
 
 static ds_status read_body(const ds_dataset *in, const sid_ff_options *o, sid_ff_result *r, ds_error *err) {
-  static const char *const ikeys[6] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz" };
-  static const char *const ckeys[3] = { "cg_x", "cg_y", "cg_z" };
+  static const char *const ikeys[6] = { DS_KEY_IXX, DS_KEY_IYY, DS_KEY_IZZ, DS_KEY_IXY, DS_KEY_IXZ, DS_KEY_IYZ };
+  static const char *const ckeys[3] = { DS_KEY_CG_X, DS_KEY_CG_Y, DS_KEY_CG_Z };
   static const char *const cnames[3] = { "cg[1]", "cg[2]", "cg[3]" };
   ds_status st;
   double I[6];
-  if ((st = body_value(in, o->mass_kg, "mass", "mass", &r->mass_kg, err))) return st;
+  if ((st = body_value(in, o->mass_kg, DS_KEY_MASS, "mass", &r->mass_kg, err))) return st;
   for (int i = 0; i < 6; i++)
     if ((st = body_value(in, o->inertia[i], ikeys[i], ikeys[i], &I[i], err))) return st;
   for (int i = 0; i < 3; i++)
     if ((st = body_value(in, o->cg_m[i], ckeys[i], cnames[i], &r->cg_m[i], err))) return st;
-  if ((st = body_value(in, o->diameter_m, "diameter", "diameter", &r->diameter_m, err))) return st;
-  if (isfinite(o->area_m2) || ds_dataset_get_number(in, "area", &r->area_m2)) {
-    if ((st = body_value(in, o->area_m2, "area", "area", &r->area_m2, err))) return st;
+  if ((st = body_value(in, o->diameter_m, DS_KEY_DIAMETER, "diameter", &r->diameter_m, err))) return st;
+  if (isfinite(o->area_m2) || ds_dataset_get_number(in, DS_KEY_AREA, &r->area_m2)) {
+    if ((st = body_value(in, o->area_m2, DS_KEY_AREA, "area", &r->area_m2, err))) return st;
   } else {
     r->area_m2 = M_PI * r->diameter_m * r->diameter_m / 4;
   }
-  if ((st = body_value(in, o->gravity_m_s2, "gravity", "gravity", &r->gravity_m_s2, err))) return st;
+  if ((st = body_value(in, o->gravity_m_s2, DS_KEY_GRAVITY, "gravity", &r->gravity_m_s2, err))) return st;
   if (!(r->mass_kg > 0)) return ds_fail(err, DS_EINVAL, "mass must be positive (got %g kg)", r->mass_kg);
   if (!(r->diameter_m > 0)) return ds_fail(err, DS_EINVAL, "diameter must be positive (got %g m)", r->diameter_m);
   if (!(r->area_m2 > 0)) return ds_fail(err, DS_EINVAL, "area must be positive (got %g m^2)", r->area_m2);
