@@ -16,6 +16,7 @@
 #include <lua.h>
 #include <lauxlib.h>
 #include "ds_status.h"
+#include "units.h"
 
 enum {
   DSL_OPTIONAL = 0,
@@ -32,6 +33,18 @@ int dsl_error(lua_State *L, const char *fname, const char *fmt, ...)
   __attribute__((format(printf, 3, 4), noreturn))
 #endif
   ;
+
+/* A warning, not an error ("study.lua:12: warning: facility.tdt_fo:
+** reduced frequency ..."): written to stderr once per distinct text per
+** Lua state, and kept for dynstab.warnings(). For what is probably a slip
+** but could be meant (a 6 m model of 0.62 kg). */
+void dsl_warning(lua_State *L, const char *fname, const char *fmt, ...)
+#if defined(__GNUC__)
+  __attribute__((format(printf, 3, 4)))
+#endif
+  ;
+/* Pushes the list of the warnings given so far, oldest first. */
+void dsl_push_warnings(lua_State *L);
 
 /* Translates a failed ds_status into a Lua error carrying err's message. */
 int dsl_raise(lua_State *L, const char *fname, const ds_error *err)
@@ -74,6 +87,9 @@ double *dsl_get_number_array(lua_State *L, int idx, const char *fname, const cha
 /* Positional argument checks with the same message style. */
 double dsl_check_number_arg(lua_State *L, int arg, const char *fname, const char *what);
 const char *dsl_check_string_arg(lua_State *L, int arg, const char *fname, const char *what);
+/* A file name argument: a string without NUL bytes (C would silently open
+** the shorter name before the NUL). */
+const char *dsl_check_path_arg(lua_State *L, int arg, const char *fname);
 void *dsl_check_object(lua_State *L, int arg, const char *tname, const char *fname, const char *what);
 
 /* Registers a class: metatable `tname` with __index = methods, the given
@@ -85,7 +101,6 @@ void dsl_new_class(lua_State *L, const char *tname, const luaL_Reg *methods, con
 ** functions to one module regardless of the order they are opened in. */
 void dsl_push_module(lua_State *L, const char *name);
 
-/* Formats a number for messages: %.6g, with the unit when given. */
-const char *dsl_format_value(char *buf, size_t size, double si_value, const char *unit);
+/* dsl_format_value (units.h) formats a value in its unit for messages. */
 
 #endif

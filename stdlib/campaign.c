@@ -20,6 +20,7 @@
 
 #include "dynstab_config.h"
 #include "interrupt.h"
+#include "ds_limits.h"
 #include "rng.h"
 #include "store.h"
 
@@ -56,10 +57,11 @@ static cJSON *facility_json(const ds_facility *f) {
   cJSON *o = cJSON_CreateObject();
   cJSON_AddStringToObject(o, "name", f->ops->name);
   cJSON *fields = cJSON_AddObjectToObject(o, "fields");
-  for (const char *const *p = f->ops->fields; p && *p; p++) {
+  const char *name;
+  for (size_t fi = 0; (name = ds_facility_field_name(f->ops, fi)) != NULL; fi++) {
     double v;
     ds_error err;
-    if (f->ops->get(f, *p, &v, &err) == DS_OK) cJSON_AddNumberToObject(fields, *p, v);
+    if (ds_facility_get(f, name, &v, &err) == DS_OK) cJSON_AddNumberToObject(fields, name, v);
   }
   cJSON *noise = cJSON_AddArrayToObject(o, "noise");
   for (size_t i = 0; i < f->noise.count; i++) {
@@ -74,6 +76,7 @@ static cJSON *facility_json(const ds_facility *f) {
     cJSON_AddNumberToObject(n, "amplitude", s->amplitude);
     cJSON_AddNumberToObject(n, "blades", s->blades);
     cJSON_AddNumberToObject(n, "frequency", s->frequency_hz);
+    if (s->kind == DS_NOISE_TONE) cJSON_AddNumberToObject(n, "rpm", s->rpm);
     cJSON_AddNumberToObject(n, "scale", s->scale);
     cJSON_AddItemToArray(noise, n);
   }
@@ -188,6 +191,11 @@ cleanup:
 static ds_status check_spec(const dsl_campaign_spec *spec, ds_error *err) {
   if (!spec->facility) return ds_fail(err, DS_EINVAL, "field 'facility' is required");
   if (spec->runs == 0) return ds_fail(err, DS_EINVAL, "field 'runs' must be at least 1");
+  /* the result holds every run's inputs and estimates, plus the work list */
+  double per_run = (double)(spec->nestimators * sizeof(dsl_run_estimate) +
+                            (spec->npoint_fields + spec->nvary) * sizeof(double) + sizeof(size_t) + 1);
+  ds_status budget = ds_check_run_budget((double)spec->runs, per_run, "the campaign", err);
+  if (budget) return budget;
   if (spec->nestimators == 0) return ds_fail(err, DS_EINVAL, "an estimator is required ('estimator' or 'estimators')");
   if (spec->npoint_fields && !spec->point_values)
     return ds_fail(err, DS_EINVAL, "design points have %zu fields but no values", spec->npoint_fields);
@@ -205,11 +213,12 @@ static ds_status check_spec(const dsl_campaign_spec *spec, ds_error *err) {
     double v;
     ds_error ferr;
     ds_error_clear(&ferr);
-    if (spec->facility->ops->get(spec->facility, field, &v, &ferr) != DS_OK) {
+    if (ds_facility_get(spec->facility, field, &v, &ferr) != DS_OK) {
       char list[512] = "";
       size_t len = 0;
-      for (const char *const *p = spec->facility->ops->fields; p && *p && len + 40 < sizeof list; p++)
-        len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", len ? ", " : "", *p);
+      const char *p;
+      for (size_t k = 0; (p = ds_facility_field_name(spec->facility->ops, k)) != NULL && len + 40 < sizeof list; k++)
+        len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", len ? ", " : "", p);
       return ds_fail(err, DS_ENOTFOUND, "%s '%s': %s (the %s facility's fields: %s; noise sources as noise.<source>)",
                      i < spec->npoint_fields ? "design field" : "vary", field,
                      ferr.message[0] ? ferr.message : "no such field", spec->facility->ops->name, list);
@@ -299,7 +308,7 @@ static run_msg *compute_run(const engine *E, ds_facility *f, sid_method **method
   ds_status st = DS_OK;
   for (size_t i = 0; i < E->ninputs && !st; i++) {
     const char *field = i < np ? spec->point_fields[i] : spec->vary[i - np].field;
-    st = f->ops->set(f, field, m->inputs[i], &err);
+    st = ds_facility_set(f, field, m->inputs[i], 1, &err);
     if (st) ds_error_prefix(&err, "setting %s = %.6g: ", field, m->inputs[i]);
   }
   ds_dataset *ds = NULL;
@@ -489,6 +498,8 @@ typedef struct collector {
   ds_error err;
   int in_txn;
   double last_commit;
+  size_t pending;             /* runs written in the open transaction */
+  size_t kept;                /* runs safely in the store: resumed plus committed */
 } collector;
 
 static void collect_one(collector *c, size_t run, double *inputs, dsl_run_estimate *est, double seconds) {
@@ -500,6 +511,7 @@ static void collect_one(collector *c, size_t run, double *inputs, dsl_run_estima
       c->in_txn = !c->st;
     }
     if (!c->st) c->st = dsl_store_put(c->store, r, run, seconds, &c->err);
+    if (!c->st) c->pending++;
   }
 }
 
@@ -512,6 +524,8 @@ static void collect_commit(collector *c, int force) {
     c->last_commit = t;
     ds_status st = dsl_store_commit(c->store, &c->err);
     if (st && !c->st) c->st = st;
+    if (!st) c->kept += c->pending;
+    c->pending = 0;
     c->in_txn = 0;
   }
 }
@@ -691,6 +705,7 @@ ds_status dsl_campaign_run(const dsl_campaign_spec *spec, const dsl_campaign_opt
   if (w.rank == 0 && opt.store) {
     st0 = dsl_store_open(opt.store, r->spec_json, hash, r, nthreads, w.size, &store, err);
     if (!st0) st0 = dsl_store_load(store, r, err);
+    if (!st0) st0 = dsl_store_start(store, err);   /* the first write: after every check */
   }
   if ((st = world_agree(&w, st0, err))) goto cleanup;
   size_t ntodo = 0;
@@ -742,6 +757,7 @@ ds_status dsl_campaign_run(const dsl_campaign_spec *spec, const dsl_campaign_opt
   progress pg = { opt.progress && w.rank == 0 && isatty(2), now_seconds(), 0, spec->runs };
   c.r = r;
   c.store = store;
+  c.kept = r->nfinished;   /* the runs read back from the store */
   int remote_done = 0, interrupted = 0;
   for (;;) {
     pthread_mutex_lock(&E.mu);
@@ -802,7 +818,13 @@ ds_status dsl_campaign_run(const dsl_campaign_spec *spec, const dsl_campaign_opt
   /* errors that stop the campaign: a worker could not start, the store
   ** failed; the finished runs are committed either way */
   ds_status st1 = E.fatal ? E.fatal : c.st;
-  if (st1 && w.rank == 0) ds_fail(err, st1, "%s", E.fatal ? E.fatal_err.message : c.err.message);
+  if (st1 && w.rank == 0) {
+    if (E.fatal)
+      ds_fail(err, st1, "%s", E.fatal_err.message);
+    else   /* the store failed (disk full, file-size limit): say what is safe */
+      ds_fail(err, st1, "%s. %zu of %zu runs are finished and kept in '%s'; run the same campaign again to resume "
+              "from them", c.err.message, c.kept, spec->runs, opt.store);
+  }
   if ((st = world_agree(&w, st1, err))) goto cleanup;
   if (w.size > 1 && (st = mpi_share_result(&w, r, &interrupted, err))) goto cleanup;
   r->interrupted = interrupted;

@@ -38,15 +38,19 @@ static ds_noise_source *push_source(lua_State *L, ds_noise_kind kind) {
   return s;
 }
 
-/* noise.white{ sigma = x } or { fraction_of_full_scale = f } */
+/* noise.white{ sigma = x } or { fraction_of_full_scale = f } or, for a
+** camera's centroids, { px = x } (sigma in pixels; dsl.md's name). */
 static int noise_white_kind(lua_State *L, const char *fname, ds_noise_kind kind) {
-  static const char *const known[] = { "sigma", "fraction_of_full_scale", "scale", NULL };
+  static const char *const known[] = { "sigma", "fraction_of_full_scale", "px", "scale", NULL };
   dsl_check_table(L, 1, fname);
   dsl_check_known_fields(L, 1, fname, known);
   int has_s = dsl_has_field(L, 1, "sigma"), has_f = dsl_has_field(L, 1, "fraction_of_full_scale");
-  if (has_s == has_f)
-    dsl_error(L, fname, "give exactly one of 'sigma' (in the measured quantity's units) or 'fraction_of_full_scale'");
-  double sigma = dsl_get_number(L, 1, fname, "sigma", 0, DSL_NONNEGATIVE, NULL);
+  int has_px = dsl_has_field(L, 1, "px");
+  if (has_s + has_f + has_px != 1)
+    dsl_error(L, fname,
+              "give exactly one of 'sigma' (in the measured quantity's units), 'px' (pixels) or 'fraction_of_full_scale'");
+  double sigma = has_px ? dsl_get_number(L, 1, fname, "px", 0, DSL_NONNEGATIVE, NULL)
+                        : dsl_get_number(L, 1, fname, "sigma", 0, DSL_NONNEGATIVE, NULL);
   double frac = dsl_get_number_range(L, 1, fname, "fraction_of_full_scale", 0, DSL_NONNEGATIVE, NULL, 0, 1);
   double scale = dsl_get_number(L, 1, fname, "scale", 1, DSL_NONNEGATIVE, NULL);
   ds_noise_source *s = push_source(L, kind);
@@ -71,19 +75,43 @@ static int noise_dryden(lua_State *L) {
   return 1;
 }
 
+/* noise.tone{ amplitude = a, frequency = f } or { amplitude = a, blades = n
+** [, rpm = r] }: without rpm the facility's fan speed drives the tone. */
 static int noise_tone(lua_State *L) {
   const char *fname = "noise.tone";
-  static const char *const known[] = { "amplitude", "blades", "frequency", "scale", NULL };
+  static const char *const known[] = { "amplitude", "blades", "rpm", "frequency", "scale", NULL };
   dsl_check_table(L, 1, fname);
   dsl_check_known_fields(L, 1, fname, known);
   double amp = dsl_get_number(L, 1, fname, "amplitude", 0, DSL_REQUIRED | DSL_NONNEGATIVE, NULL);
   double blades = dsl_get_number(L, 1, fname, "blades", 0, DSL_NONNEGATIVE, NULL);
+  double rpm = dsl_get_number(L, 1, fname, "rpm", 0, DSL_NONNEGATIVE, NULL);
   double fr = dsl_get_number(L, 1, fname, "frequency", 0, DSL_NONNEGATIVE, "Hz");
-  if (!(blades > 0) && !(fr > 0)) dsl_error(L, fname, "give 'blades' (tone at blades × rpm / 60) or 'frequency'");
   double scale = dsl_get_number(L, 1, fname, "scale", 1, DSL_NONNEGATIVE, NULL);
   ds_noise_source *s = push_source(L, DS_NOISE_TONE);
-  s->amplitude = amp, s->blades = blades, s->frequency_hz = fr, s->scale = scale;
+  s->amplitude = amp, s->blades = blades, s->rpm = rpm, s->frequency_hz = fr, s->scale = scale;
+  ds_error err;
+  /* Whether a fan speed is needed is the facility's to say (at its run):
+  ** here only the combinations that can never be right. */
+  if (ds_noise_tone_check(s, 1, &err) != DS_OK) dsl_error(L, fname, "%s", err.message);
   return 1;
+}
+
+/* Puts every named source of the table at idx into *set (replacing a
+** source of the same name): noise.set{...} and set:with{...}. */
+static void put_sources(lua_State *L, int idx, ds_noise_set *set, const char *fname) {
+  lua_pushnil(L);                                     /* nil */
+  while (lua_next(L, idx)) {                          /* key value */
+    if (lua_type(L, -2) != LUA_TSTRING) dsl_error(L, fname, "sources are named: use name = noise.white{...}");
+    const char *name = lua_tostring(L, -2);
+    if (strlen(name) >= sizeof set->source[0].name) dsl_error(L, fname, "source name '%s' is too long", name);
+    ds_noise_source *src = luaL_testudata(L, -1, DSL_NOISE);
+    if (!src) dsl_error(L, fname, "field '%s' must be a noise source such as noise.white{...} (got %s)", name, luaL_typename(L, -1));
+    ds_noise_source s = *src;
+    snprintf(s.name, sizeof s.name, "%s", name);
+    ds_error err;
+    if (ds_noise_put(set, &s, &err) != DS_OK) dsl_raise(L, fname, &err);
+    lua_pop(L, 1);                                    /* key */
+  }
 }
 
 /* noise.set{ balance = noise.white{...}, q = ..., ... } */
@@ -92,20 +120,8 @@ static int noise_set(lua_State *L) {
   dsl_check_table(L, 1, fname);
   ds_noise_set set;
   memset(&set, 0, sizeof set);
-  lua_pushnil(L);                                     /* nil */
-  while (lua_next(L, 1)) {                            /* key value */
-    if (lua_type(L, -2) != LUA_TSTRING) dsl_error(L, fname, "sources are named: use name = noise.white{...}");
-    const char *name = lua_tostring(L, -2);
-    if (strlen(name) >= sizeof set.source[0].name) dsl_error(L, fname, "source name '%s' is too long", name);
-    ds_noise_source *src = luaL_testudata(L, -1, DSL_NOISE);
-    if (!src) dsl_error(L, fname, "field '%s' must be a noise source such as noise.white{...} (got %s)", name, luaL_typename(L, -1));
-    ds_noise_source s = *src;
-    snprintf(s.name, sizeof s.name, "%s", name);
-    ds_error err;
-    if (ds_noise_put(&set, &s, &err) != DS_OK) dsl_raise(L, fname, &err);
-    lua_pop(L, 1);                                    /* key */
-  }
-  dsl_push_noise_set(L, &set);
+  put_sources(L, 1, &set, fname);
+  dsl_push_noise_set(L, &set);                        /* args set */
   return 1;
 }
 
@@ -143,6 +159,18 @@ static int set_scaled(lua_State *L) {
   return 1;
 }
 
+/* set:with{ turbulence = noise.dryden{ intensity = 0.007 } }: a copy with
+** those sources added, or replaced when the set holds them already. */
+static int set_with(lua_State *L) {
+  const char *fname = "noise_set:with";
+  const ds_noise_set *set = dsl_check_noise_set(L, 1, fname, NULL);
+  dsl_check_table(L, 2, fname);
+  ds_noise_set copy = *set;
+  put_sources(L, 2, &copy, fname);
+  dsl_push_noise_set(L, &copy);                       /* set */
+  return 1;
+}
+
 static int set_sources(lua_State *L) {
   const ds_noise_set *set = dsl_check_noise_set(L, 1, "noise_set:sources", NULL);
   lua_createtable(L, (int)set->count, 0);            /* names */
@@ -163,6 +191,7 @@ static void describe_source(const ds_noise_source *s, char *buf, size_t size) {
   case DS_NOISE_TONE:
     u += (size_t)snprintf(buf + u, size - u, "amplitude = %g", s->amplitude);
     if (s->blades > 0) u += (size_t)snprintf(buf + u, size - u, ", blades = %g", s->blades);
+    if (s->rpm > 0) u += (size_t)snprintf(buf + u, size - u, ", rpm = %g", s->rpm);
     if (s->frequency_hz > 0) u += (size_t)snprintf(buf + u, size - u, ", frequency = %g Hz", s->frequency_hz);
     break;
   default:
@@ -223,6 +252,7 @@ static int source_index(lua_State *L) {
   else if (strcmp(key, "length_scale") == 0) lua_pushnumber(L, s->length_scale_m);
   else if (strcmp(key, "amplitude") == 0) lua_pushnumber(L, s->amplitude);
   else if (strcmp(key, "blades") == 0) lua_pushnumber(L, s->blades);
+  else if (strcmp(key, "rpm") == 0) lua_pushnumber(L, s->rpm);
   else if (strcmp(key, "frequency") == 0) lua_pushnumber(L, s->frequency_hz);
   else if (strcmp(key, "scale") == 0) lua_pushnumber(L, s->scale);
   else lua_pushnil(L);
@@ -239,7 +269,7 @@ static int source_tostring(lua_State *L) {
 static int no_gc(lua_State *L) { return 0; }
 
 int dsl_open_noise(lua_State *L) {
-  static const luaL_Reg set_methods[] = { { "scaled", set_scaled }, { "sources", set_sources }, { NULL, NULL } };
+  static const luaL_Reg set_methods[] = { { "scaled", set_scaled }, { "with", set_with }, { "sources", set_sources }, { NULL, NULL } };
   static const luaL_Reg set_meta[] = {
     { "__index", set_index }, { "__tostring", set_tostring }, { "__len", set_len }, { "__gc", no_gc }, { NULL, NULL }
   };

@@ -13,14 +13,18 @@ packages=(
   liblapacke-dev libopenblas-dev
   librandom123-dev         # Philox counter-based streams
   libsqlite3-dev
+  sqlite3                  # tests only: the bad-input corpus damages stores with the sqlite3 shell
+  clang                    # tests only: the libFuzzer harnesses (store and file readers; skipped without it)
   libedit-dev              # REPL line editing (BSD licence, not GNU readline)
   libcjson-dev             # JSON (MIT)
+  libudunits2-dev          # unit strings of measured files to SI (UCAR licence, BSD-like)
   openmpi-bin libopenmpi-dev   # optional distributed campaigns
   tmux                     # REPL tests drive a real terminal
   chromium                 # report tests render the HTML headless
   libcmark-dev             # CommonMark prose in reports (BSD-2)
   libxml2-utils            # xmllint: report tests check the SVG/XHTML is well formed
   valgrind
+  libclang-rt-14-dev       # tests only: libFuzzer runtime (fuzz harnesses of the file readers)
 )
 
 missing=()

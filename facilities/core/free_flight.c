@@ -11,7 +11,9 @@
 #include <string.h>
 
 #include "angles.h"
+#include "ds_limits.h"
 #include "quaternion.h"
+#include "record_keys.h"
 #include "rigid_body.h"
 
 void ds_free_flight_defaults(ds_free_flight_spec *s) {
@@ -35,6 +37,29 @@ typedef struct flight {
   const ds_free_flight_spec *spec;
   ds_error err;
 } flight;
+
+/* The air: the constant wind plus the gusts when turbulence is on. */
+static void flight_wind(void *ctx, double t, const double pos_m[3], double wind[3], double wind_rate[3]) {
+  const flight *f = ctx;
+  if (f->spec->turbulence) {
+    ds_turbulence_wind((void *)&f->turb, t, pos_m, wind, wind_rate);
+  } else {
+    for (int i = 0; i < 3; i++) wind[i] = wind_rate[i] = 0;
+  }
+  for (int i = 0; i < 3; i++) wind[i] += f->spec->wind_m_s[i];
+}
+
+/* Unit vector of gravity in the earth frame (+z when none is given). */
+static void gravity_unit(const ds_free_flight_spec *s, double g[3]) {
+  double n = sqrt(s->gravity_direction[0] * s->gravity_direction[0] + s->gravity_direction[1] * s->gravity_direction[1] +
+                  s->gravity_direction[2] * s->gravity_direction[2]);
+  if (n == 0) {
+    g[0] = g[1] = 0;
+    g[2] = 1;
+    return;
+  }
+  for (int i = 0; i < 3; i++) g[i] = s->gravity_direction[i] / n;
+}
 
 static int flight_rhs(double t, const double *y, double *ydot, void *ctx) {
   flight *f = ctx;
@@ -80,13 +105,13 @@ static ds_status check_spec(const ds_free_flight_spec *s, ds_error *err) {
     return ds_fail(err, DS_EINVAL, "duration must be positive (got %g s)", s->duration_s);
   if (!(s->sample_rate_hz > 0) || !isfinite(s->sample_rate_hz))
     return ds_fail(err, DS_EINVAL, "sample_rate must be positive (got %g Hz)", s->sample_rate_hz);
-  if (s->duration_s * s->sample_rate_hz > 5e7)
-    return ds_fail(err, DS_EINVAL, "%.0f samples is too many (duration x sample_rate at most 5e7)",
-                   s->duration_s * s->sample_rate_hz);
   for (int i = 0; i < 3; i++)
     if (!isfinite(s->position_m[i]) || !isfinite(s->velocity_m_s[i]) || !isfinite(s->euler_rad[i]) ||
         !isfinite(s->rates_rad_s[i]))
       return ds_fail(err, DS_EINVAL, "the initial state must be finite");
+  for (int i = 0; i < 3; i++)
+    if (!isfinite(s->gravity_direction[i]) || !isfinite(s->wind_m_s[i]))
+      return ds_fail(err, DS_EINVAL, "gravity_direction and wind must be finite");
   return DS_OK;
 }
 
@@ -94,6 +119,9 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   *out = NULL;
   ds_status st = check_spec(s, err);
   if (st != DS_OK) return st;
+  /* the states, then the output's 25 channels (ds_free_flight_run below) */
+  if ((st = ds_check_sample_budget(s->duration_s * s->sample_rate_hz + 1, DS_RB_NSTATE + 25, "sim.free_flight", err)))
+    return st;
   flight *f = calloc(1, sizeof *f);
   if (!f) return ds_fail(err, DS_ENOMEM, "out of memory");
   f->spec = s;
@@ -104,8 +132,10 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   double dt = 1.0 / s->sample_rate_hz;
 
   if ((st = ds_rb_init(&f->rb, s->body, err)) != DS_OK) goto done;
+  double gdir[3];
+  gravity_unit(s, gdir);
   if (s->gravity_m_s2 != 0) {
-    f->gravity.g_earth[2] = s->gravity_m_s2;
+    for (int i = 0; i < 3; i++) f->gravity.g_earth[i] = s->gravity_m_s2 * gdir[i];
     if ((st = ds_rb_add_provider(&f->rb, "gravity", ds_rb_gravity_provider, &f->gravity, err)) != DS_OK) goto done;
   }
   f->aero.aero = s->aero;
@@ -126,11 +156,14 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   ds_rb_state_init(y0, s->position_m, s->velocity_m_s, s->euler_rad[0], s->euler_rad[1], s->euler_rad[2],
                    s->rates_rad_s);
   if (s->turbulence) {
-    /* Gust axes: u along the initial flight direction (earth frame), w
-    ** towards earth +z as nearly as possible, v completing the triad. */
+    /* Gust axes: u along the initial flight direction through the air
+    ** (earth frame), w towards gravity as nearly as possible, v completing
+    ** the triad. */
     double c[3][3], ve[3], ax[3][3];
     ds_quat_to_dcm(y0 + DS_RB_QUAT, c);
-    for (int i = 0; i < 3; i++) ve[i] = c[i][0] * s->velocity_m_s[0] + c[i][1] * s->velocity_m_s[1] + c[i][2] * s->velocity_m_s[2];
+    /* air-relative: the body's earth velocity less the constant wind */
+    for (int i = 0; i < 3; i++)
+      ve[i] = c[i][0] * s->velocity_m_s[0] + c[i][1] * s->velocity_m_s[1] + c[i][2] * s->velocity_m_s[2] - s->wind_m_s[i];
     double V0 = sqrt(ve[0] * ve[0] + ve[1] * ve[1] + ve[2] * ve[2]);
     ds_dryden_spec dry = s->dryden;
     if (!(dry.airspeed_m_s > 0)) dry.airspeed_m_s = V0;
@@ -139,8 +172,10 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
       goto done;
     }
     for (int i = 0; i < 3; i++) ax[0][i] = ve[i] / V0;
-    double zref[3] = { 0, 0, 1 };
-    if (fabs(ax[0][2]) > 0.9) zref[0] = 1, zref[2] = 0;   /* near-vertical flight: w along earth x */
+    /* near-vertical flight: w along the next earth axis after gravity's */
+    double zref[3] = { gdir[0], gdir[1], gdir[2] };
+    if (fabs(ax[0][0] * gdir[0] + ax[0][1] * gdir[1] + ax[0][2] * gdir[2]) > 0.9)
+      zref[0] = gdir[2], zref[1] = gdir[0], zref[2] = gdir[1];
     double d = zref[0] * ax[0][0] + zref[1] * ax[0][1] + zref[2] * ax[0][2], n = 0;
     for (int i = 0; i < 3; i++) ax[2][i] = zref[i] - d * ax[0][i], n += ax[2][i] * ax[2][i];
     for (int i = 0; i < 3; i++) ax[2][i] /= sqrt(n);
@@ -156,8 +191,10 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
     double tau = fmin(L[0], fmin(L[1], L[2])) / dry.airspeed_m_s, h = fmin(dt, tau / 10);
     if ((st = ds_turbulence_generate(&f->turb, &dry, s->duration_s, h, (const double(*)[3])ax, &rng, err)) != DS_OK)
       goto done;
-    f->rb.wind = ds_turbulence_wind;
-    f->rb.wind_ctx = &f->turb;
+  }
+  if (s->turbulence || s->wind_m_s[0] != 0 || s->wind_m_s[1] != 0 || s->wind_m_s[2] != 0) {
+    f->rb.wind = flight_wind;
+    f->rb.wind_ctx = f;
   }
 
   if (!it) {
@@ -243,41 +280,38 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
       for (int i = 0; i < 3; i++) ch[CH_UG + i][k] = kin->wind_earth[i];
   }
 
-  ds_dataset_set_text(ds, "facility", "free_flight");
-  if (s->aero)
-    for (size_t i = 0; i < ds_aero_param_count(s->aero); i++) {
-      char key[DS_NAME_MAX];
-      double v = 0;
-      const char *name = ds_aero_param_name(s->aero, i);
-      ds_aero_get(s->aero, name, &v);
-      snprintf(key, sizeof key, "truth.%s", name);
-      ds_dataset_set_number(ds, key, v);
-    }
-  ds_dataset_set_text(ds, "aero", s->aero ? (ds_aero_kind_of(s->aero) == DS_AERO_TABLE ? "table" : "linear") : "none");
-  ds_dataset_set_text(ds, "gas", s->air.gas == DS_GAS_R134A ? "r134a" : "air");
-  ds_dataset_set_number(ds, "density", f->aero.air.density_kg_m3);
-  ds_dataset_set_number(ds, "temperature", f->aero.air.temperature_K);
-  ds_dataset_set_number(ds, "pressure", f->aero.air.pressure_Pa);
-  ds_dataset_set_number(ds, "speed_of_sound", f->aero.air.speed_of_sound_m_s);
-  ds_dataset_set_number(ds, "viscosity", f->aero.air.viscosity_Pa_s);
-  ds_dataset_set_number(ds, "gravity", s->gravity_m_s2);
-  ds_dataset_set_number(ds, "mass", s->body->mass_kg);
-  ds_dataset_set_number(ds, "diameter", s->body->diameter_m);
-  ds_dataset_set_number(ds, "area", s->body->area_m2);
-  ds_dataset_set_number(ds, "Ixx", s->body->inertia[0][0]);
-  ds_dataset_set_number(ds, "Iyy", s->body->inertia[1][1]);
-  ds_dataset_set_number(ds, "Izz", s->body->inertia[2][2]);
-  ds_dataset_set_number(ds, "Ixy", s->body->inertia[0][1]);
-  ds_dataset_set_number(ds, "Ixz", s->body->inertia[0][2]);
-  ds_dataset_set_number(ds, "Iyz", s->body->inertia[1][2]);
-  ds_dataset_set_number(ds, "sample_rate", s->sample_rate_hz);
-  ds_dataset_set_number(ds, "seed", (double)s->seed);
-  ds_dataset_set_number(ds, "steps", (double)res.steps);
-  ds_dataset_set_number(ds, "rhs_evals", (double)res.rhs_evals);
+  ds_record rec = { ds, DS_OK };
+  ds_record_text(&rec, DS_KEY_FACILITY, "free_flight");
+  ds_record_truth(&rec, s->aero);   /* a parameter the model cannot give is left out, as every facility does */
+  ds_record_text(&rec, DS_KEY_AERO, s->aero ? (ds_aero_kind_of(s->aero) == DS_AERO_TABLE ? "table" : "linear") : "none");
+  ds_record_text(&rec, DS_KEY_GAS, s->air.gas == DS_GAS_R134A ? "r134a" : "air");
+  ds_record_number(&rec, DS_KEY_DENSITY, f->aero.air.density_kg_m3);
+  ds_record_number(&rec, DS_KEY_TEMPERATURE, f->aero.air.temperature_K);
+  ds_record_number(&rec, DS_KEY_PRESSURE, f->aero.air.pressure_Pa);
+  ds_record_number(&rec, DS_KEY_SPEED_OF_SOUND, f->aero.air.speed_of_sound_m_s);
+  ds_record_number(&rec, DS_KEY_VISCOSITY, f->aero.air.viscosity_Pa_s);
+  ds_record_number(&rec, DS_KEY_GRAVITY, s->gravity_m_s2);
+  ds_record_number(&rec, DS_KEY_MASS, s->body->mass_kg);
+  ds_record_number(&rec, DS_KEY_DIAMETER, s->body->diameter_m);
+  ds_record_number(&rec, DS_KEY_AREA, s->body->area_m2);
+  ds_record_number(&rec, DS_KEY_IXX, s->body->inertia[0][0]);
+  ds_record_number(&rec, DS_KEY_IYY, s->body->inertia[1][1]);
+  ds_record_number(&rec, DS_KEY_IZZ, s->body->inertia[2][2]);
+  ds_record_number(&rec, DS_KEY_IXY, s->body->inertia[0][1]);
+  ds_record_number(&rec, DS_KEY_IXZ, s->body->inertia[0][2]);
+  ds_record_number(&rec, DS_KEY_IYZ, s->body->inertia[1][2]);
+  ds_record_number(&rec, DS_KEY_CG_X, s->body->cg_m[0]);
+  ds_record_number(&rec, DS_KEY_CG_Y, s->body->cg_m[1]);
+  ds_record_number(&rec, DS_KEY_CG_Z, s->body->cg_m[2]);
+  ds_record_number(&rec, DS_KEY_SAMPLE_RATE, s->sample_rate_hz);
+  ds_record_number(&rec, DS_KEY_SEED, (double)s->seed);
+  ds_record_number(&rec, DS_KEY_STEPS, (double)res.steps);
+  ds_record_number(&rec, DS_KEY_RHS_EVALS, (double)res.rhs_evals);
   if (res.root >= 0) {
-    ds_dataset_set_text(ds, "event", "left the test volume");
-    ds_dataset_set_number(ds, "event_time", res.t_end);
+    ds_record_text(&rec, DS_KEY_EVENT, "left the test volume");
+    ds_record_number(&rec, DS_KEY_EVENT_TIME, res.t_end);
   }
+  if ((st = ds_record_done(&rec, "sim.free_flight", err)) != DS_OK) goto done;
   *out = ds;
   ds = NULL;
   st = DS_OK;
