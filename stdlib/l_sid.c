@@ -335,7 +335,13 @@ static void get_ff_options(lua_State *L, int idx, const char *fname, sid_ff_opti
   get_cutoffs(L, idx, fname, o->cutoff_hz);
   o->end_fit = dsl_get_boolean(L, idx, fname, "end_fit", 1);
   o->qbar = (sid_ff_qbar)dsl_get_option(L, idx, fname, "qbar", qbar_modes, 0);
-  o->trim_s = dsl_get_number(L, idx, fname, "trim", 0, DSL_NONNEGATIVE, "s");
+  if (dsl_push_field(L, idx, "trim") == LUA_TSTRING) {  /* ... trim */
+    if (strcmp(lua_tostring(L, -1), "auto") != 0)
+      dsl_error(L, fname, "field 'trim' must be a time >= 0 or \"auto\" (got \"%s\")", lua_tostring(L, -1));
+  } else {
+    o->trim_s = dsl_get_number(L, idx, fname, "trim", -1, DSL_NONNEGATIVE, "s");
+  }
+  lua_pop(L, 1);                                      /* ... */
   if (dsl_has_field(L, idx, "mass")) o->mass_kg = dsl_get_number(L, idx, fname, "mass", 0, DSL_POSITIVE, "kg");
   if (dsl_has_field(L, idx, "diameter"))
     o->diameter_m = dsl_get_number(L, idx, fname, "diameter", 0, DSL_POSITIVE, "m");
@@ -395,6 +401,7 @@ static int sid_free_flight_l(lua_State *L) {
   lua_setfield(L, -2, "first");                       /* out info */
   lua_pushinteger(L, (lua_Integer)res.count);         /* out info count */
   lua_setfield(L, -2, "count");                       /* out info */
+  set_number(L, "trim", res.trim_s);
   set_number(L, "mass", res.mass_kg);
   set_number(L, "diameter", res.diameter_m);
   set_number(L, "area", res.area_m2);

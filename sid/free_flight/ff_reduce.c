@@ -21,7 +21,7 @@ void sid_ff_defaults(sid_ff_options *o) {
   memset(o, 0, sizeof *o);
   o->end_fit = 1;
   o->qbar = SID_FF_QBAR_SCALED;
-  o->trim_s = 0;
+  o->trim_s = -1;
   o->mass_kg = NAN;
   for (int i = 0; i < 6; i++) o->inertia[i] = NAN;
   for (int i = 0; i < 3; i++) o->cg_m[i] = NAN;
@@ -203,7 +203,7 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
   if ((st = ds_dataset_sample_interval(in, &dt, err))) return st;
   size_t N = in->nsamples;
   if (N < 8) return ds_fail(err, DS_EINVAL, "free-flight reduction needs at least 8 samples (got %zu)", N);
-  if (!(o->trim_s >= 0) || !isfinite(o->trim_s)) return ds_fail(err, DS_EINVAL, "trim must be >= 0 s (got %g)", o->trim_s);
+  if (isnan(o->trim_s) || !isfinite(o->trim_s)) return ds_fail(err, DS_EINVAL, "trim must be a finite time (got %g s)", o->trim_s);
   const double *raw[SID_FF_NSMOOTH], *Vm, *Qm;
   double scale[SID_FF_NSMOOTH], sV, sQ;
   for (int c = 0; c < SID_FF_NSMOOTH; c++)
@@ -352,16 +352,22 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
     snprintf(key, sizeof key, "cutoff.%s", sid_ff_smoothed_names[c]);
     ds_dataset_set_number(ds, key, res->smooth[c].cutoff_hz);
   }
-  ds_dataset_set_number(ds, "trim", o->trim_s);
+  double trim = o->trim_s;
+  if (trim < 0) {
+    trim = 0;
+    for (int c = 0; c < SID_FF_NSMOOTH; c++) trim = fmax(trim, 1.0 / res->smooth[c].cutoff_hz);
+  }
+  res->trim_s = trim;
+  ds_dataset_set_number(ds, "trim", trim);
   ds_dataset_set_text(ds, "qbar_from", o->qbar == SID_FF_QBAR_SCALED ? "scaled" : "measured");
 
   res->first = 0;
   res->count = N;
-  if (o->trim_s > 0) {
-    double t0 = t_in[0] + o->trim_s, t1 = t_in[N - 1] - o->trim_s;
+  if (trim > 0) {
+    double t0 = t_in[0] + trim, t1 = t_in[N - 1] - trim;
     if (!(t1 - t0 >= 7 * dt)) {
-      st = ds_fail(err, DS_EINVAL, "trim %g s leaves fewer than 8 samples of the %g s record", o->trim_s,
-                   t_in[N - 1] - t_in[0]);
+      st = ds_fail(err, DS_EINVAL, "trim %g s%s leaves fewer than 8 samples of the %g s record", trim,
+                   o->trim_s < 0 ? " (automatic: one period of the lowest cutoff)" : "", t_in[N - 1] - t_in[0]);
       goto done;
     }
     /* a half-sample tolerance keeps sample times that are t0 up to rounding */
@@ -370,7 +376,7 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
       st = err ? err->status : DS_ENOMEM;
       goto done;
     }
-    res->first = (size_t)lround(o->trim_s / dt);
+    res->first = (size_t)lround((ds_dataset_find(sliced, "t")->values[0] - t_in[0]) / dt);
     res->count = sliced->nsamples;
     ds_dataset_free(ds);
     ds = sliced;

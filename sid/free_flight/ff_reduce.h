@@ -56,7 +56,10 @@ typedef struct sid_ff_options {
   double cutoff_hz[SID_FF_NSMOOTH]; /* > 0: set by hand; 0 (default): the Wiener cutoff */
   int end_fit;                      /* smoothing's end fits (default 1, smooth.h) */
   sid_ff_qbar qbar;
-  double trim_s;                    /* output leaves out the first and last trim_s (default 0) */
+  double trim_s;                    /* output leaves out the first and last trim_s; < 0 (default):
+                                    ** automatic, one period of the lowest cutoff frequency of the
+                                    ** six channels (where the smoothing's end effects have died
+                                    ** out; docs/free_flight.md, "End effects") */
   /* Body and tunnel; NaN (the default) reads the record's metadata. */
   double mass_kg;
   double inertia[6];                /* Ixx Iyy Izz Ixy Ixz Iyz */
@@ -69,6 +72,7 @@ void sid_ff_defaults(sid_ff_options *o);
 typedef struct sid_ff_result {
   sid_smooth_result smooth[SID_FF_NSMOOTH]; /* cutoff, noise estimate, ... per smoothed channel */
   size_t first, count;              /* input samples the output covers */
+  double trim_s;                    /* the trim applied */
   /* what was used */
   double mass_kg, inertia[3][3], cg_m[3], diameter_m, area_m2, gravity_m_s2;
 } sid_ff_result;

@@ -331,11 +331,15 @@ static void test_chain_noise_free(void) {
   CHECK_OK(rec ? DS_OK : err.status, err);
   if (!rec) goto done;
   sid_ff_result res;
-  ds_status st = sid_free_flight(rec, NULL, &red, &res, &err);
+  sid_ff_options o;
+  sid_ff_defaults(&o);
+  o.trim_s = 0;
+  ds_status st = sid_free_flight(rec, &o, &red, &res, &err);
   CHECK_OK(st, err);
   if (st) goto done;
   size_t n = red->nsamples, m = (size_t)lround(0.5 * s.sample_rate_hz);
   CHECK(n == rec->nsamples);
+  CHECK(res.first == 0 && res.count == n && res.trim_s == 0);
   for (int c = 0; c < SID_FF_NSMOOTH; c++) {
     printf("  %s: Wiener cutoff %.2f Hz\n", sid_ff_smoothed_names[c], res.smooth[c].cutoff_hz);
     CHECK(res.smooth[c].cutoff_hz > 20);
@@ -353,9 +357,25 @@ static void test_chain_noise_free(void) {
   CHECK(ds_dataset_get_number(red, "truth.Cmq", &v) && v == -0.125);
   CHECK(ds_dataset_get_text(red, "reduction") && strcmp(ds_dataset_get_text(red, "reduction"), "free_flight") == 0);
 
-  /* regression on the trimmed histories */
-  sid_ff_options o;
-  sid_ff_defaults(&o);
+  /* the automatic trim: one period of the lowest cutoff */
+  {
+    ds_dataset *auto_trim = NULL;
+    sid_ff_result ra;
+    st = sid_free_flight(rec, NULL, &auto_trim, &ra, &err);
+    CHECK_OK(st, err);
+    double want = 0;
+    for (int c = 0; c < SID_FF_NSMOOTH; c++) want = fmax(want, 1 / ra.smooth[c].cutoff_hz);
+    CHECK_NEAR(ra.trim_s, want, 1e-15, 0);
+    size_t first = (size_t)ceil(want * s.sample_rate_hz - 0.5);
+    CHECK(ra.first == first && auto_trim && auto_trim->nsamples == n - 2 * first && ra.count == n - 2 * first);
+    double tv;
+    CHECK(auto_trim && ds_dataset_get_number(auto_trim, "trim", &tv) && tv == want);
+    ds_dataset_free(auto_trim);
+  }
+
+  /* regression on the trimmed histories: the interior errors above (≤ 2e-8
+  ** against coefficients varying by ~1e-2) allow ~1e-6 relative; the issue
+  ** asks 1e-4 */
   o.trim_s = 0.5;
   st = sid_free_flight(rec, &o, &trimmed, &res, &err);
   CHECK_OK(st, err);
@@ -366,22 +386,22 @@ static void test_chain_noise_free(void) {
   {
     const char *nm[] = { "Cm0", "Cma", "Cmq", NULL };
     double tr[] = { 0.002, -0.003 * 180 / M_PI, -0.125 };
-    check_fit(trimmed, "Cm ~ 1 + alpha + qhat", nm, tr, 1e-4);
+    check_fit(trimmed, "Cm ~ 1 + alpha + qhat", nm, tr, 1e-6);
   }
   {
     const char *nm[] = { "Cnb", "Cnr", NULL };
     double tr[] = { 0.003 * 180 / M_PI, -0.125 };
-    check_fit(trimmed, "Cn ~ 1 + beta + rhat", nm, tr, 1e-4);
+    check_fit(trimmed, "Cn ~ 1 + beta + rhat", nm, tr, 1e-6);
   }
   {
     const char *nm[] = { "CZ0", "CZa", NULL };
     double tr[] = { -0.004, 0.15 };
-    check_fit(trimmed, "CZ ~ 1 + alpha", nm, tr, 1e-4);
+    check_fit(trimmed, "CZ ~ 1 + alpha", nm, tr, 1e-6);
   }
   {
     const char *nm[] = { "CYb", NULL };
     double tr[] = { 0.15 };
-    check_fit(trimmed, "CY ~ 1 + beta", nm, tr, 1e-4);
+    check_fit(trimmed, "CY ~ 1 + beta", nm, tr, 1e-6);
   }
   {
     const char *nm[] = { "CX0", NULL };
@@ -391,7 +411,7 @@ static void test_chain_noise_free(void) {
   {
     const char *nm[] = { "Cl0", "Clp", NULL };
     double tr[] = { 0.0005, -0.01 };
-    check_fit(trimmed, "Cl ~ 1 + phat", nm, tr, 1e-4);
+    check_fit(trimmed, "Cl ~ 1 + phat", nm, tr, 1e-6);
   }
 done:
   ds_dataset_free(rec);
@@ -447,6 +467,9 @@ static void test_bad_input(void) {
   sid_ff_options o;
   sid_ff_defaults(&o);
   o.trim_s = 0.6;
+  CHECK(sid_free_flight(rec, &o, &red, NULL, &err) == DS_EINVAL && red == NULL);
+  CHECK(strstr(err.message, "trim") != NULL);
+  o.trim_s = NAN;
   CHECK(sid_free_flight(rec, &o, &red, NULL, &err) == DS_EINVAL && red == NULL);
   CHECK(strstr(err.message, "trim") != NULL);
 done:

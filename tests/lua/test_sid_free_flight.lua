@@ -53,8 +53,16 @@ local function table1(f)
 end
 local rec = table1(flight)
 
-local coeffs, info = sid.free_flight(rec)
+local coeffs, info = sid.free_flight(rec, { trim = 0 })
 check.eq(#coeffs, #rec, "full length")
+check.eq(info.first, 1)
+local auto, ainfo = sid.free_flight(rec)
+local lowest = math.huge
+for _, f in pairs(info.cutoff) do lowest = math.min(lowest, f) end
+check.near(ainfo.trim, 1 / lowest, 1e-15, 0, "automatic trim: one period of the lowest cutoff")
+check.eq(#auto, #rec - 2 * (ainfo.first - 1), "trimmed at both ends")
+check.eq(ainfo.count, #auto)
+check.eq(sid.free_flight(rec, { trim = "auto" }).t[1], auto.t[1], "trim = 'auto' is the default")
 for _, c in ipairs { "RX", "RY", "RZ", "TX", "TY", "TZ" } do
   check.ok(info.cutoff[c] > 20, "Wiener cutoff of " .. c .. " reported: " .. info.cutoff[c])
 end
@@ -84,6 +92,28 @@ local fitn = sid.regression(trimmed, "Cn ~ 1 + beta + rhat")
 check.near(fitn.Cnr.value, -0.125, 1e-6, 0, "Cnr")
 check.near(fitn.Cnb.value, 0.003 / deg, 1e-6, 0, "Cnb")
 
+-- stepwise regression on a record with camera-like pose noise (0.1 deg,
+-- 0.5 mm): from a pool with spurious terms it keeps alpha and qhat
+local seed = 4242
+local function gauss()  -- a small LCG + Box-Muller: reproducible test noise
+  seed = (seed * 1103515245 + 12345) % 2147483648
+  local u1 = (seed + 1) / 2147483649
+  seed = (seed * 1103515245 + 12345) % 2147483648
+  local u2 = (seed + 1) / 2147483649
+  return math.sqrt(-2 * math.log(u1)) * math.cos(2 * math.pi * u2)
+end
+local noisy = rec:copy()
+for _, c in ipairs { "RX", "RY", "RZ", "TX", "TY", "TZ" } do
+  local sd = c:sub(1, 1) == "R" and 0.1 or 0.5e-3 / ft
+  local ch = noisy[c]
+  for k = 1, #noisy do ch[k] = ch[k] + sd * gauss() end
+end
+local nc = sid.free_flight(noisy)
+local sw = sid.stepwise(nc, "Cm ~ 1 + alpha + qhat + beta + I(alpha^2) + phat", { quiet = true })
+check.ok(sw.Cma and sw.Cmq, "stepwise keeps alpha and qhat: " .. sw.model)
+print("stepwise selected: " .. sw.model)
+check.near(sw.Cmq.value, -0.125, 0.05, 0, "Cmq from the noisy record")
+
 -- save / load as a VST CSV (engineering units converted to SI on loading)
 local path = "vst_record.csv"
 rec:save(path)
@@ -97,14 +127,14 @@ end
 os.remove(path)
 
 -- options: measured q̄ (the paper's) differs by (V_a/V)², a hand cutoff, body overrides
-local meas = sid.free_flight(rec, { qbar = "measured" })
+local meas = sid.free_flight(rec, { qbar = "measured", trim = 0 })
 local k = 1000
 check.near(meas.qbar[k], tunnel:qbar(V), 1e-12, 0, "qbar = measured Q")
 check.near(coeffs.qbar[k], tunnel:qbar(V) * (coeffs.V[k] / V)^2, 1e-12, 0, "qbar scaled to the model's airspeed")
 local _, info3 = sid.free_flight(rec, { cutoff = { RX = 5*Hz } })
 check.near(info3.cutoff.RX, 5, 1e-12, 0, "hand cutoff")
 check.ok(info3.cutoff.RY > 20, "the others chosen")
-local heavy = sid.free_flight(rec, { mass = 0.9*kg })
+local heavy = sid.free_flight(rec, { mass = 0.9*kg, trim = 0 })
 check.near(heavy.X[k], 2 * coeffs.X[k], 1e-12, 0, "mass override scales the force")
 local _, info4 = sid.free_flight(rec, { cg = { 0, 0, 0 } })
 check.eq(info4.cg[1], 0, "cg override")
@@ -114,6 +144,7 @@ check.raises(function() sid.free_flight(rec, { cutof = 1 }) end, "sid.free_fligh
 check.raises(function() sid.free_flight(rec, { qbar = "wrong" }) end, "sid.free_flight", "qbar")
 check.raises(function() sid.free_flight(rec, { cg = { 1, 2 } }) end, "sid.free_flight", "cg")
 check.raises(function() sid.free_flight(rec, { trim = 3*sec }) end, "sid.free_flight", "trim")
+check.raises(function() sid.free_flight(rec, { trim = "some" }) end, "sid.free_flight", "auto")
 check.raises(function() sid.free_flight(flight) end, "sid.free_flight", "RX")
 local nomass = data.new { t = rec.t:totable(), RX = rec.RX:totable(), RY = rec.RY:totable(), RZ = rec.RZ:totable(),
                           TX = rec.TX:totable(), TY = rec.TY:totable(), TZ = rec.TZ:totable(), V = rec.V:totable(),
