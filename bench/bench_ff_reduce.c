@@ -128,7 +128,10 @@ static void end_effects(double rate_hz, ds_aero *a, double deg_sd, double mm_sd,
     ds_dataset *rec = ds_dataset_copy(clean), *red = NULL;
     if (deg_sd > 0 || mm_sd > 0) add_noise(rec, clean, deg_sd, mm_sd, (uint64_t)run);
     ds_error err;
-    if (sid_free_flight(rec, NULL, &red, NULL, &err)) {
+    sid_ff_options o;
+    sid_ff_defaults(&o);
+    o.trim_s = 0;   /* every sample, aligned with the record's */
+    if (sid_free_flight(rec, &o, &red, NULL, &err)) {
       fprintf(stderr, "%s\n", err.message);
       exit(1);
     }
