@@ -54,14 +54,16 @@ static double unit_scale(quantity q, const char *unit) {
 }
 
 /* The values of channel `name` and the factor to SI from its unit label. */
-static ds_status input_channel(const ds_dataset *in, const char *name, quantity q, const double **values,
-                               double *scale, ds_error *err) {
+ds_status sid_ff_channel(const ds_dataset *in, const char *name, int kind, const double **values, double *scale,
+                         ds_error *err) {
+  quantity q = (quantity)kind;
   const ds_channel *c = ds_dataset_find(in, name);
   if (!c) {
     ds_dataset_values(in, name, err);
     ds_error_prefix(err, "free-flight reduction needs the Table-1 channels: ");
     return DS_ENOTFOUND;
   }
+  if (kind < (int)Q_ANGLE || kind > (int)Q_PRESSURE) return ds_fail(err, DS_EINVAL, "unknown quantity %d", kind);
   *scale = unit_scale(q, c->unit);
   if (*scale == 0)
     return ds_fail(err, DS_EINVAL, "channel '%s' has unit '%s'; it must be %s", name, c->unit[0] ? c->unit : "(none)",
@@ -84,7 +86,12 @@ static ds_status body_value(const ds_dataset *in, double option, const char *key
   return DS_OK;
 }
 
-static ds_status read_body(const ds_dataset *in, const sid_ff_options *o, sid_ff_result *r, ds_error *err) {
+ds_status sid_ff_read_body(const ds_dataset *in, const sid_ff_options *o, sid_ff_result *r, ds_error *err) {
+  sid_ff_options defaults;
+  if (!o) {
+    sid_ff_defaults(&defaults);
+    o = &defaults;
+  }
   static const char *const ikeys[6] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz" };
   static const char *const ckeys[3] = { "cg_x", "cg_y", "cg_z" };
   static const char *const cnames[3] = { "cg[1]", "cg[2]", "cg[3]" };
@@ -207,11 +214,11 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
   const double *raw[SID_FF_NSMOOTH], *Vm, *Qm;
   double scale[SID_FF_NSMOOTH], sV, sQ;
   for (int c = 0; c < SID_FF_NSMOOTH; c++)
-    if ((st = input_channel(in, sid_ff_smoothed_names[c], c < 3 ? Q_ANGLE : Q_LENGTH, &raw[c], &scale[c], err)))
+    if ((st = sid_ff_channel(in, sid_ff_smoothed_names[c], c < 3 ? Q_ANGLE : Q_LENGTH, &raw[c], &scale[c], err)))
       return st;
-  if ((st = input_channel(in, "V", Q_SPEED, &Vm, &sV, err))) return st;
-  if ((st = input_channel(in, "Q", Q_PRESSURE, &Qm, &sQ, err))) return st;
-  if ((st = read_body(in, o, res, err))) return st;
+  if ((st = sid_ff_channel(in, "V", Q_SPEED, &Vm, &sV, err))) return st;
+  if ((st = sid_ff_channel(in, "Q", Q_PRESSURE, &Qm, &sQ, err))) return st;
+  if ((st = sid_ff_read_body(in, o, res, err))) return st;
   const double *t_in = ds_dataset_find(in, "t")->values;
   for (size_t k = 0; k < N; k++) {
     if (!(Vm[k] > 0) || !isfinite(Vm[k]))

@@ -77,6 +77,19 @@ typedef struct sid_ff_result {
   double mass_kg, inertia[3][3], cg_m[3], diameter_m, area_m2, gravity_m_s2;
 } sid_ff_result;
 
+/* The body and tunnel values of a record (o's overrides, else its
+** metadata; o may be NULL) into r's mass_kg … gravity_m_s2, checked
+** (positive mass and lengths, positive-definite inertia). For other users
+** of VST records (the output-error model). */
+ds_status sid_ff_read_body(const ds_dataset *in, const sid_ff_options *o, sid_ff_result *r, ds_error *err);
+
+/* The values of channel `name` and the factor from its unit label to SI.
+** quantity: 0 angle (deg, rad), 1 length (ft, inch, in, mm, cm, m), 2 speed
+** (ft/s, fps, m/s), 3 pressure (psf, lbf/ft^2, psi, Pa, kPa). Errors name
+** the channel and the units it may have. */
+ds_status sid_ff_channel(const ds_dataset *in, const char *name, int quantity, const double **values, double *scale,
+                         ds_error *err);
+
 /* Reduces `in` into a new data set *out (channels listed in
 ** docs/reference/sid.md, SI units; every metadata entry of `in` copied,
 ** plus reduction = "free_flight" and cutoff.<channel> in Hz). res may be

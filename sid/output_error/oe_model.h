@@ -128,6 +128,15 @@ ds_status sid_oe_pitch_conditions_from_dataset(sid_oe_pitch_conditions *c, const
 sid_oe_model *sid_oe_pitch_new(const sid_oe_pitch_conditions *c, const ds_dataset *ds,
                                ds_error *err);
 
+/* ------------------------------------------------------------ free flight
+** The 6DOF free flight of a Vertical Spin Tunnel record (oe_free_flight.c;
+** docs/free_flight.md): states CG position and velocity, the 1-2-3 angles
+** and body rates; outputs the record's RX RY RZ TX TY TZ in its units;
+** input the measured V; linear aerodynamics CA CN0 CNa CYb Cl0 Clp Cm0 Cma
+** Cmq Cnb Cnr and per run the initial states x0 … r0. Mass, inertia, CG,
+** diameter, area and gravity from the metadata (as sid.free_flight). */
+sid_oe_model *sid_oe_free_flight_new(const ds_dataset *ds, ds_error *err);
+
 /* The model for a data set by its "facility" metadata (tdt_fto, tdt_fo) or by
 ** name ("pitch"); conditions from the metadata. */
 sid_oe_model *sid_oe_model_for_dataset(const char *kind, const ds_dataset *ds, ds_error *err);

@@ -337,6 +337,7 @@ sid_oe_model *sid_oe_pitch_new(const sid_oe_pitch_conditions *c, const ds_datase
 
 static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_off,
                                const sid_oe_model *on, ds_error *err) {
+  if (strcmp(kind, "free_flight") == 0 || strcmp(kind, "vst") == 0) return sid_oe_free_flight_new(ds, err);
   sid_oe_pitch_conditions c;
   sid_oe_pitch_conditions_init(&c);
   if (strcmp(kind, "tdt_fo") == 0) {
@@ -370,10 +371,11 @@ static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_
 static const char *model_kind(const char *kind, const ds_dataset *ds, ds_error *err) {
   const char *fac = ds_dataset_get_text(ds, "facility");
   if (!kind || !*kind) kind = fac ? fac : "pitch";
-  if (strcmp(kind, "pitch") && strcmp(kind, "tdt_fto") && strcmp(kind, "tdt_fo")) {
+  if (strcmp(kind, "pitch") && strcmp(kind, "tdt_fto") && strcmp(kind, "tdt_fo") && strcmp(kind, "free_flight") &&
+      strcmp(kind, "vst")) {
     ds_fail(err, DS_EINVAL,
-            "no output-error model for '%s' (known: pitch, tdt_fto, tdt_fo); the VST and MSBS "
-            "models are not written yet", kind);
+            "no output-error model for '%s' (known: pitch, tdt_fto, tdt_fo, free_flight, vst); the MSBS "
+            "model is not written yet", kind);
     return NULL;
   }
   return kind;

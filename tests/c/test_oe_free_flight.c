@@ -1,0 +1,197 @@
+/*
+** test_oe_free_flight.c — the 6DOF free-flight output-error model
+** (sid/output_error/oe_free_flight.c) on Table-1 records:
+**  - its dual-number Jacobians ∂f/∂x, ∂f/∂θ, ∂h/∂x against central
+**    differences of its own right-hand side and outputs;
+**  - simulated at the true parameters and initial state it reproduces the
+**    independent 6DOF core's record (quaternions, CVODES/DOP853) — a check
+**    of the model's equations, not of the fit;
+**  - a noise-free fit from a start 20–100 % off returns the truth.
+*/
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "estimate.h"
+#include "oe_model.h"
+#include "output_error.h"
+#include "unit.h"
+#include "vst_record.h"
+
+static ds_dataset *record(double duration_s, double rate_hz) {
+  static ds_body b;
+  ds_aero *a = vst_truth();
+  ds_free_flight_spec s;
+  ds_free_flight_defaults(&s);
+  vst_capsule(&b);
+  s.body = &b;
+  s.aero = a;
+  ds_air_tunnel(&s.air, DS_GAS_AIR, 293.15, 101325.0, NAN, NULL);
+  s.ode.rtol = 1e-12;
+  s.ode.atol = 1e-14;
+  s.ode.method = DS_ODE_DOP853;
+  s.duration_s = duration_s;
+  s.sample_rate_hz = rate_hz;
+  s.euler_rad[0] = 20 * M_PI / 180;
+  s.euler_rad[1] = 10 * M_PI / 180;
+  s.euler_rad[2] = 5 * M_PI / 180;
+  s.rates_rad_s[0] = 0.5;
+  s.rates_rad_s[1] = 0.3;
+  s.velocity_m_s[1] = 0.05;
+  double CA;
+  ds_aero_get(a, "CA", &CA);
+  double V = sqrt(2 * b.mass_kg * s.gravity_m_s2 / (s.air.density_kg_m3 * b.area_m2 * CA));
+  ds_error err;
+  ds_dataset *r = vst_record(&s, V, &err);
+  if (!r) fprintf(stderr, "%s\n", err.message);
+  ds_aero_free(a);
+  return r;
+}
+
+/* The true parameter vector: truth.* and the record's first truth sample. */
+static void true_theta(const sid_oe_model *m, const ds_dataset *r, double *th) {
+  static const char *const st[12] = { "x", "y", "z", "u", "v", "w", "RX", "RY", "RZ", "p", "q", "r" };
+  for (size_t i = 0; i < m->np; i++) {
+    char key[DS_NAME_MAX];
+    snprintf(key, sizeof key, "truth.%s", m->param[i].name);
+    th[i] = 0;
+    if (!ds_dataset_get_number(r, key, &th[i])) th[i] = 0;
+  }
+  int x0 = sid_oe_model_param_index(m, "x0");
+  for (int i = 0; i < 12; i++) {
+    double v = ds_dataset_values(r, st[i], NULL)[0];
+    th[x0 + i] = i >= 6 && i < 9 ? v * M_PI / 180 : v;
+  }
+}
+
+static void test_jacobians(const ds_dataset *r) {
+  ds_error err;
+  sid_oe_model *m = sid_oe_free_flight_new(r, &err);
+  CHECK_OK(m ? DS_OK : err.status, err);
+  if (!m) return;
+  size_t nx = m->nx, np = m->np;
+  CHECK(nx == 12 && np == 23 && m->ny == 6 && m->nu == 1);
+  double th[32], x[12] = { 0.01, -0.02, 0.005, 0.03, -0.04, 0.05, 0.3, -0.2, 0.4, 0.5, -0.3, 0.2 };
+  true_theta(m, r, th);
+  double u[1] = { ds_dataset_values(r, "V", NULL)[0] };
+  double A[12 * 12], B[12 * 32], f0[12], fp[12], fm[12];
+  CHECK(m->ops->jac(m, 0, x, th, u, A, B) == 0);
+  CHECK(m->ops->rhs(m, 0, x, th, u, f0) == 0);
+  double worst_a = 0, worst_b = 0, worst_c = 0;
+  for (size_t j = 0; j < nx; j++) {
+    double xp[12], xm[12], h = 1e-6;
+    memcpy(xp, x, sizeof xp), memcpy(xm, x, sizeof xm);
+    xp[j] += h, xm[j] -= h;
+    m->ops->rhs(m, 0, xp, th, u, fp);
+    m->ops->rhs(m, 0, xm, th, u, fm);
+    for (size_t i = 0; i < nx; i++) {
+      double fd = (fp[i] - fm[i]) / (2 * h);
+      worst_a = fmax(worst_a, fabs(fd - A[i * nx + j]) / (1 + fabs(fd)));
+    }
+  }
+  for (size_t j = 0; j < np; j++) {
+    double tp[32], tm[32], h = 1e-6;
+    memcpy(tp, th, sizeof tp), memcpy(tm, th, sizeof tm);
+    tp[j] += h, tm[j] -= h;
+    m->ops->rhs(m, 0, x, tp, u, fp);
+    m->ops->rhs(m, 0, x, tm, u, fm);
+    for (size_t i = 0; i < nx; i++) {
+      double fd = (fp[i] - fm[i]) / (2 * h);
+      worst_b = fmax(worst_b, fabs(fd - B[i * np + j]) / (1 + fabs(fd)));
+    }
+  }
+  double y0[6], yp[6], ym[6], C[6 * 12], D[6 * 32];
+  m->ops->output(m, 0, x, th, u, y0, C, D);
+  for (size_t j = 0; j < nx; j++) {
+    double xp[12], xm[12], h = 1e-6;
+    memcpy(xp, x, sizeof xp), memcpy(xm, x, sizeof xm);
+    xp[j] += h, xm[j] -= h;
+    m->ops->output(m, 0, xp, th, u, yp, NULL, NULL);
+    m->ops->output(m, 0, xm, th, u, ym, NULL, NULL);
+    for (size_t i = 0; i < 6; i++) {
+      double fd = (yp[i] - ym[i]) / (2 * h);
+      worst_c = fmax(worst_c, fabs(fd - C[i * nx + j]) / (1 + fabs(fd)));
+    }
+  }
+  printf("Jacobians against central differences (h = 1e-6): df/dx %.1e, df/dtheta %.1e, dh/dx %.1e\n", worst_a,
+         worst_b, worst_c);
+  /* truncation h² f'''/6 ~ 1e-12 × O(10²), rounding eps |f|/h ~ 1e-10 × O(10) */
+  CHECK(worst_a < 1e-7 && worst_b < 1e-7 && worst_c < 1e-7);
+  sid_oe_model_free(m);
+}
+
+/* The model at the truth against the 6DOF core's record. */
+static void test_model_vs_core(const ds_dataset *r) {
+  ds_error err;
+  sid_oe_model *m = sid_oe_free_flight_new(r, &err);
+  CHECK_OK(m ? DS_OK : err.status, err);
+  if (!m) return;
+  double th[32];
+  true_theta(m, r, th);
+  size_t n = r->nsamples;
+  double *y = malloc(n * 6 * sizeof *y);
+  ds_status st = sid_oe_simulate(m, th, ds_dataset_values(r, "t", NULL), n, r, 1e-12, 1e-14, y, &err);
+  CHECK_OK(st, err);
+  static const char *const out[6] = { "RX", "RY", "RZ", "TX", "TY", "TZ" };
+  double worst[6] = { 0 };
+  for (size_t k = 0; k < n && !st; k++)
+    for (int i = 0; i < 6; i++) worst[i] = fmax(worst[i], fabs(y[k * 6 + i] - ds_dataset_values(r, out[i], NULL)[k]));
+  printf("model at the truth against the 6DOF core: RX %.1e RY %.1e RZ %.1e deg, TX %.1e TY %.1e TZ %.1e ft\n",
+         worst[0], worst[1], worst[2], worst[3], worst[4], worst[5]);
+  /* both integrations at rtol 1e-12 over 5 s: agreement to ~1e-9 */
+  for (int i = 0; i < 3; i++) CHECK(worst[i] < 1e-7);
+  for (int i = 3; i < 6; i++) CHECK(worst[i] < 1e-8);
+  free(y);
+  sid_oe_model_free(m);
+}
+
+static void test_noise_free_fit(const ds_dataset *r) {
+  ds_error err;
+  sid_oe_model *m = sid_oe_model_for_dataset("free_flight", r, &err);
+  CHECK_OK(m ? DS_OK : err.status, err);
+  if (!m) return;
+  sid_oe_options o;
+  sid_oe_options_init(&o);
+  o.rtol = 1e-11;
+  o.atol = 1e-13;
+  /* the default free set; starts off the truth */
+  sid_oe_options_setting(&o, "Cma")->start = -0.12;
+  sid_oe_options_setting(&o, "Cmq")->start = 0;
+  sid_oe_options_setting(&o, "Cnb")->start = 0.12;
+  sid_oe_options_setting(&o, "Cnr")->start = 0;
+  sid_oe_options_setting(&o, "CA")->start = 0.9;
+  sid_estimate e;
+  sid_estimate_init(&e, "output_error");
+  sid_oe_report rep;
+  sid_oe_report_init(&rep);
+  const ds_dataset *dd[1] = { r };
+  ds_status st = sid_output_error(&m, dd, 1, &o, &e, &rep, &err);
+  CHECK_OK(st, err);
+  printf("noise-free fit: %s; %d iterations, %d simulations, cost %.3g\n", e.message, rep.iterations, rep.simulations,
+         rep.cost);
+  CHECK(e.converged);
+  static const char *const names[] = { "CA", "CNa", "CYb", "Cm0", "Cma", "Cmq", "Cnb", "Cnr", NULL };
+  for (int i = 0; names[i] && !st; i++) {
+    sid_param *p = sid_estimate_find(&e, names[i]);
+    CHECK(p != NULL);
+    if (!p) continue;
+    printf("  %-4s %.10g (truth %.10g, rel %.1e)\n", names[i], p->value, p->truth, fabs(p->value / p->truth - 1));
+    CHECK_NEAR(p->value, p->truth, 1e-5, 0);
+  }
+  sid_estimate_clear(&e);
+  sid_oe_report_free(&rep);
+  sid_oe_model_free(m);
+}
+
+int main(void) {
+  ds_dataset *r = record(5, 100);
+  CHECK(r != NULL);
+  if (r) {
+    test_jacobians(r);
+    test_model_vs_core(r);
+    test_noise_free_fit(r);
+  }
+  ds_dataset_free(r);
+  return unit_done();
+}
