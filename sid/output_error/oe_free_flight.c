@@ -33,6 +33,8 @@
 
 #include "ff_kinematics.h"
 #include "ff_reduce.h"
+#include "estimate.h"
+#include "regression.h"
 
 enum {
   P_CA, P_CN0, P_CNA, P_CYB, P_CL0, P_CLP, P_CM0, P_CMA, P_CMQ, P_CNB, P_CNR, NAERO,
@@ -336,6 +338,41 @@ static void start_fit(const double *z, size_t m, double *value, double *slope) {
   *slope = (a * (T[1] * e - d * T[2]) - T[0] * (b * e - d * c) + c * (b * T[2] - T[1] * c)) / det;
 }
 
+/* Start values of the derivatives from the equation-error chain
+** (sid.free_flight + regression, ~2 ms): an output-error fit of an
+** oscillation must start within a fraction of a cycle of the right
+** frequency over the record, which a fixed guess does not. Best effort: a
+** record the chain cannot reduce keeps the fixed guesses. */
+static void start_from_regression(const ds_dataset *ds, double *theta) {
+  ds_dataset *red = NULL;
+  ds_error err;
+  if (sid_free_flight(ds, NULL, &red, NULL, &err) != DS_OK) return;
+  static const struct { const char *formula, *term[3]; int param[3]; double sign[3]; } fits[] = {
+    { "CX ~ 1", { "CX0" }, { P_CA }, { -1 } },
+    { "CZ ~ 1 + alpha", { "CZ0", "CZa" }, { P_CN0, P_CNA }, { -1, -1 } },
+    { "CY ~ 1 + beta", { "CYb" }, { P_CYB }, { 1 } },
+    { "Cl ~ 1 + phat", { "Cl0", "Clp" }, { P_CL0, P_CLP }, { 1, 1 } },
+    { "Cm ~ 1 + alpha + qhat", { "Cm0", "Cma", "Cmq" }, { P_CM0, P_CMA, P_CMQ }, { 1, 1, 1 } },
+    { "Cn ~ 1 + beta + rhat", { "Cnb", "Cnr" }, { P_CNB, P_CNR }, { 1, 1 } },
+  };
+  sid_regression_options ro;
+  sid_regression_defaults(&ro);
+  ro.colored_bounds = 0;
+  const ds_dataset *runs[1] = { red };
+  for (size_t f = 0; f < sizeof fits / sizeof fits[0]; f++) {
+    sid_estimate e;
+    sid_estimate_init(&e, "regression");
+    if (sid_regression(runs, 1, fits[f].formula, &ro, &e, &err) == DS_OK) {
+      for (int j = 0; j < 3 && fits[f].term[j]; j++) {
+        sid_param *p = sid_estimate_find(&e, fits[f].term[j]);
+        if (p && isfinite(p->value)) theta[fits[f].param[j]] = fits[f].sign[j] * p->value;
+      }
+    }
+    sid_estimate_clear(&e);
+  }
+  ds_dataset_free(red);
+}
+
 sid_oe_model *sid_oe_free_flight_new(const ds_dataset *ds, ds_error *err) {
   static const char *const out_names[6] = { "RX", "RY", "RZ", "TX", "TY", "TZ" };
   ff_model *m = calloc(1, sizeof *m);
@@ -420,10 +457,12 @@ sid_oe_model *sid_oe_free_flight_new(const ds_dataset *ds, ds_error *err) {
   for (int i = 0; i < 6; i++) snprintf(b->output[i], DS_NAME_MAX, "%s", out_names[i]);
   snprintf(b->description, sizeof b->description, "6DOF free flight (VST): m %.4g kg, d %.4g m, rho %.5g kg/m^3",
            m->mass, m->cbar, m->rho);
-  /* start values: a blunt capsule's aerodynamics, the initial state from
-  ** parabolas through the first samples (a tenth of a second or 8 samples) */
+  /* start values: the equation-error estimates (else a blunt capsule's
+  ** aerodynamics), the initial state from parabolas through the first
+  ** samples (a tenth of a second or 8 samples) */
   static const double aero0[NAERO] = { 1.0, 0, 0, 0, 0, 0, 0, -0.1, 0, 0.1, 0 };
   for (int i = 0; i < NAERO; i++) b->theta[i] = aero0[i];
+  start_from_regression(ds, b->theta);
   size_t mfit = (size_t)fmax(8, round(0.1 / dt));
   if (mfit > n) mfit = n;
   double a[3], ad[3], xn[3], xd[3];

@@ -155,12 +155,17 @@ static void test_noise_free_fit(const ds_dataset *r) {
   sid_oe_options_init(&o);
   o.rtol = 1e-11;
   o.atol = 1e-13;
-  /* the default free set; starts off the truth */
-  sid_oe_options_setting(&o, "Cma")->start = -0.12;
-  sid_oe_options_setting(&o, "Cmq")->start = 0;
-  sid_oe_options_setting(&o, "Cnb")->start = 0.12;
-  sid_oe_options_setting(&o, "Cnr")->start = 0;
-  sid_oe_options_setting(&o, "CA")->start = 0.9;
+  /* every parameter (the record's truth has CN0, Cl0, Clp nonzero, which
+  ** the default set holds at zero), from the model's own start: the
+  ** equation-error chain's estimates, which on this 100 Hz record are off
+  ** the truth by ~1e-5 (its interior error), and the initial state from
+  ** parabolas through the first 0.1 s; Cmq is moved 20 % off as well */
+  for (size_t i = 0; i < m->np; i++) sid_oe_options_estimate(&o, m->param[i].name, NULL);
+  int iq = sid_oe_model_param_index(m, "Cmq");
+  printf("  start: Cma %.6g Cmq %.6g Cnb %.6g Cnr %.6g CA %.6g\n", m->theta[sid_oe_model_param_index(m, "Cma")],
+         m->theta[iq], m->theta[sid_oe_model_param_index(m, "Cnb")], m->theta[sid_oe_model_param_index(m, "Cnr")],
+         m->theta[sid_oe_model_param_index(m, "CA")]);
+  sid_oe_options_setting(&o, "Cmq")->start = 0.8 * m->theta[iq];
   sid_estimate e;
   sid_estimate_init(&e, "output_error");
   sid_oe_report rep;
@@ -171,20 +176,65 @@ static void test_noise_free_fit(const ds_dataset *r) {
   printf("noise-free fit: %s; %d iterations, %d simulations, cost %.3g\n", e.message, rep.iterations, rep.simulations,
          rep.cost);
   CHECK(e.converged);
-  static const char *const names[] = { "CA", "CNa", "CYb", "Cm0", "Cma", "Cmq", "Cnb", "Cnr", NULL };
+  static const char *const names[] = { "CA", "CN0", "CNa", "CYb", "Cl0", "Clp", "Cm0", "Cma", "Cmq", "Cnb", "Cnr", NULL };
   for (int i = 0; names[i] && !st; i++) {
     sid_param *p = sid_estimate_find(&e, names[i]);
     CHECK(p != NULL);
     if (!p) continue;
     printf("  %-4s %.10g (truth %.10g, rel %.1e)\n", names[i], p->value, p->truth, fabs(p->value / p->truth - 1));
-    CHECK_NEAR(p->value, p->truth, 1e-5, 0);
+    CHECK_NEAR(p->value, p->truth, 1e-7, 0);   /* measured ~1e-9: Ipopt tol 1e-10, CVODES rtol 1e-11 */
   }
   sid_estimate_clear(&e);
   sid_oe_report_free(&rep);
   sid_oe_model_free(m);
 }
 
+#include <time.h>
+static double cpu_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* FF_OE_PROBE=1: the cost of one simulation with and without sensitivities */
+static void probe(const ds_dataset *r) {
+  ds_error err;
+  sid_oe_model *m = sid_oe_model_for_dataset("free_flight", r, &err);
+  sid_oe_options o;
+  sid_oe_options_init(&o);
+  o.rtol = getenv("FF_RTOL") ? atof(getenv("FF_RTOL")) : 1e-11;
+  o.atol = 1e-13;
+  for (size_t i = 0; i < m->np; i++) sid_oe_options_estimate(&o, m->param[i].name, NULL);
+  const ds_dataset *dd[1] = { r };
+  sid_oe_problem *p = sid_oe_problem_new(&m, dd, 1, &o, &err);
+  if (!p) {
+    printf("%s\n", err.message);
+    return;
+  }
+  size_t nf = sid_oe_problem_nfree(p), ny = sid_oe_problem_noutputs(p);
+  double *th = calloc(nf, sizeof *th), *y = malloc(ny * sizeof *y), *dy = malloc(ny * nf * sizeof *dy);
+  sid_oe_problem_start(p, th);
+  double c0 = cpu_s();
+  ds_status st = sid_oe_problem_outputs(p, th, y, NULL, &err);
+  double c1 = cpu_s();
+  ds_status st2 = sid_oe_problem_outputs(p, th, y, dy, &err);
+  double c2 = cpu_s();
+  double J;
+  sid_oe_problem_cost(p, th, &J, &err);
+  printf("probe: %zu free, %zu outputs; simulation %.3f s (st %d), with sensitivities %.3f s (st %d); start cost %.3g\n", nf, ny,
+         c1 - c0, st, c2 - c1, st2, J);
+  free(th), free(y), free(dy);
+  sid_oe_problem_free(p);
+  sid_oe_model_free(m);
+}
+
 int main(void) {
+  if (getenv("FF_OE_PROBE")) {
+    ds_dataset *r = record(5, 100);
+    probe(r);
+    ds_dataset_free(r);
+    return 0;
+  }
   ds_dataset *r = record(5, 100);
   CHECK(r != NULL);
   if (r) {
