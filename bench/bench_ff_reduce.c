@@ -10,6 +10,9 @@
 **    ../shared/design/methods.md);
 **  - the regression estimates against the trimmed length (mean and std
 **    over noise realisations), the figures of docs/free_flight.md.
+**  - one 6DOF output-error fit (sid/output_error/oe_free_flight.c) on the
+**    same noisy 10 s record: CPU time (target < 0.5 s), and over a few
+**    records the estimates' mean, scatter and 2σ coverage of its bounds.
 ** Prints; nothing is asserted.
 */
 #include <math.h>
@@ -21,6 +24,8 @@
 #include "../tests/c/vst_record.h"
 #include "estimate.h"
 #include "ff_reduce.h"
+#include "oe_model.h"
+#include "output_error.h"
 #include "regression.h"
 #include "rng.h"
 
@@ -222,15 +227,81 @@ static void estimates_vs_trim(double rate_hz, ds_aero *a, int runs) {
   ds_dataset_free(clean);
 }
 
+static void output_error(double rate_hz, ds_aero *a, int runs) {
+  ds_body b;
+  ds_dataset *clean = flight(rate_hz, &b, a);
+  static const char *const pn[5] = { "Cma", "Cmq", "Cnb", "Cnr", "CA" };
+  double s1[5] = { 0 }, s2[5] = { 0 }, cov_crb[5] = { 0 }, cov_col[5] = { 0 }, truth[5] = { 0 };
+  double *cpus = malloc((size_t)runs * sizeof *cpus);
+  int nconv = 0, iters = 0;
+  for (int run = 0; run < runs; run++) {
+    ds_dataset *rec = ds_dataset_copy(clean);
+    add_noise(rec, clean, 0.1, 0.5, (uint64_t)run);
+    ds_error err;
+    double c0 = cpu();
+    sid_oe_model *m = sid_oe_model_for_dataset("free_flight", rec, &err);
+    if (!m) {
+      fprintf(stderr, "%s\n", err.message);
+      exit(1);
+    }
+    sid_oe_options o;
+    sid_oe_options_init(&o);
+    for (size_t i = 0; i < m->np; i++) sid_oe_options_estimate(&o, m->param[i].name, NULL);
+    sid_estimate e;
+    sid_estimate_init(&e, "output_error");
+    sid_oe_report rep;
+    sid_oe_report_init(&rep);
+    const ds_dataset *dd[1] = { rec };
+    ds_status st = sid_output_error(&m, dd, 1, &o, &e, &rep, &err);
+    cpus[run] = cpu() - c0;
+    if (st) {
+      fprintf(stderr, "run %d: %s\n", run, err.message);
+    } else {
+      nconv += e.converged;
+      iters += rep.iterations;
+      for (int j = 0; j < 5; j++) {
+        sid_param *p = sid_estimate_find(&e, pn[j]);
+        truth[j] = p->truth;
+        s1[j] += p->value;
+        s2[j] += p->value * p->value;
+        cov_crb[j] += fabs(p->value - p->truth) <= 2 * p->crb;
+        cov_col[j] += fabs(p->value - p->truth) <= 2 * p->std_error_colored;
+      }
+    }
+    sid_estimate_clear(&e);
+    sid_oe_report_free(&rep);
+    sid_oe_model_free(m);
+    ds_dataset_free(rec);
+  }
+  qsort(cpus, (size_t)runs, sizeof *cpus, cmp);
+  printf("6DOF output error at %g Hz, pose noise 0.1 deg / 0.5 mm, %d records (all 23 parameters free): cpu per fit "
+         "median %.3f s (min %.3f; target < 0.5 s), %d converged, %.1f Ipopt iterations on average\n",
+         rate_hz, runs, cpus[runs / 2], cpus[0], nconv, (double)iters / runs);
+  for (int j = 0; j < 5; j++) {
+    double m = s1[j] / runs, sd = sqrt(fmax(0, s2[j] / runs - m * m) * runs / (runs > 1 ? runs - 1 : 1));
+    printf("    %s mean %.5f std %.5f  bias %+.3f %% (%+.1f SE), 2σ coverage: CRB %.0f %%, coloured %.0f %%\n", pn[j], m,
+           sd, 100 * (m / truth[j] - 1), (m - truth[j]) / (sd / sqrt(runs)), 100 * cov_crb[j] / runs,
+           100 * cov_col[j] / runs);
+  }
+  free(cpus);
+  ds_dataset_free(clean);
+}
+
 int main(int argc, char **argv) {
   int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
   ds_aero *a = vst_truth();
+  if (argc > 1 && strcmp(argv[1], "--oe") == 0) {
+    output_error(100, a, argc > 2 ? atoi(argv[2]) : 40);
+    ds_aero_free(a);
+    return 0;
+  }
   timing(100, a);
   timing(400, a);
   end_effects(100, a, 0, 0, 1);
   end_effects(400, a, 0, 0, 1);
   end_effects(100, a, 0.1, 0.5, quick ? 5 : 40);
   estimates_vs_trim(100, a, quick ? 10 : 100);
+  output_error(100, a, quick ? 3 : 40);
   ds_aero_free(a);
   return 0;
 }

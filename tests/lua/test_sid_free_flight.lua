@@ -139,6 +139,17 @@ check.near(heavy.X[k], 2 * coeffs.X[k], 1e-12, 0, "mass override scales the forc
 local _, info4 = sid.free_flight(rec, { cg = { 0, 0, 0 } })
 check.eq(info4.cg[1], 0, "cg override")
 
+-- 6DOF output error on the first 2 s of the noise-free record: the truth
+-- (tests/c/test_oe_free_flight.c has the full checks)
+local short = rec:slice(0, 2)
+local names = { "CA", "CNa", "CYb", "Clp", "Cm0", "Cma", "Cmq", "Cnb", "Cnr",
+                "x0", "y0", "z0", "u0", "v0", "w0", "RX0", "RY0", "RZ0", "p0", "q0", "r0" }
+local oe = sid.output_error(short, { model = "free_flight", estimate = names, rtol = 1e-10, atol = 1e-12 })
+check.ok(oe.converged, "output error converged")
+check.near(oe.Cmq.value, -0.125, 1e-6, 0, "output error Cmq")
+check.near(oe.Cma.value, -0.003 / deg, 1e-6, 0, "output error Cma")
+check.raises(function() sid.output_error(short, { model = "msbs" }) end, "sid.output_error", "free_flight")
+
 -- errors
 check.raises(function() sid.free_flight(rec, { cutof = 1 }) end, "sid.free_flight", "cutoff")
 check.raises(function() sid.free_flight(rec, { qbar = "wrong" }) end, "sid.free_flight", "qbar")
