@@ -76,25 +76,19 @@ typedef struct ds_run_request {
   uint64_t run_index;      /* 0 for a single run */
 } ds_run_request;
 
+/* Receives one plausibility warning (what was computed, the likely slip). */
+typedef void (*ds_note_fn)(void *ctx, const char *message);
+
 typedef struct ds_facility_ops {
   const char *name;                      /* "tdt_fo", ... */
-  const char *const *fields;             /* addressable numeric fields, NULL-ended */
-  ds_facility *(*clone)(const ds_facility *f);
-  void (*destroy)(ds_facility *f);
-  /* Field by name: a spec field ("mean_alpha"), or a noise parameter
-  ** ("noise.balance" = scale, "noise.balance.sigma", ...). SI values. */
-  ds_status (*set)(ds_facility *f, const char *field, double value, ds_error *err);
-  ds_status (*get)(const ds_facility *f, const char *field, double *value, ds_error *err);
+  ds_facility *(*clone)(const ds_facility *f);   /* ds_facility_clone_plain unless the spec owns pointers */
+  void (*destroy)(ds_facility *f);               /* ds_facility_destroy_plain likewise */
   /* Simulates, measures and (where the facility does so) tares one run; *out
   ** receives a new data set with channels, conditions and truth metadata. */
   ds_status (*run)(const ds_facility *f, const ds_run_request *req, ds_dataset **out, ds_error *err);
-  /* Unit of each field, parallel to `fields` (a DSL unit name such as "deg",
-  ** "Hz", "mps", or "" when dimensionless); may be NULL. For printing. */
-  const char *const *field_units;
 
-  /* The declaration (facilities built on the framework; when `decl` is set,
-  ** `fields`, `field_units`, `set` and `get` may be NULL and the generic
-  ** ds_facility_set/get/check below are used). */
+  /* The declaration: every field, once. Fields are set and read by name
+  ** only through ds_facility_set/get below. */
   const ds_field *decl;
   size_t ndecl;
   size_t spec_size;                      /* sizeof the spec struct, for new and clone */
@@ -103,6 +97,11 @@ typedef struct ds_facility_ops {
   void (*default_noise)(ds_noise_set *ns);
   /* Checks across fields, after every field passed its own range; may be NULL. */
   ds_status (*check)(const ds_facility *f, ds_error *err);
+  /* Warnings, not errors: derived quantities (Mach, Reynolds number,
+  ** reduced frequency) outside what the facility can produce with this
+  ** body, each said through note() with the value computed and the likely
+  ** slip (ds_unit_slip). May be NULL. */
+  void (*plausibility)(const ds_facility *f, const ds_body *b, ds_note_fn note, void *ctx);
 } ds_facility_ops;
 
 /* Every facility spec struct begins with this header. */
@@ -141,15 +140,40 @@ ds_status ds_field_check(const ds_field *d, double value, ds_error *err);
 ds_status ds_facility_check(const ds_facility *f, ds_error *err);
 /* Set/get by name: a declared field or "noise.<source>[.<param>]". A set is
 ** validated on a copy (ds_facility_check) and leaves f unchanged on error;
-** with `campaign` set, a field without DS_FIELD_VARY is refused. Facilities
-** without a declaration go through their ops->set/get. */
+** with `campaign` set, a field without DS_FIELD_VARY is refused. */
 ds_status ds_facility_set(ds_facility *f, const char *name, double value, int campaign, ds_error *err);
 ds_status ds_facility_get(const ds_facility *f, const char *name, double *value, ds_error *err);
-/* The addressable fields by position, declared or legacy (ops->fields):
-** for i = 0.. until NULL. */
+/* The declared fields by position: for i = 0.. until NULL. */
 const char *ds_facility_field_name(const ds_facility_ops *ops, size_t i);
+/* Texts of a declaration for help() and docs/reference (numbers in the
+** field's unit, without it): the default ("4", "auto", "\"motion\"") and the
+** valid range ("> 0", "[1, 64], whole", "(-90, 90)", "\"air\", \"r134a\"",
+** "any"). Return buf. */
+const char *ds_field_default_text(const ds_field *d, char *buf, size_t size);
+const char *ds_field_range_text(const ds_field *d, char *buf, size_t size);
 /* The option name of an OPTION field's current value ("motion"). */
 const char *ds_field_option_name(const ds_facility *f, const ds_field *d);
+
+/* ------------------------------------------------ plausibility warnings */
+
+/* When value_si is exactly a whole number (or a tenth) of one of the
+** `suspects` units (NULL-ended), writes " (it is exactly 60*rpm: was 60*mps
+** meant?)" with `intended` the unit the field wants, and returns 1; else
+** writes "" and returns 0. */
+int ds_unit_slip(double value_si, const char *const suspects[], const char *intended, char *buf, size_t size);
+/* The body's density, mass / volume of the sphere of its diameter
+** (kg/m^3); warns (note) outside [10, 20000] kg/m^3: from balsa to
+** tungsten, so a model outside it has a diameter or mass in the wrong unit. */
+void ds_note_body(const ds_body *b, ds_note_fn note, void *ctx);
+/* Mach, Reynolds number (on the diameter) and, with frequency_hz > 0, the
+** reduced frequency ω d / 2V of a tunnel run, each checked against the
+** range given (the facility's own); `facility` names it in the messages. */
+typedef struct ds_tunnel_range {
+  double mach_min, mach_max, reynolds_min, reynolds_max, k_min, k_max;
+} ds_tunnel_range;
+void ds_note_tunnel(const char *facility, const ds_tunnel_range *range, const ds_body *b, double velocity_m_s,
+                    double density_kg_m3, double speed_of_sound_m_s, double viscosity_Pa_s, double frequency_hz,
+                    ds_note_fn note, void *ctx);
 
 /* Generic handling of "noise.<source>[.<param>]" fields, for the set/get
 ** of every facility. Returns DS_ENOTFOUND when `field` is not a noise field. */

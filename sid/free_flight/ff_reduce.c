@@ -14,6 +14,7 @@
 
 #include "angles.h"
 #include "ff_kinematics.h"
+#include "record_keys.h"
 
 const char *const sid_ff_smoothed_names[SID_FF_NSMOOTH] = { "RX", "RY", "RZ", "TX", "TY", "TZ" };
 
@@ -92,23 +93,23 @@ ds_status sid_ff_read_body(const ds_dataset *in, const sid_ff_options *o, sid_ff
     sid_ff_defaults(&defaults);
     o = &defaults;
   }
-  static const char *const ikeys[6] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz" };
-  static const char *const ckeys[3] = { "cg_x", "cg_y", "cg_z" };
+  static const char *const ikeys[6] = { DS_KEY_IXX, DS_KEY_IYY, DS_KEY_IZZ, DS_KEY_IXY, DS_KEY_IXZ, DS_KEY_IYZ };
+  static const char *const ckeys[3] = { DS_KEY_CG_X, DS_KEY_CG_Y, DS_KEY_CG_Z };
   static const char *const cnames[3] = { "cg[1]", "cg[2]", "cg[3]" };
   ds_status st;
   double I[6];
-  if ((st = body_value(in, o->mass_kg, "mass", "mass", &r->mass_kg, err))) return st;
+  if ((st = body_value(in, o->mass_kg, DS_KEY_MASS, "mass", &r->mass_kg, err))) return st;
   for (int i = 0; i < 6; i++)
     if ((st = body_value(in, o->inertia[i], ikeys[i], ikeys[i], &I[i], err))) return st;
   for (int i = 0; i < 3; i++)
     if ((st = body_value(in, o->cg_m[i], ckeys[i], cnames[i], &r->cg_m[i], err))) return st;
-  if ((st = body_value(in, o->diameter_m, "diameter", "diameter", &r->diameter_m, err))) return st;
-  if (isfinite(o->area_m2) || ds_dataset_get_number(in, "area", &r->area_m2)) {
-    if ((st = body_value(in, o->area_m2, "area", "area", &r->area_m2, err))) return st;
+  if ((st = body_value(in, o->diameter_m, DS_KEY_DIAMETER, "diameter", &r->diameter_m, err))) return st;
+  if (isfinite(o->area_m2) || ds_dataset_get_number(in, DS_KEY_AREA, &r->area_m2)) {
+    if ((st = body_value(in, o->area_m2, DS_KEY_AREA, "area", &r->area_m2, err))) return st;
   } else {
     r->area_m2 = M_PI * r->diameter_m * r->diameter_m / 4;
   }
-  if ((st = body_value(in, o->gravity_m_s2, "gravity", "gravity", &r->gravity_m_s2, err))) return st;
+  if ((st = body_value(in, o->gravity_m_s2, DS_KEY_GRAVITY, "gravity", &r->gravity_m_s2, err))) return st;
   if (!(r->mass_kg > 0)) return ds_fail(err, DS_EINVAL, "mass must be positive (got %g kg)", r->mass_kg);
   if (!(r->diameter_m > 0)) return ds_fail(err, DS_EINVAL, "diameter must be positive (got %g m)", r->diameter_m);
   if (!(r->area_m2 > 0)) return ds_fail(err, DS_EINVAL, "area must be positive (got %g m^2)", r->area_m2);
@@ -353,11 +354,12 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
       goto done;
     }
   }
-  ds_dataset_set_text(ds, "reduction", "free_flight");
+  ds_record rec = { ds, DS_OK };
+  ds_record_text(&rec, DS_KEY_REDUCTION, "free_flight");
   for (int c = 0; c < SID_FF_NSMOOTH; c++) {
     char key[DS_NAME_MAX];
     snprintf(key, sizeof key, "cutoff.%s", sid_ff_smoothed_names[c]);
-    ds_dataset_set_number(ds, key, res->smooth[c].cutoff_hz);
+    ds_record_number(&rec, key, res->smooth[c].cutoff_hz);
   }
   double trim = o->trim_s;
   if (trim < 0) {
@@ -365,8 +367,9 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
     for (int c = 0; c < SID_FF_NSMOOTH; c++) trim = fmax(trim, 1.0 / res->smooth[c].cutoff_hz);
   }
   res->trim_s = trim;
-  ds_dataset_set_number(ds, "trim", trim);
-  ds_dataset_set_text(ds, "qbar_from", o->qbar == SID_FF_QBAR_SCALED ? "scaled" : "measured");
+  ds_record_number(&rec, "trim", trim);
+  ds_record_text(&rec, "qbar_from", o->qbar == SID_FF_QBAR_SCALED ? "scaled" : "measured");
+  if ((st = ds_record_done(&rec, "free-flight reduction", err))) goto done;
 
   res->first = 0;
   res->count = N;
