@@ -34,7 +34,9 @@ void sid_two_step_defaults(sid_two_step_options *o) {
 /* SI value of one unit of a channel's label ("deg", "ft", "m", "ft/s", ...);
 ** 0 when the label is not a unit of that kind. An empty label is SI. */
 static double label_si(const char *unit, const char *kind) {
-  if (!unit[0] || !strcmp(unit, "m") || !strcmp(unit, "rad") || !strcmp(unit, "m/s") || !strcmp(unit, "Pa")) return 1;
+  static const char *const si_labels[] = { "", "m", "rad", "m/s", "Pa", "N m", "N*m", "Nm", "N.m", NULL };
+  for (const char *const *u = si_labels; *u; u++)
+    if (!strcmp(unit, *u)) return 1;
   if (!strcmp(unit, "ft/s")) return 0.3048;
   if (!strcmp(unit, "in")) return 0.0254;
   double si = dsl_unit_si(unit);
