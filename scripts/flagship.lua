@@ -431,6 +431,25 @@ end
 r:text("**The answer, computed from the table above** (smallest RMSE among the estimators whose ±2σ coverage lies in the 95 % binomial band):\n\n" ..
   table.concat(lines, "\n"))
 for _, l in ipairs(lines) do print(l) end
+-- Checks the tests rely on (scripts run under ctest in the quick variant):
+-- every technique is in the table, no cell is missing or NaN, and each
+-- recommended row is a row of the table.
+for _, tech in ipairs { "TDT FO motion", "TDT FO torque", "TDT FTO", "VST free flight", "MSBS" } do
+  local found = false
+  for _, c in ipairs(comparison) do found = found or c.technique == tech end
+  assert(found, "the comparison has no row for " .. tech)
+end
+for _, c in ipairs(comparison) do
+  for _, k in ipairs { "mean", "std", "bias_pct", "rmse", "coverage", "cpu_s" } do
+    assert(type(c[k]) == "number" and c[k] == c[k], string.format("%s %s %s: %s is %s", c.technique, c.method, c.name, k,
+                                                                    tostring(c[k])))
+  end
+end
+for p, rec in pairs(recommendation) do
+  local inside = false
+  for _, c in ipairs(comparison) do inside = inside or c == rec.best or c == rec.any end
+  assert(inside, "the recommendation for " .. p .. " is not a row of the table")
+end
 r:text [[
 What this study does not yet contain (so the answer above is about the
 linear capsule and the white and facility-specific sources simulated):
