@@ -319,6 +319,8 @@ r:text(string.format("VST runs that failed (the model left the cameras' view too
 
 -- 6. MSBS yaw release ---------------------------------------------------------
 
+if facility.msbs then   -- (not indented: the prose strings below are Markdown)
+
 r:text(string.format([[
 ## 6. Magnetic suspension: the yaw release
 
@@ -373,6 +375,9 @@ end
 add_row("MSBS", "two-step (known magnetic moment)", "Cnb", 0.17, ms_est.Cnb, ms_sig.Cnb, #ms_est.Cnb, ms_cpu, occupancy.msbs)
 add_row("MSBS", "two-step (known magnetic moment)", "Cnr", -0.025, ms_est.Cnr, ms_sig.Cnr, #ms_est.Cnr, ms_cpu, occupancy.msbs)
 r:text(string.format("MSBS runs that failed: %d of %d.", ms_failed, runs_free))
+else
+  r:text "## 6. Magnetic suspension\n\nThis build of dynstab has no `facility.msbs`: the MSBS rows are missing from the comparison."
+end
 
 -- 7. The comparison and the answer ---------------------------------------------
 
@@ -434,7 +439,7 @@ for _, l in ipairs(lines) do print(l) end
 -- Checks the tests rely on (scripts run under ctest in the quick variant):
 -- every technique is in the table, no cell is missing or NaN, and each
 -- recommended row is a row of the table.
-for _, tech in ipairs { "TDT FO motion", "TDT FO torque", "TDT FTO", "VST free flight", "MSBS" } do
+for _, tech in ipairs { "TDT FO motion", "TDT FO torque", "TDT FTO", "VST free flight", facility.msbs and "MSBS" or nil } do
   local found = false
   for _, c in ipairs(comparison) do found = found or c.technique == tech end
   assert(found, "the comparison has no row for " .. tech)
