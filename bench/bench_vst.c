@@ -68,7 +68,9 @@ static void *worker(void *arg) {
   return NULL;
 }
 
-int main(void) {
+int main(int argc, char **argv) {
+  /* --single: the one-run split only */
+  const int single = argc > 1 && strcmp(argv[1], "--single") == 0;
   setup();
   printf("bench_vst: 8-inch capsule, 10 s at 100 Hz, 8 cameras, 11 dots, default noise\n");
   for (int m = 0; m < 2; m++) {
@@ -100,7 +102,7 @@ int main(void) {
            ds_pose_method_names[m], n, 1e3 * best[0], 1e3 * best[1], 1e3 * best[2], 1e3 * best[3]);
     ds_facility_destroy(&f->base);
   }
-  for (int m = 0; m < 2; m++) {
+  for (int m = 0; m < 2 && !single; m++) {
     ds_vst *f = ds_vst_new();
     f->pose = m;
     f->release_pitch = 8 * M_PI / 180;

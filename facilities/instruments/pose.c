@@ -247,9 +247,10 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
   ds_m3_mul_v((const double(*)[3])R, cb, rc);
   for (int i = 0; i < 3; i++) nose[i] = cw[i] - rc[i];
 
-  /* Bundle adjustment: Gauss–Newton on (δθ, nose), a halving line search
-  ** guarding the (rare) step that raises the cost. */
-  double cost = reprojection_rms(cams, pat, obs, nobs, (const double(*)[3])R, nose);
+  /* Bundle adjustment: Gauss–Newton on (δθ, nose). From the Horn start
+  ** the residuals are small and GN converges quadratically, so full steps
+  ** are taken; a run-away shows as no convergence in 30 iterations (an
+  ** error, not a pose). */
   double L[DS_LA_MAX][DS_LA_MAX];
   int it, converged = 0;
   for (it = 0; it < 30; it++) {
@@ -261,32 +262,27 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
       double r[2] = { obs[k].uv_px[0] - uv[0], obs[k].uv_px[1] - uv[1] };
       for (int a = 0; a < 6; a++) {
         g[a] += J[0][a] * r[0] + J[1][a] * r[1];
-        for (int b = 0; b < 6; b++) A[a][b] += J[0][a] * J[0][b] + J[1][a] * J[1][b];
+        for (int b = a; b < 6; b++) A[a][b] += J[0][a] * J[0][b] + J[1][a] * J[1][b];
       }
     }
+    for (int a = 0; a < 6; a++)
+      for (int b = 0; b < a; b++) A[a][b] = A[b][a];
     memcpy(L, A, sizeof L);
     if (ds_la_cholesky(6, L) != 0)
       return ds_fail(err, DS_ERANGE, "pose (least squares): the %zu observations do not fix all six pose parameters",
                      nobs);
     if (converged) break;   /* one more pass made the normal matrix at the solution */
     ds_la_cholesky_solve(6, (const double(*)[DS_LA_MAX])L, g);
-    double step = 1;
-    for (int ls = 0; ls < 20; ls++, step *= 0.5) {
-      double th[3] = { step * g[0], step * g[1], step * g[2] }, E[3][3], Rn[3][3], nn[3];
-      ds_m3_rotation_exp(th, E);
-      ds_m3_mul((const double(*)[3])E, (const double(*)[3])R, Rn);
-      for (int i = 0; i < 3; i++) nn[i] = nose[i] + step * g[3 + i];
-      double c = reprojection_rms(cams, pat, obs, nobs, (const double(*)[3])Rn, nn);
-      if (c <= cost || ls == 19) {
-        memcpy(R, Rn, sizeof R);
-        memcpy(nose, nn, sizeof nose);
-        cost = c;
-        break;
-      }
-    }
-    double dth = step * sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-    double dx = step * sqrt(g[3] * g[3] + g[4] * g[4] + g[5] * g[5]);
-    if (dth < 1e-13 && dx < 1e-13) converged = 1;
+    double E[3][3], Rn[3][3];
+    ds_m3_rotation_exp(g, E);
+    ds_m3_mul((const double(*)[3])E, (const double(*)[3])R, Rn);
+    memcpy(R, Rn, sizeof R);
+    for (int i = 0; i < 3; i++) nose[i] += g[3 + i];
+    double dth = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    double dx = sqrt(g[3] * g[3] + g[4] * g[4] + g[5] * g[5]);
+    /* 1e-11 rad and m: far below any centroid noise, and the noise-free
+    ** round trip's 1e-6 */
+    if (dth < 1e-11 && dx < 1e-11) converged = 1;
   }
   if (!converged)
     return ds_fail(err, DS_ERANGE, "pose (least squares): the bundle adjustment did not converge in %d iterations", it);
