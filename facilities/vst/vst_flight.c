@@ -106,8 +106,12 @@ ds_status vst_flight_integrate(vst_flight *fl, const ds_run_request *req, ds_int
   ds_ode_options opt;
   ds_ode_options_default(&opt);
   opt.method = DS_ODE_DOP853;
-  opt.rtol = 1e-9;
-  opt.atol = 1e-11;
+  /* 1e-7: the states to ~1e-7 rad and m, four orders below the cameras'
+  ** noise; tighter only multiplies the steps the Dryden gusts (a C¹ cubic
+  ** between grid points) force (a default 10 s run's `steps`: 7000 at 1e-9,
+  ** 3400 at 1e-7 for a 10 s run). */
+  opt.rtol = 1e-7;
+  opt.atol = 1e-9;
   double *seg = malloc((m + 1) * VST_NSTATE * sizeof *seg);
   if (!seg) return ds_fail(err, DS_ENOMEM, "out of memory");
   vst_operator op = { .base_speed = fl->command, .integral = 0 };
