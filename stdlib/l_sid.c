@@ -123,7 +123,7 @@ static int sid_smooth_l(lua_State *L) {
   lua_settop(L, 2);                                   /* ds names */
   lua_createtable(L, 0, (int)n);                      /* ds names info */
   for (size_t i = 0; i < n; i++) {
-    lua_createtable(L, 0, 10);                        /* ds names info t */
+    lua_createtable(L, 0, 14);                        /* ds names info t */
     set_number(L, "cutoff_hz", res[i].cutoff_hz);
     set_number(L, "cutoff_index", res[i].cutoff_index);
     set_number(L, "noise_std", res[i].noise_std);
@@ -132,8 +132,13 @@ static int sid_smooth_l(lua_State *L) {
     set_number(L, "sigma_ddot", res[i].sigma_ddot);
     set_number(L, "retained", res[i].retained);
     set_number(L, "end_window", res[i].end_window_s);
+    set_number(L, "sigma_smooth_end", res[i].sigma_smooth_end);
+    set_number(L, "sigma_dot_end", res[i].sigma_dot_end);
+    set_number(L, "sigma_ddot_end", res[i].sigma_ddot_end);
     lua_pushinteger(L, (lua_Integer)res[i].basis_length); /* ds names info t n */
     lua_setfield(L, -2, "basis_length");              /* ds names info t */
+    lua_pushinteger(L, (lua_Integer)res[i].end_samples); /* ds names info t m */
+    lua_setfield(L, -2, "end_samples");               /* ds names info t */
     lua_setfield(L, -2, names[i]);                    /* ds names info */
   }
   free(names);

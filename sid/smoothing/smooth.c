@@ -15,6 +15,7 @@
 #include "smooth.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -143,19 +144,33 @@ static void fit_spectrum(work *w, double *sigma_b2, double *A, double *kc) {
   ** upper tone of a two-tone signal (errors 2–7× the filter's promise); the
   ** envelope A = max |b_k| k³ kept 2.5× the optimal bandwidth (derivative
   ** error 3.7× the best hand-set cutoff); this criterion landed on the best
-  ** hand-set cutoff (tests/c/test_smooth.c). A significant coefficient
-  ** counts only if it is the lowest one or another significant one lies
-  ** within two octaves below it, so an isolated chance spike high in the
-  ** spectrum cannot open the filter. */
+  ** hand-set cutoff (tests/c/test_smooth.c).
+  **
+  ** Which significant coefficients count: the chain starts at the strongest
+  ** one (the signal's main content, which cannot be chance), takes every
+  ** significant one below it, and runs up through significant ones each
+  ** within two octaves of the last one kept; so an isolated chance spike or
+  ** interference line far above the signal cannot open the filter. (It used
+  ** to start at the lowest significant coefficient: on a record holding a
+  ** whole number of periods of its tones, the tones sit on single basis
+  ** coefficients and the end treatment leaves a few small ones at k = 1, 2,
+  ** more than two octaves below — the chain stopped there and the cutoff
+  ** collapsed, or the end fits spanned half the record.) */
+  size_t kmax = 0;
+  double pmax = 0;
+  for (size_t k = 1; k < np; k++)
+    if (w->b[k] * w->b[k] > pmax) pmax = w->b[k] * w->b[k], kmax = k;
   double amax = 0;
   size_t last = 0;
-  for (size_t k = 1; k < np; k++) {
-    double p = w->b[k] * w->b[k];
-    if (!(p > thr)) continue;
-    if (last == 0 || last * 4 >= k) {
+  if (pmax > thr) {
+    last = kmax;
+    for (size_t k = 1; k < np; k++) {
+      double p = w->b[k] * w->b[k];
+      if (!(p > thr)) continue;
+      if (k > last && last * 4 < k) break;
       double a = sqrt(sqrt(p) * sqrt(s2)) * (double)k * (double)k * (double)k;
       if (a > amax) amax = a;
-      last = k;
+      if (k > last) last = k;
     }
   }
   if (last == 0) {          /* nothing but noise about the trend */
@@ -197,7 +212,26 @@ static double end_value(const double *z, size_t first, size_t m, double at, doub
 struct sid_smooth_plan {
   work w;
   double *phi;
+  double *est;    /* 3N: the smoothed record and its derivatives */
+  double *boot;   /* 3N: a bootstrap replicate's */
+  double *zb;     /* N: a bootstrap record */
+  double *pilot;  /* 3N: the bootstrap's pilot (twice the cutoff) */
 };
+
+/* Standard normal from a 64-bit state (SplitMix64 + Box–Muller; the
+** bootstrap only needs a fixed, decent stream, not the facilities' Philox
+** streams). */
+static double gauss(uint64_t *s) {
+  double u[2];
+  for (int i = 0; i < 2; i++) {
+    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    u[i] = ((double)(z >> 11) + 0.5) * 0x1.0p-53;
+  }
+  return sqrt(-2.0 * log(u[0])) * cos(2.0 * M_PI * u[1]);
+}
 
 void sid_smooth_plan_free(sid_smooth_plan *p) {
   if (!p) return;
@@ -207,6 +241,10 @@ void sid_smooth_plan_free(sid_smooth_plan *p) {
   free(p->w.b);
   free(p->w.tmp);
   free(p->phi);
+  free(p->est);
+  free(p->boot);
+  free(p->zb);
+  free(p->pilot);
   free(p);
 }
 
@@ -233,7 +271,13 @@ sid_smooth_plan *sid_smooth_plan_new(size_t N, ds_error *err) {
   w->b = malloc((w->np + 1) * sizeof *w->b);
   w->tmp = malloc(w->np * sizeof *w->tmp);
   p->phi = malloc((w->np + 1) * sizeof *p->phi);
-  if (!w->cfg || !w->buf || !w->spec || !w->b || !w->tmp || !p->phi) goto nomem;
+  p->est = malloc(3 * N * sizeof *p->est);
+  p->boot = malloc(3 * N * sizeof *p->boot);
+  p->zb = malloc(N * sizeof *p->zb);
+  p->pilot = malloc(3 * N * sizeof *p->pilot);
+  if (!w->cfg || !w->buf || !w->spec || !w->b || !w->tmp || !p->phi || !p->est || !p->boot || !p->zb ||
+      !p->pilot)
+    goto nomem;
   return p;
 nomem:
   sid_smooth_plan_free(p);
@@ -252,21 +296,14 @@ ds_status sid_smooth(const double *z, size_t N, double dt, const sid_smooth_opti
   return st;
 }
 
-ds_status sid_smooth_run(sid_smooth_plan *plan, const double *z, double dt, const sid_smooth_options *opt,
-                         double *smooth, double *dot, double *ddot, sid_smooth_result *res, ds_error *err) {
-  sid_smooth_options defaults;
-  if (!opt) {
-    sid_smooth_defaults(&defaults);
-    opt = &defaults;
-  }
+/* One smoothing of z (checked finite) into smooth, dot, ddot (all N long)
+** and the filter's figures into res (the end figures are the caller's). */
+static void smooth_pass(sid_smooth_plan *plan, const double *z, double dt, const sid_smooth_options *opt,
+                        double *smooth, double *dot, double *ddot, sid_smooth_result *res) {
   work w = plan->w;
   size_t N = w.N;
   w.dt = dt;
   double *phi = plan->phi;
-  if (!(dt > 0) || !isfinite(dt)) return ds_fail(err, DS_EINVAL, "sample interval must be positive (got %g s)", dt);
-  for (size_t i = 0; i < N; i++)
-    if (!isfinite(z[i])) return ds_fail(err, DS_EINVAL, "sample %zu is %g; smoothing needs finite values", i + 1, z[i]);
-  ds_status st = DS_OK;
   size_t n = w.n, np = w.np;
   double T = (double)np * dt;            /* the basis' half-period span */
   trend tr = make_trend(z[0], z[n], 0, 0, n);
@@ -275,17 +312,24 @@ ds_status sid_smooth_run(sid_smooth_plan *plan, const double *z, double dt, cons
   fit_spectrum(&w, &sigma_b2, &A, &kc);
   double end_window = 0;
   if (opt->end_fit) {
-    /* pass 2: end values and curvatures from quadratic fits over a window
-    ** set by the first pass' cutoff, then the series again */
+    /* pass 2: end curvatures from quadratic fits over a window set by the
+    ** first pass' cutoff, then the series again. The end values stay the
+    ** raw end samples: the fits' values extrapolated to the record's edge
+    ** were both noisier and biased (a quadratic over one cutoff period
+    ** does not follow a signal with content at a third of the cutoff): on
+    ** two tones with random phases over N = 1001…8000 and noise 1e-3…3e-2
+    ** the derivative's end error was 1.1–1.5× lower with the raw values;
+    ** the fitted curvature still takes the kink out of the odd extension
+    ** (smooth.h). */
     double kc_e = opt->cutoff_hz > 0 ? opt->cutoff_hz * 2.0 * T : kc;
     size_t m = (size_t)lround(END_WINDOW * (double)np / (kc_e > 1 ? kc_e : 1));
     if (m < 7) m = 7;
     if (m > N / 2) m = N / 2;
     if (m >= 7) {
       double g0, g1;
-      double z0 = end_value(z, 0, m, 0.0, &g0);
-      double z1 = end_value(z, N - m, m, (double)n, &g1);
-      tr = make_trend(z0, z1, g0, g1, n);
+      end_value(z, 0, m, 0.0, &g0);
+      end_value(z, N - m, m, (double)n, &g1);
+      tr = make_trend(z[0], z[n], g0, g1, n);
       end_window = (double)(m - 1) * dt;
       analyse(&w, z, &tr);
       fit_spectrum(&w, &sigma_b2, &A, &kc);
@@ -347,7 +391,71 @@ ds_status sid_smooth_run(sid_smooth_plan *plan, const double *z, double dt, cons
     res->sigma_ddot = sqrt(0.5 * sigma_b2 * r2);
     res->end_window_s = end_window;
   }
-  return st;
+}
+
+/* The end zones of smooth.h: the first and last ceil(N/100) samples. */
+static size_t end_zone(size_t N) { return (N + 99) / 100; }
+
+ds_status sid_smooth_run(sid_smooth_plan *plan, const double *z, double dt, const sid_smooth_options *opt,
+                         double *smooth, double *dot, double *ddot, sid_smooth_result *res, ds_error *err) {
+  sid_smooth_options defaults;
+  if (!opt) {
+    sid_smooth_defaults(&defaults);
+    opt = &defaults;
+  }
+  const size_t N = plan->w.N;
+  if (!(dt > 0) || !isfinite(dt)) return ds_fail(err, DS_EINVAL, "sample interval must be positive (got %g s)", dt);
+  for (size_t i = 0; i < N; i++)
+    if (!isfinite(z[i])) return ds_fail(err, DS_EINVAL, "sample %zu is %g; smoothing needs finite values", i + 1, z[i]);
+  double *est = plan->est, *boot = plan->boot, *zb = plan->zb;
+  sid_smooth_result r;
+  smooth_pass(plan, z, dt, opt, est, est + N, est + 2 * N, &r);
+  if (smooth) memcpy(smooth, est, N * sizeof *est);
+  if (dot) memcpy(dot, est + N, N * sizeof *est);
+  if (ddot) memcpy(ddot, est + 2 * N, N * sizeof *est);
+  /* The end error, by a parametric bootstrap: a pilot (the record smoothed
+  ** with twice the cutoff) plus white noise of the estimated level,
+  ** smoothed with the cutoff and end treatment used, BOOT times; the rms
+  ** error against the pilot over the end zones. It holds what the filter's
+  ** figures leave out at the ends — the one-sided support, the end samples'
+  ** noise carried by the trend, and the end treatment's bias on a signal
+  ** like this one — which the interior figures understate by 2–12× there.
+  ** The pilot is less smoothed than the result because the result is
+  ** nearly a fixed point of the smoother: bootstrapping from it saw almost
+  ** none of the bias (1.1–4.5× too small); from the 2× pilot the truth is
+  ** 0.5–1.4× the figure over N = 1001…8000, noise 1e-3…3e-2 and three
+  ** signal families (tests/c/test_smooth.c) — conservative when the noise
+  ** dominates (the pilot's own noise between k_c and 2 k_c is counted as
+  ** error). The draws come from a fixed stream: the same record gives the
+  ** same figures. */
+  enum { BOOT = 8 };
+  sid_smooth_options bo = *opt, po = *opt;
+  bo.cutoff_hz = r.cutoff_hz;
+  po.cutoff_hz = 2 * r.cutoff_hz;
+  sid_smooth_result rp;
+  double *pilot = plan->pilot;
+  smooth_pass(plan, z, dt, &po, pilot, pilot + N, pilot + 2 * N, &rp);
+  const size_t m = end_zone(N);
+  double sum[3] = { 0, 0, 0 };
+  uint64_t state = 0x9E3779B97F4A7C15ull ^ (uint64_t)N;
+  int reps = r.noise_std > 0 ? BOOT : 1;
+  for (int b = 0; b < reps; b++) {
+    for (size_t i = 0; i < N; i++) zb[i] = pilot[i] + r.noise_std * gauss(&state);
+    sid_smooth_result rb;
+    smooth_pass(plan, zb, dt, &bo, boot, boot + N, boot + 2 * N, &rb);
+    for (int d = 0; d < 3; d++)
+      for (size_t i = 0; i < m; i++) {
+        double e0 = boot[d * N + i] - pilot[d * N + i], e1 = boot[d * N + N - 1 - i] - pilot[d * N + N - 1 - i];
+        sum[d] += e0 * e0 + e1 * e1;
+      }
+  }
+  double cnt = (double)reps * 2.0 * (double)m;
+  r.sigma_smooth_end = sqrt(sum[0] / cnt);
+  r.sigma_dot_end = sqrt(sum[1] / cnt);
+  r.sigma_ddot_end = sqrt(sum[2] / cnt);
+  r.end_samples = m;
+  if (res) *res = r;
+  return DS_OK;
 }
 
 static void derived_unit(char *out, size_t size, const char *unit, const char *per) {

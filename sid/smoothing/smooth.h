@@ -16,11 +16,13 @@
 **  4. the smoothed signal, its first and second time derivatives from the
 **     filtered series differentiated analytically, plus the line.
 **
-** End points: the line through the raw end samples carries their noise
-** into the whole record's trend; here the end values are re-estimated by a
-** local quadratic least-squares fit over one cutoff period at each end and
-** the series recomputed (a second pass), which brings the end error down
-** to the level of the filtered noise.
+** End points: the trend passes through the raw end samples; with end_fit
+** (default) it is a cubic whose end curvatures come from local quadratic
+** least-squares fits over one cutoff period at each end (a second pass), so
+** the remainder's odd extension has no kink. The ends are still worse than
+** the interior (one-sided support; the end samples' noise is carried by
+** the trend): sigma_*_end report the error there, measured by a parametric
+** bootstrap, and sigma_* the interior's.
 **
 ** Record lengths: the FFT wants n = N−1 with factors 2, 3, 5 only. Other
 ** lengths are padded to the next such n' with the odd reflection of the
@@ -57,6 +59,12 @@ typedef struct sid_smooth_result {
   ** what the filter promises, bias from the cut signal not included */
   double sigma_smooth, sigma_dot, sigma_ddot;
   double end_window_s;    /* length of the end fits (0 when end_fit is off) */
+  /* rms error in the end zones (the first and last end_samples =
+  ** ceil(N/100) samples), where the interior figures above understate it:
+  ** from a parametric bootstrap (smooth.c), so it includes the end
+  ** treatment's bias on this signal as well as the noise */
+  double sigma_smooth_end, sigma_dot_end, sigma_ddot_end;
+  size_t end_samples;
 } sid_smooth_result;
 
 /* Smooths z (n samples at interval dt). Any of smooth, dot, ddot may be NULL.

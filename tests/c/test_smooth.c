@@ -114,6 +114,106 @@ static void test_promise(void) {
          worst_end, 100 * worst_noise);
 }
 
+/* Three signal families for the end-error checks, each with random phases
+** and levels per record: two tones + ramp; a chirp 0.3 → 2 Hz over the
+** record; a decaying oscillation on an offset. */
+static void family_at(int fam, double t, double span, const double *p, double *s, double *d) {
+  if (fam == 0) {
+    double w1 = 2 * M_PI * 0.7, w2 = 2 * M_PI * 1.9;
+    *s = sin(w1 * t + p[0]) + p[2] * sin(w2 * t + p[1]) + p[3] * t;
+    *d = w1 * cos(w1 * t + p[0]) + p[2] * w2 * cos(w2 * t + p[1]) + p[3];
+  } else if (fam == 1) {
+    double rate = 1.7 / span, ph = 2 * M_PI * (0.3 * t + 0.5 * rate * t * t) + p[0];
+    *s = sin(ph);
+    *d = cos(ph) * 2 * M_PI * (0.3 + rate * t);
+  } else {
+    double w = 2 * M_PI * 1.3, a = 0.15;
+    *s = exp(-a * t) * sin(w * t + p[0]) + p[3];
+    *d = exp(-a * t) * (w * cos(w * t + p[0]) - a * sin(w * t + p[0]));
+  }
+}
+
+/* rms derivative error over the end zones and the interior (5 % in), and
+** the figures reported, summed in squares over `reps` records. */
+typedef struct end_stats { double actual_end2, reported_end2, actual_int2, reported_int2, cutoff; } end_stats;
+
+static void end_errors(size_t N, double dt, double sigma, int fam, int reps, end_stats *st) {
+  memset(st, 0, sizeof *st);
+  double *z = malloc(N * sizeof *z), *y = malloc(N * sizeof *y), *d = malloc(N * sizeof *d);
+  for (int k = 0; k < reps; k++) {
+    ds_rng r;
+    ds_rng_init(&r, (uint64_t)k + 1, N, (uint64_t)(30 + fam));
+    double p[4] = { 2 * M_PI * ds_rng_uniform(&r), 2 * M_PI * ds_rng_uniform(&r), 0.2 + 0.6 * ds_rng_uniform(&r),
+                    0.1 * ds_rng_normal(&r) };
+    for (size_t i = 0; i < N; i++) {
+      double sv;
+      family_at(fam, (double)i * dt, (double)(N - 1) * dt, p, &sv, &d[i]);
+      z[i] = sv + sigma * ds_rng_normal(&r);
+    }
+    sid_smooth_result res;
+    ds_error err;
+    ds_status s = sid_smooth(z, N, dt, NULL, NULL, y, NULL, &res, &err);
+    CHECK_OK(s, err);
+    if (s) break;
+    size_t m = res.end_samples, m5 = N / 20, ni = 0;
+    double se = 0, si = 0;
+    for (size_t i = 0; i < m; i++) {
+      double e0 = y[i] - d[i], e1 = y[N - 1 - i] - d[N - 1 - i];
+      se += e0 * e0 + e1 * e1;
+    }
+    for (size_t i = m5; i + m5 < N; i++) si += (y[i] - d[i]) * (y[i] - d[i]), ni++;
+    st->actual_end2 += se / (2.0 * (double)m) / reps;
+    st->reported_end2 += res.sigma_dot_end * res.sigma_dot_end / reps;
+    st->actual_int2 += si / (double)ni / reps;
+    st->reported_int2 += res.sigma_dot * res.sigma_dot / reps;
+    st->cutoff += res.cutoff_hz / reps;
+  }
+  free(z);
+  free(y);
+  free(d);
+}
+
+static void test_end_error_is_true(void) {
+  /* The record that broke it: 0.7 Hz + 1.9 Hz at 100 Hz, noise 0.01, 3001
+  ** samples (a whole number of periods of both tones: each sits on one sine
+  ** coefficient). The cutoff chain used to stop at the small coefficients
+  ** the end treatment leaves at k = 1, 2 — 9.3 Hz or 0.05 Hz depending on
+  ** the end pass, ends 26× the reported sigma_dot — while 3000 and 3002
+  ** samples gave 6.7 Hz. Now the length does not matter. */
+  end_stats a[3];
+  const size_t lens[3] = { 3000, 3001, 3002 };
+  for (int i = 0; i < 3; i++) {
+    end_errors(lens[i], 0.01, 0.01, 0, 8, &a[i]);
+    printf("two tones, N %zu: cutoff %.2f Hz, derivative rms ends %.3f (reported %.3f), interior %.3f (reported %.3f)\n",
+           lens[i], a[i].cutoff, sqrt(a[i].actual_end2), sqrt(a[i].reported_end2), sqrt(a[i].actual_int2),
+           sqrt(a[i].reported_int2));
+  }
+  for (int i = 0; i < 3; i++) {
+    CHECK(a[i].cutoff / a[0].cutoff > 0.75 && a[i].cutoff / a[0].cutoff < 1.33);   /* was 1.4× up or 100× down */
+    /* ends: a few times the interior (one-sided support), not 26× */
+    CHECK(sqrt(a[i].actual_end2 / a[i].actual_int2) < 5);
+  }
+  /* Many lengths (fast, padded, whole-period), noise levels and signals:
+  ** the reported end error is the actual one within the bootstrap's
+  ** accuracy (smooth.c: 0.5–1.4× measured; 10 records per case, so the
+  ** ratio itself scatters by ~10 %). */
+  const size_t Ns[] = { 501, 1001, 2999, 3001, 4097, 8000 };
+  const double sig[] = { 1e-3, 3e-2 };
+  double lo = HUGE_VAL, hi = 0;
+  for (int fam = 0; fam < 3; fam++)
+    for (int a2 = 0; a2 < 6; a2++)
+      for (int b = 0; b < 2; b++) {
+        end_stats e;
+        end_errors(Ns[a2], 0.01, sig[b], fam, 10, &e);
+        double ratio = sqrt(e.actual_end2 / e.reported_end2);
+        lo = fmin(lo, ratio), hi = fmax(hi, ratio);
+        if (!(ratio > 0.4 && ratio < 1.7))
+          printf("family %d, N %zu, sigma %g: end actual / reported %.3f\n", fam, Ns[a2], sig[b], ratio);
+        CHECK(ratio > 0.4 && ratio < 1.7);
+      }
+  printf("end error actual / reported over 36 cases: %.3f … %.3f\n", lo, hi);
+}
+
 static void test_noise_free_and_pure_noise(void) {
   size_t N = 2001;
   double dt = 0.005;
@@ -145,7 +245,12 @@ static void test_noise_free_and_pure_noise(void) {
   for (size_t i = 0; i < N; i++) z[i] = 1.0 + 0.5 * (double)i * dt + 0.01 * ds_rng_normal(&r);
   CHECK_OK(sid_smooth(z, N, dt, NULL, y, y + N, y + 2 * N, &res, &err), err);
   printf("pure noise: cutoff index %.2f, noise %.4g\n", res.cutoff_index, res.noise_std);
-  CHECK(res.cutoff_index < 5.0);
+  /* What opens the filter on pure noise is the trend's end error: the end
+  ** samples' noise δ ~ σ is a step in the odd extension, coefficients
+  ** 2δ/(πk) against a floor σ_b = σ √(2/n'), significant up to k ≈
+  ** (2/π)(δ/σ)√(n'/2)/√(2 ln n' + 10), i.e. k ≈ 4 δ/σ here, and k_c = k
+  ** (|b_k|/σ_b)^(1/6) a little above: below 16 for δ < 3σ. */
+  CHECK(res.cutoff_index < 16.0);
   CHECK_NEAR(res.noise_std, 0.01, 0.1, 0);
   double worst = 0;
   for (size_t i = 0; i < N; i++) worst = fmax(worst, fabs(y[N + i] - 0.5));
@@ -303,6 +408,7 @@ static void test_compare(void) {
 }
 
 int main(void) {
+  test_end_error_is_true();
   test_promise();
   test_noise_free_and_pure_noise();
   test_options_and_errors();

@@ -32,6 +32,11 @@ for k = 101, n - 100 do se = se + (ds.alpha_dot[k] - 0.3 * math.cos(3 * t[k]))^2
 local rms = math.sqrt(se / (n - 200))
 check.ok(rms < 2 * i.sigma_dot and rms > 0.5 * i.sigma_dot, "derivative error as promised: " .. rms .. " vs " .. i.sigma_dot)
 check.near(ds.q_dot[1000], 1, 0, 1e-9, "ramp derivative")
+-- the end figures reach the language: larger than the interior's, and a
+-- zone of ceil(N/100) samples at each end
+check.eq(i.end_samples, (n + 99) // 100, "end zone")
+check.ok(i.sigma_dot_end > i.sigma_dot and i.sigma_dot_end < 100 * i.sigma_dot, "end sigma above the interior's")
+check.ok(i.sigma_smooth_end > 0 and i.sigma_ddot_end > 0, "end figures for value and second derivative")
 
 -- hand-set cutoff
 local _, info2 = sid.smooth(ds, "alpha", { cutoff = 5 * Hz })
