@@ -7,7 +7,8 @@
 -- Prints, per method and parameter: truth, mean, std, bias, RMSE and the
 -- ±2σ coverage (fraction of runs whose estimate ± 2 std errors holds the
 -- truth). The paper reports a mean Cmq of −0.0248 (truth −0.025) for both.
--- Under the test harness (DYNSTAB_TEST=1) each data set has 25 runs.
+-- Under the test harness (DYNSTAB_TEST=1) each data set has 25 runs; the
+-- accuracy asserts at the end are statistical and hold at either count.
 -- Each data set is one campaign (campaign.monte_carlo): runs in parallel on
 -- every core, the three estimators applied to every run.
 
@@ -44,12 +45,27 @@ local set2 = study("Data set 2: mean alpha ~ N(4, 2) deg, amplitude ~ N(10, 1) d
   mean_alpha = dist.normal(4*deg, 2*deg), amplitude = dist.normal(10*deg, 1*deg), frequency = dist.normal(2*Hz, 0.2*Hz),
 })
 
--- The figure the paper quotes, and the issue's bar: mean Cmq within 1 %.
+-- The figure the paper quotes, then what holds at any run count (so the
+-- 25-run ctest version asserts it too): every method's mean Cmq and Cma
+-- within 3 standard errors of the mean of the truth, and the ±2σ coverage
+-- inside the binomial band 0.9545 ± 3 √(0.9545 · 0.0455 / n) (the specific
+-- point bound is the Student interval of its cycles, sid/forced_oscillation/fo_methods.h).
 for label, res in pairs { ["data set 1"] = set1, ["data set 2"] = set2 } do
-  local row
-  for _, r in ipairs(res.regression:summary()) do if r.name == "Cmq" then row = r end end
-  print(string.format("%s: mean Cmq (regression) %.5f vs truth %.3f: %.2f %% (paper: -0.0248)", label, row.mean,
-                      row.truth, 100 * row.bias_truth))
   assert(#res.failures == 0, "a run failed: " .. (res.failures[1] and res.failures[1].reason or ""))
-  if runs >= 250 then assert(math.abs(row.bias) <= 0.01 * math.abs(row.truth), "mean Cmq not within 1 % of the truth") end
+  for _, method in ipairs { "regression", "integration", "specific_point" } do
+    for _, r in ipairs(res[method]:summary()) do
+      if r.name == "Cmq" and method == "regression" then
+        print(string.format("%s: mean Cmq (regression) %.5f vs truth %.3f: %.2f %% (paper: -0.0248)", label, r.mean,
+                            r.truth, 100 * r.bias_truth))
+      end
+      if r.name == "Cmq" or r.name == "Cma" then
+        local sem, pc = r.std / math.sqrt(r.n), 0.954499736
+        local band = 3 * math.sqrt(pc * (1 - pc) / r.n)
+        assert(math.abs(r.bias) < 3 * sem, string.format("%s %s %s: bias %.3g is %.1f standard errors of the mean",
+                                                          label, method, r.name, r.bias, r.bias / sem))
+        assert(math.abs(r.coverage - pc) < band, string.format("%s %s %s: coverage %.3f outside %.3f ± %.3f",
+                                                               label, method, r.name, r.coverage, pc, band))
+      end
+    end
+  end
 end

@@ -1,13 +1,15 @@
 -- twin_otter.lua — equation-error identification on real flight data.
 --
 -- NASA Glenn Twin Otter, a longitudinal manoeuvre (SIDPAC's demonstration
--- data, shared/reference/twin-otter): load the CSV, look at the noise in
+-- data, tests/reference/twin-otter): load the CSV, look at the noise in
 -- the measured angle of attack, fit the classical pitching-moment and
 -- Z-force models, and let stepwise regression choose from a larger pool.
 -- The residuals are coloured, so compare the conventional bounds with the
 -- colour-corrected ones. Runs in a fraction of a second (no shrinking under
 -- DYNSTAB_TEST).
-local dir = os.getenv("DYNSTAB_REFERENCE_DIR") or "../shared/reference"
+-- the repository's copy of the data, found from this script's own path
+local here = debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or "."
+local dir = os.getenv("DYNSTAB_REFERENCE_DIR") or (here .. "/../tests/reference")
 local ds = data.load(dir .. "/twin-otter/twin_otter_lon_018.csv")
 print(ds)
 

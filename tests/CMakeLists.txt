@@ -1,7 +1,11 @@
 # Tests: C unit tests (tests/c/test_*.c, one executable each), Lua script
 # tests (tests/lua/test_*.lua, run by dynstab), every example script
 # (scripts/*.lua) and shell-driven tests (tests/sh/test_*.sh).
-set(DYNSTAB_REFERENCE_DIR ${CMAKE_SOURCE_DIR}/../shared/reference CACHE PATH "shared/reference folder")
+# Reference data the tests read: copied into the repository (tests/reference/
+# README.md gives sources and terms), so a clone needs nothing beside it.
+set(DYNSTAB_REFERENCE_DIR ${CMAKE_SOURCE_DIR}/tests/reference CACHE PATH "reference data folder")
+# A test skipped for a missing tool exits 77 and is reported as skipped,
+# never as passed.
 set(TEST_ENV "DYNSTAB_REFERENCE_DIR=${DYNSTAB_REFERENCE_DIR};DYNSTAB_SOURCE_DIR=${CMAKE_SOURCE_DIR};DYNSTAB_BINARY_DIR=${CMAKE_BINARY_DIR};DYNSTAB=$<TARGET_FILE:dynstab>;HOME=${CMAKE_BINARY_DIR}/test-home;ASAN_OPTIONS=detect_leaks=1")
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-home)
 
@@ -13,7 +17,7 @@ foreach(src ${C_TESTS})
   target_link_libraries(${name} PRIVATE stdlib)
   target_compile_definitions(${name} PRIVATE DYNSTAB_REFERENCE_DIR="${DYNSTAB_REFERENCE_DIR}")
   add_test(NAME c_${name} COMMAND ${name})
-  set_tests_properties(c_${name} PROPERTIES ENVIRONMENT "${TEST_ENV}" LABELS "c")
+  set_tests_properties(c_${name} PROPERTIES ENVIRONMENT "${TEST_ENV}" LABELS "c" SKIP_RETURN_CODE 77)
 endforeach()
 
 file(GLOB LUA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lua/test_*.lua)
@@ -22,7 +26,7 @@ foreach(src ${LUA_TESTS})
   set(wd ${CMAKE_BINARY_DIR}/test-work/${name})
   file(MAKE_DIRECTORY ${wd})
   add_test(NAME lua_${name} COMMAND dynstab ${src} WORKING_DIRECTORY ${wd})
-  set_tests_properties(lua_${name} PROPERTIES ENVIRONMENT "${TEST_ENV}" LABELS "lua")
+  set_tests_properties(lua_${name} PROPERTIES ENVIRONMENT "${TEST_ENV}" LABELS "lua" SKIP_RETURN_CODE 77)
 endforeach()
 
 file(GLOB SCRIPTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scripts/*.lua)
@@ -31,7 +35,7 @@ foreach(src ${SCRIPTS})
   set(wd ${CMAKE_BINARY_DIR}/test-work/script_${name})
   file(MAKE_DIRECTORY ${wd})
   add_test(NAME script_${name} COMMAND dynstab ${src} WORKING_DIRECTORY ${wd})
-  set_tests_properties(script_${name} PROPERTIES ENVIRONMENT "${TEST_ENV};DYNSTAB_TEST=1" LABELS "script")
+  set_tests_properties(script_${name} PROPERTIES ENVIRONMENT "${TEST_ENV};DYNSTAB_TEST=1" LABELS "script" SKIP_RETURN_CODE 77)
 endforeach()
 
 file(GLOB SH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sh/test_*.sh)
@@ -40,5 +44,5 @@ foreach(src ${SH_TESTS})
   set(wd ${CMAKE_BINARY_DIR}/test-work/sh_${name})
   file(MAKE_DIRECTORY ${wd})
   add_test(NAME sh_${name} COMMAND bash ${src} WORKING_DIRECTORY ${wd})
-  set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "${TEST_ENV}" LABELS "sh")
+  set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "${TEST_ENV}" LABELS "sh" SKIP_RETURN_CODE 77)
 endforeach()

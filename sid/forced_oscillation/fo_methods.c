@@ -4,6 +4,8 @@
 */
 #include "fo_methods.h"
 
+#include "response_surface.h"   /* sid_t_quantile */
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -259,7 +261,13 @@ ds_status sid_fo_specific_point(const ds_dataset *ds, const sid_fo_opts *o, sid_
   free(val);
   double N = nc;
   double m0 = s0 / N, mq = sq / N, ma = sa / N;
-  double se = N > 1 ? 1.0 / sqrt(N * (N - 1)) : NAN;
+  /* The cycle scatter / √N is a standard error with only N − 1 (6–7)
+  ** degrees of freedom: ±2 of it covers P(|t_{N−1}| < 2) = 91 %, not the
+  ** 95.45 % the ±2σ of every other method means. So the bound is widened
+  ** by t_{N−1}(0.97725) / 2 (×1.19 for 8 cycles): ±2 std_error is then the
+  ** exact 95.45 % Student interval (tests/c/test_fo_coverage.c). */
+  double widen = N > 1 ? 0.5 * sid_t_quantile(0.5 * (1 + erf(2 / M_SQRT2)), N - 1) : NAN;
+  double se = N > 1 ? widen / sqrt(N * (N - 1)) : NAN;
   snprintf(e->model, sizeof e->model, "%s at q_max, q_min, qdot_max, qdot_min; %d cycles", o->moment, nc);
   double se0 = se * sqrt(fmax(0, s0q - N * m0 * m0)), sea = se * sqrt(fmax(0, saa - N * ma * ma));
   put(e, "Cm0", m0 - ma * w.alpha0, hypot(se0, sea * w.alpha0));

@@ -34,7 +34,9 @@
 ** Cm at an instant is the value of a local degree-6 polynomial fitted to the
 ** samples within ±window·T (default window 0.025), which reproduces smooth
 ** histories to ~1e-9 and averages noise over the window. Standard errors are
-** the cycle-to-cycle scatter / √N.
+** the cycle-to-cycle scatter / √N widened by t_{N−1}(0.97725)/2, so that
+** ±2 std_error is the 95.45 % Student interval of N cycles (the plain
+** scatter / √N covered 91 % at ±2 with N = 8).
 **
 ** Decay envelope (free oscillation): peaks and troughs of α − ᾱ located by
 ** parabolic interpolation; the decay rate σ is the slope of ln|peak| against

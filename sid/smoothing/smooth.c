@@ -307,9 +307,13 @@ static void smooth_pass(sid_smooth_plan *plan, const double *z, double dt, const
   size_t n = w.n, np = w.np;
   double T = (double)np * dt;            /* the basis' half-period span */
   trend tr = make_trend(z[0], z[n], 0, 0, n);
-  double sigma_b2, A, kc;
-  analyse(&w, z, &tr);
-  fit_spectrum(&w, &sigma_b2, &A, &kc);
+  double sigma_b2 = 0, A = NAN, kc = 1;
+  /* The first pass only sets the end fits' window, which a hand-set cutoff
+  ** gives directly (the bootstrap's passes save an FFT here). */
+  if (!(opt->cutoff_hz > 0 && opt->end_fit && N / 2 >= 7)) {
+    analyse(&w, z, &tr);
+    fit_spectrum(&w, &sigma_b2, &A, &kc);
+  }
   double end_window = 0;
   if (opt->end_fit) {
     /* pass 2: end curvatures from quadratic fits over a window set by the
@@ -415,7 +419,7 @@ ds_status sid_smooth_run(sid_smooth_plan *plan, const double *z, double dt, cons
   if (ddot) memcpy(ddot, est + 2 * N, N * sizeof *est);
   /* The end error, by a parametric bootstrap: a pilot (the record smoothed
   ** with twice the cutoff) plus white noise of the estimated level,
-  ** smoothed with the cutoff and end treatment used, BOOT times; the rms
+  ** smoothed with the cutoff and end treatment used, 2 to BOOT times; the rms
   ** error against the pilot over the end zones. It holds what the filter's
   ** figures leave out at the ends — the one-sided support, the end samples'
   ** noise carried by the trend, and the end treatment's bias on a signal
@@ -438,7 +442,12 @@ ds_status sid_smooth_run(sid_smooth_plan *plan, const double *z, double dt, cons
   const size_t m = end_zone(N);
   double sum[3] = { 0, 0, 0 };
   uint64_t state = 0x9E3779B97F4A7C15ull ^ (uint64_t)N;
-  int reps = r.noise_std > 0 ? BOOT : 1;
+  /* Replicates: enough for ~128 end samples in all (long records have
+  ** wide end zones), 2 to BOOT. */
+  int reps = (int)((128 + 2 * m - 1) / (2 * m));
+  if (reps < 2) reps = 2;
+  if (reps > BOOT) reps = BOOT;
+  if (!(r.noise_std > 0)) reps = 1;
   for (int b = 0; b < reps; b++) {
     for (size_t i = 0; i < N; i++) zb[i] = pilot[i] + r.noise_std * gauss(&state);
     sid_smooth_result rb;

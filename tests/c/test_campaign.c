@@ -80,22 +80,49 @@ int main(void) {
   CHECK(r1->inputs[137 * 2 + 0] == dsl_dist_draw(&vary[0].dist, &g));
   CHECK(dsl_campaign_result_input(r1, "noise.meas") == 1);
 
-  /* figures of merit: the slope is unbiased, ±2σ coverage is P(|t48| <= 2)
-  ** = 0.949; with 400 runs the binomial standard error is 0.011 */
+  /* figures of merit, recounted here from the runs' own estimates (an
+  ** independent two-pass computation): every field of the summary must
+  ** match the recount to rounding, and the hits exactly. Then the
+  ** statistics themselves: the slope is unbiased (|bias| < 3 standard
+  ** errors of the mean, the recounted std), the ±2σ coverage of both
+  ** parameters is P(|t48| <= 2) = 0.949 within the binomial band
+  ** 3 √(0.949 · 0.051 / 400) = 0.033. */
   dsl_summary_row *rows = NULL;
   size_t nrows = 0;
   CHECK_OK(dsl_campaign_summary(r1, 0, &rows, &nrows, &err), err);
   CHECK(nrows == 2 && !strcmp(rows[0].name, "a") && !strcmp(rows[1].name, "b"));
   CHECK(rows[0].n == 400 && rows[0].failed == 0);
   CHECK(rows[0].truth == 2.0);
-  CHECK_NEAR(rows[0].coverage, 0.949, 0, 0.045);
-  CHECK_NEAR(rows[1].coverage, 0.949, 0, 0.045);
-  CHECK(isnan(rows[0].coverage_colored));
-  CHECK_NEAR(rows[0].bias, 0, 0, 4 * rows[0].std / sqrt(400.0));
-  CHECK_NEAR(rows[0].rmse * rows[0].rmse, rows[0].std * rows[0].std + rows[0].bias * rows[0].bias, 0.01, 0);
-  /* b varies with its truth: bias is about the per-run truth, not the mean */
-  CHECK_NEAR(rows[1].bias, 0, 0, 4 * rows[1].mean_std_error / sqrt(400.0) * 1.5);
-  CHECK(rows[1].std > 0.15);   /* dominated by the spread of the drawn b */
+  for (size_t k = 0; k < 2 && nrows == 2; k++) {
+    double sum = 0, sum_truth = 0, sum_d = 0, sum_d2 = 0, sum_se = 0;
+    size_t hits = 0, n = 0;
+    for (size_t run = 0; run < r1->runs; run++) {
+      const sid_param *sp = &r1->est[run].param[k];
+      double d = sp->value - sp->truth;
+      sum += sp->value, sum_truth += sp->truth, sum_d += d, sum_d2 += d * d, sum_se += sp->std_error;
+      hits += fabs(d) <= 2.0 * sp->std_error;
+      n++;
+    }
+    double mean = sum / (double)n, dev2 = 0;
+    for (size_t run = 0; run < r1->runs; run++) dev2 += pow(r1->est[run].param[k].value - mean, 2);
+    double sd = sqrt(dev2 / (double)(n - 1)), bias = sum_d / (double)n;
+    CHECK(rows[k].n == n);
+    CHECK(rows[k].coverage == (double)hits / (double)n);
+    CHECK_NEAR(rows[k].mean, mean, 1e-13, 1e-15);
+    CHECK_NEAR(rows[k].std, sd, 1e-12, 0);
+    CHECK_NEAR(rows[k].truth, sum_truth / (double)n, 1e-13, 0);
+    CHECK_NEAR(rows[k].bias, bias, 1e-12, 1e-15);
+    CHECK_NEAR(rows[k].rmse, sqrt(sum_d2 / (double)n), 1e-12, 0);
+    CHECK_NEAR(rows[k].mean_std_error, sum_se / (double)n, 1e-13, 0);
+    CHECK(isnan(rows[k].coverage_colored));
+    const double pc = 0.949, band = 3 * sqrt(pc * (1 - pc) / 400.0);
+    CHECK(fabs(rows[k].coverage - pc) < band);
+    /* unbiased: the errors' own scatter (for b, which varies with its
+    ** truth, that is the estimator's, not the spread of the drawn b) */
+    double sd_err = sqrt(fmax(0, sum_d2 / (double)n - bias * bias) * (double)n / (double)(n - 1));
+    CHECK(fabs(bias) < 3 * sd_err / sqrt((double)n));
+  }
+  CHECK(rows[1].std > 0.15);   /* dominated by the spread of the drawn b (0.2) */
   free(rows);
 
   /* an estimate rebuilt from the compact record */

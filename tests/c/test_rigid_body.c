@@ -121,7 +121,11 @@ static void test_nesc_brick(ds_integrator *it, ds_ode_method method) {
     }
     printf("NESC Atmos_02 tool %s (%s): max |body rate difference| over 30 s = %.3g deg/s\n", tools[k],
            method == DS_ODE_DOP853 ? "DOP853" : "Adams", worst);
-    if (k < 2) CHECK(worst < 1e-6);
+    /* tools 01/04 are themselves good to 4e-10 deg/s (their README: an
+    ** independent RK4 agrees that far); our error at rtol 1e-12 on rates of
+    ** 10–30 deg/s over 30 s is ~1e-11·30 s·… well below: the sum stays
+    ** under 1e-9 deg/s */
+    if (k < 2) CHECK(worst < 1e-9);
     else CHECK(worst < 1e-2); /* the coarse tools still agree to their own accuracy */
   }
   free(out);
@@ -162,9 +166,13 @@ static void test_conservation(ds_integrator *it, ds_ode_method method) {
   }
   printf("torque-free body with products, 100 s (%s): max relative energy error %.3g, angular momentum %.3g, "
          "| |q| - 1 | %.3g\n", method == DS_ODE_DOP853 ? "DOP853" : "Adams", dE, dH, dq);
-  CHECK(dE < 1e-9);
-  CHECK(dH < 1e-9);
-  CHECK(dq < 1e-9);
+  /* rtol 1e-12: each step keeps the invariants to ~rtol and the errors of
+  ** the ~10⁴ steps of 100 s add up at most linearly, partly cancelling:
+  ** 100 rtol bounds energy and angular momentum (measured 1e-11…5e-11);
+  ** the quaternion norm drifts by rounding × steps (measured ≤ 5e-13) */
+  CHECK(dE < 100 * o.rtol);
+  CHECK(dH < 100 * o.rtol);
+  CHECK(dq < 10 * o.rtol);
   /* free translation: straight line at constant earth velocity */
   const double *yl = out + (ns - 1) * 13;
   double c[3][3], ve[3];
@@ -323,8 +331,13 @@ static void test_pitch_oscillation(ds_integrator *it) {
   printf("pitch oscillation: wn %.9g rad/s (analytic %.9g, rel err %.2g), zeta %.9g (analytic %.9g, rel err %.2g), "
          "max |theta - analytic| %.2g rad\n", wn_id, wn, fabs(wn_id / wn - 1), zeta_id, zeta, fabs(zeta_id / zeta - 1),
          worst);
-  CHECK_NEAR(wn_id, wn, 1e-3, 0);
-  CHECK_NEAR(zeta_id, zeta, 1e-3, 0);
+  /* The record is noise-free: the identified ωn and ζ are off only by
+  ** the trajectory's own error, at most worst / amplitude relative in ωn
+  ** and worst / amplitude absolute in ζ (a perturbation δθ of a damped
+  ** sinusoid moves its pole by ~δθ/θ0 · ωn). */
+  double rel = worst / (2 * DEG);
+  CHECK_NEAR(wn_id, wn, 3 * rel, 0);
+  CHECK_NEAR(zeta_id, zeta, 0, 3 * rel);
   CHECK(worst < 1e-6 * 2 * DEG);
   free(out);
   free(theta);

@@ -90,8 +90,13 @@ static void test_promise(void) {
              "ends %.2f %.2f %.2f\n", Ns[a], sig[b], cut, noise, sqrt(ri[0]), sqrt(ri[1]), sqrt(ri[2]), sqrt(re[0]),
              sqrt(re[1]), sqrt(re[2]));
       for (int d = 0; d < 3; d++) {
-        /* interior: the filter's promise holds — retained noise explains the error */
-        CHECK(sqrt(ri[d]) > 0.8 && sqrt(ri[d]) < 1.25);
+        /* interior: the filter's promise holds — retained noise explains
+        ** the error. The measured rms is itself random: the error is noise
+        ** band-limited to the cutoff B, about 2 B T independent values per
+        ** record of span T (9 s of interior), so over `reps` records the
+        ** ratio scatters by 1/√(2 · 2BT · reps) relative: 4 of those. */
+        double dof = 2.0 * cut * 9.0 * reps, tol = 4.0 / sqrt(2.0 * dof);
+        CHECK(fabs(sqrt(ri[d]) - 1) < tol);
         if (fabs(log(sqrt(ri[d]))) > worst_int) worst_int = fabs(log(sqrt(ri[d])));
         /* ends (first and last 1 %): the end fits are noisier than the
         ** interior, most for the derivatives of short, nearly noise-free

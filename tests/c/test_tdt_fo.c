@@ -2,8 +2,8 @@
 ** test_tdt_fo.c — the TDT forced-oscillation facility and its reductions:
 ** noise-free records give the truth to solver precision by all three
 ** methods; the tare removes gravity and inertia; whole cycles are enforced;
-** the torque mode agrees with the motion mode; default-noise Monte Carlo
-** means are unbiased.
+** the torque mode agrees with the motion mode (also test_tdt_torque.c);
+** the Monte Carlo bias and coverage are in test_fo_coverage.c.
 */
 #include <math.h>
 #include <stdio.h>
@@ -49,7 +49,7 @@ static double param(sid_estimate *e, const char *name) {
   return p ? p->value : NAN;
 }
 
-typedef struct three { double cmq[3], cma[3], se[3]; } three;
+typedef struct three { double cmq[3], cma[3], se[3], se_a[3]; } three;
 
 static void reduce_all(const ds_dataset *ds, three *r) {
   ds_error err = { 0 };
@@ -60,14 +60,17 @@ static void reduce_all(const ds_dataset *ds, three *r) {
   ro.colored_bounds = 0;
   CHECK_OK(sid_regression(&ds, 1, "Cm ~ 1 + alpha + qhat", &ro, &e, &err), err);
   r->cmq[0] = param(&e, "Cmq"), r->cma[0] = param(&e, "Cma"), r->se[0] = sid_estimate_find(&e, "Cmq")->std_error;
+  r->se_a[0] = sid_estimate_find(&e, "Cma")->std_error;
   sid_estimate_clear(&e);
   sid_estimate_init(&e, "integration");
   CHECK_OK(sid_fo_integration(ds, NULL, &e, &err), err);
   r->cmq[1] = param(&e, "Cmq"), r->cma[1] = param(&e, "Cma"), r->se[1] = sid_estimate_find(&e, "Cmq")->std_error;
+  r->se_a[1] = sid_estimate_find(&e, "Cma")->std_error;
   sid_estimate_clear(&e);
   sid_estimate_init(&e, "specific_point");
   CHECK_OK(sid_fo_specific_point(ds, NULL, &e, &err), err);
   r->cmq[2] = param(&e, "Cmq"), r->cma[2] = param(&e, "Cma"), r->se[2] = sid_estimate_find(&e, "Cmq")->std_error;
+  r->se_a[2] = sid_estimate_find(&e, "Cma")->std_error;
   sid_estimate_clear(&e);
 }
 
@@ -119,8 +122,11 @@ int main(void) {
   reduce_all(A, &r);
   for (int m = 0; m < 3; m++) {
     printf("wind-off as wind-on, method %d: Cmq %.3g ± %.3g, Cma %.3g\n", m, r.cmq[m], r.se[m], r.cma[m]);
+    /* zero aerodynamics within the noise: 4 standard errors (a 1-in-16 000
+    ** chance each for an honest bound), for damping and stiffness alike */
+    printf("  Cma %.3g = %.2f std errors\n", r.cma[m], r.cma[m] / r.se_a[m]);
     CHECK(fabs(r.cmq[m]) < 4 * r.se[m]);
-    CHECK(fabs(r.cma[m]) < 0.005);   /* vs truth 0.17: < 3 % of the aerodynamic stiffness */
+    CHECK(fabs(r.cma[m]) < 4 * r.se_a[m]);
   }
   /* ... and without the tare (the wind-off record replaced by zeros) the
   ** inertia and gravity leak into the coefficients. */
@@ -193,7 +199,7 @@ int main(void) {
 
   /* 6. Default noise: torque and motion modes agree within their
   ** uncertainties (means of 40 runs each, compared with the standard error
-  ** of the difference), and the 250-run motion-mode mean is within 1 %. */
+  ** of the difference). */
   ds_tdt_fo_default_noise(&f->base.noise);
   CHECK_OK(f->base.ops->set(&f->base, "pivot", NAN, &err), err);
   CHECK_OK(f->base.ops->set(&f->base, "balance_station", NAN, &err), err);
@@ -214,22 +220,8 @@ int main(void) {
   printf("motion mean Cmq %.5g, torque mean Cmq %.5g, difference %.3g, its std error %.3g\n", m0, m1, m1 - m0, sed);
   CHECK(fabs(m1 - m0) < 3 * sed);
 
-  f->mode = DS_FO_MOTION;
-  const int nmc = 250;
-  double s[3] = { 0 }, sa[3] = { 0 }, s2[3] = { 0 };
-  for (int i = 0; i < nmc; i++) {
-    ds = run(f, &b, a, 2026, (uint64_t)i);
-    reduce_all(ds, &r);
-    for (int m = 0; m < 3; m++) s[m] += r.cmq[m], s2[m] += r.cmq[m] * r.cmq[m], sa[m] += r.cma[m];
-    ds_dataset_free(ds);
-  }
-  for (int m = 0; m < 3; m++) {
-    double mean = s[m] / nmc, sd = sqrt((s2[m] - nmc * mean * mean) / (nmc - 1));
-    printf("250 runs, method %d: mean Cmq %.5g (std %.3g), mean Cma %.5g\n", m, mean, sd, sa[m] / nmc);
-    if (m < 2) CHECK_NEAR(mean, -0.025, 0.01, 0);
-    else CHECK_NEAR(mean, -0.025, 0.05, 0);   /* single points: 4 per cycle, much noisier */
-  }
-
+  /* The 250-run bias and coverage of the three methods:
+  ** tests/c/test_fo_coverage.c. */
   ds_facility_destroy(&f->base);
   ds_aero_free(a);
   return unit_done();

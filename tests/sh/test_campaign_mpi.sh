@@ -3,13 +3,14 @@
 # -n 3 on one machine, oversubscribed) gives bit-identical results to one
 # process, on every rank; a store written under MPI resumes in one process;
 # the same for a dynstab script on the TDT facility, printed by rank 0 only.
-# Skipped (passes with a note) when dynstab was built without MPI.
+# Skipped (exit 77, which ctest reports as skipped) when dynstab was built
+# without MPI.
 set -euo pipefail
 cli="$DYNSTAB_BINARY_DIR/tests/test_campaign_cli"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 if ! grep -q "DYNSTAB_HAVE_MPI 1" "$DYNSTAB_BINARY_DIR/generated/dynstab_config.h" || ! command -v mpirun >/dev/null; then
   echo "skipped: built without MPI"
-  exit 0
+  exit 77   # ctest's SKIP_RETURN_CODE: reported as skipped, not passed
 fi
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mpi() { timeout 120 mpirun --allow-run-as-root --oversubscribe -n "$@"; }

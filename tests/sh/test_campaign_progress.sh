@@ -5,7 +5,7 @@
 set -euo pipefail
 fail() { echo "FAIL: $*" >&2; exit 1; }
 script_fo="$DYNSTAB_SOURCE_DIR/tests/sh/campaign_fo.lua"
-if ! command -v script >/dev/null; then echo "skipped: no script(1)"; exit 0; fi
+if ! command -v script >/dev/null; then echo "skipped: no script(1)"; exit 77; fi   # ctest: skipped
 script -qc "\"$DYNSTAB\" \"$script_fo\" 60 2 - > /dev/null" /dev/null > tty.txt
 grep -q "campaign \[" tty.txt || fail "no progress bar on a terminal: $(head -c 300 tty.txt)"
 grep -q "60/60 " tty.txt || fail "the bar does not reach 60/60"
