@@ -64,10 +64,10 @@ int main(void) {
   ds_tdt_fo *f = ds_tdt_fo_new();
   memset(&f->base.noise, 0, sizeof f->base.noise);
   const double pivot = b.cg_m[0] + 0.02, balance = b.cg_m[0] - 0.03;
-  CHECK_OK(f->base.ops->set(&f->base, "pivot", pivot, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "balance_station", balance, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "filter_order", 0, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "oversample", 1, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "pivot", pivot, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "balance.station", balance, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "filter_order", 0, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "oversample", 1, 0, &err), err);
   ds_run_request rq = { &b, a, 1, 0 };
   ds_dataset *ds = NULL;
   CHECK_OK(ds_facility_run(&f->base, &rq, &ds, &err), err);
@@ -129,10 +129,10 @@ int main(void) {
 
   /* 3. Untared Cmα of a wind-off record, pivot = CG = balance centre, the
   ** default anti-alias filter on. */
-  CHECK_OK(f->base.ops->set(&f->base, "pivot", NAN, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "balance_station", NAN, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "filter_order", 4, &err), err);
-  CHECK_OK(f->base.ops->set(&f->base, "oversample", 2, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "pivot", NAN, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "balance.station", NAN, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "filter_order", 4, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "oversample", 2, 0, &err), err);
   b.cg_m[2] = 0;                           /* gravity then has no arm about the CG */
   ds_dataset *on = NULL, *wo = NULL;
   CHECK_OK(ds_facility_run(&f->base, &rq, &on, &err), err);
