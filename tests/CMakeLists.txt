@@ -3,7 +3,9 @@
 # (scripts/*.lua) and shell-driven tests (tests/sh/test_*.sh).
 # Reference data the tests read: copied into the repository (tests/reference/
 # README.md gives sources and terms), so a clone needs nothing beside it.
-set(DYNSTAB_REFERENCE_DIR ${CMAKE_SOURCE_DIR}/tests/reference CACHE PATH "reference data folder")
+# (A plain variable, not a cache entry: a build directory configured before
+# the copy would otherwise keep pointing at the old ../shared/reference.)
+set(DYNSTAB_REFERENCE_DIR ${CMAKE_SOURCE_DIR}/tests/reference)
 # A test skipped for a missing tool exits 77 and is reported as skipped,
 # never as passed.
 set(TEST_ENV "DYNSTAB_REFERENCE_DIR=${DYNSTAB_REFERENCE_DIR};DYNSTAB_SOURCE_DIR=${CMAKE_SOURCE_DIR};DYNSTAB_BINARY_DIR=${CMAKE_BINARY_DIR};DYNSTAB=$<TARGET_FILE:dynstab>;HOME=${CMAKE_BINARY_DIR}/test-home;ASAN_OPTIONS=detect_leaks=1")
