@@ -14,6 +14,7 @@
 
 #include "balance.h"
 #include "ds_limits.h"
+#include "record_keys.h"
 #include "rng.h"
 #include "sensors.h"
 #include "tdt_reduce.h"
@@ -65,9 +66,10 @@ static const ds_field fo_decl[] = {
   { .name = "velocity", FO(velocity), .unit = "mps", .default_value = 60, .flags = POSITIVE, .doc = "free-stream speed" },
   { .name = "mean_alpha", FO(mean_alpha), .unit = "deg", .default_value = 4 * M_PI / 180, .min = -M_PI / 2,
     .max = M_PI / 2, .flags = DS_FIELD_GT_MIN | DS_FIELD_LT_MAX | DS_FIELD_VARY,
-    .doc = "mean angle of attack α0 (torque mode: the drive is sized for it)" },
+    .doc = "mean angle of attack α0 (torque mode: the drive is sized and trimmed until the recorded α has this mean)" },
   { .name = "amplitude", FO(amplitude), .unit = "deg", .default_value = 10 * M_PI / 180, .max = M_PI / 2,
-    .flags = DS_FIELD_GT_MIN | DS_FIELD_LT_MAX | DS_FIELD_VARY, .doc = "oscillation amplitude A" },
+    .flags = DS_FIELD_GT_MIN | DS_FIELD_LT_MAX | DS_FIELD_VARY,
+    .doc = "oscillation amplitude A (torque mode: the first-harmonic amplitude the drive is trimmed to)" },
   { .name = "frequency", FO(frequency), .unit = "Hz", .default_value = 2, .flags = POSITIVE, .doc = "drive frequency" },
   { .name = "cycles", FO(cycles), .default_value = 8, .min = 1, .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY,
     .doc = "recorded cycles (a fraction is allowed: the methods trim)" },
@@ -110,9 +112,9 @@ static const ds_field fo_decl[] = {
   { .name = "motor_time_constant", FO(motor_time_constant), .unit = "sec", .default_value = 0.005,
     .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY, .doc = "torque mode: first-order motor lag (assumed)" },
   { .name = "torque_mean", FO(torque_mean), .unit = "N m", .default_value = NAN, .flags = DS_FIELD_AUTO | DS_FIELD_VARY,
-    .doc = "torque mode: mean drive torque τ0 (auto: sized from a linearised prediction)" },
+    .doc = "torque mode: mean drive torque τ0 (auto: a linearised prediction, trimmed to the requested motion; a value given is used untrimmed)" },
   { .name = "torque_amplitude", FO(torque_amplitude), .unit = "N m", .default_value = NAN,
-    .flags = DS_FIELD_AUTO | DS_FIELD_VARY, .doc = "torque mode: drive torque amplitude τA (auto: sized)" },
+    .flags = DS_FIELD_AUTO | DS_FIELD_VARY, .doc = "torque mode: drive torque amplitude τA (auto: sized and trimmed as torque_mean)" },
   { .name = "torque_limit", FO(torque_limit), .unit = "N m", .default_value = NAN, .flags = AUTO_POSITIVE,
     .doc = "torque mode: drive torque limit (auto: 3 × the sized peak)" },
   { .name = "rate_limit", FO(rate_limit), .unit = "rad/s", .default_value = NAN, .flags = AUTO_POSITIVE,
@@ -140,6 +142,22 @@ static ds_status fo_check(const ds_facility *fac, ds_error *err) {
 }
 
 ds_status ds_tdt_fo_check(const ds_tdt_fo *f, ds_error *err) { return ds_facility_check(&f->base, err); }
+
+/* The TDT's envelope, for warnings: Mach 0.03 (≈ 10 m/s, where a
+** balance-sized model's loads vanish in the noise) to 1.2 (the tunnel's top
+** speed); Reynolds number on a model diameter 1e4 to 3e7 (R-134a at full
+** pressure on a 0.3 m model is ~1e7). */
+static const ds_tunnel_range tdt_range = { 0.03, 1.2, 1e4, 3e7, 1e-3, 1 };
+
+static void fo_plausibility(const ds_facility *fac, const ds_body *b, ds_note_fn note, void *ctx) {
+  const ds_tdt_fo *f = (const ds_tdt_fo *)fac;
+  ds_air gas;
+  ds_error err;
+  if (ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, NAN, &err) != DS_OK) return;   /* the run says why */
+  double rho = isnan(f->density) ? gas.density_kg_m3 : f->density;
+  double a = isnan(f->speed_of_sound) ? gas.speed_of_sound_m_s : f->speed_of_sound;
+  ds_note_tunnel("TDT", &tdt_range, b, f->velocity, rho, a, gas.viscosity_Pa_s, f->frequency, note, ctx);
+}
 
 /* ---------------------------------------------------------------- run */
 
@@ -381,19 +399,6 @@ static ds_status simulate_torque(const fo_setup *s, const double *ti, size_t nin
   return st;
 }
 
-static void set_truth(ds_dataset *ds, const ds_aero *aero) {
-  char key[DS_NAME_MAX];
-  size_t n = ds_aero_param_count(aero);
-  for (size_t i = 0; i < n; i++) {
-    const char *name = ds_aero_param_name(aero, i);
-    double v;
-    if (ds_aero_get(aero, name, &v)) {
-      snprintf(key, sizeof key, "truth.%s", name);
-      ds_dataset_set_number(ds, key, v);
-    }
-  }
-}
-
 /* Every source is read by its channel in the way its kind says: a kind the
 ** channel cannot take would otherwise be silently ignored. */
 static ds_status check_noise_kinds(const ds_noise_set *ns, ds_error *err) {
@@ -524,8 +529,6 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
     st = ds_fail(err, DS_ENOMEM, "out of memory for the data set");
     goto fail;
   }
-  static const char *const on_names[6] = { "bal_FX", "bal_FY", "bal_FZ", "bal_MX", "bal_MY", "bal_MZ" };
-  static const char *const off_names[6] = { "tare_FX", "tare_FY", "tare_FZ", "tare_MX", "tare_MY", "tare_MZ" };
   double *t = ds_dataset_add(ds, "t", "s", err);
   double *alpha = ds_dataset_add(ds, "alpha", "rad", err);
   double *tare_alpha = ds_dataset_add(ds, "tare_alpha", "rad", err);
@@ -533,8 +536,8 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   double *chon[6], *choff[6], *drive = NULL;
   int ok = t && alpha && tare_alpha && qbar;
   for (int c = 0; c < 6 && ok; c++) {
-    chon[c] = ds_dataset_add(ds, on_names[c], c < 3 ? "N" : "N m", err);
-    choff[c] = ds_dataset_add(ds, off_names[c], c < 3 ? "N" : "N m", err);
+    chon[c] = ds_dataset_add(ds, ds_channel_balance[c], c < 3 ? "N" : "N m", err);
+    choff[c] = ds_dataset_add(ds, ds_channel_tare[c], c < 3 ? "N" : "N m", err);
     ok = chon[c] && choff[c];
   }
   if (ok && f->mode == DS_FO_TORQUE) ok = (drive = ds_dataset_add(ds, "drive_torque", "N m", err)) != NULL;
@@ -599,40 +602,39 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   }
 
   /* Conditions and geometry: what the reduction (and a user) needs. */
-  ds_dataset_set_text(ds, "facility", "tdt_fo");
-  ds_dataset_set_text(ds, "mode", f->mode == DS_FO_TORQUE ? "torque" : "motion");
-  ds_dataset_set_text(ds, "gas", f->gas == DS_GAS_R134A ? "r134a" : "air");
-  ds_dataset_set_number(ds, "velocity", f->velocity);
-  ds_dataset_set_number(ds, "mean_alpha", f->mean_alpha);
-  ds_dataset_set_number(ds, "amplitude", f->amplitude);
-  ds_dataset_set_number(ds, "frequency", f->frequency);
-  ds_dataset_set_number(ds, "cycles", f->cycles);
-  ds_dataset_set_number(ds, "sample_rate", fsr);
-  ds_dataset_set_number(ds, "density", s.rho);
-  ds_dataset_set_number(ds, "speed_of_sound", s.a);
-  ds_dataset_set_number(ds, "mach", f->velocity / s.a);
-  ds_dataset_set_number(ds, "qbar", s.qbar);
-  ds_dataset_set_number(ds, "reduced_frequency", s.omega * s.b->diameter_m / (2 * f->velocity));
-  ds_dataset_set_number(ds, "reference_length", s.b->diameter_m);
-  ds_dataset_set_number(ds, "reference_area", s.b->area_m2);
-  ds_dataset_set_number(ds, "mass", s.b->mass_kg);
-  ds_dataset_set_number(ds, "Iyy", s.b->inertia[1][1]);
-  ds_dataset_set_number(ds, "cg_x", s.b->cg_m[0]);
-  ds_dataset_set_number(ds, "cg_y", s.b->cg_m[1]);
-  ds_dataset_set_number(ds, "cg_z", s.b->cg_m[2]);
-  ds_dataset_set_number(ds, "pivot", s.geo.pivot_x);
-  ds_dataset_set_number(ds, "balance_station", s.geo.balance_x);
-  ds_dataset_set_number(ds, "filter_cutoff", flt.nsections ? cutoff : 0);
-  ds_dataset_set_number(ds, "filter_order", f->filter_order);
-  ds_dataset_set_number(ds, "harmonics", f->harmonics);
-  ds_dataset_set_number(ds, "seed", (double)req->seed);
-  ds_dataset_set_number(ds, "run_index", (double)req->run_index);
+  ds_record rec = { ds, DS_OK };
+  ds_record_text(&rec, DS_KEY_FACILITY, "tdt_fo");
+  ds_record_text(&rec, DS_KEY_MODE, f->mode == DS_FO_TORQUE ? "torque" : "motion");
+  ds_record_text(&rec, DS_KEY_GAS, f->gas == DS_GAS_R134A ? "r134a" : "air");
+  ds_record_number(&rec, DS_KEY_VELOCITY, f->velocity);
+  ds_record_number(&rec, DS_KEY_MEAN_ALPHA, f->mean_alpha);
+  ds_record_number(&rec, DS_KEY_AMPLITUDE, f->amplitude);
+  ds_record_number(&rec, DS_KEY_FREQUENCY, f->frequency);
+  ds_record_number(&rec, DS_KEY_CYCLES, f->cycles);
+  ds_record_number(&rec, DS_KEY_SAMPLE_RATE, fsr);
+  ds_record_number(&rec, DS_KEY_DENSITY, s.rho);
+  ds_record_number(&rec, DS_KEY_SPEED_OF_SOUND, s.a);
+  ds_record_number(&rec, DS_KEY_MACH, f->velocity / s.a);
+  ds_record_number(&rec, DS_KEY_QBAR, s.qbar);
+  ds_record_number(&rec, DS_KEY_REDUCED_FREQUENCY, s.omega * s.b->diameter_m / (2 * f->velocity));
+  ds_record_body(&rec, s.b);
+  ds_record_number(&rec, DS_KEY_PIVOT, s.geo.pivot_x);
+  ds_record_number(&rec, DS_KEY_BALANCE_STATION, s.geo.balance_x);
+  ds_record_number(&rec, DS_KEY_FILTER_CUTOFF, flt.nsections ? cutoff : 0);
+  ds_record_number(&rec, DS_KEY_FILTER_ORDER, f->filter_order);
+  ds_record_number(&rec, DS_KEY_HARMONICS, f->harmonics);
+  ds_record_number(&rec, DS_KEY_SEED, (double)req->seed);
+  ds_record_number(&rec, DS_KEY_RUN_INDEX, (double)req->run_index);
   for (int c = 0; c < 6; c++) {
     char key[32];
-    snprintf(key, sizeof key, "full_scale.%s", ds_balance_components[c]);
-    ds_dataset_set_number(ds, key, s.fs[c]);
+    snprintf(key, sizeof key, DS_KEY_FULL_SCALE_PREFIX "%s", ds_balance_components[c]);
+    ds_record_number(&rec, key, s.fs[c]);
   }
-  set_truth(ds, s.aero);
+  ds_record_truth(&rec, s.aero);
+  if ((st = ds_record_done(&rec, "tdt_fo", err)) != DS_OK) {
+    ds_dataset_free(ds);
+    return st;
+  }
 
   if ((st = ds_tdt_fo_reduce(ds, err)) != DS_OK) {
     ds_error_prefix(err, "tdt_fo reduction: ");
@@ -658,4 +660,5 @@ const ds_facility_ops ds_tdt_fo_ops = {
   .noise_sources = ds_tdt_fo_noise_sources,
   .default_noise = ds_tdt_fo_default_noise,
   .check = fo_check,
+  .plausibility = fo_plausibility,
 };
