@@ -4,7 +4,7 @@
 # Reference data the tests read: copied into the repository (tests/reference/
 # README.md gives sources and terms), so a clone needs nothing beside it.
 # (A plain variable, not a cache entry: a build directory configured before
-# the copy would otherwise keep pointing at the old ../shared/reference.)
+# the copy would otherwise keep pointing at the old shared folder.)
 set(DYNSTAB_REFERENCE_DIR ${CMAKE_SOURCE_DIR}/tests/reference)
 # A test skipped for a missing tool exits 77 and is reported as skipped,
 # never as passed.
