@@ -89,6 +89,8 @@ static const ds_field fo_decl[] = {
   { .name = "pressure", FO(pressure), .unit = "Pa", .default_value = 101325, .flags = POSITIVE, .doc = "static pressure of the gas" },
   { .name = "temperature", FO(temperature), .unit = "K", .default_value = 293.15, .flags = POSITIVE,
     .doc = "static temperature of the gas" },
+  { .name = "dewpoint", FO(dewpoint), .unit = "K", .default_value = NAN, .flags = AUTO_POSITIVE,
+    .doc = "dew point of moist air, at most the temperature (auto: dry air; not with r134a)" },
   { .name = "density", FO(density), .unit = "kg/m^3", .default_value = NAN, .flags = AUTO_POSITIVE,
     .doc = "overrides the gas density (auto: from pressure and temperature)" },
   { .name = "speed_of_sound", FO(speed_of_sound), .unit = "mps", .default_value = NAN, .flags = AUTO_POSITIVE,
@@ -138,7 +140,10 @@ static ds_status fo_check(const ds_facility *fac, ds_error *err) {
     return ds_fail(err, DS_EINVAL, "field 'filter_order' must be 0 (off), 2, 4, 6 or 8 (got %g)", f->filter_order);
   if (!isnan(f->filter_cutoff) && !(f->filter_cutoff > f->frequency && f->filter_cutoff < 0.5 * f->sample_rate * f->oversample))
     return ds_fail(err, DS_EINVAL, "field 'filter_cutoff' must lie between the frequency and half the internal rate (got %g Hz)", f->filter_cutoff);
-  return DS_OK;
+  ds_air gas;   /* the gas state as a whole: a dew point above the temperature, or with R-134a */
+  ds_status st = ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, f->dewpoint, err);
+  if (st != DS_OK) ds_error_prefix(err, "fields 'gas', 'temperature', 'pressure', 'dewpoint': ");
+  return st;
 }
 
 ds_status ds_tdt_fo_check(const ds_tdt_fo *f, ds_error *err) { return ds_facility_check(&f->base, err); }
@@ -153,7 +158,7 @@ static void fo_plausibility(const ds_facility *fac, const ds_body *b, ds_note_fn
   const ds_tdt_fo *f = (const ds_tdt_fo *)fac;
   ds_air gas;
   ds_error err;
-  if (ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, NAN, &err) != DS_OK) return;   /* the run says why */
+  if (ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, f->dewpoint, &err) != DS_OK) return;   /* the run says why */
   double rho = isnan(f->density) ? gas.density_kg_m3 : f->density;
   double a = isnan(f->speed_of_sound) ? gas.speed_of_sound_m_s : f->speed_of_sound;
   ds_note_tunnel("TDT", &tdt_range, b, f->velocity, rho, a, gas.viscosity_Pa_s, f->frequency, note, ctx);
@@ -431,7 +436,7 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   memset(&s, 0, sizeof s);
   s.f = f, s.b = req->body, s.aero = req->aero;
   ds_air gas;
-  if ((st = ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, NAN, err)) != DS_OK) {
+  if ((st = ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, f->dewpoint, err)) != DS_OK) {
     ds_error_prefix(err, "tdt_fo gas: ");
     return st;
   }

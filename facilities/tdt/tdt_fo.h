@@ -45,6 +45,7 @@ typedef struct ds_tdt_fo {
   double filter_order;         /* anti-alias Butterworth order: 0 (off), 2, 4, 6, 8 */
   double filter_cutoff;        /* Hz; NaN: sample_rate / 4 */
   double pressure, temperature;/* Pa, K: gas state (density, speed of sound) */
+  double dewpoint;             /* K; NaN: dry air */
   double density, speed_of_sound; /* NaN: from the gas state */
   double pivot;                /* pivot station, m from the nose (NaN: the CG) */
   double balance_station;      /* balance moment centre (NaN: the pivot) */

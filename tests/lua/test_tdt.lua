@@ -61,6 +61,21 @@ check.raises(function() ns:scaled { camera = 2 } end, "no source 'camera'")
 check.eq(#noise.none(), 0)
 check.ok(tostring(ns):find("balance = noise.white", 1, true), "set prints")
 
+-- dewpoint (a field added through the declaration alone): moist air reaches the run's gas state.
+-- Expected density by Dalton with the Buck saturation pressure, computed here
+-- independently of air.c: e_s(T) = 611.21 exp((18.678 - t/234.5) t / (257.14 + t)), t in degC.
+local Td, T, p = 283.15, 293.15, 101325
+local tc = Td - 273.15
+local pv = 611.21 * math.exp((18.678 - tc / 234.5) * tc / (257.14 + tc))
+local rho_moist = (p - pv) / (287.05 * T) + pv / (461.5 * T)
+local moist = fo:with { dewpoint = Td, cycles = 1, noise = noise.none() }:run { body = capsule, aero = truth }
+check.near(moist.meta.density, rho_moist, 2e-3 * rho_moist, 0, "moist-air density from the dewpoint field")
+check.near(moist.meta.density, air.tunnel { temperature = T, pressure = p, dewpoint = Td }.density, 1e-12, 0,
+  "the run's gas is air.tunnel's")
+check.raises(function() facility.tdt_fo { dewpoint = 300 } end, "dew point 300.00 K is above the temperature")
+check.raises(function() facility.tdt_fo { gas = "r134a", dewpoint = 280 } end, "not to R-134a")
+check.raises(function() fo:with { dewpoint = 283.15 }:with { temperature = 280 } end, "above the temperature")
+
 -- noise-free runs: the three methods return the truth
 local clean = fo:with { noise = noise.none() }
 local ds = clean:run { body = capsule, aero = truth, seed = 1 }
