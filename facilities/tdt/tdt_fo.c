@@ -17,6 +17,7 @@
 #include "record_keys.h"
 #include "rng.h"
 #include "sensors.h"
+#include "tdt_fields.h"
 #include "tdt_reduce.h"
 
 const char *const ds_tdt_fo_noise_sources[] = {
@@ -52,7 +53,6 @@ void ds_tdt_fo_default_noise(ds_noise_set *ns) {
 ** come from it (facility.h). Defaults marked "assumed" have no published
 ** value behind them (docs/tdt.md). */
 static const char *const fo_modes[] = { "motion", "torque", NULL };
-static const char *const fo_gases[] = { "air", "r134a", NULL };
 
 #define FO(member) .offset = offsetof(ds_tdt_fo, member)
 #define POSITIVE (DS_FIELD_GT_MIN | DS_FIELD_VARY)
@@ -75,37 +75,15 @@ static const ds_field fo_decl[] = {
     .doc = "recorded cycles (a fraction is allowed: the methods trim)" },
   { .name = "sample_rate", FO(sample_rate), .unit = "Hz", .default_value = 1000, .flags = POSITIVE,
     .doc = "output sample rate (more than 8 × the frequency)" },
-  /* Internal rate twice the sample rate: room for the anti-alias filter's
-  ** roll-off above its fs/4 cut-off, at half the cost of 4×. */
-  { .name = "oversample", .type = DS_FIELD_INTEGER, FO(oversample), .default_value = 2, .min = 1, .max = 64,
-    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY, .doc = "internal simulation rate = oversample × sample_rate" },
-  { .name = "filter_order", .type = DS_FIELD_INTEGER, FO(filter_order), .default_value = 4, .max = 8,
-    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
-    .doc = "anti-alias Butterworth order on every channel: 0 (off), 2, 4, 6 or 8" },
+  DS_TDT_SAMPLING_FIELDS(ds_tdt_fo),
   { .name = "filter_cutoff", FO(filter_cutoff), .unit = "Hz", .default_value = NAN, .flags = AUTO_POSITIVE,
     .doc = "anti-alias cut-off, between the frequency and half the internal rate (auto: sample_rate / 4)" },
-  { .name = "gas", .type = DS_FIELD_OPTION, FO(gas), .default_value = DS_GAS_AIR, .options = fo_gases,
-    .doc = "test gas (ideal gas): \"air\" or \"r134a\"" },
-  { .name = "pressure", FO(pressure), .unit = "Pa", .default_value = 101325, .flags = POSITIVE, .doc = "static pressure of the gas" },
-  { .name = "temperature", FO(temperature), .unit = "K", .default_value = 293.15, .flags = POSITIVE,
-    .doc = "static temperature of the gas" },
-  { .name = "dewpoint", FO(dewpoint), .unit = "K", .default_value = NAN, .flags = AUTO_POSITIVE,
-    .doc = "dew point of moist air, at most the temperature (auto: dry air; not with r134a)" },
-  { .name = "density", FO(density), .unit = "kg/m^3", .default_value = NAN, .flags = AUTO_POSITIVE,
-    .doc = "overrides the gas density (auto: from pressure and temperature)" },
-  { .name = "speed_of_sound", FO(speed_of_sound), .unit = "mps", .default_value = NAN, .flags = AUTO_POSITIVE,
-    .doc = "overrides the speed of sound (auto: from the gas and temperature)" },
-  { .name = "pivot", FO(pivot), .unit = "meter", .default_value = NAN, .flags = DS_FIELD_AUTO | DS_FIELD_VARY,
-    .doc = "pitch pivot station from the nose, negative aft (auto: the CG)" },
+  DS_TDT_GAS_FIELDS(ds_tdt_fo),
   { .name = "balance.station", FO(balance_station), .unit = "meter", .default_value = NAN,
     .flags = DS_FIELD_AUTO | DS_FIELD_VARY, .doc = "balance moment centre (auto: the pivot)" },
   FULL_SCALE("FX", 0, "N"), FULL_SCALE("FY", 1, "N"), FULL_SCALE("FZ", 2, "N"),
   FULL_SCALE("MX", 3, "N m"), FULL_SCALE("MY", 4, "N m"), FULL_SCALE("MZ", 5, "N m"),
-  { .name = "q_full_scale", FO(q_full_scale), .unit = "Pa", .default_value = NAN, .flags = AUTO_POSITIVE,
-    .doc = "dynamic-pressure transducer range (auto: 2 q̄)" },
-  /* assumed: of the order of the model size, tunnel-grid scale */
-  { .name = "turbulence_length", FO(turbulence_length), .unit = "meter", .default_value = 0.5, .flags = POSITIVE,
-    .doc = "gust length scale when `turbulence` is in the noise set (assumed)" },
+  DS_TDT_TRANSDUCER_FIELDS(ds_tdt_fo),
   { .name = "harmonics", .type = DS_FIELD_INTEGER, FO(harmonics), .default_value = 3, .min = 1, .max = 7,
     .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY, .doc = "harmonics of the reduction's encoder fit (rates)" },
   { .name = "settle_cycles", FO(settle_cycles), .default_value = 2, .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY,
@@ -136,32 +114,19 @@ static ds_status fo_check(const ds_facility *fac, ds_error *err) {
   const ds_tdt_fo *f = (const ds_tdt_fo *)fac;
   if (!(f->sample_rate > 8 * f->frequency))
     return ds_fail(err, DS_EINVAL, "field 'sample_rate' (%g Hz) must exceed 8 × the frequency (%g Hz)", f->sample_rate, f->frequency);
-  if ((int)f->filter_order % 2 != 0)
-    return ds_fail(err, DS_EINVAL, "field 'filter_order' must be 0 (off), 2, 4, 6 or 8 (got %g)", f->filter_order);
+  ds_status st = ds_tdt_check_filter_order(f->filter_order, err);
+  if (st != DS_OK) return st;
   if (!isnan(f->filter_cutoff) && !(f->filter_cutoff > f->frequency && f->filter_cutoff < 0.5 * f->sample_rate * f->oversample))
     return ds_fail(err, DS_EINVAL, "field 'filter_cutoff' must lie between the frequency and half the internal rate (got %g Hz)", f->filter_cutoff);
-  ds_air gas;   /* the gas state as a whole: a dew point above the temperature, or with R-134a */
-  ds_status st = ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, f->dewpoint, err);
-  if (st != DS_OK) ds_error_prefix(err, "fields 'gas', 'temperature', 'pressure', 'dewpoint': ");
-  return st;
+  return ds_tdt_check_gas(f->gas, f->temperature, f->pressure, f->dewpoint, err);
 }
 
 ds_status ds_tdt_fo_check(const ds_tdt_fo *f, ds_error *err) { return ds_facility_check(&f->base, err); }
 
-/* The TDT's envelope, for warnings: Mach 0.03 (≈ 10 m/s, where a
-** balance-sized model's loads vanish in the noise) to 1.2 (the tunnel's top
-** speed); Reynolds number on a model diameter 1e4 to 3e7 (R-134a at full
-** pressure on a 0.3 m model is ~1e7). */
-static const ds_tunnel_range tdt_range = { 0.03, 1.2, 1e4, 3e7, 1e-3, 1 };
-
 static void fo_plausibility(const ds_facility *fac, const ds_body *b, ds_note_fn note, void *ctx) {
   const ds_tdt_fo *f = (const ds_tdt_fo *)fac;
-  ds_air gas;
-  ds_error err;
-  if (ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, f->dewpoint, &err) != DS_OK) return;   /* the run says why */
-  double rho = isnan(f->density) ? gas.density_kg_m3 : f->density;
-  double a = isnan(f->speed_of_sound) ? gas.speed_of_sound_m_s : f->speed_of_sound;
-  ds_note_tunnel("TDT", &tdt_range, b, f->velocity, rho, a, gas.viscosity_Pa_s, f->frequency, note, ctx);
+  ds_tdt_plausibility(b, f->gas, f->temperature, f->pressure, f->dewpoint, f->density, f->speed_of_sound, f->velocity,
+                      f->frequency, note, ctx);
 }
 
 /* ---------------------------------------------------------------- run */

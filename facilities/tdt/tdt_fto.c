@@ -15,6 +15,7 @@
 #include "record_keys.h"
 #include "rng.h"
 #include "sensors.h"
+#include "tdt_fields.h"
 
 const char *const ds_tdt_fto_noise_sources[] = { "encoder", "q", "turbulence", NULL };
 
@@ -36,7 +37,6 @@ void ds_tdt_fto_default_noise(ds_noise_set *ns) {
 
 /* The one declaration of tdt_fto's fields (facility.h). The mechanism
 ** defaults are assumed (no published values): a ball-bearing pivot. */
-static const char *const fto_gases[] = { "air", "r134a", NULL };
 
 #define FTO(member) .offset = offsetof(ds_tdt_fto, member)
 #define POSITIVE (DS_FIELD_GT_MIN | DS_FIELD_VARY)
@@ -48,26 +48,10 @@ static const ds_field fto_decl[] = {
     .flags = DS_FIELD_VARY, .doc = "angle the model is released from (between the stops)" },
   { .name = "duration", FTO(duration), .unit = "sec", .default_value = 6, .flags = POSITIVE, .doc = "recorded time after release" },
   { .name = "sample_rate", FTO(sample_rate), .unit = "Hz", .default_value = 1000, .flags = POSITIVE, .doc = "output sample rate" },
-  /* Internal rate twice the sample rate: room for the anti-alias filter's
-  ** roll-off above its fs/4 cut-off, at half the cost of 4×. */
-  { .name = "oversample", .type = DS_FIELD_INTEGER, FTO(oversample), .default_value = 2, .min = 1, .max = 64,
-    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY, .doc = "internal simulation rate = oversample × sample_rate" },
-  { .name = "filter_order", .type = DS_FIELD_INTEGER, FTO(filter_order), .default_value = 4, .max = 8,
-    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
-    .doc = "anti-alias Butterworth order on every channel: 0 (off), 2, 4, 6 or 8" },
+  DS_TDT_SAMPLING_FIELDS(ds_tdt_fto),
   { .name = "filter_cutoff", FTO(filter_cutoff), .unit = "Hz", .default_value = NAN, .flags = AUTO_POSITIVE,
     .doc = "anti-alias cut-off, below half the internal rate (auto: sample_rate / 4)" },
-  { .name = "gas", .type = DS_FIELD_OPTION, FTO(gas), .default_value = DS_GAS_AIR, .options = fto_gases,
-    .doc = "test gas (ideal gas): \"air\" or \"r134a\"" },
-  { .name = "pressure", FTO(pressure), .unit = "Pa", .default_value = 101325, .flags = POSITIVE, .doc = "static pressure of the gas" },
-  { .name = "temperature", FTO(temperature), .unit = "K", .default_value = 293.15, .flags = POSITIVE,
-    .doc = "static temperature of the gas" },
-  { .name = "density", FTO(density), .unit = "kg/m^3", .default_value = NAN, .flags = AUTO_POSITIVE,
-    .doc = "overrides the gas density (auto: from pressure and temperature)" },
-  { .name = "speed_of_sound", FTO(speed_of_sound), .unit = "mps", .default_value = NAN, .flags = AUTO_POSITIVE,
-    .doc = "overrides the speed of sound (auto: from the gas and temperature)" },
-  { .name = "pivot", FTO(pivot), .unit = "meter", .default_value = NAN, .flags = DS_FIELD_AUTO | DS_FIELD_VARY,
-    .doc = "pitch pivot station from the nose, negative aft (auto: the CG)" },
+  DS_TDT_GAS_FIELDS(ds_tdt_fto),
   { .name = "friction.viscous", FTO(viscous), .unit = "N m s/rad", .default_value = 5e-5, .flags = NONNEGATIVE,
     .doc = "bearing viscous friction c_v (assumed)" },
   { .name = "friction.coulomb", FTO(coulomb), .unit = "N m", .default_value = 1e-4, .flags = NONNEGATIVE,
@@ -86,10 +70,7 @@ static const ds_field fto_decl[] = {
     .doc = "contact stiffness k_c of a stop (assumed)" },
   { .name = "stops.damping", FTO(stop_damping), .unit = "N m s/rad", .default_value = 0.05, .flags = NONNEGATIVE,
     .doc = "contact damping c_c of a stop (assumed)" },
-  { .name = "q_full_scale", FTO(q_full_scale), .unit = "Pa", .default_value = NAN, .flags = AUTO_POSITIVE,
-    .doc = "dynamic-pressure transducer range (auto: 2 q̄)" },
-  { .name = "turbulence_length", FTO(turbulence_length), .unit = "meter", .default_value = 0.5, .flags = POSITIVE,
-    .doc = "gust length scale when `turbulence` is in the noise set (assumed)" },
+  DS_TDT_TRANSDUCER_FIELDS(ds_tdt_fto),
 };
 #undef AUTO_POSITIVE
 #undef NONNEGATIVE
@@ -101,8 +82,8 @@ ds_tdt_fto *ds_tdt_fto_new(void) { return (ds_tdt_fto *)ds_facility_new(&ds_tdt_
 /* What the declaration cannot say: checks across fields. */
 static ds_status fto_check(const ds_facility *fac, ds_error *err) {
   const ds_tdt_fto *f = (const ds_tdt_fto *)fac;
-  if ((int)f->filter_order % 2 != 0)
-    return ds_fail(err, DS_EINVAL, "field 'filter_order' must be 0 (off), 2, 4, 6 or 8 (got %g)", f->filter_order);
+  ds_status st = ds_tdt_check_filter_order(f->filter_order, err);
+  if (st != DS_OK) return st;
   if (!isnan(f->filter_cutoff) && !(f->filter_cutoff < 0.5 * f->sample_rate * f->oversample))
     return ds_fail(err, DS_EINVAL, "field 'filter_cutoff' must lie below half the internal rate (got %g Hz)", f->filter_cutoff);
   if (!(f->stop_low < f->stop_high)) return ds_fail(err, DS_EINVAL, "field 'stops': low (%g deg) must be below high (%g deg)",
@@ -110,25 +91,15 @@ static ds_status fto_check(const ds_facility *fac, ds_error *err) {
   if (!(f->release_alpha > f->stop_low && f->release_alpha < f->stop_high))
     return ds_fail(err, DS_EINVAL, "field 'release_alpha' (%g deg) must lie between the stops (%g deg, %g deg)",
                    f->release_alpha * 180 / M_PI, f->stop_low * 180 / M_PI, f->stop_high * 180 / M_PI);
-  return DS_OK;
+  return ds_tdt_check_gas(f->gas, f->temperature, f->pressure, f->dewpoint, err);
 }
 
 ds_status ds_tdt_fto_check(const ds_tdt_fto *f, ds_error *err) { return ds_facility_check(&f->base, err); }
 
-/* The TDT's envelope, for warnings: Mach 0.03 (≈ 10 m/s, where a
-** balance-sized model's loads vanish in the noise) to 1.2 (the tunnel's top
-** speed); Reynolds number on a model diameter 1e4 to 3e7 (R-134a at full
-** pressure on a 0.3 m model is ~1e7). */
-static const ds_tunnel_range tdt_range = { 0.03, 1.2, 1e4, 3e7, 1e-3, 1 };
-
 static void fto_plausibility(const ds_facility *fac, const ds_body *b, ds_note_fn note, void *ctx) {
   const ds_tdt_fto *f = (const ds_tdt_fto *)fac;
-  ds_air gas;
-  ds_error err;
-  if (ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, NAN, &err) != DS_OK) return;   /* the run says why */
-  double rho = isnan(f->density) ? gas.density_kg_m3 : f->density;
-  double a = isnan(f->speed_of_sound) ? gas.speed_of_sound_m_s : f->speed_of_sound;
-  ds_note_tunnel("TDT", &tdt_range, b, f->velocity, rho, a, gas.viscosity_Pa_s, 0, note, ctx);
+  ds_tdt_plausibility(b, f->gas, f->temperature, f->pressure, f->dewpoint, f->density, f->speed_of_sound, f->velocity,
+                      0, note, ctx);
 }
 
 typedef struct fto_ctx {
@@ -226,7 +197,7 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   memset(&c, 0, sizeof c);
   c.f = f, c.b = req->body, c.aero = req->aero;
   ds_air gas;
-  if ((st = ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, NAN, err)) != DS_OK) {
+  if ((st = ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, f->dewpoint, err)) != DS_OK) {
     ds_error_prefix(err, "tdt_fto gas: ");
     return st;
   }

@@ -36,7 +36,7 @@ typedef struct ds_tdt_fto {
   int gas;                     /* ds_gas: air or R-134a (air.h) */
   double velocity, release_alpha, duration, sample_rate, oversample;
   double filter_order, filter_cutoff;
-  double pressure, temperature, density, speed_of_sound;
+  double pressure, temperature, dewpoint, density, speed_of_sound;   /* Pa, K, K (NaN: dry), kg/m^3, m/s */
   double pivot;
   double viscous, coulomb, coulomb_rate;      /* N m s/rad, N m, rad/s */
   double spring, spring_alpha;                /* N m/rad, rad */
