@@ -8,6 +8,8 @@
 */
 #include "doe_file.h"
 
+#include "atomic_file.h"
+
 #include <cjson/cJSON.h>
 #include <ctype.h>
 #include <errno.h>
@@ -73,26 +75,6 @@ static cJSON *sidecar_json(const doe_design *d) {
   cJSON *r = cJSON_AddArrayToObject(root, "responses");
   for (size_t i = 0; i < d->nresp; i++) cJSON_AddItemToArray(r, cJSON_CreateString(d->resp_name[i]));
   return root;
-}
-
-static ds_status write_atomically(const char *path, const char *text, size_t len, ds_error *err) {
-  char tmp[4096];
-  if ((size_t)snprintf(tmp, sizeof tmp, "%s.tmp", path) >= sizeof tmp)
-    return ds_fail(err, DS_EIO, "path too long: %s", path);
-  FILE *fp = fopen(tmp, "wb");
-  if (!fp) return ds_fail(err, DS_EIO, "cannot write %s: %s", tmp, strerror(errno));
-  int bad = fwrite(text, 1, len, fp) != len;
-  bad |= fclose(fp) != 0;
-  if (bad) {
-    remove(tmp);
-    return ds_fail(err, DS_EIO, "error writing %s: %s", tmp, strerror(errno));
-  }
-  if (rename(tmp, path) != 0) {
-    int e = errno;
-    remove(tmp);
-    return ds_fail(err, DS_EIO, "cannot rename %s to %s: %s", tmp, path, strerror(e));
-  }
-  return DS_OK;
 }
 
 /* A growing text buffer. */
@@ -215,8 +197,8 @@ ds_status doe_file_save_as(const doe_design *d, const char *path, doe_file_layou
   ds_status st = doe_file_format_as(d, layout, &csv, &json, err);
   if (st) return st;
   /* sidecar first: a CSV never exists without the sidecar that describes it */
-  st = write_atomically(side, json, strlen(json), err);
-  if (st == DS_OK) st = write_atomically(path, csv, strlen(csv), err);
+  st = ds_write_file_atomic(side, json, strlen(json), err);
+  if (st == DS_OK) st = ds_write_file_atomic(path, csv, strlen(csv), err);
   free(csv), free(json);
   return st;
 }

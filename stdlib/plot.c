@@ -6,6 +6,8 @@
 */
 #include "plot.h"
 
+#include "atomic_file.h"
+
 #include <errno.h>
 #include <float.h>
 #include <math.h>
@@ -108,28 +110,7 @@ void plot_buf_coord(plot_buf *b, double v) {
 }
 
 ds_status plot_write_file(const char *path, const char *data, size_t n, ds_error *err) {
-  size_t len = strlen(path);
-  char *tmp = malloc(len + 32);
-  if (!tmp) return ds_fail(err, DS_ENOMEM, "out of memory writing %s", path);
-  snprintf(tmp, len + 32, "%s.tmp.%ld", path, (long)getpid());
-  FILE *fp = fopen(tmp, "wb");
-  if (!fp) {
-    ds_status st = ds_fail(err, DS_EIO, "cannot write %s: %s", path, strerror(errno));
-    free(tmp);
-    return st;
-  }
-  size_t w = fwrite(data, 1, n, fp);
-  int bad = w != n || fflush(fp) != 0;
-  int saved = errno;
-  if (fclose(fp) != 0) bad = 1;
-  if (bad || rename(tmp, path) != 0) {
-    if (!bad) saved = errno;
-    remove(tmp);
-    free(tmp);
-    return ds_fail(err, DS_EIO, "cannot write %s: %s", path, strerror(saved));
-  }
-  free(tmp);
-  return DS_OK;
+  return ds_write_file_atomic(path, data, n, err);
 }
 
 /* ================================================================= ticks */

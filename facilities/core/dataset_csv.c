@@ -14,6 +14,8 @@
 */
 #include "dataset_csv.h"
 
+#include "atomic_file.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -820,26 +822,10 @@ ds_status ds_csv_save(const ds_dataset *ds, const char *path, const ds_csv_optio
                        ds->channels[k].name, i + 1, ds->channels[k].values[i]);
   if (ds->nsamples == 0) return ds_fail(err, DS_EINVAL, "the data set has no samples to save");
   if (ds->nchannels == 0) return ds_fail(err, DS_EINVAL, "the data set has no channels to save");
-  size_t plen = strlen(path);
-  char *tmp = malloc(plen + 16);
-  if (!tmp) return ds_fail(err, DS_ENOMEM, "out of memory");
-  snprintf(tmp, plen + 16, "%s.tmp-XXXXXX", path);
-  int fd = mkstemp(tmp);
-  if (fd < 0) {
-    ds_status st = ds_fail(err, DS_EIO, "cannot create a temporary file beside '%s': %s", path, strerror(errno));
-    free(tmp);
-    return st;
-  }
-  fchmod(fd, 0644); /* mkstemp makes 0600; a data file is for others to read */
-  FILE *f = fdopen(fd, "w");
-  if (!f) {
-    close(fd);
-    unlink(tmp);
-    free(tmp);
-    return ds_fail(err, DS_EIO, "cannot write '%s': %s", path, strerror(errno));
-  }
-  /* a big buffer: the rows are many small writes */
-  setvbuf(f, NULL, _IOFBF, 1 << 16);
+  ds_atomic_file af;
+  ds_status ast = ds_atomic_open(&af, path, err);
+  if (ast != DS_OK) return ast;
+  FILE *f = af.fp;
   fprintf(f, "# dynstab data set\n");
   for (size_t i = 0; i < ds->nmeta; i++) {
     const ds_meta *m = &ds->meta[i];
@@ -870,22 +856,5 @@ ds_status ds_csv_save(const ds_dataset *ds, const char *path, const ds_csv_optio
     }
     fputc('\n', f);
   }
-  int bad = ferror(f);
-  if (fflush(f) != 0) bad = 1;
-  if (fsync(fileno(f)) != 0 && errno != EINVAL) bad = 1;
-  if (fclose(f) != 0) bad = 1;
-  if (bad) {
-    int e = errno;
-    unlink(tmp);
-    free(tmp);
-    return ds_fail(err, DS_EIO, "error writing '%s': %s (nothing was written)", path, strerror(e));
-  }
-  if (rename(tmp, path) != 0) {
-    int e = errno;
-    unlink(tmp);
-    free(tmp);
-    return ds_fail(err, DS_EIO, "cannot rename the temporary file to '%s': %s", path, strerror(e));
-  }
-  free(tmp);
-  return DS_OK;
+  return ds_atomic_commit(&af, err);
 }
