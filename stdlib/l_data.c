@@ -14,6 +14,7 @@
 
 #include "argcheck.h"
 #include "dataset_csv.h"
+#include "vst_table1.h"
 
 typedef struct l_dataset {
   ds_dataset *ds;
@@ -264,7 +265,7 @@ typedef struct file_format {
 static const file_format file_formats[] = {
   { "csv", 0, NULL, NULL },
   { "tsv", '\t', NULL, NULL },
-  { "vst", 0, NULL, NULL },
+  { "vst", 0, ds_vst_table1_after_load, ds_vst_table1_before_save },   /* facilities/vst/vst_table1.h */
   { NULL, 0, NULL, NULL },
 };
 
@@ -307,7 +308,7 @@ static const file_format *get_csv_options(lua_State *L, int idx, const char *fna
   return fmt;
 }
 
-/* ds:save(path [, { format = "csv" | "tsv", delimiter = "," | ";" | "tab" }]) */
+/* ds:save(path [, { format = "csv" | "tsv" | "vst", delimiter = "," | ";" | "tab" }]) */
 static int dataset_save(lua_State *L) {
   const char *fname = "ds:save";
   ds_dataset *ds = dsl_check_dataset(L, 1, fname);
