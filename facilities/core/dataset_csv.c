@@ -378,13 +378,18 @@ static ds_status find_time(cursor *c, const ds_csv_options *opt, const header *h
                         opt->time_name, names);
     }
   } else {
-    for (size_t k = 0; k < h->n; k++) {
-      if (!is_time_name(h->name[k])) continue;
-      if (*tcol != (size_t)-1)
-        return parse_fail(c, h->col[k], "two time columns, '%s' (column %zu) and '%s': name the time column "
-                          "with time = \"...\"", h->name[*tcol], *tcol + 1, h->name[k]);
-      *tcol = k;
-    }
+    /* "t" (dynstab's own name) wins, so a data set with a "time" channel
+    ** reads back; without one, the column called "time" in any case */
+    for (size_t k = 0; k < h->n && *tcol == (size_t)-1; k++)
+      if (strcmp(h->name[k], "t") == 0) *tcol = k;
+    if (*tcol == (size_t)-1)
+      for (size_t k = 0; k < h->n; k++) {
+        if (!is_time_name(h->name[k])) continue;
+        if (*tcol != (size_t)-1)
+          return parse_fail(c, h->col[k], "two time columns, '%s' (column %zu) and '%s': name the time column "
+                            "with time = \"...\"", h->name[*tcol], *tcol + 1, h->name[k]);
+        *tcol = k;
+      }
   }
   if (*tcol == (size_t)-1 && opt->require_time) {
     list_names(h, names, sizeof names);

@@ -21,12 +21,13 @@
 ** per channel. Blank lines are ignored.
 **
 ** The time column is the one named by the options, or else the one called
-** t, time or Time ("time" in any case, any unit); it becomes channel "t" and must
-** increase strictly. Units are converted to SI through units_si.h unless the
-** options say otherwise; a unit that cannot be converted is refused naming
-** channel and unit. An empty cell or NaN is an error naming line and column,
-** unless the options drop such rows or interpolate such samples (the counts
-** go into metadata load.dropped_rows / load.interpolated_samples).
+** "t", or else the one called "time" in any case (any unit: "Time (s)"); it
+** becomes channel "t" and must increase strictly. Units are converted to
+** SI through units_si.h unless the options say otherwise; a unit that
+** cannot be converted is refused naming channel and unit. An empty cell or
+** NaN is an error naming line and column, unless the options drop such rows
+** or interpolate such samples (the counts go into metadata
+** load.dropped_rows / load.interpolated_samples).
 **
 ** Saving writes every value with %.17g, so a save/load round trip is
 ** bit-exact; the file is written to a temporary name in the same folder and

@@ -1,4 +1,4 @@
 -- input: two_time_columns.csv
 -- class: data.load
--- expect: two_time_columns.csv:1:3: two time columns, 't' (column 1) and 'Time'
+-- expect: two_time_columns.csv:1:6: two time columns, 'Time' (column 1) and 'TIME'
 data.load("two_time_columns.csv")
