@@ -7,7 +7,9 @@
 **    1e-6 deg, 1e-6 m; V, Q and RPM are the tunnel flow's exactly;
 **  - the fan tone: with a constant fan the spectrum of Q is one line at
 **    blades × rpm / 60 of the set amplitude (a least-squares sinusoid at
-**    that frequency leaves nothing; a frequency scan peaks there);
+**    that frequency leaves nothing; a frequency scan peaks there); with
+**    the operator moving the fan, the tone's phase is the integral of the
+**    recorded rpm;
 **  - the airspeed operator: released at the trim speed with a pitch, the
 **    model stays near its release height with the loop closed and sinks out
 **    of the test section with it open — the run ends at the floor event with
@@ -152,6 +154,39 @@ static void test_fan_tone(const ds_body *b, const ds_aero *a) {
     if (sc * sc + ss * ss > best) best = sc * sc + ss * ss, fbest = fr;
   }
   CHECK(fabs(fbest - f0) <= 0.002);
+  ds_dataset_free(ds);
+  /* A moving fan (the operator's loop closed, release noise on so he has
+  ** work): Q / (½ρV²) − 1 is a sin(φ0 + ∫ 2π blades rpm/60 dt) with the
+  ** RECORDED rpm, integrated here by the trapezoidal rule; a least-squares
+  ** fit of cos and sin of that phase leaves nothing and gives a. */
+  ds_noise_set ns;
+  ds_vst_default_noise(&ns);
+  ds_noise_put(&f->base.noise, ds_noise_find(&ns, "release"), NULL);
+  f->operator_closed = 1;
+  ds = run(f, b, a, 4, 3);
+  if (!ds) return;
+  const double *t2 = ch(ds, "t"), *Q2 = ch(ds, "Q"), *rpm2 = ch(ds, "RPM"), *vt = ch(ds, "V_tunnel");
+  double rho;
+  CHECK(ds_dataset_get_number(ds, "density", &rho));
+  double phi = 0, scc = 0, sss = 0, scs = 0, syc = 0, sys = 0, rmin = INFINITY, rmax = -INFINITY;
+  for (size_t k = 0; k < ds->nsamples; k++) {
+    if (k) phi += M_PI * 4 * (rpm2[k - 1] + rpm2[k]) / 60 * (t2[k] - t2[k - 1]);
+    double y = Q2[k] * 47.880258980335840 / (0.5 * rho * vt[k] * vt[k]) - 1, cs = cos(phi), sn = sin(phi);
+    scc += cs * cs, sss += sn * sn, scs += cs * sn, syc += y * cs, sys += y * sn;
+    rmin = fmin(rmin, rpm2[k]), rmax = fmax(rmax, rpm2[k]);
+  }
+  double det2 = scc * sss - scs * scs, A = (syc * sss - sys * scs) / det2, B = (sys * scc - syc * scs) / det2;
+  double worst = 0;
+  phi = 0;
+  for (size_t k = 0; k < ds->nsamples; k++) {
+    if (k) phi += M_PI * 4 * (rpm2[k - 1] + rpm2[k]) / 60 * (t2[k] - t2[k - 1]);
+    double y = Q2[k] * 47.880258980335840 / (0.5 * rho * vt[k] * vt[k]) - 1;
+    worst = fmax(worst, fabs(y - A * cos(phi) - B * sin(phi)));
+  }
+  printf("moving fan: rpm %.2f..%.2f, tone amplitude %.6f, residual %.1e\n", rmin, rmax, hypot(A, B), worst);
+  CHECK(rmax - rmin > 0.5);
+  CHECK_NEAR(hypot(A, B), 0.01, 1e-9, 0);
+  CHECK(worst < 1e-10);
   ds_dataset_free(ds);
   ds_facility_destroy(&f->base);
 }
