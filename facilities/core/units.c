@@ -36,6 +36,9 @@ const dsl_unit dsl_units[] = {
   { "mps", 1.0, "speed" },
   { "fps", FT_M, "speed" },
   { "knot", 1852.0 / 3600.0, "speed" },
+  { "tesla", 1.0, "magnetic flux density" },
+  { "gauss", 1e-4, "magnetic flux density" },
+  { "ampere", 1.0, "electric current" },
   { NULL, 0, NULL },
 };
 

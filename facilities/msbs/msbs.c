@@ -1,0 +1,695 @@
+/*
+** msbs.c — the magnetic suspension facility (msbs.h): field declaration,
+** map sharing, and the run — 6DOF body with gravity, aerodynamics and the
+** core's magnetic loads, integrated by fixed-step RK4 between controller
+** ticks with the amplifier currents exact within each tick.
+*/
+#include "msbs.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "air.h"
+#include "ds_limits.h"
+#include "eps.h"
+#include "magnet.h"
+#include "quaternion.h"
+#include "rigid_body.h"
+#include "rng.h"
+#include "sensors.h"
+
+/* ------------------------------------------------------------ declaration */
+
+static const char *const step_axes[] = { "none", "x", "y", "z", NULL };
+
+#define F(member) .offset = offsetof(ds_msbs, member)
+#define POS (DS_FIELD_GT_MIN | DS_FIELD_VARY)
+static const ds_field msbs_decl[] = {
+  { .name = "velocity", F(velocity), .unit = "mps", .default_value = 20, .min = 0, .max = 175,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
+    .doc = "free-stream speed with the wind on (the tunnel reaches Mach 0.5)" },
+  { .name = "wind", F(wind), .type = DS_FIELD_BOOLEAN, .default_value = 1, .flags = DS_FIELD_VARY,
+    .doc = "wind on (true) or a wind-off release" },
+  { .name = "release_yaw", F(release_yaw), .unit = "deg", .default_value = 8 * M_PI / 180, .min = -M_PI / 6,
+    .max = M_PI / 6, .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
+    .doc = "yaw angle the model is released from (free to oscillate in yaw)" },
+  { .name = "duration", F(duration), .unit = "sec", .default_value = 5, .min = 0, .flags = POS,
+    .doc = "record length" },
+  { .name = "sample_rate", F(sample_rate), .unit = "Hz", .default_value = 1000, .min = 0, .flags = POS,
+    .doc = "controller tick and record rate (*assumed* 1 kHz, the Speedgoat loop)" },
+  { .name = "substeps", F(substeps), .type = DS_FIELD_INTEGER, .default_value = 2, .min = 1, .max = 64,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY, .doc = "RK4 steps per controller tick" },
+  { .name = "temperature", F(temperature), .unit = "K", .default_value = 293.15, .min = 150, .max = 400,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY, .doc = "ambient temperature (open circuit)" },
+  { .name = "pressure", F(pressure), .unit = "Pa", .default_value = 101325, .min = 0, .flags = POS,
+    .doc = "ambient pressure (open circuit)" },
+  { .name = "contraction_ratio", F(contraction_ratio), .default_value = 20, .min = 1,
+    .flags = DS_FIELD_GT_MIN | DS_FIELD_VARY, .doc = "area ratio of the contraction whose static-pressure difference gives q" },
+  { .name = "q_calibration", F(q_calibration), .default_value = NAN, .min = 0,
+    .flags = DS_FIELD_GT_MIN | DS_FIELD_AUTO | DS_FIELD_VARY,
+    .doc = "q = factor × Δp (auto: 1/(1 − 1/ratio²), the ideal contraction)" },
+  { .name = "q_full_scale", F(q_full_scale), .unit = "Pa", .default_value = NAN, .min = 0,
+    .flags = DS_FIELD_GT_MIN | DS_FIELD_AUTO | DS_FIELD_VARY,
+    .doc = "Δp transducer range (auto: 2 × q at the velocity)" },
+  { .name = "core.volume", F(core_volume), .default_value = 5.655e-6, .min = 0, .flags = POS,
+    .doc = "core volume, m³ (*assumed*: 12 mm × 50 mm cylinder)" },
+  { .name = "core.magnetization", F(core_magnetization), .default_value = 1.0e6, .min = 0, .flags = POS,
+    .doc = "core magnetisation along body x, A/m (*assumed*: NdFeB, Br ≈ 1.26 T)" },
+  { .name = "bx", F(bx), .unit = "tesla", .default_value = 0.004, .min = 0, .flags = POS,
+    .doc = "axial field held at the centre (*assumed*): the magnetic yaw/pitch spring k_m = V M Bx" },
+  { .name = "control.enabled", F(control), .type = DS_FIELD_BOOLEAN, .default_value = 1, .flags = DS_FIELD_VARY,
+    .doc = "position control on; off: the currents stay at their holding values (fields frozen)" },
+  { .name = "control.frequency", F(control_frequency), .unit = "Hz", .default_value = 10, .min = 0, .flags = POS,
+    .doc = "closed-loop natural frequency f_c of the position loops (*assumed*)" },
+  { .name = "control.damping", F(control_damping), .default_value = 0.8, .min = 0, .flags = POS,
+    .doc = "damping ratio ζ of the position loops (*assumed*)" },
+  { .name = "control.integral_time", F(control_integral_time), .unit = "sec", .default_value = 0.3, .min = 0,
+    .flags = POS, .doc = "integral time T_i (*assumed*)" },
+  { .name = "control.derivative_cutoff", F(control_derivative_cutoff), .unit = "Hz", .default_value = 100, .min = 0,
+    .flags = POS, .doc = "cut-off of the derivative's first-order filter (*assumed*)" },
+  { .name = "amplifier.limit", F(amplifier_limit), .unit = "ampere", .default_value = 120, .min = 0, .flags = POS,
+    .doc = "current limit of each amplifier (120 A continuous)" },
+  { .name = "amplifier.bandwidth", F(amplifier_bandwidth), .unit = "Hz", .default_value = 200, .min = 0, .flags = POS,
+    .doc = "first-order current bandwidth of the amplifier and coil (*assumed*)" },
+  { .name = "step.axis", F(step_axis), .type = DS_FIELD_OPTION, .options = step_axes, .default_value = 0,
+    .flags = DS_FIELD_VARY, .doc = "position set-point step: none, x, y or z" },
+  { .name = "step.size", F(step_size), .unit = "mm", .default_value = 0.5e-3, .min = -5e-3, .max = 5e-3,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY, .doc = "set-point step" },
+  { .name = "step.time", F(step_time), .unit = "sec", .default_value = 0.5, .min = 0,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY, .doc = "time of the set-point step" },
+  { .name = "forcing.amplitude", F(forcing_amplitude), .unit = "deg", .default_value = 0, .min = 0, .max = M_PI / 6,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
+    .doc = "forced yaw: the field direction swings ± this in the horizontal plane (By = Bx tan(A sin ωt)); 0: free" },
+  { .name = "forcing.frequency", F(forcing_frequency), .unit = "Hz", .default_value = 2, .min = 0, .flags = POS,
+    .doc = "forced-yaw frequency" },
+  { .name = "eps.resolution", F(eps_resolution), .unit = "mm", .default_value = 0, .min = 0,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY, .doc = "EPS quantisation step (0: none)" },
+  { .name = "field_map.half_width", F(map_half_width), .unit = "mm", .default_value = 0.015, .min = 0, .max = 0.06,
+    .flags = DS_FIELD_GT_MIN | DS_FIELD_LE_MAX, .doc = "the survey covers the cube ± this about the centre (*assumed*)" },
+  { .name = "field_map.stations", F(map_stations), .type = DS_FIELD_INTEGER, .default_value = 7, .min = 3, .max = 41,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX, .doc = "survey stations per axis (*assumed*)" },
+  { .name = "field_map.degree", F(map_degree), .type = DS_FIELD_INTEGER, .default_value = 8, .min = 2,
+    .max = DS_FIELD_MAP_MAX_DEGREE, .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX,
+    .doc = "degree of the harmonic potential fitted to the survey" },
+  { .name = "field_map.survey_current", F(map_survey_current), .unit = "ampere", .default_value = 50, .min = 0,
+    .flags = POS, .doc = "current each circuit carries during the survey (the gaussmeter error is per reading)" },
+#define COIL(n, def, u, d) { .name = "coils." #n, F(coils.n), .unit = u, .default_value = def, .min = 0, \
+                             .flags = DS_FIELD_GT_MIN, .doc = d " (*assumed*)" }
+  COIL(hcs_radius, 0.16, "mm", "Helmholtz coil radius"),
+  COIL(hcs_separation, 0.16, "mm", "Helmholtz coil spacing (= radius: Helmholtz)"),
+  COIL(hcs_turns, 300, "", "turns of each Helmholtz coil"),
+  COIL(hcs_grad_turns, 300, "", "turns of the HCS gradient (drag) winding per coil"),
+  COIL(scs_radius, 0.115, "mm", "saddle-coil cylinder radius"),
+  COIL(scs_length, 0.24, "mm", "saddle-coil length"),
+  COIL(scs_span, 120 * M_PI / 180, "deg", "angular span of each saddle"),
+  COIL(scs_turns, 150, "", "turns of each saddle"),
+  COIL(slcs_radius, 0.05, "mm", "side/lift loop radius"),
+  COIL(slcs_axial, 0.07, "mm", "side/lift loops' axial station (±)"),
+  COIL(slcs_offset, 0.13, "mm", "side/lift loops' distance from the axis"),
+  COIL(slcs_turns, 400, "", "turns of each side/lift loop"),
+#undef COIL
+};
+#undef POS
+#undef F
+
+const char *const ds_msbs_noise_sources[] = {
+  "eps", "q", "amplifier_input", "amplifier_output", "ripple", "field_map", "vibration", NULL,
+};
+
+static void put(ds_noise_set *ns, const char *name, ds_noise_kind kind, double sigma, double fraction,
+                double amplitude, double frequency_hz) {
+  ds_noise_source s;
+  memset(&s, 0, sizeof s);
+  snprintf(s.name, sizeof s.name, "%s", name);
+  s.kind = kind;
+  s.sigma = sigma;
+  s.fraction_of_full_scale = fraction;
+  s.amplitude = amplitude;
+  s.frequency_hz = frequency_hz;
+  s.scale = 1;
+  ds_noise_put(ns, &s, NULL);
+}
+
+void ds_msbs_default_noise(ds_noise_set *ns) {
+  memset(ns, 0, sizeof *ns);
+  put(ns, "eps", DS_NOISE_WHITE, 10e-6, 0, 0, 0);              /* 10 µm, methods.md (*assumed*) */
+  put(ns, "q", DS_NOISE_WHITE, 0, 0.001, 0, 0);                /* 0.1 % of the Δp range */
+  put(ns, "amplifier_input", DS_NOISE_WHITE, 0.02, 0, 0, 0);   /* A, the command as the coil receives it */
+  put(ns, "amplifier_output", DS_NOISE_WHITE, 0.01, 0, 0, 0);  /* A, the current as recorded */
+  put(ns, "ripple", DS_NOISE_TONE, 0, 0, 0.001, 360);          /* 6-pulse rectifier ripple on a 60 Hz supply */
+  put(ns, "field_map", DS_NOISE_WHITE, 1e-5, 0.002, 0, 0);     /* 0.1 G per reading, 0.2 % probe gain */
+  put(ns, "vibration", DS_NOISE_TONE, 0, 0, 2e-6, 29.5);       /* m: the motor drive at 1770 rpm */
+}
+
+/* --------------------------------------------------------------- the spec */
+
+static void map_spec_of(const ds_msbs *f, ds_field_map_spec *s) {
+  s->half_width_m = f->map_half_width;
+  s->stations = (int)f->map_stations;
+  s->degree = (int)f->map_degree;
+}
+
+void ds_msbs_map_spec(const ds_msbs *f, ds_field_map_spec *spec) { map_spec_of(f, spec); }
+
+static int map_fresh(const ds_msbs *f) {
+  if (!f->map) return 0;
+  ds_field_map_spec s;
+  map_spec_of(f, &s);
+  return memcmp(&f->map_coils, &f->coils, sizeof f->coils) == 0 && s.half_width_m == f->map_spec.half_width_m &&
+         s.stations == f->map_spec.stations && s.degree == f->map_spec.degree;
+}
+
+const ds_field_map *ds_msbs_map(const ds_msbs *f) { return map_fresh(f) ? f->map : NULL; }
+
+static ds_status build_map(const ds_msbs *f, ds_field_map **out, ds_error *err) {
+  ds_circuit c[DS_MSBS_NCIRCUITS];
+  ds_field_map_spec s;
+  ds_status st = ds_msbs_coils_check(&f->coils, err);
+  if (st != DS_OK) return st;
+  ds_msbs_circuits(&f->coils, c);
+  map_spec_of(f, &s);
+  return ds_field_map_build(c, DS_MSBS_NCIRCUITS, &s, out, err);
+}
+
+ds_status ds_msbs_prepare(ds_msbs *f, ds_error *err) {
+  if (map_fresh(f)) return DS_OK;
+  ds_field_map *m = NULL;
+  ds_status st = build_map(f, &m, err);
+  if (st != DS_OK) return st;
+  ds_field_map_release(f->map);
+  f->map = m;
+  f->map_coils = f->coils;
+  map_spec_of(f, &f->map_spec);
+  return DS_OK;
+}
+
+static ds_facility *msbs_clone(const ds_facility *fb) {
+  ds_msbs *c = (ds_msbs *)ds_facility_clone_plain(fb);
+  if (c) ds_field_map_retain(c->map);   /* the copy shares the maps */
+  return &c->base;
+}
+
+static void msbs_destroy(ds_facility *fb) {
+  if (!fb) return;
+  ds_field_map_release(((ds_msbs *)fb)->map);
+  free(fb);
+}
+
+ds_msbs *ds_msbs_new(void) { return (ds_msbs *)ds_facility_new(&ds_msbs_ops); }
+
+static ds_status msbs_check(const ds_facility *fb, ds_error *err) {
+  const ds_msbs *f = (const ds_msbs *)fb;
+  ds_status st;
+  if ((st = ds_msbs_coils_check(&f->coils, err)) != DS_OK) return st;
+  if (f->wind && !(f->velocity > 0))
+    return ds_fail(err, DS_EINVAL, "msbs: a wind-on run needs a positive velocity (or wind = false)");
+  if (f->duration * f->sample_rate < 2)
+    return ds_fail(err, DS_EINVAL, "msbs: the record must hold at least 2 ticks (duration × sample_rate = %g)",
+                   f->duration * f->sample_rate);
+  if (f->forcing_amplitude > 0 && !(f->forcing_frequency < f->sample_rate / 2))
+    return ds_fail(err, DS_EINVAL, "msbs: forcing.frequency %g Hz is not below the Nyquist frequency %g Hz",
+                   f->forcing_frequency, f->sample_rate / 2);
+  unsigned white = DS_NOISE_KIND(DS_NOISE_WHITE), tone = DS_NOISE_KIND(DS_NOISE_TONE);
+  const char *whites[] = { "eps", "q", "amplifier_input", "amplifier_output", "field_map" };
+  for (size_t i = 0; i < sizeof whites / sizeof whites[0]; i++)
+    if ((st = ds_noise_check_kind(&fb->noise, whites[i], white, "msbs", err)) != DS_OK) return st;
+  const char *tones[] = { "ripple", "vibration" };
+  for (size_t i = 0; i < 2; i++) {
+    if ((st = ds_noise_check_kind(&fb->noise, tones[i], tone, "msbs", err)) != DS_OK) return st;
+    const ds_noise_source *s = ds_noise_find(&fb->noise, tones[i]);
+    if (!s) continue;
+    /* the MSBS tunnel's fan speed is not simulated: a tone needs its own frequency */
+    if ((st = ds_noise_tone_check(s, 0, err)) != DS_OK) return ds_error_prefix(err, "msbs: ");
+    double fz = s->frequency_hz > 0 ? s->frequency_hz : s->blades * s->rpm / 60;
+    if (!(fz < f->sample_rate / 2))
+      return ds_fail(err, DS_EINVAL,
+                     "msbs: noise source '%s' at %g Hz is not below the Nyquist frequency %g Hz of the record",
+                     tones[i], fz, f->sample_rate / 2);
+  }
+  return DS_OK;
+}
+
+/* ---------------------------------------------------------------- the run */
+
+typedef struct msbs_sim {
+  ds_rigid_body rb;
+  ds_rb_gravity gravity;
+  ds_rb_aero aero;
+  const ds_field_map *map;
+  const double *plant;          /* the plant's coefficients (error-free fit) */
+  double *pot_target, *pot_decay, *pot;
+  double t0, tau;               /* start of the tick, amplifier time constant */
+  double moment;                /* V M, A m² */
+  double ripple_amp, ripple_w, ripple_phase;
+  double vib_amp, vib_w, vib_phase;
+  double wind_x;                /* tunnel frame air velocity along x */
+  int magnet_on;
+} msbs_sim;
+
+/* Frame displacement (the motor drive's vibration), tunnel z. */
+static double vibration_z(const msbs_sim *s, double t) {
+  return s->vib_amp != 0 ? s->vib_amp * sin(s->vib_phase + s->vib_w * t) : 0;
+}
+
+static void msbs_wind(void *ctx, double t, const double pos_m[3], double wind[3], double wind_rate[3]) {
+  const msbs_sim *s = ctx;
+  (void)t, (void)pos_m;
+  wind[0] = s->wind_x;
+  wind[1] = wind[2] = 0;
+  wind_rate[0] = wind_rate[1] = wind_rate[2] = 0;
+}
+
+/* The field the core sees at time t and position x (tunnel frame). */
+static ds_status field_at(msbs_sim *s, double t, const double pos[3], ds_bfield *v, ds_error *err) {
+  size_t n = ds_field_map_ncoeffs(s->map);
+  double e = exp(-(t - s->t0) / s->tau);
+  double rip = s->ripple_amp != 0 ? 1 + s->ripple_amp * sin(s->ripple_phase + s->ripple_w * t) : 1;
+  for (size_t i = 0; i < n; i++) s->pot[i] = rip * (s->pot_target[i] + e * s->pot_decay[i]);
+  double x[3] = { pos[0], pos[1], pos[2] - vibration_z(s, t) };
+  if (!ds_field_map_contains(s->map, x))
+    return ds_fail(err, DS_ERANGE,
+                   "msbs: the core left the surveyed volume (±%g mm) at t = %.4f s, at (%.3f, %.3f, %.3f) mm: "
+                   "the suspension lost the model",
+                   ds_field_map_get_spec(s->map)->half_width_m * 1e3, t, x[0] * 1e3, x[1] * 1e3, x[2] * 1e3);
+  ds_field_map_eval(s->map, s->pot, x, v);
+  return DS_OK;
+}
+
+static ds_status magnet_provider(void *ctx, const ds_rb_kin *k, ds_rb_loads *out, ds_error *err) {
+  msbs_sim *s = ctx;
+  if (!s->magnet_on) return DS_OK;
+  ds_bfield v;
+  ds_status st = field_at(s, k->t, k->pos_m, &v, err);
+  if (st != DS_OK) return st;
+  double m[3], F[3], T[3];
+  for (int i = 0; i < 3; i++) m[i] = s->moment * k->dcm[i][0];   /* body x in the tunnel frame */
+  ds_core_loads(&v, m, F, T);
+  for (int i = 0; i < 3; i++) {
+    out->force[i] = k->dcm[0][i] * F[0] + k->dcm[1][i] * F[1] + k->dcm[2][i] * F[2];
+    out->moment[i] = k->dcm[0][i] * T[0] + k->dcm[1][i] * T[1] + k->dcm[2][i] * T[2];
+  }
+  return DS_OK;
+}
+
+/* Classical RK4 over [t, t + h]; no allocation (k1..k4 on the stack). */
+static ds_status rk4_step(const ds_rigid_body *rb, double t, double h, double *y, ds_error *err) {
+  double k1[DS_RB_NSTATE], k2[DS_RB_NSTATE], k3[DS_RB_NSTATE], k4[DS_RB_NSTATE], w[DS_RB_NSTATE];
+  ds_status st;
+  if ((st = ds_rb_derivatives(rb, t, y, k1, NULL, err)) != DS_OK) return st;
+  for (int i = 0; i < DS_RB_NSTATE; i++) w[i] = y[i] + 0.5 * h * k1[i];
+  if ((st = ds_rb_derivatives(rb, t + 0.5 * h, w, k2, NULL, err)) != DS_OK) return st;
+  for (int i = 0; i < DS_RB_NSTATE; i++) w[i] = y[i] + 0.5 * h * k2[i];
+  if ((st = ds_rb_derivatives(rb, t + 0.5 * h, w, k3, NULL, err)) != DS_OK) return st;
+  for (int i = 0; i < DS_RB_NSTATE; i++) w[i] = y[i] + h * k3[i];
+  if ((st = ds_rb_derivatives(rb, t + h, w, k4, NULL, err)) != DS_OK) return st;
+  for (int i = 0; i < DS_RB_NSTATE; i++) y[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+  return DS_OK;
+}
+
+/* Channels: measured first, then the truth. */
+enum {
+  CH_T, CH_I0, CH_EPS = CH_I0 + DS_MSBS_NCIRCUITS, CH_DP = CH_EPS + 3, CH_QM,
+  CH_X, CH_PHI = CH_X + 3, CH_P = CH_PHI + 3, CH_U = CH_P + 3, CH_ALPHA = CH_U + 3, CH_BETA, CH_V, CH_QBAR,
+  CH_CX, CH_MAG = CH_CX + 6, CH_COUNT = CH_MAG + 6
+};
+static const char *const truth_names[] = { "x", "y", "z", "phi", "theta", "psi", "p", "q", "r", "u", "v", "w",
+                                           "alpha", "beta", "V", "qbar", "CX", "CY", "CZ", "Cl", "Cm", "Cn",
+                                           "mag_X", "mag_Y", "mag_Z", "mag_L", "mag_M", "mag_N" };
+static const char *const truth_units[] = { "m", "m", "m", "rad", "rad", "rad", "rad/s", "rad/s", "rad/s",
+                                           "m/s", "m/s", "m/s", "rad", "rad", "m/s", "Pa", "", "", "", "", "", "",
+                                           "N", "N", "N", "N m", "N m", "N m" };
+
+static const char *const quantity_names[DS_MSBS_NQ] = { "Bx", "By", "Bz", "Bxx", "Byx", "Bzx" };
+
+/* The quantities q (controller.h) of each circuit at the centre per ampere. */
+static void centre_quantities(const ds_field_map *m, const double *coeffs, double G[DS_MSBS_NQ][DS_MSBS_NCIRCUITS]) {
+  const double zero[3] = { 0, 0, 0 };
+  for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) {
+    ds_bfield v;
+    double q[DS_MSBS_NQ];
+    ds_field_map_eval(m, coeffs + (size_t)c * ds_field_map_ncoeffs(m), zero, &v);
+    ds_msbs_field_quantities(&v, q);
+    for (int j = 0; j < DS_MSBS_NQ; j++) G[j][c] = q[j];
+  }
+}
+
+/* Force on the core (tunnel frame) at the centre, attitude dcm, for the
+** currents the controller commands for the force demand Fd. */
+static void centre_force(const ds_msbs_controller *c, const ds_field_map *m, const double *plant, double moment,
+                         const double dcm[3][3], const double Fd[3], double by, double *pot, double F[3]) {
+  double I[DS_MSBS_NCIRCUITS], mv[3], T[3];
+  const double zero[3] = { 0, 0, 0 };
+  ds_bfield v;
+  ds_msbs_currents_for(c, Fd, by, I);
+  ds_field_map_combine(m, plant, I, pot);
+  ds_field_map_eval(m, pot, zero, &v);
+  for (int i = 0; i < 3; i++) mv[i] = moment * dcm[i][0];
+  ds_core_loads(&v, mv, F, T);
+}
+
+/* Solves the 3×3 A x = b by Cramer's rule; 0 when singular. */
+static int solve3(const double A[3][3], const double b[3], double x[3]) {
+  double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) - A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+               A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+  if (!(fabs(det) > 0)) return 0;
+  for (int k = 0; k < 3; k++) {
+    double M[3][3];
+    memcpy(M, A, sizeof M);
+    for (int i = 0; i < 3; i++) M[i][k] = b[i];
+    x[k] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+            M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+  }
+  return 1;
+}
+
+static double forcing_by(const ds_msbs *f, double t) {
+  if (f->forcing_amplitude == 0) return 0;
+  return f->bx * tan(f->forcing_amplitude * sin(2 * M_PI * f->forcing_frequency * t));
+}
+
+static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_dataset **out, ds_error *err) {
+  const ds_msbs *f = (const ds_msbs *)fb;
+  *out = NULL;
+  ds_status st = ds_facility_check(fb, err);
+  if (st != DS_OK) return st;
+  if (!req->body) return ds_fail(err, DS_EINVAL, "msbs: the run needs a body");
+  if ((st = ds_body_check(req->body, err)) != DS_OK) return st;
+  size_t nticks = (size_t)floor(f->duration * f->sample_rate + 1e-9), ns = nticks + 1;
+  if ((st = ds_check_sample_budget((double)ns, CH_COUNT, "msbs run", err)) != DS_OK) return st;
+
+  ds_field_map *own_map = NULL;
+  const ds_field_map *map = ds_msbs_map(f);
+  msbs_sim *s = calloc(1, sizeof *s);
+  double *measured = NULL, *work = NULL;
+  ds_dataset *ds = NULL;
+  if (!s) return ds_fail(err, DS_ENOMEM, "out of memory");
+  if (!map) {
+    if ((st = build_map(f, &own_map, err)) != DS_OK) goto done;
+    map = own_map;
+  }
+  const size_t nc = ds_field_map_ncoeffs(map);
+  measured = malloc(DS_MSBS_NCIRCUITS * nc * sizeof *measured);
+  work = malloc(3 * nc * sizeof *work);
+  if (!measured || !work) {
+    st = ds_fail(err, DS_ENOMEM, "out of memory");
+    goto done;
+  }
+  s->map = map;
+  s->plant = ds_field_map_true_coeffs(map);
+  s->pot_target = work, s->pot_decay = work + nc, s->pot = work + 2 * nc;
+  s->tau = 1 / (2 * M_PI * f->amplifier_bandwidth);
+  s->moment = f->core_volume * f->core_magnetization;
+  const double T = 1 / f->sample_rate, h = T / f->substeps;
+  const ds_noise_set *noise = &fb->noise;
+  const ds_body *body = req->body;
+
+  /* the gas and the flow */
+  ds_air air;
+  if ((st = ds_air_tunnel(&air, DS_GAS_AIR, f->temperature, f->pressure, NAN, err)) != DS_OK) goto done;
+  const double V = f->wind ? f->velocity : 0, q_true = 0.5 * air.density_kg_m3 * V * V;
+  s->wind_x = -V;   /* the model faces upstream (+x): the air moves along −x */
+
+  /* the rig's maps: this run's survey */
+  {
+    const ds_noise_source *fm = ds_noise_find(noise, "field_map");
+    double sigma = fm ? fm->scale * fm->sigma / f->map_survey_current : 0, gain[3] = { 0, 0, 0 };
+    ds_rng r;
+    ds_rng_init_named(&r, req->seed, req->run_index, "field_map");
+    if (fm)
+      for (int i = 0; i < 3; i++) gain[i] = fm->scale * fm->fraction_of_full_scale * ds_rng_normal(&r);
+    if ((st = ds_field_map_survey(map, sigma, gain, &r, measured, err)) != DS_OK) goto done;
+  }
+  double Gm[DS_MSBS_NQ][DS_MSBS_NCIRCUITS], Gt[DS_MSBS_NQ][DS_MSBS_NCIRCUITS];
+  centre_quantities(map, measured, Gm);
+  centre_quantities(map, s->plant, Gt);
+  ds_msbs_controller ctl;
+  memset(&ctl, 0, sizeof ctl);
+  if ((st = ds_msbs_allocation(Gm, ctl.alloc, err)) != DS_OK) goto done;
+
+  /* the body: gravity, aerodynamics, the core */
+  if ((st = ds_rb_init(&s->rb, body, err)) != DS_OK) goto done;
+  s->gravity.g_earth[2] = 9.80665;
+  s->aero.aero = req->aero;
+  s->aero.air = air;
+  if ((st = ds_rb_add_provider(&s->rb, "gravity", ds_rb_gravity_provider, &s->gravity, err)) != DS_OK) goto done;
+  int aero_index = -1, mag_index;
+  if (req->aero) {
+    aero_index = (int)s->rb.nproviders;
+    if ((st = ds_rb_add_provider(&s->rb, "aero", ds_rb_aero_provider, &s->aero, err)) != DS_OK) goto done;
+  }
+  mag_index = (int)s->rb.nproviders;
+  if ((st = ds_rb_add_provider(&s->rb, "magnet", magnet_provider, s, err)) != DS_OK) goto done;
+  if (V != 0) {
+    s->rb.wind = msbs_wind;
+    s->rb.wind_ctx = s;
+  }
+  double y[DS_RB_NSTATE], ydot[DS_RB_NSTATE];
+  const double zero3[3] = { 0, 0, 0 };
+  ds_rb_state_init(y, zero3, zero3, 0, 0, f->release_yaw, zero3);
+
+  /* noise streams and tones */
+  const double sig_eps = ds_noise_magnitude(noise, "eps", 0), sig_in = ds_noise_magnitude(noise, "amplifier_input", 0),
+               sig_out = ds_noise_magnitude(noise, "amplifier_output", 0);
+  double dp_fs = isnan(f->q_full_scale) ? 2 * 0.5 * air.density_kg_m3 * f->velocity * f->velocity : f->q_full_scale;
+  const double sig_q = ds_noise_magnitude(noise, "q", dp_fs);
+  const double q_factor = isnan(f->q_calibration) ? 1 / (1 - 1 / (f->contraction_ratio * f->contraction_ratio))
+                                                  : f->q_calibration;
+  const ds_noise_source *rip = ds_noise_find(noise, "ripple"), *vib = ds_noise_find(noise, "vibration");
+  if (rip) {
+    s->ripple_amp = rip->scale * rip->amplitude;
+    s->ripple_w = 2 * M_PI * (rip->frequency_hz > 0 ? rip->frequency_hz : rip->blades * rip->rpm / 60);
+    s->ripple_phase = ds_noise_tone_phase(req->seed, req->run_index, "ripple");
+  }
+  if (vib) {
+    s->vib_amp = vib->scale * vib->amplitude;
+    s->vib_w = 2 * M_PI * (vib->frequency_hz > 0 ? vib->frequency_hz : vib->blades * vib->rpm / 60);
+    s->vib_phase = ds_noise_tone_phase(req->seed, req->run_index, "vibration");
+  }
+  ds_rng r_eps, r_in, r_out, r_q;
+  ds_rng_init_named(&r_eps, req->seed, req->run_index, "eps");
+  ds_rng_init_named(&r_in, req->seed, req->run_index, "amplifier_input");
+  ds_rng_init_named(&r_out, req->seed, req->run_index, "amplifier_output");
+  ds_rng_init_named(&r_q, req->seed, req->run_index, "q");
+  const ds_eps eps = { sig_eps, f->eps_resolution };
+
+  /* The model was held at release: the controller's integral state is the
+  ** demand whose currents (through the rig's maps, at the rig's assumed
+  ** zero yaw) give the plant's force that balances gravity and the
+  ** aerodynamics at the release attitude. The force is affine in the
+  ** demand, so four evaluations give it exactly. */
+  ds_rb_eval ev;
+  s->magnet_on = 0;
+  if ((st = ds_rb_derivatives(&s->rb, 0, y, ydot, &ev, err)) != DS_OK) goto done;
+  double hold[3], dcm[3][3];
+  memcpy(dcm, ev.kin.dcm, sizeof dcm);
+  for (int i = 0; i < 3; i++) hold[i] = -(dcm[i][0] * ev.force[0] + dcm[i][1] * ev.force[1] + dcm[i][2] * ev.force[2]);
+  const ds_msbs_control_gains gains = { f->sample_rate, f->control_frequency, f->control_damping,
+                                        f->control_integral_time, f->control_derivative_cutoff };
+  double demand[3];
+  {
+    const double by0 = forcing_by(f, 0);
+    double F0[3], A[3][3], rhs[3];
+    ds_msbs_controller_init(&ctl, &gains, body->mass_kg, s->moment, f->bx, 9.80665, zero3);
+    centre_force(&ctl, map, s->plant, s->moment, dcm, zero3, by0, s->pot, F0);
+    for (int k = 0; k < 3; k++) {
+      double e[3] = { 0, 0, 0 }, Fk[3];
+      e[k] = 1;
+      centre_force(&ctl, map, s->plant, s->moment, dcm, e, by0, s->pot, Fk);
+      for (int i = 0; i < 3; i++) A[i][k] = Fk[i] - F0[i];
+    }
+    for (int i = 0; i < 3; i++) rhs[i] = hold[i] - F0[i];
+    if (!solve3((const double(*)[3])A, rhs, demand)) {
+      st = ds_fail(err, DS_EINVAL, "msbs: the coils cannot produce a force on the core at the release attitude");
+      goto done;
+    }
+  }
+  ds_msbs_controller_init(&ctl, &gains, body->mass_kg, s->moment, f->bx, 9.80665, demand);
+  double I[DS_MSBS_NCIRCUITS], target[DS_MSBS_NCIRCUITS];
+  ds_msbs_currents_for(&ctl, demand, forcing_by(f, 0), I);
+  for (int c = 0; c < DS_MSBS_NCIRCUITS; c++)
+    if (!(fabs(I[c]) <= f->amplifier_limit)) {
+      st = ds_fail(err, DS_ERANGE,
+                   "msbs: holding the model needs %.1f A in circuit '%s', beyond the amplifier limit of %g A "
+                   "(model %g kg, core moment %.3g A m², bx %g T): use a lighter model, a stronger core or less field",
+                   I[c], ds_msbs_circuit_names[c], f->amplifier_limit, body->mass_kg, s->moment, f->bx);
+      goto done;
+    }
+  s->magnet_on = 1;
+
+  ds = ds_dataset_new(ns);
+  if (!ds) {
+    st = ds_fail(err, DS_ENOMEM, "out of memory for the data set");
+    goto done;
+  }
+  double *ch[CH_COUNT];
+  {
+    char name[DS_NAME_MAX];
+    int k = 0;
+    ch[k++] = ds_dataset_add_unset(ds, "t", "s", err);
+    for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) {
+      snprintf(name, sizeof name, "I_%s", ds_msbs_circuit_names[c]);
+      ch[k++] = ds_dataset_add_unset(ds, name, "A", err);
+    }
+    ch[k++] = ds_dataset_add_unset(ds, "eps_x", "m", err);
+    ch[k++] = ds_dataset_add_unset(ds, "eps_y", "m", err);
+    ch[k++] = ds_dataset_add_unset(ds, "eps_z", "m", err);
+    ch[k++] = ds_dataset_add_unset(ds, "dp_contraction", "Pa", err);
+    ch[k++] = ds_dataset_add_unset(ds, "qbar_measured", "Pa", err);
+    for (size_t j = 0; j < sizeof truth_names / sizeof truth_names[0]; j++)
+      ch[k++] = ds_dataset_add_unset(ds, truth_names[j], truth_units[j], err);
+    assert(k == CH_COUNT);
+    for (int j = 0; j < CH_COUNT; j++)
+      if (!ch[j]) {
+        st = err ? err->status : DS_ENOMEM;
+        goto done;
+      }
+  }
+
+  const double S = body->area_m2, cbar = body->diameter_m, decay = exp(-T / s->tau);
+  double ref[3] = { 0, 0, 0 };
+  for (size_t k = 0;; k++) {
+    const double t = (double)k * T;
+    s->t0 = t;
+    /* this tick's currents as they decay towards last tick's target: the
+    ** sample sees I (the target is set below) */
+    for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) target[c] = I[c];
+    ds_field_map_combine(map, s->plant, target, s->pot_target);
+    memset(s->pot_decay, 0, nc * sizeof *s->pot_decay);
+    if ((st = ds_rb_derivatives(&s->rb, t, y, ydot, &ev, err)) != DS_OK) goto done;
+    /* record the truth at t */
+    const ds_rb_kin *kin = &ev.kin;
+    ch[CH_T][k] = t;
+    for (int i = 0; i < 3; i++) {
+      ch[CH_X + i][k] = y[DS_RB_POS + i];
+      ch[CH_U + i][k] = y[DS_RB_VEL + i];
+      ch[CH_P + i][k] = y[DS_RB_RATE + i];
+      ch[CH_MAG + i][k] = ev.each[mag_index].force[i];
+      ch[CH_MAG + 3 + i][k] = ev.each[mag_index].moment[i];
+    }
+    ds_quat_to_euler321(y + DS_RB_QUAT, &ch[CH_PHI][k], &ch[CH_PHI + 1][k], &ch[CH_PHI + 2][k]);
+    const double Va = kin->airspeed, qa = 0.5 * air.density_kg_m3 * Va * Va;
+    ch[CH_ALPHA][k] = kin->alpha;
+    ch[CH_BETA][k] = kin->beta;
+    ch[CH_V][k] = Va;
+    ch[CH_QBAR][k] = qa;
+    for (int i = 0; i < 6; i++) ch[CH_CX + i][k] = 0;
+    if (aero_index >= 0 && Va > 0)
+      for (int i = 0; i < 3; i++) {
+        ch[CH_CX + i][k] = ev.each[aero_index].force[i] / (qa * S);
+        ch[CH_CX + 3 + i][k] = ev.each[aero_index].moment[i] / (qa * S * cbar);
+      }
+    /* the measurements at t */
+    const double rip_t = s->ripple_amp != 0 ? 1 + s->ripple_amp * sin(s->ripple_phase + s->ripple_w * t) : 1;
+    for (int c = 0; c < DS_MSBS_NCIRCUITS; c++)
+      ch[CH_I0 + c][k] = I[c] * rip_t + (sig_out > 0 ? sig_out * ds_rng_normal(&r_out) : 0);
+    double reading[3], frame[3] = { 0, 0, vibration_z(s, t) };
+    ds_eps_measure(&eps, y + DS_RB_POS, frame, &r_eps, reading);
+    for (int i = 0; i < 3; i++) ch[CH_EPS + i][k] = reading[i];
+    double dp = q_true * (1 - 1 / (f->contraction_ratio * f->contraction_ratio));
+    if (sig_q > 0) dp += sig_q * ds_rng_normal(&r_q);
+    ch[CH_DP][k] = dp;
+    ch[CH_QM][k] = q_factor * dp;
+    if (k == nticks) break;
+
+    /* the controller's tick */
+    if (f->control) {
+      double Fd[3], cmd[DS_MSBS_NCIRCUITS];
+      if (f->step_axis > 0 && t >= f->step_time) ref[f->step_axis - 1] = f->step_size;
+      ds_msbs_controller_step(&ctl, reading, ref, forcing_by(f, t), Fd, cmd);
+      for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) {
+        double v = cmd[c] + (sig_in > 0 ? sig_in * ds_rng_normal(&r_in) : 0);
+        target[c] = fmax(-f->amplifier_limit, fmin(f->amplifier_limit, v));
+      }
+      double diff[DS_MSBS_NCIRCUITS];
+      for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) diff[c] = I[c] - target[c];
+      ds_field_map_combine(map, s->plant, target, s->pot_target);
+      ds_field_map_combine(map, s->plant, diff, s->pot_decay);
+    }
+    for (int j = 0; j < (int)f->substeps; j++)
+      if ((st = rk4_step(&s->rb, t + j * h, h, y, err)) != DS_OK) goto done;
+    for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) I[c] = target[c] + (I[c] - target[c]) * decay;
+  }
+
+  /* metadata: the test, the conditions, the body, the rig's maps, the truth */
+  ds_dataset_set_text(ds, "facility", "msbs");
+  ds_dataset_set_number(ds, "wind", f->wind);
+  ds_dataset_set_number(ds, "velocity", V);
+  ds_dataset_set_number(ds, "release_yaw", f->release_yaw);
+  ds_dataset_set_number(ds, "density", air.density_kg_m3);
+  ds_dataset_set_number(ds, "temperature", air.temperature_K);
+  ds_dataset_set_number(ds, "pressure", air.pressure_Pa);
+  ds_dataset_set_number(ds, "speed_of_sound", air.speed_of_sound_m_s);
+  ds_dataset_set_number(ds, "mach", V / air.speed_of_sound_m_s);
+  ds_dataset_set_number(ds, "qbar", q_true);
+  ds_dataset_set_number(ds, "contraction_ratio", f->contraction_ratio);
+  ds_dataset_set_number(ds, "q_calibration", q_factor);
+  ds_dataset_set_number(ds, "gravity", 9.80665);
+  ds_dataset_set_number(ds, "mass", body->mass_kg);
+  ds_dataset_set_number(ds, "diameter", body->diameter_m);
+  ds_dataset_set_number(ds, "area", body->area_m2);
+  ds_dataset_set_number(ds, "reference_length", body->diameter_m);
+  ds_dataset_set_number(ds, "reference_area", body->area_m2);
+  const char *in[6] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz" };
+  const int ii[6][2] = { { 0, 0 }, { 1, 1 }, { 2, 2 }, { 0, 1 }, { 0, 2 }, { 1, 2 } };
+  for (int i = 0; i < 6; i++) ds_dataset_set_number(ds, in[i], body->inertia[ii[i][0]][ii[i][1]]);
+  ds_dataset_set_number(ds, "cg_x", body->cg_m[0]);
+  ds_dataset_set_number(ds, "cg_y", body->cg_m[1]);
+  ds_dataset_set_number(ds, "cg_z", body->cg_m[2]);
+  ds_dataset_set_number(ds, "sample_rate", f->sample_rate);
+  ds_dataset_set_number(ds, "seed", (double)req->seed);
+  ds_dataset_set_number(ds, "run_index", (double)req->run_index);
+  ds_dataset_set_number(ds, "core_moment", s->moment);
+  ds_dataset_set_number(ds, "bx", f->bx);
+  for (int j = 0; j < DS_MSBS_NQ; j++)
+    for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) {
+      char key[DS_NAME_MAX];
+      snprintf(key, sizeof key, "map.%s.%s", quantity_names[j], ds_msbs_circuit_names[c]);
+      ds_dataset_set_number(ds, key, Gm[j][c]);
+    }
+  if (req->aero)
+    for (size_t i = 0; i < ds_aero_param_count(req->aero); i++) {
+      char key[DS_NAME_MAX];
+      double v = 0;
+      const char *name = ds_aero_param_name(req->aero, i);
+      ds_aero_get(req->aero, name, &v);
+      snprintf(key, sizeof key, "truth.%s", name);
+      ds_dataset_set_number(ds, key, v);
+    }
+  {
+    /* the plant's axial field at the centre with the holding currents:
+    ** the magnetic spring of the compass needle */
+    double I0[DS_MSBS_NCIRCUITS], bx_true = 0;
+    ds_msbs_currents_for(&ctl, demand, 0, I0);
+    for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) bx_true += Gt[0][c] * I0[c];
+    ds_dataset_set_number(ds, "truth.Bx", bx_true);
+    ds_dataset_set_number(ds, "truth.k_m", s->moment * bx_true);
+    ds_dataset_set_number(ds, "truth.core_moment", s->moment);
+  }
+  *out = ds;
+  ds = NULL;
+  st = DS_OK;
+done:
+  ds_dataset_free(ds);
+  free(measured);
+  free(work);
+  free(s);
+  ds_field_map_release(own_map);
+  return st;
+}
+
+const ds_facility_ops ds_msbs_ops = {
+  .name = "msbs",
+  .clone = msbs_clone,
+  .destroy = msbs_destroy,
+  .run = msbs_run,
+  .decl = msbs_decl,
+  .ndecl = sizeof msbs_decl / sizeof msbs_decl[0],
+  .spec_size = sizeof(ds_msbs),
+  .doc = "NASA/ODU 6-inch magnetic suspension: the model levitated, free in yaw (compass needle)",
+  .noise_sources = ds_msbs_noise_sources,
+  .default_noise = ds_msbs_default_noise,
+  .check = msbs_check,
+};
