@@ -13,6 +13,18 @@
 
 #define DMAX DS_FIELD_MAP_MAX_DEGREE
 
+/* The evaluator's dense dot products are the run's hot loop (bench/
+** bench_msbs.c). On x86-64 with GCC they are compiled twice, for AVX2
+** and for the baseline, and the loader picks one for the machine (function
+** multi-versioning); elsewhere the baseline alone. Without FMA and with the
+** four partial sums in the same order in both, the two give identical
+** bits, so a run does not depend on the machine's vector unit. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define HOT __attribute__((target_clones("avx2", "default")))
+#else
+#define HOT
+#endif
+
 /* One term of a derivative of the potential: coefficient pot[p] times
 ** mult times the monomial table entry t. */
 typedef struct dterm {
@@ -24,6 +36,8 @@ struct ds_field_map {
   atomic_int refs;
   ds_field_map_spec spec;
   size_t ncirc, nmono, nbasis, nstations, nrows;
+  size_t nlow;                             /* monomials of degree <= degree − 1 (the first nlow: ordered by degree) */
+  size_t nlow2;                            /* ... <= degree − 2: what second derivatives reach */
   int idx[DMAX + 1][DMAX + 1][DMAX + 1];   /* monomial index of x^a y^b z^c, −1 beyond the degree */
   int (*expo)[3];                          /* exponents of each monomial */
   double *basis;                           /* nbasis × nmono: harmonic polynomials */
@@ -102,14 +116,14 @@ static void harmonic(const ds_field_map *m, int a, int b, int odd, double *h, do
   }
 }
 
-/* Powers table: t[i] = ξ^expo[i]. */
-static void monomials(const ds_field_map *m, const double xi[3], double *t) {
+/* Powers table: t[i] = ξ^expo[i] for the first n monomials. */
+static void monomials(const ds_field_map *m, const double xi[3], size_t n, double *t) {
   double p[3][DMAX + 1];
   for (int d = 0; d < 3; d++) {
     p[d][0] = 1;
     for (int k = 1; k <= m->spec.degree; k++) p[d][k] = p[d][k - 1] * xi[d];
   }
-  for (size_t i = 0; i < m->nmono; i++) t[i] = p[0][m->expo[i][0]] * p[1][m->expo[i][1]] * p[2][m->expo[i][2]];
+  for (size_t i = 0; i < n; i++) t[i] = p[0][m->expo[i][0]] * p[1][m->expo[i][1]] * p[2][m->expo[i][2]];
 }
 
 /* ∂Φ/∂ξ_i at the monomial table t for the potential pot. */
@@ -146,20 +160,54 @@ static ds_status build_terms(ds_field_map *m, ds_error *err) {
   return DS_OK;
 }
 
-void ds_field_map_eval(const ds_field_map *m, const double *pot, const double x_m[3], ds_bfield *v) {
-  double xi[3], t[(DMAX + 1) * (DMAX + 2) * (DMAX + 3) / 6];
-  for (int i = 0; i < 3; i++) xi[i] = x_m[i] / m->spec.half_width_m;
-  monomials(m, xi, t);
-  for (int i = 0; i < 3; i++) v->B[i] = -first_derivative(m, pot, t, i);
-  double s = -1 / m->spec.half_width_m;
-  for (int k = 0; k < 6; k++) {
-    double d = s * first_derivative(m, pot, t, 3 + k);
-    int a = second_pairs[k][0], b = second_pairs[k][1];
-    v->G[a][b] = v->G[b][a] = d;
+size_t ds_field_map_nderivs(const ds_field_map *m) { return 9 * m->nlow; }
+
+void ds_field_map_derivs(const ds_field_map *m, const double *pot, double *d) {
+  memset(d, 0, 9 * m->nlow * sizeof *d);
+  for (int g = 0; g < 9; g++) {
+    double *dg = d + g * m->nlow, sc = g < 3 ? -1 : -1 / m->spec.half_width_m;
+    for (size_t k = m->group[g]; k < m->group[g + 1]; k++) dg[m->terms[k].t] += sc * m->terms[k].mult * pot[m->terms[k].p];
   }
 }
 
-void ds_field_map_combine(const ds_field_map *m, const double *coeffs, const double *currents_A, double *out) {
+HOT void ds_field_map_eval_derivs(const ds_field_map *m, const double *da, double wa, const double *db, double wb,
+                              const double x_m[3], ds_bfield *v) {
+  double xi[3], t[(DMAX + 1) * (DMAX + 2) * (DMAX + 3) / 6], r[9];
+  const size_t n = m->nlow;
+  for (int i = 0; i < 3; i++) xi[i] = x_m[i] / m->spec.half_width_m;
+  monomials(m, xi, n, t);
+  for (int g = 0; g < 9; g++) {
+    /* four partial sums: the compiler may not reorder a floating-point
+    ** reduction, and one chain waits on every addition */
+    const double *a = da + g * n, *b = db ? db + g * n : NULL;
+    const size_t len = g < 3 ? n : m->nlow2;
+    double sa[4] = { 0, 0, 0, 0 }, sb[4] = { 0, 0, 0, 0 };
+    size_t i = 0;
+    if (b) {
+      for (; i + 4 <= len; i += 4)
+        for (int j = 0; j < 4; j++) sa[j] += a[i + j] * t[i + j], sb[j] += b[i + j] * t[i + j];
+      for (; i < len; i++) sa[0] += a[i] * t[i], sb[0] += b[i] * t[i];
+    } else {
+      for (; i + 4 <= len; i += 4)
+        for (int j = 0; j < 4; j++) sa[j] += a[i + j] * t[i + j];
+      for (; i < len; i++) sa[0] += a[i] * t[i];
+    }
+    r[g] = wa * ((sa[0] + sa[1]) + (sa[2] + sa[3])) + wb * ((sb[0] + sb[1]) + (sb[2] + sb[3]));
+  }
+  for (int i = 0; i < 3; i++) v->B[i] = r[i];
+  for (int k = 0; k < 6; k++) {
+    int a = second_pairs[k][0], b = second_pairs[k][1];
+    v->G[a][b] = v->G[b][a] = r[3 + k];
+  }
+}
+
+void ds_field_map_eval(const ds_field_map *m, const double *pot, const double x_m[3], ds_bfield *v) {
+  double d[9 * (DMAX + 1) * (DMAX + 2) * (DMAX + 3) / 6];
+  ds_field_map_derivs(m, pot, d);
+  ds_field_map_eval_derivs(m, d, 1, NULL, 0, x_m, v);
+}
+
+HOT void ds_field_map_combine(const ds_field_map *m, const double *coeffs, const double *currents_A, double *out) {
   for (size_t i = 0; i < m->nmono; i++) out[i] = 0;
   for (size_t c = 0; c < m->ncirc; c++) {
     const double *p = coeffs + c * m->nmono, I = currents_A[c];
@@ -255,6 +303,8 @@ ds_status ds_field_map_build(const ds_circuit *circuits, size_t ncircuits, const
   int D = spec->degree;
   m->nmono = (size_t)(D + 1) * (D + 2) * (D + 3) / 6;
   m->nbasis = (size_t)(D + 1) * (D + 1) - 1;
+  m->nlow = (size_t)D * (D + 1) * (D + 2) / 6;
+  m->nlow2 = (size_t)(D - 1) * D * (D + 1) / 6;
   m->nstations = (size_t)spec->stations * spec->stations * spec->stations;
   m->nrows = 3 * m->nstations;
   if (m->nrows < 2 * m->nbasis) {
@@ -297,7 +347,7 @@ ds_status ds_field_map_build(const ds_circuit *circuits, size_t ncircuits, const
   for (size_t s = 0; s < m->nstations; s++) {
     double xi[3];
     station(m, s, xi);
-    monomials(m, xi, t);
+    monomials(m, xi, m->nmono, t);
     for (size_t k = 0; k < m->nbasis; k++)
       for (int i = 0; i < 3; i++) m->qr[k * m->nrows + 3 * s + i] = -first_derivative(m, m->basis + k * m->nmono, t, i);
   }

@@ -84,6 +84,15 @@ void ds_field_map_combine(const ds_field_map *m, const double *coeffs, const dou
 /* Field and gradient of the potential `pot` (ncoeffs values) at x (m,
 ** tunnel frame). No allocation. */
 void ds_field_map_eval(const ds_field_map *m, const double *pot, const double x_m[3], ds_bfield *v);
+/* The fast path for many evaluations of one potential (or of a weighted
+** sum of two): its nine derivative polynomials (B and the six distinct
+** gradient components), ds_field_map_nderivs values, computed once with
+** ds_field_map_derivs; then field and gradient of wa·a + wb·b at x (b may
+** be NULL) by ds_field_map_eval_derivs. No allocation. */
+size_t ds_field_map_nderivs(const ds_field_map *m);
+void ds_field_map_derivs(const ds_field_map *m, const double *pot, double *derivs);
+void ds_field_map_eval_derivs(const ds_field_map *m, const double *da, double wa, const double *db, double wb,
+                              const double x_m[3], ds_bfield *v);
 /* Is x inside the surveyed cube? */
 int ds_field_map_contains(const ds_field_map *m, const double x_m[3]);
 

@@ -240,7 +240,17 @@ typedef struct msbs_sim {
   ds_rb_aero aero;
   const ds_field_map *map;
   const double *plant;          /* the plant's coefficients (error-free fit) */
-  double *pot_target, *pot_decay, *pot;
+  double *pot, *pot_target;
+  /* derivative polynomials (field_map.h fast path) of the potential of the
+  ** currents now (start of the tick), of the tick's target, and of their
+  ** difference, which decays: pot(t) = target + e^{−(t−t0)/τ} (now − target) */
+  double *der_now, *der_target, *der_decay;
+  /* decay, ripple and frame displacement at the RK4 stage times of a tick,
+  ** t0 + j h/2 (j = 0 .. 2 substeps): three transcendentals per stage time
+  ** instead of per evaluation */
+  double half_step;
+  int nstage;
+  double tab_decay[129], tab_ripple[129], tab_vib[129];
   double t0, tau;               /* start of the tick, amplifier time constant */
   double moment;                /* V M, A m² */
   double ripple_amp, ripple_w, ripple_phase;
@@ -263,18 +273,35 @@ static void msbs_wind(void *ctx, double t, const double pos_m[3], double wind[3]
 }
 
 /* The field the core sees at time t and position x (tunnel frame). */
+static double ripple_at(const msbs_sim *s, double t) {
+  return s->ripple_amp != 0 ? 1 + s->ripple_amp * sin(s->ripple_phase + s->ripple_w * t) : 1;
+}
+
+static void tick_tables(msbs_sim *s, double t0) {
+  s->t0 = t0;
+  for (int j = 0; j < s->nstage; j++) {
+    double t = t0 + j * s->half_step;
+    s->tab_decay[j] = exp(-(t - t0) / s->tau);
+    s->tab_ripple[j] = ripple_at(s, t);
+    s->tab_vib[j] = vibration_z(s, t);
+  }
+}
+
 static ds_status field_at(msbs_sim *s, double t, const double pos[3], ds_bfield *v, ds_error *err) {
-  size_t n = ds_field_map_ncoeffs(s->map);
-  double e = exp(-(t - s->t0) / s->tau);
-  double rip = s->ripple_amp != 0 ? 1 + s->ripple_amp * sin(s->ripple_phase + s->ripple_w * t) : 1;
-  for (size_t i = 0; i < n; i++) s->pot[i] = rip * (s->pot_target[i] + e * s->pot_decay[i]);
-  double x[3] = { pos[0], pos[1], pos[2] - vibration_z(s, t) };
+  double e, rip, vib, u = (t - s->t0) / s->half_step;
+  long j = lround(u);
+  if (j >= 0 && j < s->nstage && fabs(u - (double)j) < 1e-6) {
+    e = s->tab_decay[j], rip = s->tab_ripple[j], vib = s->tab_vib[j];
+  } else {
+    e = exp(-(t - s->t0) / s->tau), rip = ripple_at(s, t), vib = vibration_z(s, t);
+  }
+  double x[3] = { pos[0], pos[1], pos[2] - vib };
   if (!ds_field_map_contains(s->map, x))
     return ds_fail(err, DS_ERANGE,
                    "msbs: the core left the surveyed volume (±%g mm) at t = %.4f s, at (%.3f, %.3f, %.3f) mm: "
                    "the suspension lost the model",
                    ds_field_map_get_spec(s->map)->half_width_m * 1e3, t, x[0] * 1e3, x[1] * 1e3, x[2] * 1e3);
-  ds_field_map_eval(s->map, s->pot, x, v);
+  ds_field_map_eval_derivs(s->map, s->der_target, rip, s->der_decay, rip * e, x, v);
   return DS_OK;
 }
 
@@ -392,17 +419,21 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
   }
   const size_t nc = ds_field_map_ncoeffs(map);
   measured = malloc(DS_MSBS_NCIRCUITS * nc * sizeof *measured);
-  work = malloc(3 * nc * sizeof *work);
+  const size_t nd = ds_field_map_nderivs(map);
+  work = malloc((2 * nc + 3 * nd) * sizeof *work);
   if (!measured || !work) {
     st = ds_fail(err, DS_ENOMEM, "out of memory");
     goto done;
   }
   s->map = map;
   s->plant = ds_field_map_true_coeffs(map);
-  s->pot_target = work, s->pot_decay = work + nc, s->pot = work + 2 * nc;
+  s->pot = work, s->pot_target = work + nc;
+  s->der_now = work + 2 * nc, s->der_target = s->der_now + nd, s->der_decay = s->der_target + nd;
   s->tau = 1 / (2 * M_PI * f->amplifier_bandwidth);
   s->moment = f->core_volume * f->core_magnetization;
   const double T = 1 / f->sample_rate, h = T / f->substeps;
+  s->half_step = h / 2;
+  s->nstage = 2 * (int)f->substeps + 1;
   const ds_noise_set *noise = &fb->noise;
   const ds_body *body = req->body;
 
@@ -550,14 +581,16 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
 
   const double S = body->area_m2, cbar = body->diameter_m, decay = exp(-T / s->tau);
   double ref[3] = { 0, 0, 0 };
+  ds_field_map_combine(map, s->plant, I, s->pot);
+  ds_field_map_derivs(map, s->pot, s->der_now);
   for (size_t k = 0;; k++) {
     const double t = (double)k * T;
-    s->t0 = t;
-    /* this tick's currents as they decay towards last tick's target: the
-    ** sample sees I (the target is set below) */
+    tick_tables(s, t);
+    /* the sample at t sees the currents I now; the tick's target is set
+    ** below (without control, the currents stay: target = now) */
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) target[c] = I[c];
-    ds_field_map_combine(map, s->plant, target, s->pot_target);
-    memset(s->pot_decay, 0, nc * sizeof *s->pot_decay);
+    memcpy(s->der_target, s->der_now, nd * sizeof *s->der_now);
+    memset(s->der_decay, 0, nd * sizeof *s->der_decay);
     if ((st = ds_rb_derivatives(&s->rb, t, y, ydot, &ev, err)) != DS_OK) goto done;
     /* record the truth at t */
     const ds_rb_kin *kin = &ev.kin;
@@ -582,10 +615,10 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
         ch[CH_CX + 3 + i][k] = ev.each[aero_index].moment[i] / (qa * S * cbar);
       }
     /* the measurements at t */
-    const double rip_t = s->ripple_amp != 0 ? 1 + s->ripple_amp * sin(s->ripple_phase + s->ripple_w * t) : 1;
+    const double rip_t = s->tab_ripple[0];
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++)
       ch[CH_I0 + c][k] = I[c] * rip_t + (sig_out > 0 ? sig_out * ds_rng_normal(&r_out) : 0);
-    double reading[3], frame[3] = { 0, 0, vibration_z(s, t) };
+    double reading[3], frame[3] = { 0, 0, s->tab_vib[0] };
     ds_eps_measure(&eps, y + DS_RB_POS, frame, &r_eps, reading);
     for (int i = 0; i < 3; i++) ch[CH_EPS + i][k] = reading[i];
     double dp = q_true * (1 - 1 / (f->contraction_ratio * f->contraction_ratio));
@@ -603,14 +636,17 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
         double v = cmd[c] + (sig_in > 0 ? sig_in * ds_rng_normal(&r_in) : 0);
         target[c] = fmax(-f->amplifier_limit, fmin(f->amplifier_limit, v));
       }
-      double diff[DS_MSBS_NCIRCUITS];
-      for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) diff[c] = I[c] - target[c];
+      /* linear in the currents: the difference's polynomials are the
+      ** difference of the polynomials, and the end of the tick's are
+      ** target + decay × difference — one combination per tick */
       ds_field_map_combine(map, s->plant, target, s->pot_target);
-      ds_field_map_combine(map, s->plant, diff, s->pot_decay);
+      ds_field_map_derivs(map, s->pot_target, s->der_target);
+      for (size_t i = 0; i < nd; i++) s->der_decay[i] = s->der_now[i] - s->der_target[i];
     }
     for (int j = 0; j < (int)f->substeps; j++)
       if ((st = rk4_step(&s->rb, t + j * h, h, y, err)) != DS_OK) goto done;
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) I[c] = target[c] + (I[c] - target[c]) * decay;
+    for (size_t i = 0; i < nd; i++) s->der_now[i] = s->der_target[i] + decay * s->der_decay[i];
   }
 
   /* metadata: the test, the conditions, the body, the rig's maps, the truth */
