@@ -13,9 +13,12 @@
 #include <string.h>
 
 #include "air.h"
+#include "camera.h"
+#include "dot_pattern.h"
 #include "ds_limits.h"
 #include "eps.h"
 #include "magnet.h"
+#include "pose.h"
 #include "quaternion.h"
 #include "rigid_body.h"
 #include "rng.h"
@@ -87,6 +90,22 @@ static const ds_field msbs_decl[] = {
     .doc = "forced-yaw frequency" },
   { .name = "eps.resolution", F(eps_resolution), .unit = "mm", .default_value = 0, .min = 0,
     .flags = DS_FIELD_GE_MIN | DS_FIELD_VARY, .doc = "EPS quantisation step (0: none)" },
+  { .name = "camera.frame_rate", F(camera_frame_rate), .unit = "Hz", .default_value = 250, .min = 0,
+    .flags = DS_FIELD_GT_MIN | DS_FIELD_VARY,
+    .doc = "camera frames per second (*assumed*); must divide sample_rate; the angles are interpolated linearly between frames" },
+  { .name = "camera.pose", F(camera_pose), .type = DS_FIELD_OPTION, .options = ds_pose_method_names,
+    .default_value = DS_POSE_LEAST_SQUARES, .flags = DS_FIELD_VARY,
+    .doc = "pose from the dots: least_squares (bundle adjustment) or paper (the source paper's averaging)" },
+  { .name = "camera.distance", F(camera_distance), .unit = "mm", .default_value = 0.5, .min = 0.1, .max = 5,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY, .doc = "cameras' distance from the centre (*assumed*)" },
+  { .name = "camera.off_axis", F(camera_off_axis), .unit = "deg", .default_value = M_PI / 4, .min = 0.05, .max = 1.4,
+    .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
+    .doc = "angle of the three cameras' lines of sight from the upstream axis (*assumed*)" },
+  { .name = "camera.focal_length", F(camera_focal_length), .unit = "mm", .default_value = 0.025, .min = 0,
+    .flags = POS, .doc = "lens focal length (*assumed*; 5.5 µm pixels, 1280 × 1024)" },
+  { .name = "camera.max_incidence", F(camera_max_incidence), .unit = "deg", .default_value = 75 * M_PI / 180,
+    .min = 0, .max = M_PI / 2, .flags = DS_FIELD_GT_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
+    .doc = "a dot is seen when its normal is within this of the line of sight (*assumed*)" },
   { .name = "field_map.half_width", F(map_half_width), .unit = "mm", .default_value = 0.015, .min = 0, .max = 0.06,
     .flags = DS_FIELD_GT_MIN | DS_FIELD_LE_MAX, .doc = "the survey covers the cube ± this about the centre (*assumed*)" },
   { .name = "field_map.stations", F(map_stations), .type = DS_FIELD_INTEGER, .default_value = 7, .min = 3, .max = 41,
@@ -116,7 +135,7 @@ static const ds_field msbs_decl[] = {
 #undef F
 
 const char *const ds_msbs_noise_sources[] = {
-  "eps", "q", "amplifier_input", "amplifier_output", "ripple", "field_map", "vibration", NULL,
+  "eps", "camera", "q", "amplifier_input", "amplifier_output", "ripple", "field_map", "vibration", NULL,
 };
 
 static void put(ds_noise_set *ns, const char *name, ds_noise_kind kind, double sigma, double fraction,
@@ -136,6 +155,7 @@ static void put(ds_noise_set *ns, const char *name, ds_noise_kind kind, double s
 void ds_msbs_default_noise(ds_noise_set *ns) {
   memset(ns, 0, sizeof *ns);
   put(ns, "eps", DS_NOISE_WHITE, 10e-6, 0, 0, 0);              /* 10 µm, methods.md (*assumed*) */
+  put(ns, "camera", DS_NOISE_WHITE, 0.2, 0, 0, 0);             /* px per centroid, as the VST (*assumed*) */
   put(ns, "q", DS_NOISE_WHITE, 0, 0.001, 0, 0);                /* 0.1 % of the Δp range */
   put(ns, "amplifier_input", DS_NOISE_WHITE, 0.02, 0, 0, 0);   /* A, the command as the coil receives it */
   put(ns, "amplifier_output", DS_NOISE_WHITE, 0.01, 0, 0, 0);  /* A, the current as recorded */
@@ -209,11 +229,18 @@ static ds_status msbs_check(const ds_facility *fb, ds_error *err) {
   if (f->duration * f->sample_rate < 2)
     return ds_fail(err, DS_EINVAL, "msbs: the record must hold at least 2 ticks (duration × sample_rate = %g)",
                    f->duration * f->sample_rate);
+  {
+    double r = f->sample_rate / f->camera_frame_rate;
+    if (!(r >= 1) || fabs(r - nearbyint(r)) > 1e-9 * r)
+      return ds_fail(err, DS_EINVAL,
+                     "msbs: camera.frame_rate %g Hz must divide the sample_rate %g Hz (a frame every whole number of ticks)",
+                     f->camera_frame_rate, f->sample_rate);
+  }
   if (f->forcing_amplitude > 0 && !(f->forcing_frequency < f->sample_rate / 2))
     return ds_fail(err, DS_EINVAL, "msbs: forcing.frequency %g Hz is not below the Nyquist frequency %g Hz",
                    f->forcing_frequency, f->sample_rate / 2);
   unsigned white = DS_NOISE_KIND(DS_NOISE_WHITE), tone = DS_NOISE_KIND(DS_NOISE_TONE);
-  const char *whites[] = { "eps", "q", "amplifier_input", "amplifier_output", "field_map" };
+  const char *whites[] = { "eps", "camera", "q", "amplifier_input", "amplifier_output", "field_map" };
   for (size_t i = 0; i < sizeof whites / sizeof whites[0]; i++)
     if ((st = ds_noise_check_kind(&fb->noise, whites[i], white, "msbs", err)) != DS_OK) return st;
   const char *tones[] = { "ripple", "vibration" };
@@ -338,7 +365,7 @@ static ds_status rk4_step(const ds_rigid_body *rb, double t, double h, double *y
 
 /* Channels: measured first, then the truth. */
 enum {
-  CH_T, CH_I0, CH_EPS = CH_I0 + DS_MSBS_NCIRCUITS, CH_DP = CH_EPS + 3, CH_QM,
+  CH_T, CH_I0, CH_EPS = CH_I0 + DS_MSBS_NCIRCUITS, CH_CAM = CH_EPS + 3, CH_DP = CH_CAM + 3, CH_QM,
   CH_X, CH_PHI = CH_X + 3, CH_P = CH_PHI + 3, CH_U = CH_P + 3, CH_ALPHA = CH_U + 3, CH_BETA, CH_V, CH_QBAR,
   CH_CX, CH_MAG = CH_CX + 6, CH_COUNT = CH_MAG + 6
 };
@@ -390,6 +417,34 @@ static int solve3(const double A[3][3], const double b[3], double x[3]) {
             M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
   }
   return 1;
+}
+
+/* Three cameras looking at the nose from upstream through windows in the
+** contraction (*assumed*: the paper says only "a camera system and dot
+** tracking"): lines of sight at off_axis from the upstream axis, at
+** azimuths 120° apart about it (above, and below to either side), distance D from
+** the centre, aimed at the centre, image "up" towards −z. */
+static ds_status camera_layout(const ds_msbs *f, ds_camera cams[3], ds_error *err) {
+  const double az[3] = { -M_PI / 2, M_PI / 6, 5 * M_PI / 6 }, up[3] = { 0, 0, -1 }, target[3] = { 0, 0, 0 };
+  for (int k = 0; k < 3; k++) {
+    double c = cos(f->camera_off_axis), s = sin(f->camera_off_axis);
+    double pos[3] = { f->camera_distance * c, f->camera_distance * s * cos(az[k]), f->camera_distance * s * sin(az[k]) };
+    const double *u = up;
+    const double alt[3] = { 1, 0, 0 };
+    if (fabs(pos[2]) > 0.999 * f->camera_distance) u = alt;
+    ds_status st = ds_camera_look_at(&cams[k], pos, target, u, f->camera_focal_length, 5.5e-6, 1280, 1024,
+                                     f->camera_frame_rate, err);
+    if (st != DS_OK) return ds_error_prefix(err, "msbs camera %d: ", k + 1);
+  }
+  return DS_OK;
+}
+
+/* Euler 3-2-1 angles of a body → tunnel rotation C_be = Rz(ψ) Ry(θ) Rx(φ). */
+static void euler321_of(const double C[3][3], double *phi, double *theta, double *psi) {
+  double s = -C[2][0];
+  *theta = asin(s > 1 ? 1 : s < -1 ? -1 : s);
+  *phi = atan2(C[2][1], C[2][2]);
+  *psi = atan2(C[1][0], C[0][0]);
 }
 
 static double forcing_by(const ds_msbs *f, double t) {
@@ -505,6 +560,17 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
   ds_rng_init_named(&r_out, req->seed, req->run_index, "amplifier_output");
   ds_rng_init_named(&r_q, req->seed, req->run_index, "q");
   const ds_eps eps = { sig_eps, f->eps_resolution };
+  /* the cameras and the model's dots */
+  ds_camera cams[3];
+  ds_dot_pattern pattern;
+  ds_rng r_cam;
+  const double sig_px = ds_noise_magnitude(noise, "camera", 0);
+  const size_t cam_every = (size_t)nearbyint(f->sample_rate / f->camera_frame_rate);
+  ds_rng_init_named(&r_cam, req->seed, req->run_index, "camera");
+  if ((st = camera_layout(f, cams, err)) != DS_OK) goto done;
+  ds_dot_pattern_default(&pattern, body->diameter_m);
+  if ((st = ds_dot_pattern_check(&pattern, err)) != DS_OK) goto done;
+  size_t cam_frames = 0;
 
   /* The model was held at release: the controller's integral state is the
   ** demand whose currents (through the rig's maps, at the rig's assumed
@@ -567,6 +633,9 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
     ch[k++] = ds_dataset_add_unset(ds, "eps_x", "m", err);
     ch[k++] = ds_dataset_add_unset(ds, "eps_y", "m", err);
     ch[k++] = ds_dataset_add_unset(ds, "eps_z", "m", err);
+    ch[k++] = ds_dataset_add_unset(ds, "cam_phi", "rad", err);
+    ch[k++] = ds_dataset_add_unset(ds, "cam_theta", "rad", err);
+    ch[k++] = ds_dataset_add_unset(ds, "cam_psi", "rad", err);
     ch[k++] = ds_dataset_add_unset(ds, "dp_contraction", "Pa", err);
     ch[k++] = ds_dataset_add_unset(ds, "qbar_measured", "Pa", err);
     for (size_t j = 0; j < sizeof truth_names / sizeof truth_names[0]; j++)
@@ -621,6 +690,26 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
     double reading[3], frame[3] = { 0, 0, s->tab_vib[0] };
     ds_eps_measure(&eps, y + DS_RB_POS, frame, &r_eps, reading);
     for (int i = 0; i < 3; i++) ch[CH_EPS + i][k] = reading[i];
+    if (k % cam_every == 0) {
+      /* a camera frame: the dots where the model is, seen, located, and
+      ** the pose solved; held until the next frame */
+      ds_dot_obs obs[DS_OBS_MAX];
+      ds_pose pose;
+      double nose[3];
+      for (int i = 0; i < 3; i++)
+        nose[i] = y[DS_RB_POS + i] - (kin->dcm[i][0] * body->cg_m[0] + kin->dcm[i][1] * body->cg_m[1] +
+                                      kin->dcm[i][2] * body->cg_m[2]);
+      size_t nobs = ds_camera_observe(cams, 3, &pattern, (const double(*)[3])kin->dcm, nose, f->camera_max_incidence,
+                                      sig_px, &r_cam, obs);
+      if ((st = ds_pose_estimate((ds_pose_method)f->camera_pose, cams, 3, &pattern, obs, nobs, sig_px, &pose, err)) !=
+          DS_OK) {
+        ds_error_prefix(err, "msbs: the cameras lost the model at t = %.3f s (yaw %.1f deg): ", t,
+                        ch[CH_PHI + 2][k] * 180 / M_PI);
+        goto done;
+      }
+      euler321_of((const double(*)[3])pose.R_wb, &ch[CH_CAM][k], &ch[CH_CAM + 1][k], &ch[CH_CAM + 2][k]);
+      cam_frames++;
+    }
     double dp = q_true * (1 - 1 / (f->contraction_ratio * f->contraction_ratio));
     if (sig_q > 0) dp += sig_q * ds_rng_normal(&r_q);
     ch[CH_DP][k] = dp;
@@ -647,6 +736,26 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
       if ((st = rk4_step(&s->rb, t + j * h, h, y, err)) != DS_OK) goto done;
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) I[c] = target[c] + (I[c] - target[c]) * decay;
     for (size_t i = 0; i < nd; i++) s->der_now[i] = s->der_target[i] + decay * s->der_decay[i];
+  }
+
+  /* the camera angles between frames: linear interpolation, as the
+  ** post-processing does (the camera is read after the run); after the
+  ** last frame, held */
+  for (int i = 0; i < 3; i++) {
+    double *a = ch[CH_CAM + i];
+    for (size_t k = 0; k <= nticks; k++) {
+      size_t k0 = k - k % cam_every, k1 = k0 + cam_every;
+      if (k == k0) continue;
+      a[k] = k1 <= nticks ? a[k0] + (a[k1] - a[k0]) * (double)(k - k0) / (double)cam_every : a[k0];
+    }
+  }
+  {
+    /* the measured q̄ as an analyst has it: the record's mean, and V from it */
+    double mean = 0;
+    for (size_t k = 0; k <= nticks; k++) mean += ch[CH_QM][k];
+    mean /= (double)(nticks + 1);
+    ds_dataset_set_number(ds, "qbar_measured", mean);
+    ds_dataset_set_number(ds, "velocity_measured", mean > 0 ? sqrt(2 * mean / air.density_kg_m3) : 0);
   }
 
   /* metadata: the test, the conditions, the body, the rig's maps, the truth */
@@ -678,6 +787,9 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
   ds_dataset_set_number(ds, "seed", (double)req->seed);
   ds_dataset_set_number(ds, "run_index", (double)req->run_index);
   ds_dataset_set_number(ds, "core_moment", s->moment);
+  ds_dataset_set_number(ds, "camera_frame_rate", f->sample_rate / (double)cam_every);
+  ds_dataset_set_number(ds, "camera_frames", (double)cam_frames);
+  ds_dataset_set_text(ds, "camera_pose", ds_pose_method_names[f->camera_pose]);
   ds_dataset_set_number(ds, "bx", f->bx);
   for (int j = 0; j < DS_MSBS_NQ; j++)
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) {

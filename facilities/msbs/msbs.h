@@ -50,6 +50,8 @@ typedef struct ds_msbs {
   double step_size, step_time;
   double forcing_amplitude, forcing_frequency;
   double eps_resolution;
+  double camera_frame_rate, camera_distance, camera_off_axis, camera_focal_length, camera_max_incidence;
+  int camera_pose;
   /* maps and geometry */
   double map_half_width, map_stations, map_degree, map_survey_current;
   ds_msbs_coils coils;

@@ -15,7 +15,7 @@ check.ok(tostring(ms):find("coils.hcs_radius = 160 mm", 1, true), tostring(ms))
 local ds = ms:run { body = capsule, aero = truth, seed = 1 }
 check.eq(#ds.t, 5001)
 for _, name in ipairs { "I_hcs", "I_hcs_grad", "I_scs_1", "I_scs_2", "I_scs_3", "I_slcs_side", "I_slcs_lift",
-  "eps_x", "eps_y", "eps_z", "dp_contraction", "qbar_measured",
+  "eps_x", "eps_y", "eps_z", "cam_phi", "cam_theta", "cam_psi", "dp_contraction", "qbar_measured",
   "x", "y", "z", "phi", "theta", "psi", "p", "q", "r", "u", "v", "w", "alpha", "beta", "qbar",
   "CX", "CY", "CZ", "Cl", "Cm", "Cn", "mag_N" } do
   check.ok(ds[name] ~= nil, "channel " .. name)
@@ -44,6 +44,31 @@ check.eq(clean.eps_z[300], clean.z[300], "EPS without noise is the position")
 -- switching one source off leaves the others' draws alone
 local no_q = ms:with { noise = facility.msbs_noise():scaled { q = 0 } }:run { body = capsule, aero = truth, seed = 1 }
 check.eq(no_q.eps_x[100], ds.eps_x[100], "EPS draws independent of the q source")
+
+-- the camera: every tick and noise-free, the dots give back the truth to
+-- rounding; at 250 frames/s the angles between frames are interpolated
+-- linearly, within max|ψ̈| Δt²/8 of the truth; with 0.2 px of centroid
+-- noise the yaw error is a fraction of a degree
+local exact = ms:with { noise = noise.none(), duration = 0.5*sec, camera = { frame_rate = 1000*Hz } }
+  :run { body = capsule, aero = truth }
+local worst = 0
+for i = 1, #exact.t do
+  worst = math.max(worst, math.abs(exact.cam_psi[i] - exact.psi[i]), math.abs(exact.cam_theta[i] - exact.theta[i]),
+    math.abs(exact.cam_phi[i] - exact.phi[i]))
+end
+check.ok(worst < 1e-12, "camera every tick, noise-free: " .. worst)
+local interp = ms:with { noise = noise.none(), duration = 0.5*sec }:run { body = capsule, aero = truth }
+local acc, dt, err = 0, 1e-3, 0
+for i = 2, #interp.t do acc = math.max(acc, math.abs(interp.r[i] - interp.r[i - 1]) / dt) end
+for i = 1, #interp.t do err = math.max(err, math.abs(interp.cam_psi[i] - interp.psi[i])) end
+local bound = acc * (4e-3)^2 / 8
+check.ok(err <= 1.05 * bound and err > 0.5 * bound, string.format("interpolated camera yaw %.3g, bound %.3g", err, bound))
+check.eq(interp.meta.camera_frames, 126)
+local e2 = 0
+for i = 1, #ds.t do e2 = e2 + (ds.cam_psi[i] - ds.psi[i])^2 end
+e2 = math.sqrt(e2 / #ds.t)
+check.ok(e2 > 0.005*deg and e2 < 0.2*deg, "camera yaw rms error " .. e2 / deg .. " deg")
+check.raises(function() return facility.msbs { camera = { frame_rate = 300*Hz } } end, "facility.msbs", "must divide")
 
 -- wind off
 local off = ms:with { wind = false, noise = noise.none(), duration = 1*sec }:run { body = capsule, aero = truth }
