@@ -215,6 +215,14 @@ HOT void ds_field_map_combine(const ds_field_map *m, const double *coeffs, const
   }
 }
 
+void ds_field_map_eval_point(const ds_field_map *m, const double *pot, const double x_m[3], ds_bfield *v) {
+  double xi[3], t[(DMAX + 1) * (DMAX + 2) * (DMAX + 3) / 6];
+  for (int i = 0; i < 3; i++) xi[i] = x_m[i] / m->spec.half_width_m;
+  monomials(m, xi, m->nlow, t);
+  for (int i = 0; i < 3; i++) v->B[i] = -first_derivative(m, pot, t, i);
+  memset(v->G, 0, sizeof v->G);
+}
+
 int ds_field_map_contains(const ds_field_map *m, const double x_m[3]) {
   double h = m->spec.half_width_m * (1 + 1e-12);
   return fabs(x_m[0]) <= h && fabs(x_m[1]) <= h && fabs(x_m[2]) <= h;

@@ -93,6 +93,8 @@ size_t ds_field_map_nderivs(const ds_field_map *m);
 void ds_field_map_derivs(const ds_field_map *m, const double *pot, double *derivs);
 void ds_field_map_eval_derivs(const ds_field_map *m, const double *da, double wa, const double *db, double wb,
                               const double x_m[3], ds_bfield *v);
+/* The field alone (G left zero), for one evaluation of a potential. */
+void ds_field_map_eval_point(const ds_field_map *m, const double *pot, const double x_m[3], ds_bfield *v);
 /* Is x inside the surveyed cube? */
 int ds_field_map_contains(const ds_field_map *m, const double x_m[3]);
 

@@ -36,6 +36,8 @@ static const ds_field msbs_decl[] = {
     .doc = "free-stream speed with the wind on (the tunnel reaches Mach 0.5)" },
   { .name = "wind", F(wind), .type = DS_FIELD_BOOLEAN, .default_value = 1, .flags = DS_FIELD_VARY,
     .doc = "wind on (true) or a wind-off release" },
+  { .name = "tare", F(tare), .type = DS_FIELD_BOOLEAN, .default_value = 0, .flags = DS_FIELD_VARY,
+    .doc = "also record a wind-off release from the same yaw (channels tare_<name>), for the joint reduction" },
   { .name = "release_yaw", F(release_yaw), .unit = "deg", .default_value = 8 * M_PI / 180, .min = -M_PI / 6,
     .max = M_PI / 6, .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
     .doc = "yaw angle the model is released from (free to oscillate in yaw)" },
@@ -267,7 +269,7 @@ typedef struct msbs_sim {
   ds_rb_aero aero;
   const ds_field_map *map;
   const double *plant;          /* the plant's coefficients (error-free fit) */
-  double *pot, *pot_target;
+  double *pot, *pot_target, *pot_rig;
   /* derivative polynomials (field_map.h fast path) of the potential of the
   ** currents now (start of the tick), of the tick's target, and of their
   ** difference, which decays: pot(t) = target + e^{−(t−t0)/τ} (now − target) */
@@ -365,7 +367,7 @@ static ds_status rk4_step(const ds_rigid_body *rb, double t, double h, double *y
 
 /* Channels: measured first, then the truth. */
 enum {
-  CH_T, CH_I0, CH_EPS = CH_I0 + DS_MSBS_NCIRCUITS, CH_CAM = CH_EPS + 3, CH_DP = CH_CAM + 3, CH_QM,
+  CH_T, CH_I0, CH_EPS = CH_I0 + DS_MSBS_NCIRCUITS, CH_CAM = CH_EPS + 3, CH_FLD = CH_CAM + 3, CH_DP = CH_FLD + 3, CH_QM,
   CH_X, CH_PHI = CH_X + 3, CH_P = CH_PHI + 3, CH_U = CH_P + 3, CH_ALPHA = CH_U + 3, CH_BETA, CH_V, CH_QBAR,
   CH_CX, CH_MAG = CH_CX + 6, CH_COUNT = CH_MAG + 6
 };
@@ -452,15 +454,28 @@ static double forcing_by(const ds_msbs *f, double t) {
   return f->bx * tan(f->forcing_amplitude * sin(2 * M_PI * f->forcing_frequency * t));
 }
 
-static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_dataset **out, ds_error *err) {
-  const ds_msbs *f = (const ds_msbs *)fb;
+/* A random stream of this release: the source's name, with the tag of a
+** wind-off release recorded alongside (":tare"), so its draws are its own. */
+static void stream(ds_rng *r, const ds_run_request *req, const char *name, const char *tag) {
+  char full[64];
+  snprintf(full, sizeof full, "%s%s", name, tag);
+  ds_rng_init_named(r, req->seed, req->run_index, full);
+}
+
+static double tone_phase(const ds_run_request *req, const char *name, const char *tag) {
+  char full[64];
+  snprintf(full, sizeof full, "%s%s", name, tag);
+  return ds_noise_tone_phase(req->seed, req->run_index, full);
+}
+
+/* One release, wind on or off, into a new data set. The rig's survey (its
+** maps) is the run's, the same for both releases. */
+static ds_status simulate(const ds_msbs *f, const ds_run_request *req, int wind, const char *tag, ds_dataset **out,
+                          ds_error *err) {
+  const ds_facility *fb = &f->base;
   *out = NULL;
-  ds_status st = ds_facility_check(fb, err);
-  if (st != DS_OK) return st;
-  if (!req->body) return ds_fail(err, DS_EINVAL, "msbs: the run needs a body");
-  if ((st = ds_body_check(req->body, err)) != DS_OK) return st;
+  ds_status st;
   size_t nticks = (size_t)floor(f->duration * f->sample_rate + 1e-9), ns = nticks + 1;
-  if ((st = ds_check_sample_budget((double)ns, CH_COUNT, "msbs run", err)) != DS_OK) return st;
 
   ds_field_map *own_map = NULL;
   const ds_field_map *map = ds_msbs_map(f);
@@ -475,15 +490,15 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
   const size_t nc = ds_field_map_ncoeffs(map);
   measured = malloc(DS_MSBS_NCIRCUITS * nc * sizeof *measured);
   const size_t nd = ds_field_map_nderivs(map);
-  work = malloc((2 * nc + 3 * nd) * sizeof *work);
+  work = malloc((3 * nc + 3 * nd) * sizeof *work);
   if (!measured || !work) {
     st = ds_fail(err, DS_ENOMEM, "out of memory");
     goto done;
   }
   s->map = map;
   s->plant = ds_field_map_true_coeffs(map);
-  s->pot = work, s->pot_target = work + nc;
-  s->der_now = work + 2 * nc, s->der_target = s->der_now + nd, s->der_decay = s->der_target + nd;
+  s->pot = work, s->pot_target = work + nc, s->pot_rig = work + 2 * nc;
+  s->der_now = work + 3 * nc, s->der_target = s->der_now + nd, s->der_decay = s->der_target + nd;
   s->tau = 1 / (2 * M_PI * f->amplifier_bandwidth);
   s->moment = f->core_volume * f->core_magnetization;
   const double T = 1 / f->sample_rate, h = T / f->substeps;
@@ -495,7 +510,7 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
   /* the gas and the flow */
   ds_air air;
   if ((st = ds_air_tunnel(&air, DS_GAS_AIR, f->temperature, f->pressure, NAN, err)) != DS_OK) goto done;
-  const double V = f->wind ? f->velocity : 0, q_true = 0.5 * air.density_kg_m3 * V * V;
+  const double V = wind ? f->velocity : 0, q_true = 0.5 * air.density_kg_m3 * V * V;
   s->wind_x = -V;   /* the model faces upstream (+x): the air moves along −x */
 
   /* the rig's maps: this run's survey */
@@ -547,18 +562,18 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
   if (rip) {
     s->ripple_amp = rip->scale * rip->amplitude;
     s->ripple_w = 2 * M_PI * (rip->frequency_hz > 0 ? rip->frequency_hz : rip->blades * rip->rpm / 60);
-    s->ripple_phase = ds_noise_tone_phase(req->seed, req->run_index, "ripple");
+    s->ripple_phase = tone_phase(req, "ripple", tag);
   }
   if (vib) {
     s->vib_amp = vib->scale * vib->amplitude;
     s->vib_w = 2 * M_PI * (vib->frequency_hz > 0 ? vib->frequency_hz : vib->blades * vib->rpm / 60);
-    s->vib_phase = ds_noise_tone_phase(req->seed, req->run_index, "vibration");
+    s->vib_phase = tone_phase(req, "vibration", tag);
   }
   ds_rng r_eps, r_in, r_out, r_q;
-  ds_rng_init_named(&r_eps, req->seed, req->run_index, "eps");
-  ds_rng_init_named(&r_in, req->seed, req->run_index, "amplifier_input");
-  ds_rng_init_named(&r_out, req->seed, req->run_index, "amplifier_output");
-  ds_rng_init_named(&r_q, req->seed, req->run_index, "q");
+  stream(&r_eps, req, "eps", tag);
+  stream(&r_in, req, "amplifier_input", tag);
+  stream(&r_out, req, "amplifier_output", tag);
+  stream(&r_q, req, "q", tag);
   const ds_eps eps = { sig_eps, f->eps_resolution };
   /* the cameras and the model's dots */
   ds_camera cams[3];
@@ -566,7 +581,7 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
   ds_rng r_cam;
   const double sig_px = ds_noise_magnitude(noise, "camera", 0);
   const size_t cam_every = (size_t)nearbyint(f->sample_rate / f->camera_frame_rate);
-  ds_rng_init_named(&r_cam, req->seed, req->run_index, "camera");
+  stream(&r_cam, req, "camera", tag);
   if ((st = camera_layout(f, cams, err)) != DS_OK) goto done;
   ds_dot_pattern_default(&pattern, body->diameter_m);
   if ((st = ds_dot_pattern_check(&pattern, err)) != DS_OK) goto done;
@@ -636,6 +651,9 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
     ch[k++] = ds_dataset_add_unset(ds, "cam_phi", "rad", err);
     ch[k++] = ds_dataset_add_unset(ds, "cam_theta", "rad", err);
     ch[k++] = ds_dataset_add_unset(ds, "cam_psi", "rad", err);
+    ch[k++] = ds_dataset_add_unset(ds, "map_Bx", "T", err);
+    ch[k++] = ds_dataset_add_unset(ds, "map_By", "T", err);
+    ch[k++] = ds_dataset_add_unset(ds, "map_Bz", "T", err);
     ch[k++] = ds_dataset_add_unset(ds, "dp_contraction", "Pa", err);
     ch[k++] = ds_dataset_add_unset(ds, "qbar_measured", "Pa", err);
     for (size_t j = 0; j < sizeof truth_names / sizeof truth_names[0]; j++)
@@ -690,6 +708,16 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
     double reading[3], frame[3] = { 0, 0, s->tab_vib[0] };
     ds_eps_measure(&eps, y + DS_RB_POS, frame, &r_eps, reading);
     for (int i = 0; i < 3; i++) ch[CH_EPS + i][k] = reading[i];
+    {
+      /* the field as the rig knows it: its maps at the EPS position with
+      ** the recorded currents (for the reduction's magnetic moments) */
+      double Irec[DS_MSBS_NCIRCUITS];
+      ds_bfield vr;
+      for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) Irec[c] = ch[CH_I0 + c][k];
+      ds_field_map_combine(map, measured, Irec, s->pot_rig);
+      ds_field_map_eval_point(map, s->pot_rig, reading, &vr);
+      for (int i = 0; i < 3; i++) ch[CH_FLD + i][k] = vr.B[i];
+    }
     if (k % cam_every == 0) {
       /* a camera frame: the dots where the model is, seen, located, and
       ** the pose solved; held until the next frame */
@@ -760,7 +788,7 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
 
   /* metadata: the test, the conditions, the body, the rig's maps, the truth */
   ds_dataset_set_text(ds, "facility", "msbs");
-  ds_dataset_set_number(ds, "wind", f->wind);
+  ds_dataset_set_number(ds, "wind", wind);
   ds_dataset_set_number(ds, "velocity", V);
   ds_dataset_set_number(ds, "release_yaw", f->release_yaw);
   ds_dataset_set_number(ds, "density", air.density_kg_m3);
@@ -826,6 +854,48 @@ done:
   free(s);
   ds_field_map_release(own_map);
   return st;
+}
+
+static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_dataset **out, ds_error *err) {
+  const ds_msbs *f = (const ds_msbs *)fb;
+  *out = NULL;
+  ds_status st = ds_facility_check(fb, err);
+  if (st != DS_OK) return st;
+  if (!req->body) return ds_fail(err, DS_EINVAL, "msbs: the run needs a body");
+  if ((st = ds_body_check(req->body, err)) != DS_OK) return st;
+  double ns = floor(f->duration * f->sample_rate + 1e-9) + 1;
+  if ((st = ds_check_sample_budget(ns, f->tare ? 2 * CH_COUNT : CH_COUNT, "msbs run", err)) != DS_OK) return st;
+  ds_dataset *ds = NULL, *off = NULL;
+  if ((st = simulate(f, req, f->wind, "", &ds, err)) != DS_OK) return st;
+  if (!f->tare) {
+    *out = ds;
+    return DS_OK;
+  }
+  /* the wind-off release recorded with the run, as the TDT's tare: every
+  ** channel but t as tare_<name> */
+  if ((st = simulate(f, req, 0, ":tare", &off, err)) != DS_OK) {
+    ds_error_prefix(err, "the wind-off release: ");
+    ds_dataset_free(ds);
+    return st;
+  }
+  for (size_t c = 0; c < off->nchannels && st == DS_OK; c++) {
+    const ds_channel *chn = &off->channels[c];
+    if (strcmp(chn->name, "t") == 0) continue;
+    char name[DS_NAME_MAX + 8];
+    snprintf(name, sizeof name, "tare_%s", chn->name);
+    st = strlen(name) < DS_NAME_MAX ? ds_dataset_add_copy(ds, name, chn->unit, chn->values, err)
+                                    : ds_fail(err, DS_EINVAL, "msbs: channel name '%s' too long", name);
+  }
+  double v;
+  if (st == DS_OK && ds_dataset_get_number(off, "truth.k_m", &v)) ds_dataset_set_number(ds, "tare.truth.k_m", v);
+  ds_dataset_set_number(ds, "tare", 1);
+  ds_dataset_free(off);
+  if (st != DS_OK) {
+    ds_dataset_free(ds);
+    return st;
+  }
+  *out = ds;
+  return DS_OK;
 }
 
 const ds_facility_ops ds_msbs_ops = {

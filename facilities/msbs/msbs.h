@@ -37,7 +37,7 @@ typedef struct ds_msbs {
   ds_facility base;
   /* the test */
   double velocity, release_yaw, duration, sample_rate, substeps;
-  int wind;
+  int wind, tare;
   double temperature, pressure;
   double contraction_ratio, q_calibration, q_full_scale;
   /* the core and the field */
