@@ -35,5 +35,6 @@ int dsl_open_msbs(lua_State *L) {
   dsl_push_module(L, "facility");                     /* facility */
   luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);
+  dsl_register_facility(L, &ds_msbs_ops);   /* for help() and the generated docs */
   return 0;
 }

@@ -70,6 +70,15 @@ e2 = math.sqrt(e2 / #ds.t)
 check.ok(e2 > 0.005*deg and e2 < 0.2*deg, "camera yaw rms error " .. e2 / deg .. " deg")
 check.raises(function() return facility.msbs { camera = { frame_rate = 300*Hz } } end, "facility.msbs", "must divide")
 
+-- the wind-off release recorded with the run (tare = true), and the rig's
+-- field at the core: noise-free, the maps' Bx at the centre is bx
+local tr = ms:with { tare = true, duration = 0.2*sec, noise = noise.none() }:run { body = capsule, aero = truth }
+check.ok(tr.tare_cam_psi ~= nil and tr.tare_I_hcs ~= nil, "tare channels")
+check.eq(tr.tare_qbar_measured[50], 0, "the tare is wind off")
+check.near(tr.tare_psi[1], 8 * math.pi / 180, 1e-12, 0, "the tare from the same yaw")
+check.ok(tr.qbar_measured[50] > 0, "the record itself is wind on")
+check.near(tr.map_Bx[1], ms.bx, 1e-9, 0, "the rig's field at the core")
+
 -- wind off
 local off = ms:with { wind = false, noise = noise.none(), duration = 1*sec }:run { body = capsule, aero = truth }
 check.eq(off.qbar_measured[10], 0)
