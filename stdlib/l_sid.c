@@ -123,7 +123,7 @@ static int sid_smooth_l(lua_State *L) {
   lua_settop(L, 2);                                   /* ds names */
   lua_createtable(L, 0, (int)n);                      /* ds names info */
   for (size_t i = 0; i < n; i++) {
-    lua_createtable(L, 0, 10);                        /* ds names info t */
+    lua_createtable(L, 0, 14);                        /* ds names info t */
     set_number(L, "cutoff_hz", res[i].cutoff_hz);
     set_number(L, "cutoff_index", res[i].cutoff_index);
     set_number(L, "noise_std", res[i].noise_std);
@@ -132,8 +132,13 @@ static int sid_smooth_l(lua_State *L) {
     set_number(L, "sigma_ddot", res[i].sigma_ddot);
     set_number(L, "retained", res[i].retained);
     set_number(L, "end_window", res[i].end_window_s);
+    set_number(L, "sigma_smooth_end", res[i].sigma_smooth_end);
+    set_number(L, "sigma_dot_end", res[i].sigma_dot_end);
+    set_number(L, "sigma_ddot_end", res[i].sigma_ddot_end);
     lua_pushinteger(L, (lua_Integer)res[i].basis_length); /* ds names info t n */
     lua_setfield(L, -2, "basis_length");              /* ds names info t */
+    lua_pushinteger(L, (lua_Integer)res[i].end_samples); /* ds names info t m */
+    lua_setfield(L, -2, "end_samples");               /* ds names info t */
     lua_setfield(L, -2, names[i]);                    /* ds names info */
   }
   free(names);
@@ -335,7 +340,13 @@ static void get_ff_options(lua_State *L, int idx, const char *fname, sid_ff_opti
   get_cutoffs(L, idx, fname, o->cutoff_hz);
   o->end_fit = dsl_get_boolean(L, idx, fname, "end_fit", 1);
   o->qbar = (sid_ff_qbar)dsl_get_option(L, idx, fname, "qbar", qbar_modes, 0);
-  o->trim_s = dsl_get_number(L, idx, fname, "trim", 0, DSL_NONNEGATIVE, "s");
+  if (dsl_push_field(L, idx, "trim") == LUA_TSTRING) {  /* ... trim */
+    if (strcmp(lua_tostring(L, -1), "auto") != 0)
+      dsl_error(L, fname, "field 'trim' must be a time >= 0 or \"auto\" (got \"%s\")", lua_tostring(L, -1));
+  } else {
+    o->trim_s = dsl_get_number(L, idx, fname, "trim", -1, DSL_NONNEGATIVE, "s");
+  }
+  lua_pop(L, 1);                                      /* ... */
   if (dsl_has_field(L, idx, "mass")) o->mass_kg = dsl_get_number(L, idx, fname, "mass", 0, DSL_POSITIVE, "kg");
   if (dsl_has_field(L, idx, "diameter"))
     o->diameter_m = dsl_get_number(L, idx, fname, "diameter", 0, DSL_POSITIVE, "m");
@@ -395,6 +406,7 @@ static int sid_free_flight_l(lua_State *L) {
   lua_setfield(L, -2, "first");                       /* out info */
   lua_pushinteger(L, (lua_Integer)res.count);         /* out info count */
   lua_setfield(L, -2, "count");                       /* out info */
+  set_number(L, "trim", res.trim_s);
   set_number(L, "mass", res.mass_kg);
   set_number(L, "diameter", res.diameter_m);
   set_number(L, "area", res.area_m2);

@@ -22,7 +22,7 @@ void sid_ff_defaults(sid_ff_options *o) {
   memset(o, 0, sizeof *o);
   o->end_fit = 1;
   o->qbar = SID_FF_QBAR_SCALED;
-  o->trim_s = 0;
+  o->trim_s = -1;
   o->mass_kg = NAN;
   for (int i = 0; i < 6; i++) o->inertia[i] = NAN;
   for (int i = 0; i < 3; i++) o->cg_m[i] = NAN;
@@ -55,14 +55,16 @@ static double unit_scale(quantity q, const char *unit) {
 }
 
 /* The values of channel `name` and the factor to SI from its unit label. */
-static ds_status input_channel(const ds_dataset *in, const char *name, quantity q, const double **values,
-                               double *scale, ds_error *err) {
+ds_status sid_ff_channel(const ds_dataset *in, const char *name, int kind, const double **values, double *scale,
+                         ds_error *err) {
+  quantity q = (quantity)kind;
   const ds_channel *c = ds_dataset_find(in, name);
   if (!c) {
     ds_dataset_values(in, name, err);
     ds_error_prefix(err, "free-flight reduction needs the Table-1 channels: ");
     return DS_ENOTFOUND;
   }
+  if (kind < (int)Q_ANGLE || kind > (int)Q_PRESSURE) return ds_fail(err, DS_EINVAL, "unknown quantity %d", kind);
   *scale = unit_scale(q, c->unit);
   if (*scale == 0)
     return ds_fail(err, DS_EINVAL, "channel '%s' has unit '%s'; it must be %s", name, c->unit[0] ? c->unit : "(none)",
@@ -85,7 +87,12 @@ static ds_status body_value(const ds_dataset *in, double option, const char *key
   return DS_OK;
 }
 
-static ds_status read_body(const ds_dataset *in, const sid_ff_options *o, sid_ff_result *r, ds_error *err) {
+ds_status sid_ff_read_body(const ds_dataset *in, const sid_ff_options *o, sid_ff_result *r, ds_error *err) {
+  sid_ff_options defaults;
+  if (!o) {
+    sid_ff_defaults(&defaults);
+    o = &defaults;
+  }
   static const char *const ikeys[6] = { DS_KEY_IXX, DS_KEY_IYY, DS_KEY_IZZ, DS_KEY_IXY, DS_KEY_IXZ, DS_KEY_IYZ };
   static const char *const ckeys[3] = { DS_KEY_CG_X, DS_KEY_CG_Y, DS_KEY_CG_Z };
   static const char *const cnames[3] = { "cg[1]", "cg[2]", "cg[3]" };
@@ -204,15 +211,15 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
   if ((st = ds_dataset_sample_interval(in, &dt, err))) return st;
   size_t N = in->nsamples;
   if (N < 8) return ds_fail(err, DS_EINVAL, "free-flight reduction needs at least 8 samples (got %zu)", N);
-  if (!(o->trim_s >= 0) || !isfinite(o->trim_s)) return ds_fail(err, DS_EINVAL, "trim must be >= 0 s (got %g)", o->trim_s);
+  if (isnan(o->trim_s) || !isfinite(o->trim_s)) return ds_fail(err, DS_EINVAL, "trim must be a finite time (got %g s)", o->trim_s);
   const double *raw[SID_FF_NSMOOTH], *Vm, *Qm;
   double scale[SID_FF_NSMOOTH], sV, sQ;
   for (int c = 0; c < SID_FF_NSMOOTH; c++)
-    if ((st = input_channel(in, sid_ff_smoothed_names[c], c < 3 ? Q_ANGLE : Q_LENGTH, &raw[c], &scale[c], err)))
+    if ((st = sid_ff_channel(in, sid_ff_smoothed_names[c], c < 3 ? Q_ANGLE : Q_LENGTH, &raw[c], &scale[c], err)))
       return st;
-  if ((st = input_channel(in, "V", Q_SPEED, &Vm, &sV, err))) return st;
-  if ((st = input_channel(in, "Q", Q_PRESSURE, &Qm, &sQ, err))) return st;
-  if ((st = read_body(in, o, res, err))) return st;
+  if ((st = sid_ff_channel(in, "V", Q_SPEED, &Vm, &sV, err))) return st;
+  if ((st = sid_ff_channel(in, "Q", Q_PRESSURE, &Qm, &sQ, err))) return st;
+  if ((st = sid_ff_read_body(in, o, res, err))) return st;
   const double *t_in = ds_dataset_find(in, "t")->values;
   for (size_t k = 0; k < N; k++) {
     if (!(Vm[k] > 0) || !isfinite(Vm[k]))
@@ -347,22 +354,30 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
       goto done;
     }
   }
-  ds_dataset_set_text(ds, "reduction", "free_flight");
+  ds_record rec = { ds, DS_OK };
+  ds_record_text(&rec, DS_KEY_REDUCTION, "free_flight");
   for (int c = 0; c < SID_FF_NSMOOTH; c++) {
     char key[DS_NAME_MAX];
     snprintf(key, sizeof key, "cutoff.%s", sid_ff_smoothed_names[c]);
-    ds_dataset_set_number(ds, key, res->smooth[c].cutoff_hz);
+    ds_record_number(&rec, key, res->smooth[c].cutoff_hz);
   }
-  ds_dataset_set_number(ds, "trim", o->trim_s);
-  ds_dataset_set_text(ds, "qbar_from", o->qbar == SID_FF_QBAR_SCALED ? "scaled" : "measured");
+  double trim = o->trim_s;
+  if (trim < 0) {
+    trim = 0;
+    for (int c = 0; c < SID_FF_NSMOOTH; c++) trim = fmax(trim, 1.0 / res->smooth[c].cutoff_hz);
+  }
+  res->trim_s = trim;
+  ds_record_number(&rec, "trim", trim);
+  ds_record_text(&rec, "qbar_from", o->qbar == SID_FF_QBAR_SCALED ? "scaled" : "measured");
+  if ((st = ds_record_done(&rec, "free-flight reduction", err))) goto done;
 
   res->first = 0;
   res->count = N;
-  if (o->trim_s > 0) {
-    double t0 = t_in[0] + o->trim_s, t1 = t_in[N - 1] - o->trim_s;
+  if (trim > 0) {
+    double t0 = t_in[0] + trim, t1 = t_in[N - 1] - trim;
     if (!(t1 - t0 >= 7 * dt)) {
-      st = ds_fail(err, DS_EINVAL, "trim %g s leaves fewer than 8 samples of the %g s record", o->trim_s,
-                   t_in[N - 1] - t_in[0]);
+      st = ds_fail(err, DS_EINVAL, "trim %g s%s leaves fewer than 8 samples of the %g s record", trim,
+                   o->trim_s < 0 ? " (automatic: one period of the lowest cutoff)" : "", t_in[N - 1] - t_in[0]);
       goto done;
     }
     /* a half-sample tolerance keeps sample times that are t0 up to rounding */
@@ -371,7 +386,7 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
       st = err ? err->status : DS_ENOMEM;
       goto done;
     }
-    res->first = (size_t)lround(o->trim_s / dt);
+    res->first = (size_t)lround((ds_dataset_find(sliced, "t")->values[0] - t_in[0]) / dt);
     res->count = sliced->nsamples;
     ds_dataset_free(ds);
     ds = sliced;
