@@ -42,8 +42,9 @@ extern const char *const ds_tdt_gases[];   /* "air", "r134a": ds_gas order */
   { .name = "speed_of_sound", .offset = offsetof(T, speed_of_sound), .unit = "mps", .default_value = NAN,        \
     .flags = DS_FIELD_AUTO | DS_FIELD_GT_MIN | DS_FIELD_VARY,                                                     \
     .doc = "overrides the speed of sound (auto: from the gas and temperature)" },                                \
-  { .name = "pivot", .offset = offsetof(T, pivot), .unit = "meter", .default_value = NAN,                        \
-    .flags = DS_FIELD_AUTO | DS_FIELD_VARY, .doc = "pitch pivot station from the nose, negative aft (auto: the CG)" }
+  { .name = "pivot", .offset = offsetof(T, pivot), .unit = "meter", .default_value = NAN, .min = -10, .max = 10,   \
+    .flags = DS_FIELD_AUTO | DS_FIELD_VARY | DS_FIELD_GE_MIN | DS_FIELD_LE_MAX,                                    \
+    .doc = "pitch pivot station from the nose, negative aft, within 10 m of it (auto: the CG)" }
 
 /* turbulence_length: assumed, of the order of the model size (tunnel-grid scale) */
 #define DS_TDT_TRANSDUCER_FIELDS(T)                                                                               \

@@ -39,9 +39,7 @@ end
 -- Silent acceptances known and not yet fixed (in files another engineer is
 -- rewriting: facilities/tdt/*.c), listed so they are counted and shown
 -- rather than hidden; one that stops happening must be removed from here.
-local known = {
-  ["facility.tdt_fo pivot = huge"] = true, ["facility.tdt_fo pivot = -huge"] = true,
-}
+local known = {}
 local known_seen = {}
 
 local function all_finite(ds)
