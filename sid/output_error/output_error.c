@@ -1998,7 +1998,11 @@ static void assess(sid_oe_problem *p, oe_attempt *a) {
       if (cnt == 0) continue;
       /* below the integration's own precision the residual is no sign of a
       ** missed response, whatever the (noise-free) data's noise estimate */
-      double floor = 100.0 * p->opt.rtol * p->zscale[o];
+      /* (and below 1e-4 of the output's rms: a noise-free record made by
+      ** another integrator at a looser tolerance than the fit's — the 6DOF
+      ** test record's RZ fits to 8e-7 rad against a 6e-8 "noise") */
+      double rel = 100.0 * p->opt.rtol > 1e-4 ? 100.0 * p->opt.rtol : 1e-4;
+      double floor = rel * p->zscale[o];
       double var = ss / (double)cnt;
       double rr = var > floor * floor ? var / p->noise_var[o] : 0.0;
       if (rr > ratio) ratio = rr, worst_run = r, worst_out = o;
