@@ -16,7 +16,7 @@
 #include "regression.h"
 #include "rng.h"
 #include "smooth.h"
-#include "units.h"
+#include "units_si.h"
 
 void sid_two_step_defaults(sid_two_step_options *o) {
   memset(o, 0, sizeof *o);
@@ -31,34 +31,31 @@ void sid_two_step_defaults(sid_two_step_options *o) {
 
 /* ------------------------------------------------------------ inputs */
 
-/* SI value of one unit of a channel's label ("deg", "ft", "m", "ft/s", ...);
-** 0 when the label is not a unit of that kind. An empty label is SI. */
-static double label_si(const char *unit, const char *kind) {
-  static const char *const si_labels[] = { "", "m", "rad", "m/s", "Pa", "N m", "N*m", "Nm", "N.m", NULL };
-  for (const char *const *u = si_labels; *u; u++)
-    if (!strcmp(unit, *u)) return 1;
-  if (!strcmp(unit, "ft/s")) return 0.3048;
-  if (!strcmp(unit, "in")) return 0.0254;
-  double si = dsl_unit_si(unit);
-  (void)kind;
-  return si;
-}
-
-static ds_status channel_si(const ds_dataset *in, const char *name, const char *kind, double *out, ds_error *err) {
+/* The channel's values in SI through the project's unit conversion
+** (units_si.h). `si` names the SI unit the quantity must have ("rad", "m",
+** "m/s", "N m"); a channel without a unit is taken as already SI. */
+static ds_status channel_si(const ds_dataset *in, const char *name, const char *si, const char *kind, double *out,
+                            ds_error *err) {
   const ds_channel *c = ds_dataset_find(in, name);
   if (!c) {
     ds_dataset_values(in, name, err);
     ds_error_prefix(err, "two-step: ");
     return DS_ENOTFOUND;
   }
-  double s = label_si(c->unit, kind);
-  if (!(s > 0)) return ds_fail(err, DS_EINVAL, "two-step: channel '%s' has unit '%s', which is not %s", name, c->unit, kind);
   for (size_t k = 0; k < in->nsamples; k++) {
     if (!isfinite(c->values[k]))
       return ds_fail(err, DS_EINVAL, "two-step: channel '%s' sample %zu is not finite (the smoother takes NaN "
                      "dropouts only through the C API's missing values)", name, k + 1);
-    out[k] = s * c->values[k];
+    out[k] = c->values[k];
   }
+  ds_unit_si u;
+  ds_status st = ds_unit_convert_to_si(c->unit, out, in->nsamples, &u, err);
+  if (st != DS_OK) {
+    ds_error_prefix(err, "two-step: channel '%s': ", name);
+    return st;
+  }
+  if (!u.dimensionless && strcmp(u.si_unit, si) != 0)
+    return ds_fail(err, DS_EINVAL, "two-step: channel '%s' has unit '%s', which is not %s", name, c->unit, kind);
   return DS_OK;
 }
 
@@ -225,7 +222,7 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
     goto done;
   }
   for (int i = 0; i < 3; i++) {
-    if ((st = channel_si(ds, ang[i], "an angle (deg or rad)", col, err))) goto done;
+    if ((st = channel_si(ds, ang[i], "rad", "an angle (deg or rad)", col, err))) goto done;
     for (size_t k = 0; k < n; k++) {
       if (k && fabs(col[k] - col[k - 1]) > M_PI) {
         st = ds_fail(err, DS_EINVAL, "two-step: channel '%s' jumps by %.4g deg between samples %zu and %zu (an angle "
@@ -234,7 +231,7 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
       }
       in->z_rot[3 * k + i] = col[k];
     }
-    if ((st = channel_si(ds, pos[i], "a length (m, ft, inch, mm, cm)", col, err))) goto done;
+    if ((st = channel_si(ds, pos[i], "m", "a length (m, ft, inch, mm, cm)", col, err))) goto done;
     for (size_t k = 0; k < n; k++) in->z_trans[3 * k + i] = col[k];
   }
   for (int i = 0; i < 3; i++) {
@@ -243,7 +240,7 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
       st = ds_fail(err, DS_ENOMEM, "two-step: out of memory");
       goto done;
     }
-    if ((st = channel_si(ds, o->known_moments[i], "a moment (N m)", in->known[i], err))) goto done;
+    if ((st = channel_si(ds, o->known_moments[i], "N m", "a moment (N m)", in->known[i], err))) goto done;
   }
   /* Air: a V channel is the free stream along −X (the VST's upward flow). */
   int have_wind = isfinite(o->wind_m_s[0]) && isfinite(o->wind_m_s[1]) && isfinite(o->wind_m_s[2]);
@@ -253,7 +250,7 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
       st = ds_fail(err, DS_ENOMEM, "two-step: out of memory");
       goto done;
     }
-    if ((st = channel_si(ds, "V", "a speed (ft/s, fps, m/s)", in->V, err))) goto done;
+    if ((st = channel_si(ds, "V", "m/s", "a speed (ft/s, fps, m/s)", in->V, err))) goto done;
   }
   int have_g = isfinite(o->gravity_direction[0]) && isfinite(o->gravity_direction[1]) && isfinite(o->gravity_direction[2]);
   for (int i = 0; i < 3; i++) in->g_dir[i] = have_g ? o->gravity_direction[i] : (in->sequence == 123 ? i == 0 : i == 2);
