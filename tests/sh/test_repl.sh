@@ -33,11 +33,15 @@ wait_for() {
   [ "$mode" = line ] && text=$(printf '%s\n' "$text" | squeeze)
   # count modes compare numbers
   for ((i = 0; i < n; i++)); do
-    if [ "$mode" = count_prompts ]; then
-      # at least TEXT prompts so far, the last one waiting for input
-      [ "$(screen | grep -c '^dynstab> ')" -ge "$text" ] && return 0
+    if [ "$mode" = prompt_waiting ]; then
+      # the last non-blank line is an empty prompt. Counting prompts at the
+      # start of lines is not enough: keys typed while a statement still
+      # runs are echoed by the terminal before the next prompt is drawn
+      # ("twice(50)dynstab> twice(50)"), which hides that prompt from '^'.
+      [ "$(screen | grep -v '^[[:space:]]*$' | tail -n 1 | squeeze)" = "dynstab>" ] && return 0
     elif [ "$mode" = count_cont ]; then
-      [ "$(screen | grep -c '^      >> ')" -ge "$text" ] && return 0
+      # occurrences, not line starts, for the same reason
+      [ "$(screen | grep -oF '      >> ' | wc -l)" -ge "$text" ] && return 0
     elif [ "$mode" = line ]; then
       screen | squeeze | grep -qxF -- "$text" && return 0
     else
@@ -120,7 +124,7 @@ type_line 'print("looping"); while true do end'
 expect "the loop started" line "looping"
 key C-c
 expect "Ctrl-C interrupts a running computation" text "interrupted!"
-expect "and gives a prompt" count_prompts 11
+expect "and gives a prompt" prompt_waiting "dynstab>"
 type_line "kept * 11"
 expect "the session survives the interrupt" line "77"
 
@@ -128,7 +132,7 @@ type_text "abc"
 expect "typed text shows" text "dynstab> abc"
 key C-c
 expect "Ctrl-C at the prompt cancels the line" text "dynstab> abc^C"
-expect "and gives a prompt" count_prompts 13
+expect "and gives a prompt" prompt_waiting "dynstab>"
 type_line "kept + 1"
 expect "the session survives Ctrl-C at the prompt" line "8"
 
@@ -136,7 +140,7 @@ type_line "for i = 1, 3 do"
 expect "an unfinished statement" text "dynstab> for i = 1, 3 do"
 expect "continues" count_cont 3
 key C-c
-expect "Ctrl-C abandons the unfinished statement" count_prompts 15
+expect "Ctrl-C abandons the unfinished statement" prompt_waiting "dynstab>"
 type_line "kept + 2"
 expect "the session survives it" line "9"
 
