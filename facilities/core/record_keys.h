@@ -23,6 +23,7 @@
 #define DS_KEY_FACILITY "facility"            /* "tdt_fo", "tdt_fto", "free_flight", ... */
 #define DS_KEY_MODE "mode"                    /* tdt_fo: "motion" or "torque" */
 #define DS_KEY_GAS "gas"                      /* "air" or "r134a" */
+#define DS_KEY_AXIS "axis"                    /* tdt_fo: "pitch" or "yaw" (the model rolled 90° on the sting) */
 #define DS_KEY_REDUCTION "reduction"          /* the reduction that made a derived record */
 /* flow (SI) */
 #define DS_KEY_VELOCITY "velocity"            /* m/s, as set */

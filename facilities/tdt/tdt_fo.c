@@ -53,6 +53,7 @@ void ds_tdt_fo_default_noise(ds_noise_set *ns) {
 ** come from it (facility.h). Defaults marked "assumed" have no published
 ** value behind them (docs/tdt.md). */
 static const char *const fo_modes[] = { "motion", "torque", NULL };
+static const char *const fo_axes[] = { "pitch", "yaw", NULL };
 
 #define FO(member) .offset = offsetof(ds_tdt_fo, member)
 #define POSITIVE (DS_FIELD_GT_MIN | DS_FIELD_VARY)
@@ -63,6 +64,8 @@ static const char *const fo_modes[] = { "motion", "torque", NULL };
 static const ds_field fo_decl[] = {
   { .name = "mode", .type = DS_FIELD_OPTION, FO(mode), .default_value = DS_FO_MOTION, .options = fo_modes,
     .doc = "\"motion\": α = α0 + A sin ωt prescribed; \"torque\": drive torque prescribed" },
+  { .name = "axis", .type = DS_FIELD_OPTION, FO(axis), .default_value = DS_FO_AXIS_PITCH, .options = fo_axes,
+    .doc = "\"pitch\": the model upright; \"yaw\": rolled 90° on the sting, the drive oscillates it in yaw (β = θ, r = −θ̇; the angle fields then set β)" },
   { .name = "velocity", FO(velocity), .unit = "mps", .default_value = 60, .flags = POSITIVE, .doc = "free-stream speed" },
   { .name = "mean_alpha", FO(mean_alpha), .unit = "deg", .default_value = 4 * M_PI / 180, .min = -M_PI / 2,
     .max = M_PI / 2, .flags = DS_FIELD_GT_MIN | DS_FIELD_LT_MAX | DS_FIELD_VARY,
@@ -175,7 +178,7 @@ static void gust_at(const torque_ctx *c, double t, double *u, double *w) {
 /* Aerodynamic + gravity pitch moment about the pivot at (θ, q, gusts). */
 static ds_status pivot_moment(const fo_setup *s, double theta, double q, double gu, double gw,
                               double *M, ds_error *err) {
-  ds_tdt_flow flow = { s->rho, s->f->velocity, s->a, gu, gw };
+  ds_tdt_flow flow = { s->rho, s->f->velocity, s->a, gu, gw, s->f->axis == DS_FO_AXIS_YAW };
   double F[3], Mc[3];
   ds_status st = ds_tdt_aero_loads(s->aero, s->b, &flow, theta, q, F, Mc, err);
   if (st != DS_OK) return st;
@@ -385,6 +388,15 @@ static ds_status check_noise_kinds(const ds_noise_set *ns, ds_error *err) {
   return st;
 }
 
+/* The balance rotates with the model: a rolled model's loads, computed in
+** the rig frame, are recorded in body axes. */
+static void to_body_axes(double L6[6]) {
+  double f[3], m[3];
+  ds_tdt_rig_to_body(L6, f);
+  ds_tdt_rig_to_body(L6 + 3, m);
+  for (int i = 0; i < 3; i++) L6[i] = f[i], L6[3 + i] = m[i];
+}
+
 static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_dataset **out, ds_error *err) {
   const ds_tdt_fo *f = (const ds_tdt_fo *)fac;
   *out = NULL;
@@ -400,6 +412,11 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   fo_setup s;
   memset(&s, 0, sizeof s);
   s.f = f, s.b = req->body, s.aero = req->aero;
+  ds_body rolled_body;   /* the yaw axis: the body as the rig frame sees it */
+  if (f->axis == DS_FO_AXIS_YAW) {
+    ds_tdt_roll_body(req->body, &rolled_body);
+    s.b = &rolled_body;
+  }
   ds_air gas;
   if ((st = ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, f->dewpoint, err)) != DS_OK) {
     ds_error_prefix(err, "tdt_fo gas: ");
@@ -411,7 +428,7 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   s.geo.pivot_x = isnan(f->pivot) ? s.b->cg_m[0] : f->pivot;
   s.geo.balance_x = isnan(f->balance_station) ? s.geo.pivot_x : f->balance_station;
   double fsd[6];
-  ds_balance_default_full_scale(s.b, s.qbar, fsd);
+  ds_balance_default_full_scale(req->body, s.qbar, fsd);
   for (int i = 0; i < 6; i++) s.fs[i] = isnan(f->full_scale[i]) ? fsd[i] : f->full_scale[i];
   s.qfs = isnan(f->q_full_scale) ? (s.qbar > 0 ? 2 * s.qbar : 1000) : f->q_full_scale;
   s.omega = 2 * M_PI * f->frequency;
@@ -481,16 +498,19 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
 
   /* Balance loads, wind on (aero + gravity + inertia) and wind off (the
   ** same motion, no flow: gravity + inertia). */
-  ds_tdt_flow on = { s.rho, f->velocity, s.a, 0, 0 }, off = { s.rho, 0, s.a, 0, 0 };
+  const int rolled = f->axis == DS_FO_AXIS_YAW;
+  ds_tdt_flow on = { s.rho, f->velocity, s.a, 0, 0, rolled }, off = { s.rho, 0, s.a, 0, 0, rolled };
   for (size_t i = 0; i < nint; i++) {
     double F[3], Mc[3], L6[6];
     on.gust_u = sig[GU][i], on.gust_w = sig[GW][i];
     if ((st = ds_tdt_aero_loads(s.aero, s.b, &on, sig[TH][i], sig[Q][i], F, Mc, err)) != DS_OK) goto fail;
     double sth = sin(sig[TH][i]), cth = cos(sig[TH][i]);
     ds_tdt_balance_loads_sc(s.b, &s.geo, sth, cth, sig[Q][i], sig[QD][i], F, Mc, L6);
+    if (rolled) to_body_axes(L6);
     for (int c = 0; c < 6; c++) sig[ON0 + c][i] = L6[c];
     ds_tdt_aero_loads(NULL, s.b, &off, sig[TH][i], sig[Q][i], F, Mc, NULL);
     ds_tdt_balance_loads_sc(s.b, &s.geo, sth, cth, sig[Q][i], sig[QD][i], F, Mc, L6);
+    if (rolled) to_body_axes(L6);
     for (int c = 0; c < 6; c++) sig[OFF0 + c][i] = L6[c];
   }
 
@@ -576,6 +596,7 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   ds_record_text(&rec, DS_KEY_FACILITY, "tdt_fo");
   ds_record_text(&rec, DS_KEY_MODE, f->mode == DS_FO_TORQUE ? "torque" : "motion");
   ds_record_text(&rec, DS_KEY_GAS, f->gas == DS_GAS_R134A ? "r134a" : "air");
+  ds_record_text(&rec, DS_KEY_AXIS, f->axis == DS_FO_AXIS_YAW ? "yaw" : "pitch");
   ds_record_number(&rec, DS_KEY_VELOCITY, f->velocity);
   ds_record_number(&rec, DS_KEY_MEAN_ALPHA, f->mean_alpha);
   ds_record_number(&rec, DS_KEY_AMPLITUDE, f->amplitude);
@@ -587,7 +608,7 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   ds_record_number(&rec, DS_KEY_MACH, f->velocity / s.a);
   ds_record_number(&rec, DS_KEY_QBAR, s.qbar);
   ds_record_number(&rec, DS_KEY_REDUCED_FREQUENCY, s.omega * s.b->diameter_m / (2 * f->velocity));
-  ds_record_body(&rec, s.b);
+  ds_record_body(&rec, req->body);   /* body axes, as the balance records */
   ds_record_number(&rec, DS_KEY_PIVOT, s.geo.pivot_x);
   ds_record_number(&rec, DS_KEY_BALANCE_STATION, s.geo.balance_x);
   ds_record_number(&rec, DS_KEY_FILTER_CUTOFF, flt.nsections ? cutoff : 0);

@@ -232,7 +232,7 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
     c.gu = gu, c.gw = gw;
   }
   c.t0 = 0, c.dt = dti, c.n = nint;
-  c.flow = (ds_tdt_flow){ rho, f->velocity, a, 0, 0 };
+  c.flow = (ds_tdt_flow){ rho, f->velocity, a, 0, 0, 0 };
   if ((st = release(&c, ti, nint, th_on, err)) != DS_OK) goto fail;
   c.flow.velocity = 0;
   c.gu = c.gw = NULL;

@@ -166,6 +166,19 @@ ds_status ds_tdt_fo_reduce(ds_dataset *ds, ds_error *err) {
     add[k] = d[2];
     qh[k] = d[1] * b.diameter_m / (2 * V);
   }
+  /* A model rolled 90° on the sting (tdt_rig.h): the sting's angle and
+  ** rate are the model's sideslip and yaw rate, β = θ, r = −θ̇. */
+  const char *axis = ds_dataset_get_text(ds, DS_KEY_AXIS);
+  if (axis && strcmp(axis, "yaw") == 0) {
+    double *be, *bd, *rh;
+    if (!(be = ds_dataset_add(ds, "beta", "rad", err)) || !(bd = ds_dataset_add(ds, "beta_dot", "rad/s", err)) ||
+        !(rh = ds_dataset_add(ds, "rhat", "1", err)))
+      return DS_ENOMEM;
+    const double *th = ds_dataset_values(ds, "alpha", err), *thd = ds_dataset_values(ds, "alpha_dot", err);
+    const double *thh = ds_dataset_values(ds, "qhat", err);
+    if (!th || !thd || !thh) return DS_ENOTFOUND;
+    for (size_t k = 0; k < n; k++) be[k] = th[k], bd[k] = thd[k], rh[k] = -thh[k];
+  }
   ds_record rec = { ds, DS_OK };
   ds_record_number(&rec, DS_KEY_QBAR_MEASURED, qm);
   ds_record_number(&rec, DS_KEY_VELOCITY_MEASURED, V);

@@ -25,21 +25,61 @@ ds_status ds_tdt_aero_loads(const ds_aero *aero, const ds_body *b, const ds_tdt_
   ** on the tunnel axis (see the assumptions in tdt_rig.h). */
   double alpha = flow->gust_w != 0 ? theta + atan2(flow->gust_w, V) : theta;
   ds_aero_state s = { 0 };
-  s.alpha_rad = alpha;
-  s.beta_rad = 0;
-  s.alpha_total_rad = fabs(alpha);
-  s.phi_aero_rad = alpha >= 0 ? 0 : M_PI;   /* atan2(v, w) with v = 0 */
-  s.qhat = q * b->diameter_m / (2 * V);
-  s.alpha_dot_hat = s.qhat;                 /* α = θ, so α̇ = q */
+  const double rate_hat = q * b->diameter_m / (2 * V);
+  if (!flow->rolled) {
+    s.alpha_rad = alpha;
+    s.beta_rad = 0;
+    s.alpha_total_rad = fabs(alpha);
+    s.phi_aero_rad = alpha >= 0 ? 0 : M_PI;   /* atan2(v, w) with v = 0 */
+    s.qhat = rate_hat;
+    s.alpha_dot_hat = s.qhat;                 /* α = θ, so α̇ = q */
+  } else {
+    /* The relative wind at angle α in the rig's pitch plane is, in body
+    ** axes, v/V = sin α, w = 0: β = α (|α| < 90°), and ω_body = (0, 0, −q). */
+    s.alpha_rad = 0;
+    s.beta_rad = alpha;
+    s.alpha_total_rad = fabs(alpha);
+    s.phi_aero_rad = alpha >= 0 ? M_PI / 2 : -M_PI / 2;   /* atan2(v, 0) */
+    s.rhat = -rate_hat;
+    s.beta_dot_hat = rate_hat;                /* β = θ, so β̇ = q */
+  }
   s.mach = flow->speed_of_sound > 0 ? V / flow->speed_of_sound : 0;
   ds_aero_coeffs c;
   ds_status st = ds_aero_eval(aero, &s, &c, NULL, NULL, err);
   if (st != DS_OK) return st;
   double qS = 0.5 * flow->density * V * V * b->area_m2;
   double qSc = qS * b->diameter_m;
-  force[0] = qS * c.CX, force[1] = qS * c.CY, force[2] = qS * c.CZ;
-  moment_cg[0] = qSc * c.Cl, moment_cg[1] = qSc * c.Cm, moment_cg[2] = qSc * c.Cn;
+  if (!flow->rolled) {
+    force[0] = qS * c.CX, force[1] = qS * c.CY, force[2] = qS * c.CZ;
+    moment_cg[0] = qSc * c.Cl, moment_cg[1] = qSc * c.Cm, moment_cg[2] = qSc * c.Cn;
+  } else {
+    /* body → rig: (x, y, z)_rig = (x, −z, y)_body */
+    force[0] = qS * c.CX, force[1] = -qS * c.CZ, force[2] = qS * c.CY;
+    moment_cg[0] = qSc * c.Cl, moment_cg[1] = -qSc * c.Cn, moment_cg[2] = qSc * c.Cm;
+  }
   return DS_OK;
+}
+
+void ds_tdt_rig_to_body(const double rig[3], double body[3]) {
+  double x = rig[0], y = rig[1], z = rig[2];
+  body[0] = x, body[1] = z, body[2] = -y;
+}
+
+void ds_tdt_roll_body(const ds_body *b, ds_body *rolled) {
+  /* R maps body components to rig components: rig = R body with rows
+  ** (1 0 0), (0 0 −1), (0 1 0); the tensor transforms as R I Rᵀ. */
+  static const double R[3][3] = { { 1, 0, 0 }, { 0, 0, -1 }, { 0, 1, 0 } };
+  *rolled = *b;
+  for (int i = 0; i < 3; i++) {
+    rolled->cg_m[i] = 0;
+    for (int k = 0; k < 3; k++) rolled->cg_m[i] += R[i][k] * b->cg_m[k];
+    for (int j = 0; j < 3; j++) {
+      double v = 0;
+      for (int k = 0; k < 3; k++)
+        for (int l = 0; l < 3; l++) v += R[i][k] * b->inertia[k][l] * R[j][l];
+      rolled->inertia[i][j] = v;
+    }
+  }
 }
 
 void ds_tdt_balance_loads(const ds_body *b, const ds_tdt_geometry *geo, double theta, double q,

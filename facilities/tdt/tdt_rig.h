@@ -46,7 +46,22 @@ typedef struct ds_tdt_flow {
   double velocity;        /* nominal V, m/s (wind off: 0) */
   double speed_of_sound;  /* m/s */
   double gust_u, gust_w;  /* m/s */
+  int rolled;             /* 1: the model is rolled 90° on the sting (yaw axis, below) */
 } ds_tdt_flow;
+
+/* The yaw axis. With the model rolled +90° about its x axis on the sting,
+** the rig's frame (x forward, y the pivot axis, z down) and the body's are
+** related by rig y = −body z, rig z = body y: the sting's pitch θ is a yaw
+** of the model, β = θ and r = −θ̇, and the balance's pitch-plane loads are
+** the model's side force and yawing moment. The rig's dynamics are
+** computed in the rig frame with the body rotated into it
+** (ds_tdt_roll_body) and the aerodynamic loads rotated from body axes
+** (ds_tdt_aero_loads with flow->rolled); what the balance records is
+** rotated back to body axes (ds_tdt_rig_to_body), so the reduction and the
+** data set are in body axes as for a pitch run. */
+void ds_tdt_roll_body(const ds_body *b, ds_body *rolled);
+/* v_body from v_rig for a rolled model: (x, y, z)_body = (x, z, −y)_rig. */
+void ds_tdt_rig_to_body(const double rig[3], double body[3]);
 
 /* Aerodynamic force (body axes, N) and moment about the CG (N m) at pitch
 ** attitude θ and rate q; zero when the wind is off (velocity 0). */

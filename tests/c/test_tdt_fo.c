@@ -220,6 +220,87 @@ int main(void) {
   printf("motion mean Cmq %.5g, torque mean Cmq %.5g, difference %.3g, its std error %.3g\n", m0, m1, m1 - m0, sed);
   CHECK(fabs(m1 - m0) < 3 * sed);
 
+  /* 7. The yaw axis: the model rolled 90° on the sting. A model whose yaw
+  ** derivatives carry the pitch model's values (Cnβ = −Cmα, Cnr = Cmq,
+  ** CYβ = −CNα) and no pitch derivatives must give, on the yaw channels,
+  ** the pitch run's numbers sample by sample — β = α, r̂ = −q̂, Cn = −Cm,
+  ** CY = CZ — and so the same regression estimates. A body with Izz ≠ Iyy:
+  ** the wind-off record (balance at the CG = pivot, so inertia only) shows
+  ** the yaw inertia, tare_MZ(yaw) = −(Izz/Iyy) tare_MY(pitch), and gravity
+  ** along the rolled body's y axis, tare_FY(yaw) = tare_FZ(pitch). Catches
+  ** a wrong sign or axis in the state, the loads or the body's rotation. */
+  {
+    ds_body b2 = b;
+    b2.inertia[2][2] = 2.6e-3;
+    ds_aero *yaw = ds_aero_linear_new();
+    ds_aero_set(yaw, "CA", 1.05, NULL);
+    ds_aero_set(yaw, "CYb", 0.1, NULL);
+    ds_aero_set(yaw, "Cnb", 0.17, NULL);
+    ds_aero_set(yaw, "Cnr", -0.025, NULL);
+    memset(&f->base.noise, 0, sizeof f->base.noise);
+    f->mode = DS_FO_MOTION;
+    ds_dataset *P = run(f, &b2, a, 3, 0);
+    CHECK_OK(ds_facility_set(&f->base, "axis", DS_FO_AXIS_YAW, 0, &err), err);
+    ds_dataset *Y = run(f, &b2, yaw, 3, 0);
+    CHECK(strcmp(ds_dataset_get_text(Y, "axis"), "yaw") == 0);
+    const double *al = ds_dataset_values(P, "alpha", &err), *qh = ds_dataset_values(P, "qhat", &err);
+    const double *Cm = ds_dataset_values(P, "Cm", &err), *CZ = ds_dataset_values(P, "CZ", &err);
+    const double *be = ds_dataset_values(Y, "beta", &err), *rh = ds_dataset_values(Y, "rhat", &err);
+    const double *Cn = ds_dataset_values(Y, "Cn", &err), *CY = ds_dataset_values(Y, "CY", &err);
+    const double *Cmy = ds_dataset_values(Y, "Cm", &err);
+    const double *tMY = ds_dataset_values(P, "tare_MY", &err), *tMZ = ds_dataset_values(Y, "tare_MZ", &err);
+    const double *tFZ = ds_dataset_values(P, "tare_FZ", &err), *tFY = ds_dataset_values(Y, "tare_FY", &err);
+    CHECK(al && qh && Cm && CZ && be && rh && Cn && CY && Cmy && tMY && tMZ && tFZ && tFY);
+    double worst[6] = { 0 }, scale_cm = 0, scale_m = 0, scale_f = 0;
+    for (size_t k = 0; k < P->nsamples; k++) {
+      scale_cm = fmax(scale_cm, fabs(Cm[k]));
+      scale_m = fmax(scale_m, fabs(tMY[k]));
+      scale_f = fmax(scale_f, fabs(tFZ[k]));
+    }
+    for (size_t k = 0; k < P->nsamples; k++) {
+      worst[0] = fmax(worst[0], fabs(be[k] - al[k]));
+      worst[1] = fmax(worst[1], fabs(rh[k] + qh[k]));
+      worst[2] = fmax(worst[2], fabs(Cn[k] + Cm[k]) / scale_cm);
+      worst[3] = fmax(worst[3], fabs(CY[k] - CZ[k]) / scale_cm);
+      worst[4] = fmax(worst[4], fabs(tMZ[k] + 2.6 / 2.2 * tMY[k]) / scale_m);
+      worst[5] = fmax(worst[5], fabs(tFY[k] - tFZ[k]) / scale_f);
+    }
+    printf("yaw axis: max |beta - alpha| %.3g, |rhat + qhat| %.3g, |Cn + Cm|/max %.3g, |CY - CZ|/max %.3g, "
+           "inertia %.3g, gravity %.3g\n", worst[0], worst[1], worst[2], worst[3], worst[4], worst[5]);
+    /* the same arithmetic on the same numbers, up to rounding in the
+    ** rotations and the tare difference */
+    for (int i = 0; i < 6; i++) CHECK(worst[i] < 1e-10);
+    double pitch_moment_in_yaw = 0;
+    for (size_t k = 0; k < Y->nsamples; k++) pitch_moment_in_yaw = fmax(pitch_moment_in_yaw, fabs(Cmy[k]));
+    CHECK(pitch_moment_in_yaw < 1e-10 * scale_cm);   /* no pitching moment on a yawing model */
+    sid_estimate ey;
+    sid_regression_options ro;
+    sid_regression_defaults(&ro);
+    sid_estimate_init(&ey, "regression");
+    const ds_dataset *Yc = Y;
+    CHECK_OK(sid_regression(&Yc, 1, "Cn ~ 1 + beta + rhat", &ro, &ey, &err), err);
+    printf("yaw axis regression: Cnb %.10g Cnr %.10g\n", param(&ey, "Cnb"), param(&ey, "Cnr"));
+    CHECK_NEAR(param(&ey, "Cnb"), 0.17, 1e-6, 0);
+    CHECK_NEAR(param(&ey, "Cnr"), -0.025, 1e-6, 0);
+    sid_estimate_clear(&ey);
+    /* torque mode rolled: the drive swings Izz, trimmed to the same motion */
+    f->mode = DS_FO_TORQUE;
+    ds_dataset *T = run(f, &b2, yaw, 3, 0);
+    const ds_dataset *Tc = T;
+    sid_estimate_init(&ey, "regression");
+    CHECK_OK(sid_regression(&Tc, 1, "Cn ~ 1 + beta + rhat", &ro, &ey, &err), err);
+    printf("yaw axis, torque mode: Cnb %.10g Cnr %.10g\n", param(&ey, "Cnb"), param(&ey, "Cnr"));
+    CHECK_NEAR(param(&ey, "Cnb"), 0.17, 1e-6, 0);
+    CHECK_NEAR(param(&ey, "Cnr"), -0.025, 1e-6, 0);
+    sid_estimate_clear(&ey);
+    ds_dataset_free(T);
+    f->mode = DS_FO_MOTION;
+    CHECK_OK(ds_facility_set(&f->base, "axis", DS_FO_AXIS_PITCH, 0, &err), err);
+    ds_dataset_free(P);
+    ds_dataset_free(Y);
+    ds_aero_free(yaw);
+  }
+
   /* The 250-run bias and coverage of the three methods:
   ** tests/c/test_fo_coverage.c. */
   ds_facility_destroy(&f->base);
