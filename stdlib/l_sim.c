@@ -3,7 +3,7 @@
 ** sim.free_flight{ body, aero, air, gravity, gravity_direction, wind,
 ** initial = { position, velocity, attitude = {phi, theta, psi}, rates =
 ** {p, q, r} }, duration, sample_rate, rtol, atol, method, turbulence, seed,
-** volume } → data set.
+** volume, channels } → data set.
 */
 #include <lauxlib.h>
 #include <math.h>
@@ -14,6 +14,7 @@
 #include "l_air.h"
 #include "l_data.h"
 #include "l_model.h"
+#include "names.h"
 
 /* A 3-vector field given as {a, b, c} or by name ({phi = .., theta = ..});
 ** missing components are 0. */
@@ -47,11 +48,39 @@ static void get_vec3(lua_State *L, const char *fname, const char *field, const c
   }
 }
 
+/* channels = { "t", "theta", "q", ... }: the channels to compute, as bits
+** of ds_free_flight_channel_bit. A name that is not a channel is refused
+** with the nearest one. */
+static void get_channels(lua_State *L, const char *fname, int turbulence, uint64_t *mask) {
+  if (dsl_push_field(L, 1, "channels") != LUA_TTABLE) /* list */
+    dsl_error(L, fname, "field 'channels' must be a list of channel names, e.g. { \"theta\", \"q\", \"Cm\" }");
+  lua_Integer n = (lua_Integer)lua_rawlen(L, -1);
+  if (n == 0) dsl_error(L, fname, "field 'channels' must name at least one channel");
+  *mask = 0;
+  for (lua_Integer i = 1; i <= n; i++) {
+    if (lua_rawgeti(L, -1, i) != LUA_TSTRING)       /* list name */
+      dsl_error(L, fname, "field 'channels' element %d must be a channel name (got %s)", (int)i, luaL_typename(L, -1));
+    const char *name = lua_tostring(L, -1);
+    uint64_t bit = ds_free_flight_channel_bit(name);
+    if (!bit) {
+      const char *near = ds_nearest_name(name, ds_free_flight_channel_names, (size_t)-1);
+      if (near) dsl_error(L, fname, "field 'channels': no channel '%s' (did you mean '%s'?)", name, near);
+      dsl_error(L, fname, "field 'channels': no channel '%s' (help(sim.free_flight) lists them)", name);
+    }
+    if (!turbulence && (bit & ds_free_flight_channel_bit("ug") || bit & ds_free_flight_channel_bit("vg") ||
+                        bit & ds_free_flight_channel_bit("wg")))
+      dsl_error(L, fname, "field 'channels': '%s' is a gust channel, written only with turbulence", name);
+    *mask |= bit;
+    lua_pop(L, 1);                                   /* list */
+  }
+  lua_pop(L, 1);                                     /* (empty) */
+}
+
 static int sim_free_flight(lua_State *L) {
   static const char *fname = "sim.free_flight";
   static const char *const known[] = { "body", "aero", "air", "altitude", "gravity", "gravity_direction", "wind", "initial", "duration",
                                        "sample_rate", "rtol", "atol", "method", "max_step", "turbulence",
-                                       "seed", "run", "volume", NULL };
+                                       "seed", "run", "volume", "channels", NULL };
   static const char *const known_initial[] = { "position", "velocity", "attitude", "rates", NULL };
   static const char *const known_turb[] = { "intensity", "length_scale", "length_scale_v", "length_scale_w",
                                             "airspeed", NULL };
@@ -121,7 +150,10 @@ static int sim_free_flight(lua_State *L) {
   {
     /* in the order of methods[] */
     static const ds_ode_method by_index[] = { DS_ODE_ADAMS, DS_ODE_BDF, DS_ODE_DOP853 };
-    s.ode.method = by_index[dsl_get_option(L, 1, fname, "method", methods, 0)];
+    /* DOP853 by default: on these smooth, non-stiff flights it is several
+    ** times cheaper than Adams at rtol 1e-8 and more accurate
+    ** (bench/bench_free_flight.c; docs/methods.md, "The 6DOF core") */
+    s.ode.method = by_index[dsl_get_option(L, 1, fname, "method", methods, 2)];
   }
   s.seed = (uint64_t)dsl_get_integer(L, 1, fname, "seed", 1, DSL_NONNEGATIVE);
   s.run_index = (uint64_t)dsl_get_integer(L, 1, fname, "run", 0, DSL_NONNEGATIVE);
@@ -171,6 +203,7 @@ static int sim_free_flight(lua_State *L) {
         dsl_error(L, fname, "the initial position is outside 'volume' along %s", axes[i]);
     }
   }
+  if (dsl_has_field(L, 1, "channels")) get_channels(L, fname, s.turbulence, &s.channels);
   ds_dataset *ds = NULL;
   ds_error err;
   if (ds_free_flight_run(&s, NULL, &ds, &err) != DS_OK) dsl_raise(L, fname, &err);

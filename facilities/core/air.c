@@ -65,8 +65,9 @@ ds_status ds_air_tunnel(ds_air *a, ds_gas gas, double T, double p, double Td, ds
   return DS_OK;
 }
 
-/* 1976 US Standard Atmosphere, geopotential layers to 32 km. */
-ds_status ds_air_standard(ds_air *a, double h, ds_error *err) {
+/* 1976 US Standard Atmosphere, geopotential layers to 32 km: temperature
+** and pressure at geometric altitude h. */
+static ds_status standard_tp(double h, double *T_out, double *p_out, ds_error *err) {
   static const double Hb[4] = { 0, 11000, 20000, 32000 };
   static const double Lb[3] = { -0.0065, 0.0, 0.001 };
   const double r0 = 6356766.0, g0 = 9.80665, Rstar = 8314.32, M0 = 28.9644;
@@ -85,14 +86,35 @@ ds_status ds_air_standard(ds_air *a, double h, ds_error *err) {
     double p = Lb[layer] == 0 ? pb * exp(-g0 * M0 * dH / (Rstar * Tb))
                               : pb * pow(Tb / T, g0 * M0 / (Rstar * Lb[layer]));
     if (H <= top || layer == 2) {
-      ds_status st = ds_air_tunnel(a, DS_GAS_AIR, T, p, NAN, err);
-      if (st == DS_OK) a->gamma = 1.4, a->speed_of_sound_m_s = sqrt(1.4 * DS_R_DRY_AIR * T);
-      return st;
+      *T_out = T, *p_out = p;
+      return DS_OK;
     }
     Tb = T;
     pb = p;
     layer++;
   }
+}
+
+ds_status ds_air_standard(ds_air *a, double h, ds_error *err) {
+  double T, p;
+  ds_status st = standard_tp(h, &T, &p, err);
+  if (st != DS_OK) return st;
+  st = ds_air_tunnel(a, DS_GAS_AIR, T, p, NAN, err);
+  if (st == DS_OK) a->gamma = 1.4, a->speed_of_sound_m_s = sqrt(1.4 * DS_R_DRY_AIR * T);
+  return st;
+}
+
+ds_status ds_air_standard_flow(double h, double *density_kg_m3, double *speed_of_sound_m_s, ds_error *err) {
+  double T, p;
+  ds_status st = standard_tp(h, &T, &p, err);
+  if (st != DS_OK) return st;
+  /* ds_air_tunnel's checks and dry-air density (its vapour term is + 0),
+  ** and ds_air_standard's speed of sound: the same values to the bit. */
+  if (!(T > 0) || T > 5000 || !(p > 0))
+    return ds_fail(err, DS_EINVAL, "standard atmosphere: temperature %g K, pressure %g Pa out of the gas model's range", T, p);
+  *density_kg_m3 = p / (DS_R_DRY_AIR * T);
+  *speed_of_sound_m_s = sqrt(1.4 * DS_R_DRY_AIR * T);
+  return DS_OK;
 }
 
 double ds_air_mach(const ds_air *a, double V) { return V / a->speed_of_sound_m_s; }

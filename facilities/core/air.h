@@ -38,6 +38,11 @@ ds_status ds_air_tunnel(ds_air *a, ds_gas gas, double temperature_K, double pres
 /* 1976 US Standard Atmosphere at geometric altitude h (m, −5 km ≤ h, and
 ** geopotential altitude ≤ 32 km; DS_ERANGE beyond). Dry air. */
 ds_status ds_air_standard(ds_air *a, double altitude_m, ds_error *err);
+/* The two numbers a flight's equations of motion need from the standard
+** atmosphere at h — density and speed of sound, equal to the bit to
+** ds_air_standard's — without the rest of the gas state (viscosity is a
+** second pow()); called at every right-hand side evaluation. */
+ds_status ds_air_standard_flow(double altitude_m, double *density_kg_m3, double *speed_of_sound_m_s, ds_error *err);
 
 double ds_air_mach(const ds_air *a, double speed_m_s);
 /* Reynolds number V L ρ / μ. */

@@ -84,11 +84,12 @@ static int flight_roots(double t, const double *y, double *g, void *ctx) {
   return 0;
 }
 
-static const char *const channel_names[] = {
+const char *const ds_free_flight_channel_names[] = {
   "t", "x", "y", "z", "u", "v", "w", "phi", "theta", "psi", "p", "q", "r", "alpha", "beta", "V", "qbar",
   "alpha_total", "phi_aero", "mach", "alpha_dot", "beta_dot", "X", "Y", "Z", "L", "M", "N",
   "CX", "CY", "CZ", "Cl", "Cm", "Cn", "ug", "vg", "wg", NULL,
 };
+#define channel_names ds_free_flight_channel_names
 static const char *const channel_units[] = {
   "s", "m", "m", "m", "m/s", "m/s", "m/s", "rad", "rad", "rad", "rad/s", "rad/s", "rad/s", "rad", "rad", "m/s", "Pa",
   "rad", "rad", "", "rad/s", "rad/s", "N", "N", "N", "N m", "N m", "N m",
@@ -96,6 +97,20 @@ static const char *const channel_units[] = {
 };
 enum { CH_T, CH_X, CH_U = 4, CH_PHI = 7, CH_P = 10, CH_ALPHA = 13, CH_BETA, CH_V, CH_QBAR, CH_AT, CH_PHIA, CH_MACH,
        CH_ADOT, CH_BDOT, CH_FX, CH_MX = 25, CH_CX = 28, CH_UG = 34, CH_COUNT = 37 };
+
+uint64_t ds_free_flight_channel_bit(const char *name) {
+  for (int c = 0; c < CH_COUNT; c++)
+    if (strcmp(name, channel_names[c]) == 0) return (uint64_t)1 << c;
+  return 0;
+}
+
+#define BITS(first, count) ((((uint64_t)1 << (count)) - 1) << (first))
+/* Channels that need the equations of motion evaluated at the sample (the
+** kinematics through the air, the loads), and those that need the gas
+** state as well; the Euler angles need only the quaternion. */
+static const uint64_t NEED_EVAL = BITS(CH_ALPHA, CH_UG + 3 - CH_ALPHA);
+static const uint64_t NEED_AIR = BITS(CH_QBAR, 1) | BITS(CH_MACH, 1) | BITS(CH_CX, 6);
+static const uint64_t NEED_EULER = BITS(CH_PHI, 3);
 
 static ds_status check_spec(const ds_free_flight_spec *s, ds_error *err) {
   if (!s->body) return ds_fail(err, DS_EINVAL, "free flight needs a body");
@@ -219,9 +234,13 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
     st = ds_fail(err, DS_ENOMEM, "out of memory for the data set");
     goto done;
   }
-  double *ch[CH_COUNT];
+  /* Only the channels asked for (t always): a script that reads four
+  ** channels does not pay for 34. */
+  const uint64_t want = (s->channels ? s->channels : ~(uint64_t)0) | 1;
+  double *ch[CH_COUNT] = { NULL };
   int nch = s->turbulence ? CH_COUNT : CH_UG;
   for (int c = 0; c < nch; c++) {
+    if (!(want >> c & 1)) continue;
     /* every sample of every channel is written below: no zeroing pass */
     ch[c] = ds_dataset_add_unset(ds, channel_names[c], channel_units[c], err);
     if (!ch[c]) {
@@ -229,55 +248,71 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
       goto done;
     }
   }
+  const int need_eval = (want & NEED_EVAL & BITS(0, nch)) != 0, need_air = (want & NEED_AIR) != 0;
+  const int need_euler = (want & NEED_EULER) != 0;
   /* One evaluation of the equations of motion per sample gives the
   ** kinematics (α, β, V, α̇, β̇), the total loads and the aerodynamic
   ** provider's own loads; the channels are arithmetic on it. Constant
-  ** conditions are read once, the standard atmosphere per sample. */
+  ** conditions are read once, the standard atmosphere per sample (its
+  ** density and speed of sound only). */
   ds_rb_eval ev;
   double ydot[DS_RB_NSTATE];
   const double S = s->body->area_m2, cbar = s->body->diameter_m;
   const ds_rb_loads *la = aero_index >= 0 ? &ev.each[aero_index] : NULL;
-  ds_air air = f->aero.air;
+  double rho = f->aero.air.density_kg_m3, sound = f->aero.air.speed_of_sound_m_s;
   for (size_t k = 0; k < n; k++) {
     const double *y = states + k * DS_RB_NSTATE;
     double t = (double)k * dt;
-    if ((st = ds_rb_derivatives(&f->rb, t, y, ydot, &ev, err)) != DS_OK) goto done;
-    const ds_rb_kin *kin = &ev.kin;
     ch[CH_T][k] = t;
     for (int i = 0; i < 3; i++) {
-      ch[CH_X + i][k] = y[DS_RB_POS + i];
-      ch[CH_U + i][k] = y[DS_RB_VEL + i];
-      ch[CH_P + i][k] = y[DS_RB_RATE + i];
-      ch[CH_FX + i][k] = ev.force[i];
-      ch[CH_MX + i][k] = ev.moment[i];
+      if (ch[CH_X + i]) ch[CH_X + i][k] = y[DS_RB_POS + i];
+      if (ch[CH_U + i]) ch[CH_U + i][k] = y[DS_RB_VEL + i];
+      if (ch[CH_P + i]) ch[CH_P + i][k] = y[DS_RB_RATE + i];
     }
-    ds_quat_to_euler321(y + DS_RB_QUAT, &ch[CH_PHI][k], &ch[CH_PHI + 1][k], &ch[CH_PHI + 2][k]);
+    if (need_euler) {
+      double e[3];
+      ds_quat_to_euler321(y + DS_RB_QUAT, &e[0], &e[1], &e[2]);
+      for (int i = 0; i < 3; i++)
+        if (ch[CH_PHI + i]) ch[CH_PHI + i][k] = e[i];
+    }
+    if (!need_eval) continue;
+    if ((st = ds_rb_derivatives(&f->rb, t, y, ydot, &ev, err)) != DS_OK) goto done;
+    const ds_rb_kin *kin = &ev.kin;
+    for (int i = 0; i < 3; i++) {
+      if (ch[CH_FX + i]) ch[CH_FX + i][k] = ev.force[i];
+      if (ch[CH_MX + i]) ch[CH_MX + i][k] = ev.moment[i];
+    }
     const double V = kin->airspeed;
-    ch[CH_ALPHA][k] = kin->alpha;
-    ch[CH_BETA][k] = kin->beta;
-    ch[CH_V][k] = V;
-    ch[CH_ADOT][k] = kin->alpha_dot;
-    ch[CH_BDOT][k] = kin->beta_dot;
-    if (s->use_atmosphere && (st = ds_rb_aero_air(&f->aero, kin, &air, err)) != DS_OK) goto done;
-    const double qbar = 0.5 * air.density_kg_m3 * V * V;
-    ch[CH_QBAR][k] = qbar;
-    ch[CH_MACH][k] = V / air.speed_of_sound_m_s;
+    if (ch[CH_ALPHA]) ch[CH_ALPHA][k] = kin->alpha;
+    if (ch[CH_BETA]) ch[CH_BETA][k] = kin->beta;
+    if (ch[CH_V]) ch[CH_V][k] = V;
+    if (ch[CH_ADOT]) ch[CH_ADOT][k] = kin->alpha_dot;
+    if (ch[CH_BDOT]) ch[CH_BDOT][k] = kin->beta_dot;
     const double *va = kin->v_air_body;
-    ch[CH_AT][k] = ds_atan2(sqrt(va[1] * va[1] + va[2] * va[2]), va[0]);
-    ch[CH_PHIA][k] = ds_atan2(va[1], va[2]);
+    if (ch[CH_AT]) ch[CH_AT][k] = ds_atan2(sqrt(va[1] * va[1] + va[2] * va[2]), va[0]);
+    if (ch[CH_PHIA]) ch[CH_PHIA][k] = ds_atan2(va[1], va[2]);
+    if (s->turbulence)
+      for (int i = 0; i < 3; i++)
+        if (ch[CH_UG + i]) ch[CH_UG + i][k] = kin->wind_earth[i];
+    if (!need_air) continue;
+    if (s->use_atmosphere &&
+        (st = ds_air_standard_flow(f->aero.altitude0_m - kin->pos_m[2], &rho, &sound, err)) != DS_OK)
+      goto done;
+    const double qbar = 0.5 * rho * V * V;
+    if (ch[CH_QBAR]) ch[CH_QBAR][k] = qbar;
+    if (ch[CH_MACH]) ch[CH_MACH][k] = V / sound;
     if (la && V > 0) {
       /* The aerodynamic provider's loads (α̇, β̇ terms included) over q̄S and
       ** q̄Sc̄: the coefficients the model produced, without evaluating it again. */
       double iqS = 1 / (qbar * S), iqSc = iqS / cbar;
       for (int i = 0; i < 3; i++) {
-        ch[CH_CX + i][k] = la->force[i] * iqS;
-        ch[CH_CX + 3 + i][k] = la->moment[i] * iqSc;
+        if (ch[CH_CX + i]) ch[CH_CX + i][k] = la->force[i] * iqS;
+        if (ch[CH_CX + 3 + i]) ch[CH_CX + 3 + i][k] = la->moment[i] * iqSc;
       }
     } else {
-      for (int i = 0; i < 6; i++) ch[CH_CX + i][k] = 0;
+      for (int i = 0; i < 6; i++)
+        if (ch[CH_CX + i]) ch[CH_CX + i][k] = 0;
     }
-    if (s->turbulence)
-      for (int i = 0; i < 3; i++) ch[CH_UG + i][k] = kin->wind_earth[i];
   }
 
   ds_record rec = { ds, DS_OK };

@@ -11,7 +11,10 @@
 ** X Y Z (N) and L M N (N m): total applied external loads (aerodynamic +
 ** gravity), body axes, moments about the CG;
 ** CX CY CZ Cl Cm Cn: the aerodynamic coefficients alone (body axes, CG);
-** with turbulence, ug vg wg (gust velocity, earth frame).
+** with turbulence, ug vg wg (gust velocity, earth frame). spec.channels
+** limits the set to the channels asked for (and t): the per-sample work
+** of the others — the equations of motion evaluated at every sample for
+** the air data and loads, the Euler angles — is then not done.
 ** Metadata: facility = "free_flight", truth.<param> for every aerodynamic
 ** parameter, conditions (density, temperature, pressure, speed_of_sound,
 ** viscosity, gravity, mass, diameter, area), the inertia tensor about the
@@ -58,7 +61,15 @@ typedef struct ds_free_flight_spec {
   uint64_t seed, run_index;   /* Philox stream "turbulence" */
   int has_volume;             /* the run ends when the CG leaves this box (earth frame) */
   double volume_min_m[3], volume_max_m[3];
+  uint64_t channels;          /* channels to compute, an OR of ds_free_flight_channel_bit(); 0: all. t always */
 } ds_free_flight_spec;
+
+/* The channel names in data-set order, NULL-terminated (ug vg wg are
+** written only with turbulence). */
+extern const char *const ds_free_flight_channel_names[];
+/* The bit of a channel name for spec.channels; 0 for a name that is not a
+** channel (the binding suggests the nearest of ds_free_flight_channel_names). */
+uint64_t ds_free_flight_channel_bit(const char *name);
 
 /* Defaults: sea-level standard air (15 °C, 101325 Pa, dry), g = 9.80665,
 ** 10 s at 1 kHz, ode defaults (Adams, rtol 1e-8). */

@@ -290,23 +290,23 @@ ds_status ds_rb_aero_provider(void *ctx, const ds_rb_kin *k, ds_rb_loads *out, d
   const ds_rb_aero *a = ctx;
   double V = k->airspeed;
   if (!(V > 0)) return DS_OK;
-  ds_air airb;
-  const ds_air *air = &a->air;
+  double rho = a->air.density_kg_m3, sound = a->air.speed_of_sound_m_s;
   if (a->use_atmosphere) {
-    ds_status st = ds_air_standard(&airb, a->altitude0_m - k->pos_m[2], err);
+    /* density and speed of sound only: the rest of the gas state (a second
+    ** pow() for the viscosity) is not needed for the loads */
+    ds_status st = ds_air_standard_flow(a->altitude0_m - k->pos_m[2], &rho, &sound, err);
     if (st != DS_OK) return st;
-    air = &airb;
   }
   const double cbar = k->body->diameter_m;
   ds_aero_state s;
   /* α and β as the kinematics computed them (one arctangent each per
   ** evaluation, not two); αT and φA only for models that read them. */
-  ds_aero_state_from_angles(k->v_air_body, k->omega, V, k->alpha, k->beta, cbar, 0, 0, V / air->speed_of_sound_m_s,
+  ds_aero_state_from_angles(k->v_air_body, k->omega, V, k->alpha, k->beta, cbar, 0, 0, V / sound,
                             ds_aero_uses_total_angle(a->aero), &s);
   ds_aero_coeffs c, da, db;
   ds_status st = ds_aero_eval(a->aero, &s, &c, &da, &db, err);
   if (st != DS_OK) return st;
-  double qS = 0.5 * air->density_kg_m3 * V * V * k->body->area_m2;
+  double qS = 0.5 * rho * V * V * k->body->area_m2;
   double qSc = qS * cbar, hat = cbar / (2 * V);   /* α̇̂ = α̇ c̄/(2V) */
   out->force[0] = qS * c.CX, out->force[1] = qS * c.CY, out->force[2] = qS * c.CZ;
   out->moment[0] = qSc * c.Cl, out->moment[1] = qSc * c.Cm, out->moment[2] = qSc * c.Cn;

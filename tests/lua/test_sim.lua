@@ -105,10 +105,52 @@ check.eq(short_rk.meta.event, "left the test volume")
 
 -- the test volume ends the run
 local short = sim.free_flight { body = capsule, initial = { velocity = 0 }, duration = 2, sample_rate = 100,
-                                volume = { z = { -1, 1 } } }
+                                volume = { z = { -1, 1 } }, method = "adams" }
 check.near(short.meta.event_time, math.sqrt(2 / 9.80665), 1e-7)
 check.eq(short.meta.event, "left the test volume")
 check.ok(#short.t < 201 and #short.t > 40, "truncated at the event")
+
+-- the default integrator is DOP853: the same samples as method = "dop853", to the bit
+local flight = { body = capsule, aero = truth, initial = { position = { 0, 0, -100 }, velocity = { 30, 0, 0 },
+                 attitude = { 0, 5*deg, 0 }, rates = { 0, 0.1, 0.05 } }, duration = 1, sample_rate = 200,
+                 turbulence = { intensity = 0.01 } }
+local function with(extra)
+  local spec = {}
+  for k, v in pairs(flight) do spec[k] = v end
+  for k, v in pairs(extra) do spec[k] = v end
+  return sim.free_flight(spec)
+end
+local full = with {}
+local full_rk = with { method = "dop853" }
+check.eq(#full:channels(), 37, "complete data set with turbulence")
+for _, name in ipairs(full:channels()) do
+  local same = true
+  for i = 1, #full.t do same = same and full[name][i] == full_rk[name][i] end
+  check.ok(same, "default method is dop853: channel " .. name)
+end
+-- channels = {...}: only those (and t), each to the bit what the complete run
+-- gives; asking for one of a group (Euler angles, air data, loads) must not
+-- change or drop the others' values
+for _, list in ipairs { { "theta" }, { "q", "x" }, { "Cm", "mach" }, { "alpha_dot", "psi", "wg" }, { "qbar" },
+                        { "t", "N", "phi_aero", "ug", "w" } } do
+  local part = with { channels = list }
+  local want = { t = true }
+  for _, name in ipairs(list) do want[name] = true end
+  local n = 0
+  for _ in pairs(want) do n = n + 1 end
+  check.eq(#part:channels(), n, "channels = {" .. table.concat(list, ", ") .. "}")
+  for name in pairs(want) do
+    local same = part[name] ~= nil and #part[name] == #full[name]
+    for i = 1, same and #full.t or 0 do same = same and part[name][i] == full[name][i] end
+    check.ok(same, "channels subset, " .. name .. " as in the complete data set")
+  end
+  check.eq(part.meta.steps, full.meta.steps, "the integration does not depend on the channels")
+end
+check.raises(function() with { channels = { "theta", "alpah" } } end, "sim.free_flight", "no channel 'alpah'", "did you mean 'alpha'")
+check.raises(function() sim.free_flight { body = capsule, channels = { "ug" } } end, "'ug'", "only with turbulence")
+check.raises(function() sim.free_flight { body = capsule, channels = {} } end, "channels", "at least one")
+check.raises(function() sim.free_flight { body = capsule, channels = "theta" } end, "channels", "list")
+check.raises(function() sim.free_flight { body = capsule, channels = { 3 } } end, "channels", "element 1")
 
 -- errors
 check.raises(function() sim.free_flight { aero = truth } end, "sim.free_flight", "body")
