@@ -4,6 +4,7 @@
 */
 #include "sensors.h"
 
+#include <assert.h>
 #include <math.h>
 
 ds_status ds_aa_filter_design(ds_aa_filter *f, int order, double cutoff_hz, double rate_hz,
@@ -42,6 +43,42 @@ double ds_aa_filter_preroll(const ds_aa_filter *f) {
   return 24.0 / (2 * M_PI * f->cutoff_hz * sin(M_PI / (2.0 * order)));
 }
 
+/* The cascade over x with NS sections, NS a constant where it is inlined
+** (the switch below): the coefficients and the states stay in registers
+** instead of being reloaded from the filter and the state arrays for every
+** sample and section. The arithmetic is the same, in the same order. */
+static inline __attribute__((always_inline)) void cascade(const ds_aa_filter *f, const double *x, size_t n,
+                                                          size_t offset, size_t step, size_t nout, double *y,
+                                                          const int NS) {
+  double b0[DS_AA_MAX_SECTIONS], b1[DS_AA_MAX_SECTIONS], b2[DS_AA_MAX_SECTIONS];
+  double a1[DS_AA_MAX_SECTIONS], a2[DS_AA_MAX_SECTIONS];
+  double s1[DS_AA_MAX_SECTIONS], s2[DS_AA_MAX_SECTIONS];
+  /* Transposed direct form II, started in the DC steady state of x[0] (each
+  ** section has unit DC gain): s2 = (b2 − a2) x, s1 = (b1 − a1) x + s2. */
+#pragma GCC unroll 4
+  for (int k = 0; k < NS; k++) {
+    b0[k] = f->b[k][0], b1[k] = f->b[k][1], b2[k] = f->b[k][2];
+    a1[k] = f->a[k][0], a2[k] = f->a[k][1];
+    s2[k] = (b2[k] - a2[k]) * x[0];
+    s1[k] = (b1[k] - a1[k]) * x[0] + s2[k];
+  }
+  size_t next = offset, kout = 0;
+  for (size_t i = 0; i < n && kout < nout; i++) {
+    double v = x[i];
+#pragma GCC unroll 4
+    for (int k = 0; k < NS; k++) {
+      double out = b0[k] * v + s1[k];
+      s1[k] = b1[k] * v - a1[k] * out + s2[k];
+      s2[k] = b2[k] * v - a2[k] * out;
+      v = out;
+    }
+    if (i == next) {
+      y[kout++] = v;
+      next += step;
+    }
+  }
+}
+
 void ds_aa_filter_decimate(const ds_aa_filter *f, const double *x, size_t n, size_t offset,
                            size_t step, size_t nout, double *y) {
   if (f->nsections == 0) {
@@ -57,26 +94,12 @@ void ds_aa_filter_decimate(const ds_aa_filter *f, const double *x, size_t n, siz
     for (size_t k = 0; k < nout; k++) y[k] = x[0];
     return;
   }
-  double s1[DS_AA_MAX_SECTIONS], s2[DS_AA_MAX_SECTIONS];
-  /* Transposed direct form II, started in the DC steady state of x[0] (each
-  ** section has unit DC gain): s2 = (b2 − a2) x, s1 = (b1 − a1) x + s2. */
-  for (int k = 0; k < f->nsections; k++) {
-    s2[k] = (f->b[k][2] - f->a[k][1]) * x[0];
-    s1[k] = (f->b[k][1] - f->a[k][0]) * x[0] + s2[k];
-  }
-  size_t next = offset, kout = 0;
-  for (size_t i = 0; i < n && kout < nout; i++) {
-    double v = x[i];
-    for (int k = 0; k < f->nsections; k++) {
-      double out = f->b[k][0] * v + s1[k];
-      s1[k] = f->b[k][1] * v - f->a[k][0] * out + s2[k];
-      s2[k] = f->b[k][2] * v - f->a[k][1] * out;
-      v = out;
-    }
-    if (i == next) {
-      y[kout++] = v;
-      next += step;
-    }
+  assert(f->nsections >= 1 && f->nsections <= DS_AA_MAX_SECTIONS);
+  switch (f->nsections) {
+  case 1: cascade(f, x, n, offset, step, nout, y, 1); break;
+  case 2: cascade(f, x, n, offset, step, nout, y, 2); break;
+  case 3: cascade(f, x, n, offset, step, nout, y, 3); break;
+  default: cascade(f, x, n, offset, step, nout, y, 4); break;
   }
 }
 

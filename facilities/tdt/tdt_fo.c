@@ -481,17 +481,15 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
 
   /* Balance loads, wind on (aero + gravity + inertia) and wind off (the
   ** same motion, no flow: gravity + inertia). */
-  ds_tdt_flow on = { s.rho, f->velocity, s.a, 0, 0 }, off = { s.rho, 0, s.a, 0, 0 };
+  ds_tdt_flow on = { s.rho, f->velocity, s.a, 0, 0 };
   for (size_t i = 0; i < nint; i++) {
-    double F[3], Mc[3], L6[6];
+    double F[3], Mc[3], L6on[6], L6off[6];
     on.gust_u = sig[GU][i], on.gust_w = sig[GW][i];
     if ((st = ds_tdt_aero_loads(s.aero, s.b, &on, sig[TH][i], sig[Q][i], F, Mc, err)) != DS_OK) goto fail;
     double sth = sin(sig[TH][i]), cth = cos(sig[TH][i]);
-    ds_tdt_balance_loads_sc(s.b, &s.geo, sth, cth, sig[Q][i], sig[QD][i], F, Mc, L6);
-    for (int c = 0; c < 6; c++) sig[ON0 + c][i] = L6[c];
-    ds_tdt_aero_loads(NULL, s.b, &off, sig[TH][i], sig[Q][i], F, Mc, NULL);
-    ds_tdt_balance_loads_sc(s.b, &s.geo, sth, cth, sig[Q][i], sig[QD][i], F, Mc, L6);
-    for (int c = 0; c < 6; c++) sig[OFF0 + c][i] = L6[c];
+    /* the wind-off record: the same motion without flow (no aerodynamic load) */
+    ds_tdt_balance_loads_pair(s.b, &s.geo, sth, cth, sig[Q][i], sig[QD][i], F, Mc, L6on, L6off);
+    for (int c = 0; c < 6; c++) sig[ON0 + c][i] = L6on[c], sig[OFF0 + c][i] = L6off[c];
   }
 
   ds_dataset *ds = ds_dataset_new(nout);
@@ -499,18 +497,19 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
     st = ds_fail(err, DS_ENOMEM, "out of memory for the data set");
     goto fail;
   }
-  double *t = ds_dataset_add(ds, "t", "s", err);
-  double *alpha = ds_dataset_add(ds, "alpha", "rad", err);
-  double *tare_alpha = ds_dataset_add(ds, "tare_alpha", "rad", err);
-  double *qbar = ds_dataset_add(ds, "qbar", "Pa", err);
+  /* every sample of these is written below (t, the filter outputs, q̄): no zeroing pass */
+  double *t = ds_dataset_add_unset(ds, "t", "s", err);
+  double *alpha = ds_dataset_add_unset(ds, "alpha", "rad", err);
+  double *tare_alpha = ds_dataset_add_unset(ds, "tare_alpha", "rad", err);
+  double *qbar = ds_dataset_add_unset(ds, "qbar", "Pa", err);
   double *chon[6], *choff[6], *drive = NULL;
   int ok = t && alpha && tare_alpha && qbar;
   for (int c = 0; c < 6 && ok; c++) {
-    chon[c] = ds_dataset_add(ds, ds_channel_balance[c], c < 3 ? "N" : "N m", err);
-    choff[c] = ds_dataset_add(ds, ds_channel_tare[c], c < 3 ? "N" : "N m", err);
+    chon[c] = ds_dataset_add_unset(ds, ds_channel_balance[c], c < 3 ? "N" : "N m", err);
+    choff[c] = ds_dataset_add_unset(ds, ds_channel_tare[c], c < 3 ? "N" : "N m", err);
     ok = chon[c] && choff[c];
   }
-  if (ok && f->mode == DS_FO_TORQUE) ok = (drive = ds_dataset_add(ds, "drive_torque", "N m", err)) != NULL;
+  if (ok && f->mode == DS_FO_TORQUE) ok = (drive = ds_dataset_add_unset(ds, "drive_torque", "N m", err)) != NULL;
   if (!ok) {
     ds_dataset_free(ds);
     st = DS_ENOMEM;

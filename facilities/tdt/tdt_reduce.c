@@ -41,30 +41,53 @@ ds_status ds_small_solve(double *A, double *b, int n, ds_error *err) {
   return DS_OK;
 }
 
-ds_status ds_harmonic_fit(const double *t, const double *x, size_t n, double omega, int H,
-                          double *coef, ds_error *err) {
-  if (H < 1 || H > 7) return ds_fail(err, DS_EINVAL, "harmonics must be 1..7 (got %d)", H);
-  int m = 2 * H + 1;
-  if (n < (size_t)m) return ds_fail(err, DS_EINVAL, "harmonic fit needs at least %d samples (got %zu)", m, n);
-  double A[15 * 15] = { 0 }, b[15] = { 0 }, phi[15];
-  /* Normal equations, with times taken from the record's mid-point only in
-  ** the sense that sin/cos are bounded: the basis is well conditioned over
-  ** whole or nearly whole cycles. Harmonics by the recurrence of sin/cos
-  ** multiples to avoid 2H trig calls per sample. */
+/* The normal equations' sums over the samples for H harmonics: A's upper
+** triangle (m = 2H + 1) and b. Inlined with H a constant (the switch in
+** ds_harmonic_fit), so the compiler unrolls the products over a basis of
+** known length: each sum is still added sample by sample in the same order
+** (the results are those of the plain loop to the bit), at a third of the
+** instructions. Harmonics by the recurrence of sin/cos multiples to avoid
+** 2H trig calls per sample. */
+static inline __attribute__((always_inline)) void harmonic_sums(const double *t, const double *x, size_t n,
+                                                                double omega, const int H, double *A, double *b) {
+  const int m = 2 * H + 1;
+  double phi[15];
   for (size_t k = 0; k < n; k++) {
     double s1 = sin(omega * t[k]), c1 = cos(omega * t[k]);
     double s = s1, c = c1;
     phi[0] = 1;
+#pragma GCC unroll 8
     for (int h = 1; h <= H; h++) {
       phi[2 * h - 1] = s;
       phi[2 * h] = c;
       double sn = s * c1 + c * s1, cn = c * c1 - s * s1;
       s = sn, c = cn;
     }
+#pragma GCC unroll 16
     for (int i = 0; i < m; i++) {
       b[i] += phi[i] * x[k];
+#pragma GCC unroll 16
       for (int j = i; j < m; j++) A[i * m + j] += phi[i] * phi[j];
     }
+  }
+}
+
+ds_status ds_harmonic_fit(const double *t, const double *x, size_t n, double omega, int H,
+                          double *coef, ds_error *err) {
+  if (H < 1 || H > 7) return ds_fail(err, DS_EINVAL, "harmonics must be 1..7 (got %d)", H);
+  int m = 2 * H + 1;
+  if (n < (size_t)m) return ds_fail(err, DS_EINVAL, "harmonic fit needs at least %d samples (got %zu)", m, n);
+  double A[15 * 15] = { 0 }, b[15] = { 0 };
+  /* Normal equations; the basis is well conditioned over whole or nearly
+  ** whole cycles. */
+  switch (H) {
+  case 1: harmonic_sums(t, x, n, omega, 1, A, b); break;
+  case 2: harmonic_sums(t, x, n, omega, 2, A, b); break;
+  case 3: harmonic_sums(t, x, n, omega, 3, A, b); break;
+  case 4: harmonic_sums(t, x, n, omega, 4, A, b); break;
+  case 5: harmonic_sums(t, x, n, omega, 5, A, b); break;
+  case 6: harmonic_sums(t, x, n, omega, 6, A, b); break;
+  default: harmonic_sums(t, x, n, omega, 7, A, b); break;
   }
   for (int i = 0; i < m; i++)
     for (int j = 0; j < i; j++) A[i * m + j] = A[j * m + i];
@@ -134,12 +157,15 @@ ds_status ds_tdt_fo_reduce(ds_dataset *ds, ds_error *err) {
 
   /* Channel storage may move when channels are added: add all first. */
   double *C[6], *CA, *CN, *ad, *add, *qh, *Vc;
+  /* The coefficients and V are written by the first loop below, which
+  ** cannot fail: no zeroing pass. The rates stay zeroed until the harmonic
+  ** fit (which can fail on a user's record) fills them. */
   for (int i = 0; i < 6; i++)
-    if (!(C[i] = ds_dataset_add(ds, cn[i], i < 3 ? "1" : "1", err))) return DS_ENOMEM;
-  if (!(CA = ds_dataset_add(ds, "CA", "1", err)) || !(CN = ds_dataset_add(ds, "CN", "1", err)) ||
+    if (!(C[i] = ds_dataset_add_unset(ds, cn[i], i < 3 ? "1" : "1", err))) return DS_ENOMEM;
+  if (!(CA = ds_dataset_add_unset(ds, "CA", "1", err)) || !(CN = ds_dataset_add_unset(ds, "CN", "1", err)) ||
       !(ad = ds_dataset_add(ds, "alpha_dot", "rad/s", err)) ||
       !(add = ds_dataset_add(ds, "alpha_ddot", "rad/s^2", err)) || !(qh = ds_dataset_add(ds, "qhat", "1", err)) ||
-      !(Vc = ds_dataset_add(ds, "V", "m/s", err)))
+      !(Vc = ds_dataset_add_unset(ds, "V", "m/s", err)))
     return DS_ENOMEM;
   /* Re-fetch the inputs: ds_dataset_add may have reallocated the channel
   ** array (values themselves are separate allocations, but stay safe). */

@@ -48,8 +48,16 @@ void ds_tdt_balance_loads(const ds_body *b, const ds_tdt_geometry *geo, double t
   ds_tdt_balance_loads_sc(b, geo, sin(theta), cos(theta), q, qdot, force, moment_cg, out);
 }
 
-void ds_tdt_balance_loads_sc(const ds_body *b, const ds_tdt_geometry *geo, double sin_theta, double cos_theta,
-                             double q, double qdot, const double force[3], const double moment_cg[3], double out[6]) {
+/* The part of the balance loads that does not depend on the aerodynamic
+** loads: gravity and the d'Alembert inertia terms of the motion. */
+typedef struct inertial_loads {
+  double mg[3], ma[3];        /* m g_b and m a_cg */
+  double Iwd[3], wIw[3];      /* I ω̇ and ω × I ω */
+  double rb[3];               /* balance → CG */
+} inertial_loads;
+
+static inline void inertial_part(const ds_body *b, const ds_tdt_geometry *geo, double sin_theta, double cos_theta,
+                                 double q, double qdot, inertial_loads *il) {
   const double m = b->mass_kg;
   const double r[3] = { b->cg_m[0] - geo->pivot_x, b->cg_m[1], b->cg_m[2] };   /* pivot → CG */
   const double w[3] = { 0, q, 0 }, wd[3] = { 0, qdot, 0 };
@@ -61,24 +69,45 @@ void ds_tdt_balance_loads_sc(const ds_body *b, const ds_tdt_geometry *geo, doubl
   for (int i = 0; i < 3; i++) a[i] += t2[i];
   /* Gravity in body axes for attitude θ (φ = ψ = 0). */
   const double g[3] = { -DS_G0 * sin_theta, 0, DS_G0 * cos_theta };
-  double F[3];
-  for (int i = 0; i < 3; i++) F[i] = force[i] + m * g[i] - m * a[i];
-  /* Couple about the CG: aerodynamic moment minus the rate of change of
-  ** angular momentum I ω̇ + ω × I ω (full tensor, so products of inertia
-  ** show up in roll and yaw). */
-  double Iw[3], Iwd[3], wIw[3];
+  for (int i = 0; i < 3; i++) il->mg[i] = m * g[i], il->ma[i] = m * a[i];
+  /* Rate of change of angular momentum I ω̇ + ω × I ω (full tensor, so
+  ** products of inertia show up in roll and yaw). */
+  double Iw[3];
   for (int i = 0; i < 3; i++) {
     Iw[i] = b->inertia[i][1] * q;
-    Iwd[i] = b->inertia[i][1] * qdot;
+    il->Iwd[i] = b->inertia[i][1] * qdot;
   }
-  cross(w, Iw, wIw);
-  const double rb[3] = { b->cg_m[0] - geo->balance_x, b->cg_m[1], b->cg_m[2] };  /* balance → CG */
-  double rxF[3];
-  cross(rb, F, rxF);
+  cross(w, Iw, il->wIw);
+  il->rb[0] = b->cg_m[0] - geo->balance_x, il->rb[1] = b->cg_m[1], il->rb[2] = b->cg_m[2];
+}
+
+/* F = F_aero + m g_b − m a_cg; couple about the CG: the aerodynamic moment
+** minus I ω̇ + ω × I ω; moved to the balance centre. */
+static inline void combine(const inertial_loads *il, const double force[3], const double moment_cg[3], double out[6]) {
+  double F[3], rxF[3];
+  for (int i = 0; i < 3; i++) F[i] = force[i] + il->mg[i] - il->ma[i];
+  cross(il->rb, F, rxF);
   for (int i = 0; i < 3; i++) {
     out[i] = F[i];
-    out[3 + i] = moment_cg[i] - Iwd[i] - wIw[i] + rxF[i];
+    out[3 + i] = moment_cg[i] - il->Iwd[i] - il->wIw[i] + rxF[i];
   }
+}
+
+void ds_tdt_balance_loads_sc(const ds_body *b, const ds_tdt_geometry *geo, double sin_theta, double cos_theta,
+                             double q, double qdot, const double force[3], const double moment_cg[3], double out[6]) {
+  inertial_loads il;
+  inertial_part(b, geo, sin_theta, cos_theta, q, qdot, &il);
+  combine(&il, force, moment_cg, out);
+}
+
+void ds_tdt_balance_loads_pair(const ds_body *b, const ds_tdt_geometry *geo, double sin_theta, double cos_theta,
+                               double q, double qdot, const double force[3], const double moment_cg[3],
+                               double out_on[6], double out_off[6]) {
+  static const double zero[3] = { 0, 0, 0 };
+  inertial_loads il;
+  inertial_part(b, geo, sin_theta, cos_theta, q, qdot, &il);
+  combine(&il, force, moment_cg, out_on);
+  combine(&il, zero, zero, out_off);
 }
 
 double ds_tdt_pivot_moment(const ds_body *b, const ds_tdt_geometry *geo, double theta,

@@ -66,6 +66,13 @@ void ds_tdt_balance_loads(const ds_body *b, const ds_tdt_geometry *geo, double t
 ** for the wind-on and the wind-off records). */
 void ds_tdt_balance_loads_sc(const ds_body *b, const ds_tdt_geometry *geo, double sin_theta, double cos_theta,
                              double q, double qdot, const double force[3], const double moment_cg[3], double out[6]);
+/* Both records of one instant at once: the wind-on loads from the
+** aerodynamic force and moment given, and the wind-off loads (no flow:
+** ds_tdt_aero_loads gives zero) of the same motion — the same numbers as
+** two ds_tdt_balance_loads_sc calls, with gravity and inertia computed once. */
+void ds_tdt_balance_loads_pair(const ds_body *b, const ds_tdt_geometry *geo, double sin_theta, double cos_theta,
+                               double q, double qdot, const double force[3], const double moment_cg[3],
+                               double out_on[6], double out_off[6]);
 
 /* Pitch moment about the pivot of the aerodynamic and gravity loads (the
 ** drive and the bearing act separately), and the pitch inertia about the
