@@ -48,6 +48,12 @@ foreach(src ${SH_TESTS})
   add_test(NAME sh_${name} COMMAND bash ${src} WORKING_DIRECTORY ${wd})
   set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "${TEST_ENV}" LABELS "sh" SKIP_RETURN_CODE 77)
 endforeach()
+# The Chromium report test also checks the flagship study's quick report,
+# which the script_flagship test writes: run that first.
+if(TEST script_flagship AND TEST sh_test_report_chromium)
+  set_tests_properties(script_flagship PROPERTIES FIXTURES_SETUP flagship_report)
+  set_tests_properties(sh_test_report_chromium PROPERTIES FIXTURES_REQUIRED flagship_report)
+endif()
 # The fuzz runs need clang's libFuzzer; without it the scripts exit 77.
 foreach(fuzz sh_test_fuzz_readers sh_test_fuzz_store)
   if(TEST ${fuzz})

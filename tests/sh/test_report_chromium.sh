@@ -6,7 +6,9 @@
 # script error would each log one; a negative control proves the check
 # sees them), every figure's <svg> reaches the DOM with its content, each
 # SVG is well-formed XML (xmllint), and a screenshot is written to
-# $DYNSTAB_BINARY_DIR/report.png for a person to look at.
+# $DYNSTAB_BINARY_DIR/report.png for a person to look at. Then the same
+# checks on the flagship study's quick report, and that its
+# recommendation's numbers are its table's.
 set -euo pipefail
 
 : "${DYNSTAB:?run by ctest, which sets DYNSTAB}"
@@ -204,6 +206,97 @@ if [ -s "$shot" ] && [ "$(head -c 8 "$shot" | od -An -tx1 | tr -d ' \n')" = "895
   echo "screenshot: $shot ($(wc -c < "$shot") bytes)"
 else
   bad "no screenshot written to $shot: $(tail -3 shot.log)"
+fi
+
+# ------------------------------------------------ the flagship quick report
+# scripts/flagship.lua in its quick variant (the script_flagship test, this
+# test's fixture, writes it): it loads without a console message, every
+# figure's <svg> reaches the DOM, nothing is wider than the page at 1200 and
+# 800 px, and the recommendation's numbers are the comparison table's: each
+# recommended technique, method, derivative, RMSE and coverage string is one
+# row of the table.
+flag="$DYNSTAB_BINARY_DIR/test-work/script_flagship/flagship.html"
+if [ ! -s "$flag" ]; then
+  bad "the flagship quick report $flag is missing (the script_flagship test writes it)"
+else
+  cp "$flag" flagship.html
+  run_chrome --enable-logging=stderr --v=0 --dump-dom "file://$work/flagship.html" > flagship.dom 2> flagship.log \
+    || bad "chromium failed to load the flagship report"
+  if grep ':CONSOLE' flagship.log > flagship_console.txt; then
+    bad "console messages while loading the flagship report: $(head -5 flagship_console.txt)"
+  else
+    ok
+  fi
+  nfig=$(grep -o '<figure class="figure"' flagship.html | wc -l)
+  nsvg=$(grep -o '<svg' flagship.dom | wc -l)
+  [ "$nfig" -ge 10 ] && [ "$nsvg" -eq "$nfig" ] && ok || bad "flagship: $nfig figures in the HTML, $nsvg <svg> in the DOM"
+  "$DYNSTAB" -e '
+    local f = assert(io.open("flagship.html", "rb")); local h = f:read("a"); f:close()
+    local j = assert(io.open("measure.js", "rb")); local js = j:read("a"); j:close()
+    h = h:gsub("<meta http%-equiv=\"Content%-Security%-Policy\"[^>]*>", "")
+    h = h:gsub("</body>", function() return js .. "</body>" end)
+    local o = assert(io.open("flagship_measure.html", "wb")); o:write(h); o:close()'
+  for width in 1200 800; do
+    run_chrome --window-size=$width,3000 --virtual-time-budget=5000 --dump-dom "file://$work/flagship_measure.html" \
+      > flagship_measure_$width.dom 2> /dev/null || true
+    over=$(sed -n 's/.*data-overflow="\([^"]*\)".*/\1/p' flagship_measure_$width.dom | head -n 1)
+    if [ "$over" = none ]; then ok; else bad "flagship at $width px, elements overflow the content width: ${over:-(not measured)}"; fi
+  done
+  if "$DYNSTAB" -e '
+    local f = assert(io.open("flagship.html", "rb")); local h = f:read("a"); f:close()
+    -- the comparison table; the report splits a wide table into column
+    -- groups (each repeating the first column), so consecutive tables with
+    -- the same rows are joined back first
+    local groups = {}
+    for tbl in h:gmatch("<table.-</table>") do
+      local t = {}
+      for tr in tbl:gmatch("<tr>(.-)</tr>") do
+        local cells = {}
+        for td in tr:gmatch("<t[hd][^>]*>(.-)</t[hd]>") do cells[#cells + 1] = td end
+        t[#t + 1] = cells
+      end
+      local last = groups[#groups]
+      local joins = last and #last == #t and #t > 0
+      if joins then for i = 1, #t do joins = joins and last[i][1] == t[i][1] end end
+      if joins then
+        for i = 1, #t do for k = 2, #t[i] do last[i][#last[i] + 1] = t[i][k] end end
+      else
+        groups[#groups + 1] = t
+      end
+    end
+    local rows, header
+    for _, g in ipairs(groups) do
+      local head = {}
+      for _, v in ipairs(g[1] or {}) do head[v] = true end
+      if head.technique and head.rmse and head.paper then rows, header = { table.unpack(g, 2) }, g[1] end
+    end
+    rows = rows or {}
+    -- every computed cell has a finite value (the paper column is empty
+    -- where the paper reports nothing)
+    for _, c in ipairs(rows) do
+      for k, v in ipairs(c) do
+        local x = v:lower()
+        assert(header[k] == "paper" or (x ~= "nan" and x ~= "-nan" and x ~= "inf" and x ~= "-inf" and x ~= ""),
+          "comparison cell " .. tostring(header[k]) .. " is \"" .. v .. "\"")
+      end
+    end
+    assert(#rows > 0, "no comparison table in the flagship report")
+    local n = 0
+    local col = {}
+    for k, v in ipairs(header or {}) do col[v] = k end
+    for name, truth, tech, method, rmse, coverage in
+        h:gmatch("<li><strong>(%w+)</strong>, (%w+) truth: ([^<]-) %(([^<]-)%) — RMSE (%S+) %(.-coverage (%d+ %%)") do
+      n = n + 1
+      local found = false
+      for _, c in ipairs(rows) do
+        if c[col.truth] == truth and c[col.technique] == tech and c[col.method] == method and c[col.name] == name and
+           c[col.rmse] == rmse and c[col["±2σ cover"]] == coverage then found = true end
+      end
+      assert(found, string.format("recommendation %s (%s truth): %s (%s) RMSE %s coverage %s is not a row of the table",
+        name, truth, tech, method, rmse, coverage))
+    end
+    assert(n >= 4, "expected a recommendation per derivative, found " .. n)
+    print(n .. " recommendations checked against " .. #rows .. " table rows")'; then ok; else bad "the flagship recommendation does not match its table"; fi
 fi
 
 echo "$pass passed, $fail failed"
