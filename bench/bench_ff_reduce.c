@@ -227,7 +227,7 @@ static void estimates_vs_trim(double rate_hz, ds_aero *a, int runs) {
   ds_dataset_free(clean);
 }
 
-static void output_error(double rate_hz, ds_aero *a, int runs) {
+static void output_error(double rate_hz, ds_aero *a, int runs, sid_oe_integrator integrator) {
   ds_body b;
   ds_dataset *clean = flight(rate_hz, &b, a);
   static const char *const pn[5] = { "Cma", "Cmq", "Cnb", "Cnr", "CA" };
@@ -246,6 +246,7 @@ static void output_error(double rate_hz, ds_aero *a, int runs) {
     }
     sid_oe_options o;
     sid_oe_options_init(&o);
+    o.integrator = integrator;
     for (size_t i = 0; i < m->np; i++) sid_oe_options_estimate(&o, m->param[i].name, NULL);
     sid_estimate e;
     sid_estimate_init(&e, "output_error");
@@ -274,9 +275,10 @@ static void output_error(double rate_hz, ds_aero *a, int runs) {
     ds_dataset_free(rec);
   }
   qsort(cpus, (size_t)runs, sizeof *cpus, cmp);
-  printf("6DOF output error at %g Hz, pose noise 0.1 deg / 0.5 mm, %d records (all 23 parameters free): cpu per fit "
-         "median %.3f s (min %.3f; target < 0.5 s), %d converged, %.1f Ipopt iterations on average\n",
-         rate_hz, runs, cpus[runs / 2], cpus[0], nconv, (double)iters / runs);
+  printf("6DOF output error (%s) at %g Hz, pose noise 0.1 deg / 0.5 mm, %d records (all 23 parameters free): cpu "
+         "per fit median %.3f s (min %.3f; target < 0.5 s), %d converged, %.1f Ipopt iterations on average\n",
+         integrator == SID_OE_CVODES ? "CVODES" : "DOP853", rate_hz, runs, cpus[runs / 2], cpus[0], nconv,
+         (double)iters / runs);
   for (int j = 0; j < 5; j++) {
     double m = s1[j] / runs, sd = sqrt(fmax(0, s2[j] / runs - m * m) * runs / (runs > 1 ? runs - 1 : 1));
     printf("    %s mean %.5f std %.5f  bias %+.3f %% (%+.1f SE), 2σ coverage: CRB %.0f %%, coloured %.0f %%\n", pn[j], m,
@@ -291,7 +293,9 @@ int main(int argc, char **argv) {
   int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
   ds_aero *a = vst_truth();
   if (argc > 1 && strcmp(argv[1], "--oe") == 0) {
-    output_error(100, a, argc > 2 ? atoi(argv[2]) : 40);
+    /* --oe [runs [cvodes]]: the fit alone, with either integrator */
+    output_error(100, a, argc > 2 ? atoi(argv[2]) : 40,
+                 argc > 3 && strcmp(argv[3], "cvodes") == 0 ? SID_OE_CVODES : SID_OE_DOP853);
     ds_aero_free(a);
     return 0;
   }
@@ -301,7 +305,7 @@ int main(int argc, char **argv) {
   end_effects(400, a, 0, 0, 1);
   end_effects(100, a, 0.1, 0.5, quick ? 5 : 40);
   estimates_vs_trim(100, a, quick ? 10 : 100);
-  output_error(100, a, quick ? 3 : 40);
+  output_error(100, a, quick ? 3 : 40, SID_OE_DOP853);
   ds_aero_free(a);
   return 0;
 }

@@ -27,7 +27,8 @@
 static const char *const known_fields[] = {
   "estimate", "start", "bounds", "fix", "prior", "runs", "global", "noise_cov", "model", "tare",
   "max_iterations", "max_relaxations", "tol", "rtol", "atol", "gradient", "seed",
-  "global_evaluations", "warn_correlation", "warn_condition", "max_seconds", "restart", NULL,
+  "global_evaluations", "warn_correlation", "warn_condition", "max_seconds", "restart", "integrator",
+  NULL,
 };
 
 typedef struct oe_args {
@@ -198,6 +199,9 @@ static void read_options(lua_State *L, int idx, const char *fname, oe_args *a) {
   static const char *const gr[] = { "sensitivities", "finite_difference", NULL };
   a->opt.gradient = dsl_get_option(L, idx, fname, "gradient", gr, 0) ? SID_OE_FINITE_DIFFERENCE
                                                                       : SID_OE_SENSITIVITIES;
+  static const char *const integ[] = { "dop853", "cvodes", NULL };
+  a->opt.integrator = dsl_get_option(L, idx, fname, "integrator", integ, 0) ? SID_OE_CVODES
+                                                                             : SID_OE_DOP853;
   static const char *const models[] = { "pitch", "tdt_fto", "tdt_fo", "free_flight", "vst", NULL };
   if (dsl_has_field(L, idx, "model"))
     snprintf(a->kind, sizeof a->kind, "%s", models[dsl_get_option(L, idx, fname, "model", models, 0)]);

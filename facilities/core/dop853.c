@@ -69,6 +69,7 @@ struct ds_dop853 {
   int nroots;
   double *k[16];   /* stage derivatives; k[12] is f(t + h, y_new) (the next step's k[0]) */
   double *y, *ynew, *ytmp;
+  double *ysample; /* a sample handed to a sample callback */
   double *cont;    /* 8 × n: the interpolant of the last step */
   double *g0, *g1, *gt;   /* root functions at the step's start, end, and a trial point */
   double *block;   /* one allocation holding all of the above */
@@ -87,7 +88,7 @@ ds_status ds_dop853_new(size_t n, int nroots, ds_dop853 **out, ds_error *err) {
   w->n = n;
   w->nroots = nroots > 0 ? nroots : 0;
   size_t nr = w->nroots ? (size_t)w->nroots : 1;
-  w->block = calloc((16 + 3 + 8) * n + 3 * nr, sizeof *w->block);
+  w->block = calloc((16 + 4 + 8) * n + 3 * nr, sizeof *w->block);
   if (!w->block) {
     free(w);
     return ds_fail(err, DS_ENOMEM, "out of memory for the DOP853 workspace");
@@ -97,6 +98,7 @@ ds_status ds_dop853_new(size_t n, int nroots, ds_dop853 **out, ds_error *err) {
   w->y = p, p += n;
   w->ynew = p, p += n;
   w->ytmp = p, p += n;
+  w->ysample = p, p += n;
   w->cont = p, p += 8 * n;
   w->g0 = p, p += nr;
   w->g1 = p, p += nr;
@@ -105,16 +107,27 @@ ds_status ds_dop853_new(size_t n, int nroots, ds_dop853 **out, ds_error *err) {
   return DS_OK;
 }
 
-/* ytmp = y + h Σ_{j<s} a[s][j] k[j] */
+/* ytmp = y + h Σ_{j<s} a[s][j] k[j], summed in the order of j (the same
+** roundings as one pass per stage over the vector), each component in a
+** register: for the small augmented systems of output_error.c the loop
+** over the stages, not the one over the components, is the long one. */
 static void stage_point(const ds_dop853 *w, int s, double h) {
   const size_t n = w->n;
-  double *yt = w->ytmp;
-  memcpy(yt, w->y, n * sizeof *yt);
+  double ha[16];
+  const double *kj[16];
+  int m = 0;
   for (int j = 0; j < s; j++) {
-    double ha = h * A[s][j];
-    if (ha == 0) continue;
-    const double *kj = w->k[j];
-    for (size_t i = 0; i < n; i++) yt[i] += ha * kj[i];
+    double c = h * A[s][j];
+    if (c == 0) continue;
+    ha[m] = c;
+    kj[m++] = w->k[j];
+  }
+  double *restrict yt = w->ytmp;
+  const double *restrict y = w->y;
+  for (size_t i = 0; i < n; i++) {
+    double acc = y[i];
+    for (int j = 0; j < m; j++) acc += ha[j] * kj[j][i];
+    yt[i] = acc;
   }
 }
 
@@ -263,12 +276,28 @@ static ds_status locate_root(ds_dop853 *w, run *r, double t, double h, int *whic
   return DS_OK;
 }
 
-ds_status ds_dop853_integrate(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs, ds_ode_root_fn roots,
-                              void *ctx, double t0, const double *y0, double dt, size_t nsamples, double *out,
-                              const ds_error *rhs_err, ds_ode_result *res, ds_error *err) {
+/* Where the samples go: the times (uniform t0 + k dt, or a table), and an
+** array (out) or a callback that takes each sample as it is made. */
+typedef struct sink {
+  double t0, dt;
+  const double *times;   /* NULL: uniform */
+  double *out;           /* NULL: the callback */
+  ds_dop853_sample_fn fn;
+  void *fn_ctx;
+} sink;
+
+static double sample_time(const sink *sk, size_t k) {
+  return sk->times ? sk->times[k] : sk->t0 + (double)k * sk->dt;
+}
+
+static ds_status core(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs, ds_ode_root_fn roots,
+                      void *ctx, const double *y0, size_t nsamples, const sink *dst, const ds_error *rhs_err,
+                      ds_ode_result *res, ds_error *err) {
   const size_t n = w->n;
   run r = { rhs, roots, ctx, 0, rhs_err };
-  const double t_last = t0 + (double)(nsamples - 1) * dt;
+  const double t0 = sample_time(dst, 0);
+  const double t_last = sample_time(dst, nsamples - 1);
+  const double dt = dst->times ? (t_last - t0) / (double)(nsamples - 1) : dst->dt;   /* (mean) spacing */
   const double span = t_last - t0;
   const double hmax = opt->max_step > 0 ? fmin(opt->max_step, span) : span;
   const long max_steps = opt->max_steps > 0 ? opt->max_steps : 10000000;
@@ -382,7 +411,7 @@ ds_status ds_dop853_integrate(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rh
     /* the interpolant is needed for samples strictly inside the step (one
     ** on its end is y_new) and for an event */
     const double tend_fuzz = tnew - 16 * DBL_EPSILON * fabs(tnew); /* "on the end": within round-off of it */
-    int want = root >= 0 || (k < nsamples && t0 + (double)k * dt < tend_fuzz);
+    int want = root >= 0 || (k < nsamples && sample_time(dst, k) < tend_fuzz);
     if (want && (rc = build_dense(w, &r, t, h)) != 0) {
       /* the step was accepted; the interpolant's stages lie inside it */
       st = rc < 0 ? rhs_failure(&r, t, err)
@@ -393,11 +422,15 @@ ds_status ds_dop853_integrate(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rh
     if (root >= 0 && (st = locate_root(w, &r, t, h, &root, &t_root, err)) != DS_OK) goto done;
     double tlimit = root >= 0 ? t_root : tnew;
     for (; k < nsamples; k++) {
-      double tk = t0 + (double)k * dt;
+      double tk = sample_time(dst, k);
       if (tk > tlimit + fuzz) break;
-      double *o = out + k * n;
+      double *o = dst->out ? dst->out + k * n : w->ysample;
       if (tk >= tend_fuzz) memcpy(o, w->ynew, n * sizeof *o);
       else dense_eval(w, (tk - t) / h, o);
+      if (dst->fn && (st = dst->fn(k, tk, o, dst->fn_ctx, err)) != DS_OK) {
+        k++;
+        goto done_count;
+      }
     }
     if (root >= 0) {
       res->root = root;
@@ -437,4 +470,34 @@ ds_status ds_dop853_integrate(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rh
 done:
   res->rhs_evals = r.nfev;
   return st;
+done_count:
+  res->nsamples = k;
+  res->rhs_evals = r.nfev;
+  return st;
+}
+
+ds_status ds_dop853_integrate(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs, ds_ode_root_fn roots,
+                              void *ctx, double t0, const double *y0, double dt, size_t nsamples, double *out,
+                              const ds_error *rhs_err, ds_ode_result *res, ds_error *err) {
+  sink sk = { t0, dt, NULL, out, NULL, NULL };
+  return core(w, opt, rhs, roots, ctx, y0, nsamples, &sk, rhs_err, res, err);
+}
+
+ds_status ds_dop853_integrate_samples(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs, void *ctx,
+                                      const double *times, size_t nsamples, const double *y0,
+                                      ds_dop853_sample_fn sample, void *sample_ctx, const ds_error *rhs_err,
+                                      ds_ode_result *res, ds_error *err) {
+  memset(res, 0, sizeof *res);
+  res->root = -1;
+  res->t_end = times[0];
+  for (size_t k = 1; k < nsamples; k++)
+    if (!(times[k] > times[k - 1]))
+      return ds_fail(err, DS_EINVAL, "DOP853: the sample times must increase (sample %zu)", k + 1);
+  ds_status st = sample(0, times[0], y0, sample_ctx, err);
+  if (st != DS_OK || nsamples < 2) {
+    res->nsamples = st == DS_OK ? nsamples : 0;
+    return st;
+  }
+  sink sk = { times[0], 0, times, NULL, sample, sample_ctx };
+  return core(w, opt, rhs, NULL, ctx, y0, nsamples, &sk, rhs_err, res, err);
 }

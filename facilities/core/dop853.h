@@ -38,4 +38,21 @@ ds_status ds_dop853_integrate(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rh
                               void *ctx, double t0, const double *y0, double dt, size_t nsamples, double *out,
                               const ds_error *rhs_err, ds_ode_result *res, ds_error *err);
 
+/* Takes sample k of a run (its time t and state y, which is valid only
+** during the call); returns DS_OK to go on, anything else (with err
+** filled) to end the run with that status. */
+typedef ds_status (*ds_dop853_sample_fn)(size_t k, double t, const double *y, void *ctx, ds_error *err);
+
+/* One run through increasing sample times times[0..nsamples-1] (the run
+** starts at times[0] from y0), each sample handed to `sample` as it is made
+** (k = 0 first, with y0) instead of being stored: for callers that reduce
+** every sample at once (the output-error engine's outputs and sensitivity
+** gradients, output_error.c), so that no trajectory array is needed. No
+** root functions; otherwise ds_dop853_integrate's contract (res is
+** filled from zero here). */
+ds_status ds_dop853_integrate_samples(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs, void *ctx,
+                                      const double *times, size_t nsamples, const double *y0,
+                                      ds_dop853_sample_fn sample, void *sample_ctx, const ds_error *rhs_err,
+                                      ds_ode_result *res, ds_error *err);
+
 #endif

@@ -28,6 +28,8 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "dop853.h"
+#include "integrator.h"
 #include "interrupt.h"
 #include "kiss_fftr.h"
 #include "lazy_library.h"
@@ -88,25 +90,50 @@ typedef struct oe_run {
   double ubuf[NYMAX];
 } oe_run;
 
-/* One CVODES instance with Ns sensitivities, re-initialised for every
-** simulation of every run (they share nx and Ns). CVODES's user data is the
-** integrator itself, and `run` says which run is being simulated: CVODES
-** copies the user-data pointer into the sensitivity callback's data when
-** CVodeSensInit1 attaches it, so a later CVodeSetUserData(run) would not
-** reach it, and a joint fit's second run would get the sensitivities of the
-** first run's model (tests/c/test_oe_fto.c). */
+/* The integrator of every simulation of a fit, made once per fit and reused
+** by every run (they share nx and Ns).
+**
+** DOP853 (the default) integrates the augmented system z = [x; s_1 … s_Ns]
+** (ṡ_j = A s_j + B[:, p_j]) as one explicit Runge–Kutta problem and hands
+** every sample to dp_sample from the dense output: for the rigs' 2-state
+** model CVODES's own bookkeeping on vectors of length 2 (Nordsieck history,
+** Newton corrector, one interpolation call per sample) was 85 % of a fit's
+** time (docs/output_error.md, "Cost"). The sensitivities take part in the
+** error test with CVODES's estimated tolerances (rtol, atol/p̄_j), so one
+** rtol means the same in both.
+**
+** CVODES (option, and the fallback when DOP853 reaches its step limit) has
+** user data = the integrator itself, and `run` says which run is being
+** simulated: CVODES copies the user-data pointer into the sensitivity
+** callback's data when CVodeSensInit1 attaches it, so a later
+** CVodeSetUserData(run) would not reach it, and a joint fit's second run
+** would get the sensitivities of the first run's model (tests/c/test_oe_fto.c).
+** Its memory is made on first use. */
 typedef struct oe_integrator {
   oe_run *run;               /* the run being simulated */
+  size_t nx;
+  int ns;
+  sid_oe_integrator method;
+  double rtol, atol;
+  double pbar[NMAX];
+  /* DOP853: workspaces for the states alone and with the sensitivities */
+  ds_dop853 *dp_state, *dp_sens;
+  double *atol_vec;          /* nx (1 + ns) absolute tolerances */
+  int ns_run;                /* sensitivities in the current DOP853 run */
+  size_t nfree_run;
+  double *y_out, *J_out;     /* the current run's destination (dp_sample) */
+  ds_error rhs_err;          /* why the model's rhs ended a DOP853 run */
+  long dp_max_steps;
+  int fallbacks;             /* DOP853 simulations repeated with CVODES */
+  /* CVODES */
+  int cv_ready;
   SUNContext ctx;
   void *cv;
   N_Vector y;
   N_Vector *yS;
-  int ns;
   int sens_on;
   SUNMatrix A;
   SUNLinearSolver LS;
-  double rtol, atol;
-  double pbar[NMAX];
   char message[256];         /* last CVODES error, for the report */
 } oe_integrator;
 
@@ -190,6 +217,7 @@ void sid_oe_options_init(sid_oe_options *o) {
   o->tol = 1e-10;
   o->rtol = 1e-7;
   o->atol = 1e-10;
+  o->integrator = SID_OE_DOP853;
   o->warn_correlation = 0.95;
   o->warn_condition = 1e8;
   o->max_seconds = 60;
@@ -363,21 +391,46 @@ static void integ_free(oe_integrator *it) {
   if (it->A) SUNMatDestroy(it->A);
   if (it->y) N_VDestroy(it->y);
   if (it->ctx) SUNContext_Free(&it->ctx);
+  ds_dop853_free(it->dp_state);
+  ds_dop853_free(it->dp_sens);
+  free(it->atol_vec);
   memset(it, 0, sizeof *it);
 }
 
-/* Adams (the pitch and 6DOF models are not stiff) with a Newton iteration
-** on the analytic Jacobian, which the smoothed Coulomb term makes worth
-** having near α̇ = 0. Sensitivities are corrected simultaneously and take
-** part in the error test, so the gradients are as accurate as the states. */
-static ds_status integ_init(oe_integrator *it, size_t nx, int ns, double rtol, double atol,
-                            oe_run *first, ds_error *err) {
-  memset(it, 0, sizeof *it);
-  it->run = first;
-  it->rtol = rtol;
-  it->atol = atol;
-  it->ns = ns;
-  if (nx == 0) return DS_OK;
+/* The CVODES memory, released with the rest by integ_free. */
+static void cv_release(oe_integrator *it) {
+  if (it->cv) CVodeFree(&it->cv);
+  if (it->yS) N_VDestroyVectorArray(it->yS, it->ns);
+  if (it->LS) SUNLinSolFree(it->LS);
+  if (it->A) SUNMatDestroy(it->A);
+  if (it->y) N_VDestroy(it->y);
+  if (it->ctx) SUNContext_Free(&it->ctx);
+  it->cv = NULL, it->yS = NULL, it->LS = NULL, it->A = NULL, it->y = NULL, it->ctx = NULL;
+  it->cv_ready = 0;
+  it->sens_on = 0;
+}
+
+/* A SUNDIALS return through the project's translator (integrator.h), with
+** CVODES's own words when its error handler recorded some. */
+static ds_status cv_check(oe_integrator *it, int flag, const char *call, double t, ds_error *err) {
+  if (flag >= 0) return DS_OK;
+  ds_error base;
+  ds_cvode_check(flag, call, t, &base);
+  return ds_fail(err, base.status, "%s%s%s", base.message, it->message[0] ? "; CVODES: " : "",
+                 it->message);
+}
+
+/* CVODES: Adams (the pitch and 6DOF models are not stiff) with a Newton
+** iteration on the analytic Jacobian, which the smoothed Coulomb term makes
+** worth having near α̇ = 0. Sensitivities are corrected simultaneously and
+** take part in the error test, so the gradients are as accurate as the
+** states. Made on first use. */
+static ds_status cv_setup(oe_integrator *it, ds_error *err) {
+  size_t nx = it->nx;
+  int ns = it->ns;
+  double rtol = it->rtol, atol = it->atol;
+  ds_status st = DS_OK;
+  it->message[0] = '\0';
   if (SUNContext_Create(NULL, &it->ctx)) goto nomem;
   it->y = N_VNew_Serial((sunindextype)nx, it->ctx);
   if (!it->y) goto nomem;
@@ -385,16 +438,20 @@ static ds_status integ_init(oe_integrator *it, size_t nx, int ns, double rtol, d
   N_VEnableFusedOps_Serial(it->y, SUNTRUE);
   it->cv = CVodeCreate(CV_ADAMS, it->ctx);
   if (!it->cv) goto nomem;
-  CVodeSetErrHandlerFn(it->cv, cv_error_handler, it);
-  if (CVodeInit(it->cv, cv_rhs, 0.0, it->y) != CV_SUCCESS) goto fail;
-  if (CVodeSStolerances(it->cv, rtol, atol) != CV_SUCCESS) goto fail;
+  if ((st = cv_check(it, CVodeSetErrHandlerFn(it->cv, cv_error_handler, it),
+                     "CVodeSetErrHandlerFn", 0.0, err)) ||
+      (st = cv_check(it, CVodeInit(it->cv, cv_rhs, 0.0, it->y), "CVodeInit", 0.0, err)) ||
+      (st = cv_check(it, CVodeSStolerances(it->cv, rtol, atol), "CVodeSStolerances", 0.0, err)))
+    goto fail;
   it->A = SUNDenseMatrix((sunindextype)nx, (sunindextype)nx, it->ctx);
   if (!it->A) goto nomem;
   it->LS = SUNLinSol_Dense(it->y, it->A, it->ctx);
   if (!it->LS) goto nomem;
-  if (CVodeSetLinearSolver(it->cv, it->LS, it->A) != CV_SUCCESS) goto fail;
-  if (CVodeSetJacFn(it->cv, cv_jac) != CV_SUCCESS) goto fail;
-  CVodeSetMaxNumSteps(it->cv, 20000);
+  if ((st = cv_check(it, CVodeSetLinearSolver(it->cv, it->LS, it->A), "CVodeSetLinearSolver",
+                     0.0, err)) ||
+      (st = cv_check(it, CVodeSetJacFn(it->cv, cv_jac), "CVodeSetJacFn", 0.0, err)) ||
+      (st = cv_check(it, CVodeSetMaxNumSteps(it->cv, 20000), "CVodeSetMaxNumSteps", 0.0, err)))
+    goto fail;
   /* Adams up to order 8, not 12, at ordinary tolerances: the work of a step
   ** and of every output interpolation grows with the order (the Nordsieck
   ** history of the states and of every sensitivity), while above 8 the steps
@@ -402,25 +459,236 @@ static ds_status integ_init(oe_integrator *it, size_t nx, int ns, double rtol, d
   ** (callgrind): order 12 568 M instructions, 10 576 M, 8 505 M, 7 496 M,
   ** 6 ~590 M, 4 ~1.2 G; the estimate moved by 1e-3 of its CRB. Tight
   ** tolerances (the noise-free checks) keep the full order. */
-  if (rtol >= 1e-9) CVodeSetMaxOrd(it->cv, 8);
-  CVodeSetUserData(it->cv, it);
+  if (rtol >= 1e-9 &&
+      (st = cv_check(it, CVodeSetMaxOrd(it->cv, 8), "CVodeSetMaxOrd", 0.0, err)))
+    goto fail;
+  if ((st = cv_check(it, CVodeSetUserData(it->cv, it), "CVodeSetUserData", 0.0, err))) goto fail;
   if (ns > 0) {
     it->yS = N_VCloneVectorArray(ns, it->y);
     if (!it->yS) goto nomem;
     for (int j = 0; j < ns; j++) N_VConst(0.0, it->yS[j]);
-    if (CVodeSensInit1(it->cv, ns, CV_SIMULTANEOUS, cv_sens1, it->yS) != CV_SUCCESS) goto fail;
-    if (CVodeSensEEtolerances(it->cv) != CV_SUCCESS) goto fail;
-    CVodeSetSensErrCon(it->cv, SUNTRUE);
+    if ((st = cv_check(it, CVodeSensInit1(it->cv, ns, CV_SIMULTANEOUS, cv_sens1, it->yS),
+                       "CVodeSensInit1", 0.0, err)) ||
+        (st = cv_check(it, CVodeSensEEtolerances(it->cv), "CVodeSensEEtolerances", 0.0, err)) ||
+        (st = cv_check(it, CVodeSetSensErrCon(it->cv, SUNTRUE), "CVodeSetSensErrCon", 0.0, err)))
+      goto fail;
     it->sens_on = 1;
   }
+  it->cv_ready = 1;
   return DS_OK;
 nomem:
-  integ_free(it);
-  return ds_fail(err, DS_ENOMEM, "output error: out of memory for CVODES");
+  st = ds_fail(err, DS_ENOMEM, "out of memory");
 fail:
-  ds_fail(err, DS_ESOLVER, "output error: CVODES could not be set up: %s", it->message);
-  integ_free(it);
-  return DS_ESOLVER;
+  cv_release(it);
+  ds_error_prefix(err, "output error: CVODES could not be set up: ");
+  return st;
+}
+
+/* DOP853's step limit for one run: a run of the rigs takes ~10² steps a
+** second of record at rtol 1e-9; reaching this many means the parameters
+** made the model stiff (or explosive), and CVODES takes over. */
+#define OE_DOP853_MAX_STEPS 100000
+
+static ds_status integ_init(oe_integrator *it, size_t nx, int ns, double rtol, double atol,
+                            sid_oe_integrator method, oe_run *first, ds_error *err) {
+  memset(it, 0, sizeof *it);
+  it->run = first;
+  it->nx = nx;
+  it->rtol = rtol;
+  it->atol = atol;
+  it->ns = ns;
+  it->method = method;
+  it->dp_max_steps = OE_DOP853_MAX_STEPS;
+  if (nx == 0) return DS_OK;
+  if (method == SID_OE_CVODES) return cv_setup(it, err);
+  size_t naug = nx * (size_t)(1 + ns);
+  ds_status st = ds_dop853_new(nx, 0, &it->dp_state, err);
+  if (st == DS_OK && ns > 0) st = ds_dop853_new(naug, 0, &it->dp_sens, err);
+  if (st == DS_OK && !(it->atol_vec = malloc(naug * sizeof *it->atol_vec)))
+    st = ds_fail(err, DS_ENOMEM, "out of memory");
+  if (st) {
+    integ_free(it);
+    ds_error_prefix(err, "output error: ");
+    return st;
+  }
+  return DS_OK;
+}
+
+/* ẑ = [f(x); A s_j + B[:, p_j]] for DOP853 (ctx: the integrator). The
+** model's rhs > 0 (cannot evaluate here) is a recoverable failure, DOP853
+** shortens the step; < 0 (left its domain) ends the run. */
+static int dp_rhs(double t, const double *z, double *f, void *ctx) {
+  oe_integrator *it = ctx;
+  oe_run *r = it->run;
+  const sid_oe_model *m = r->model;
+  size_t nx = m->nx, np = m->np;
+  inputs_at(r, t, r->ubuf);
+  int st = m->ops->rhs(m, t, z, r->theta, r->ubuf, f);
+  if (st < 0) {
+    ds_fail(&it->rhs_err, DS_ESOLVER,
+            "the state left the %s model's domain (the parameters make the motion diverge)",
+            m->ops->name);
+    return -1;
+  }
+  if (st > 0) return 1;
+  int ns = it->ns_run;
+  if (ns == 0) return 0;
+  if (m->ops->jac(m, t, z, r->theta, r->ubuf, r->A, r->B)) return 1;
+  const double *A = r->A, *B = r->B;
+  for (int j = 0; j < ns; j++) {
+    const double *sj = z + nx * (size_t)(j + 1);
+    double *fj = f + nx * (size_t)(j + 1);
+    int pj = r->loc_pidx[j];
+    for (size_t i = 0; i < nx; i++) {
+      double acc = B[i * np + pj];
+      const double *Ai = A + i * nx;
+      for (size_t k = 0; k < nx; k++) acc += Ai[k] * sj[k];
+      fj[i] = acc;
+    }
+  }
+  return 0;
+}
+
+/* The outputs (and their gradients) of sample k from the state z. */
+static ds_status sample_outputs(oe_integrator *it, oe_run *r, size_t k, double tk,
+                                const double *x, const double *S, size_t sstride, int ns,
+                                ds_error *err) {
+  const sid_oe_model *m = r->model;
+  size_t nx = m->nx, ny = m->ny, np = m->np, nfree = it->nfree_run;
+  double C[NYMAX * NXMAX], D[NYMAX * NPMAX], u[NYMAX];
+  /* every sample: a simulation can take long when the parameters make the
+  ** model stiff or explosive, and Ctrl-C must answer within a second */
+  if (ds_interrupt_pending()) return ds_fail(err, DS_EINTERRUPTED, "interrupted");
+  if ((k & 63) == 63 && r->p && r->p->in_solver && out_of_time(r->p))
+    return ds_fail(err, DS_ESOLVER, "the fit's time limit (max_seconds = %g s) was reached",
+                   r->p->opt.max_seconds);
+  inputs_at(r, tk, u);
+  double *yk = it->y_out + k * ny;
+  m->ops->output(m, tk, x, r->theta, u, yk, ns ? C : NULL, ns ? D : NULL);
+  if (ns > 0) {
+    /* sensitivity j of state i is S[j * sstride + i] */
+    for (size_t o = 0; o < ny; o++) {
+      double *row = it->J_out + (k * ny + o) * nfree;
+      for (int j = 0; j < ns; j++) {
+        const double *sj = S + (size_t)j * sstride;
+        double acc = D[o * np + r->loc_pidx[j]];
+        for (size_t i = 0; i < nx; i++) acc += C[o * nx + i] * sj[i];
+        row[r->loc_gidx[j]] = acc;
+      }
+    }
+  }
+  return DS_OK;
+}
+
+static ds_status dp_sample(size_t k, double t, const double *z, void *ctx, ds_error *err) {
+  oe_integrator *it = ctx;
+  size_t nx = it->run->model->nx;
+  return sample_outputs(it, it->run, k, t, z, z + nx, nx, it->ns_run, err);
+}
+
+/* The sensitivity scales p̄_j = max(|θ_j|, the parameter's scale): CVODES's
+** estimated sensitivity tolerances are atol / p̄_j. */
+static void sens_scales(oe_integrator *it, const oe_run *r, int ns) {
+  for (int j = 0; j < ns; j++) {
+    double th = fabs(r->theta[r->loc_pidx[j]]);
+    double sc = r->p ? r->p->fr[r->loc_gidx[j]].scale : 1.0;
+    it->pbar[j] = th > sc ? th : sc;
+  }
+}
+
+/* One run by DOP853. *step_limit says whether it ended at the step limit. */
+static ds_status integ_run_dop853(oe_integrator *it, oe_run *r, int ns, const double *x0,
+                                  const double *X0, int *step_limit, ds_error *err) {
+  const sid_oe_model *m = r->model;
+  size_t nx = m->nx, np = m->np;
+  double z0[NXMAX * (NMAX + 1)];
+  memcpy(z0, x0, nx * sizeof *x0);
+  ds_ode_options o;
+  ds_ode_options_default(&o);
+  o.method = DS_ODE_DOP853;
+  o.rtol = it->rtol;
+  o.atol = it->atol;
+  o.max_steps = it->dp_max_steps;
+  for (size_t i = 0; i < nx; i++) it->atol_vec[i] = it->atol;
+  if (ns > 0) {
+    sens_scales(it, r, ns);
+    for (int j = 0; j < ns; j++)
+      for (size_t i = 0; i < nx; i++) {
+        z0[nx * (size_t)(j + 1) + i] = X0[i * np + r->loc_pidx[j]];
+        it->atol_vec[nx * (size_t)(j + 1) + i] = it->atol / it->pbar[j];
+      }
+  }
+  o.atol_vec = it->atol_vec;
+  it->ns_run = ns;
+  it->rhs_err.status = DS_OK;
+  it->rhs_err.message[0] = '\0';
+  ds_ode_result res;
+  ds_status st = ds_dop853_integrate_samples(ns > 0 ? it->dp_sens : it->dp_state, &o, dp_rhs, it,
+                                             r->t, r->n, z0, dp_sample, it, &it->rhs_err, &res,
+                                             err);
+  *step_limit = st == DS_ESOLVER && res.steps + res.error_test_failures >= o.max_steps;
+  return st;
+}
+
+/* One run by CVODES (made on first use). */
+static ds_status integ_run_cvodes(oe_integrator *it, oe_run *r, int ns, const double *x0,
+                                  const double *X0, ds_error *err) {
+  const sid_oe_model *m = r->model;
+  size_t nx = m->nx, np = m->np;
+  double S[NXMAX * NMAX];   /* current sensitivities: s_j at S[j * nx] */
+  ds_status st;
+  if (!it->cv_ready && (st = cv_setup(it, err))) return st;
+  for (int j = 0; j < ns; j++)
+    for (size_t i = 0; i < nx; i++) S[(size_t)j * nx + i] = X0[i * np + r->loc_pidx[j]];
+  double *yv = N_VGetArrayPointer(it->y);
+  memcpy(yv, x0, nx * sizeof *x0);
+  it->message[0] = '\0';
+  if ((st = cv_check(it, CVodeReInit(it->cv, r->t[0], it->y), "CVodeReInit", r->t[0], err)))
+    return st;
+  it->run = r;
+  if (ns > 0) {
+    sens_scales(it, r, ns);
+    for (int j = 0; j < ns; j++) memcpy(N_VGetArrayPointer(it->yS[j]), S + (size_t)j * nx,
+                                        nx * sizeof *S);
+    /* pbar scales the sensitivity tolerances to each parameter's size */
+    if ((st = cv_check(it, CVodeSensReInit(it->cv, CV_SIMULTANEOUS, it->yS), "CVodeSensReInit",
+                       r->t[0], err)) ||
+        (st = cv_check(it, CVodeSetSensParams(it->cv, NULL, it->pbar, NULL),
+                       "CVodeSetSensParams", r->t[0], err)))
+      return st;
+    it->sens_on = 1;
+  } else if (it->sens_on) {
+    if ((st = cv_check(it, CVodeSensToggleOff(it->cv), "CVodeSensToggleOff", r->t[0], err)))
+      return st;
+    it->sens_on = 0;
+  }
+  if ((st = cv_check(it, CVodeSetStopTime(it->cv, r->t[r->n - 1]), "CVodeSetStopTime", r->t[0],
+                     err)))
+    return st;
+  double x[NXMAX];
+  memcpy(x, x0, nx * sizeof *x0);
+  for (size_t k = 0; k < r->n; k++) {
+    double tk = r->t[k];
+    if (k > 0) {
+      realtype tret;
+      int flag = CVode(it->cv, tk, it->y, &tret, CV_NORMAL);
+      if (flag < 0) {
+        st = cv_check(it, flag, "CVode", tk, err);
+        ds_error_prefix(err, "the simulation failed (the parameters may have driven the model "
+                        "out of its domain): ");
+        return st;
+      }
+      memcpy(x, N_VGetArrayPointer(it->y), nx * sizeof *x);
+      if (ns > 0) {
+        if ((st = cv_check(it, CVodeGetSens(it->cv, &tret, it->yS), "CVodeGetSens", tk, err)))
+          return st;
+        for (int j = 0; j < ns; j++)
+          memcpy(S + (size_t)j * nx, N_VGetArrayPointer(it->yS[j]), nx * sizeof *S);
+      }
+    }
+    if ((st = sample_outputs(it, r, k, tk, x, S, nx, ns, err))) return st;
+  }
+  return DS_OK;
 }
 
 /* Simulates run r. y_out: n × ny outputs. With sens, J_out receives the
@@ -429,84 +697,37 @@ fail:
 static ds_status integ_run(oe_integrator *it, oe_run *r, int sens, size_t nfree, double *y_out,
                            double *J_out, ds_error *err) {
   const sid_oe_model *m = r->model;
-  size_t nx = m->nx, ny = m->ny, np = m->np;
-  double x0[NXMAX], X0[NXMAX * NPMAX], C[NYMAX * NXMAX], D[NYMAX * NPMAX], u[NYMAX];
-  double S[NXMAX * NMAX];   /* current sensitivities, nx × ns */
+  double x0[NXMAX], X0[NXMAX * NPMAX];
   int ns = sens ? r->ns : 0;
   m->ops->initial(m, r->theta, x0, sens ? X0 : NULL);
   r->jac_valid = 0;
   r->uhint = 0;
-  for (size_t i = 0; i < nx; i++)
-    for (int j = 0; j < ns; j++) S[i * ns + j] = X0[i * np + r->loc_pidx[j]];
-  if (nx > 0) {
-    double *yv = N_VGetArrayPointer(it->y);
-    memcpy(yv, x0, nx * sizeof *x0);
-    it->message[0] = '\0';
-    if (CVodeReInit(it->cv, r->t[0], it->y) != CV_SUCCESS)
-      return ds_fail(err, DS_ESOLVER, "CVODES: re-initialisation failed: %s", it->message);
-    it->run = r;
-    if (ns > 0) {
-      for (int j = 0; j < ns; j++) {
-        double *s = N_VGetArrayPointer(it->yS[j]);
-        for (size_t i = 0; i < nx; i++) s[i] = S[i * ns + j];
-        double th = fabs(r->theta[r->loc_pidx[j]]);
-        double sc = r->p ? r->p->fr[r->loc_gidx[j]].scale : 1.0;
-        it->pbar[j] = th > sc ? th : sc;
-      }
-      if (CVodeSensReInit(it->cv, CV_SIMULTANEOUS, it->yS) != CV_SUCCESS)
-        return ds_fail(err, DS_ESOLVER, "CVODES: sensitivity re-initialisation failed: %s",
-                       it->message);
-      /* pbar scales the sensitivity tolerances to each parameter's size */
-      CVodeSetSensParams(it->cv, NULL, it->pbar, NULL);
-      it->sens_on = 1;
-    } else if (it->sens_on) {
-      CVodeSensToggleOff(it->cv);
-      it->sens_on = 0;
+  it->run = r;
+  it->y_out = y_out;
+  it->J_out = J_out;
+  it->nfree_run = nfree;
+  if (m->nx == 0) {
+    /* no states: outputs from the parameters and inputs alone */
+    for (size_t k = 0; k < r->n; k++) {
+      ds_status st = sample_outputs(it, r, k, r->t[k], x0, X0, 0, 0, err);
+      if (st) return st;
     }
-    CVodeSetStopTime(it->cv, r->t[r->n - 1]);
+    return DS_OK;
   }
-  double x[NXMAX];
-  memcpy(x, x0, nx * sizeof *x0);
-  for (size_t k = 0; k < r->n; k++) {
-    double tk = r->t[k];
-    if (k > 0 && nx > 0) {
-      realtype tret;
-      int flag = CVode(it->cv, tk, it->y, &tret, CV_NORMAL);
-      if (flag < 0)
-        return ds_fail(err, DS_ESOLVER,
-                       "CVODES failed at t = %.6g s (%s); the parameters may have driven the "
-                       "model out of its domain",
-                       tk, it->message[0] ? it->message : "no message");
-      memcpy(x, N_VGetArrayPointer(it->y), nx * sizeof *x);
-      if (ns > 0) {
-        CVodeGetSens(it->cv, &tret, it->yS);
-        for (int j = 0; j < ns; j++) {
-          const double *s = N_VGetArrayPointer(it->yS[j]);
-          for (size_t i = 0; i < nx; i++) S[i * ns + j] = s[i];
-        }
-      }
-    }
-    /* every sample: one CVode call can take long when the parameters make
-    ** the model stiff or explosive, and Ctrl-C must answer within a second */
-    if (ds_interrupt_pending()) return ds_fail(err, DS_EINTERRUPTED, "interrupted");
-    if ((k & 63) == 63 && r->p && r->p->in_solver && out_of_time(r->p))
-      return ds_fail(err, DS_ESOLVER, "the fit's time limit (max_seconds = %g s) was reached",
-                     r->p->opt.max_seconds);
-    inputs_at(r, tk, u);
-    double *yk = y_out + k * ny;
-    m->ops->output(m, tk, x, r->theta, u, yk, ns ? C : NULL, ns ? D : NULL);
-    if (ns > 0) {
-      for (size_t o = 0; o < ny; o++) {
-        double *row = J_out + (k * ny + o) * nfree;
-        for (int j = 0; j < ns; j++) {
-          double acc = D[o * np + r->loc_pidx[j]];
-          for (size_t i = 0; i < nx; i++) acc += C[o * nx + i] * S[i * ns + j];
-          row[r->loc_gidx[j]] = acc;
-        }
-      }
-    }
+  if (it->method == SID_OE_CVODES) return integ_run_cvodes(it, r, ns, x0, X0, err);
+  int step_limit = 0;
+  ds_status st = integ_run_dop853(it, r, ns, x0, X0, &step_limit, err);
+  if (st && !step_limit) {
+    ds_error_prefix(err, "the simulation failed (the parameters may have driven the model out of "
+                    "its domain): DOP853 ");
+    return st;
   }
-  return DS_OK;
+  if (st == DS_OK) return DS_OK;
+  /* the step limit: the parameters made the model stiff; CVODES's Newton
+  ** iteration on the analytic Jacobian is the tool for that */
+  it->fallbacks++;
+  r->uhint = 0;
+  return integ_run_cvodes(it, r, ns, x0, X0, err);
 }
 
 /* ---------------------------------------------------------- the problem */
@@ -897,7 +1118,7 @@ sid_oe_problem *sid_oe_problem_new(sid_oe_model *const *models, const ds_dataset
     }
   }
   if (integ_init(&p->integ, p->nx, opt->gradient == SID_OE_SENSITIVITIES ? ns : 0, opt->rtol,
-                 opt->atol, &p->runs[0], err))
+                 opt->atol, opt->integrator, &p->runs[0], err))
     goto fail;
   for (size_t o = 0; o < p->ny; o++) p->R[o * p->ny + o] = p->W[o * p->ny + o] = 1.0;
   return p;
@@ -1252,12 +1473,24 @@ static int ipopt_solve(sid_oe_problem *p, double *x, double *obj) {
     pthread_mutex_unlock(&ipopt_lock);
     return Insufficient_Memory;
   }
-  AddIpoptStrOption(ip, "sb", "yes");
-  AddIpoptIntOption(ip, "print_level", 0);
-  AddIpoptNumOption(ip, "tol", p->opt.tol);
-  AddIpoptIntOption(ip, "max_iter", p->opt.max_iterations);
-  AddIpoptStrOption(ip, "mu_strategy", "adaptive");
-  SetIntermediateCallback(ip, ip_intermediate);
+  /* every option is checked: Ipopt refuses a bad value (a tolerance that is
+  ** not positive) by returning FALSE, and would then solve with its default */
+  const char *bad = !AddIpoptStrOption(ip, "sb", "yes")                         ? "sb"
+                    : !AddIpoptIntOption(ip, "print_level", 0)                  ? "print_level"
+                    : !AddIpoptNumOption(ip, "tol", p->opt.tol)                 ? "tol"
+                    : !AddIpoptIntOption(ip, "max_iter", p->opt.max_iterations) ? "max_iter"
+                    : !AddIpoptStrOption(ip, "mu_strategy", "adaptive")         ? "mu_strategy"
+                    : !SetIntermediateCallback(ip, ip_intermediate) ? "the intermediate callback"
+                                                                    : NULL;
+  if (bad) {
+    FreeIpoptProblem(ip);
+    pthread_mutex_unlock(&ipopt_lock);
+    p->in_solver = 0;
+    /* reported through the callback-failure path: relax_solve names it */
+    p->cb_failed = 1;
+    ds_fail(&p->cb_err, DS_ESOLVER, "Ipopt refused the option %s", bad);
+    return Invalid_Option;
+  }
   p->iter_this_solve = 0;
   p->gn_converged = 0;
   enum ApplicationReturnStatus st = IpoptSolve(ip, x, NULL, obj, NULL, NULL, NULL, p);
@@ -1340,32 +1573,52 @@ static ds_status global_search(sid_oe_problem *p, double *x, sid_oe_global algo_
                                                   : (int)(300 * (nd + 1));
   /* NLopt's generator is per thread: seeding it makes the search reproducible */
   nlopt_srand(p->opt.global_seed);
+  const char *algo = algo_kind == SID_OE_GLOBAL_CRS2 ? "CRS2" : "multistart";
   if (algo_kind == SID_OE_GLOBAL_CRS2) {
     p->nl = nlopt_create(NLOPT_GN_CRS2_LM, (unsigned)nd);
+    if (!p->nl) return ds_fail(err, DS_ENOMEM, "output error: NLopt could not be created");
   } else {
     p->nl = nlopt_create(NLOPT_G_MLSL_LDS, (unsigned)nd);
+    if (!p->nl) return ds_fail(err, DS_ENOMEM, "output error: NLopt could not be created");
+    /* the multistart's local optimiser is part of the method: without it
+    ** MLSL cannot run, so a failure here is an error, not a fallback */
     nlopt_opt local = nlopt_create(NLOPT_LD_LBFGS, (unsigned)nd);
-    if (local) {
-      nlopt_set_xtol_rel(local, 1e-4);
-      nlopt_set_maxeval(local, 30);
-      nlopt_set_local_optimizer(p->nl, local);
-      nlopt_destroy(local);   /* nlopt_set_local_optimizer keeps a copy */
+    if (!local) {
+      nlopt_destroy(p->nl);
+      p->nl = NULL;
+      return ds_fail(err, DS_ENOMEM, "output error: NLopt's local optimiser could not be created");
+    }
+    nlopt_result r1 = nlopt_set_xtol_rel(local, 1e-4), r2 = nlopt_set_maxeval(local, 30);
+    nlopt_result r3 = r1 < 0 || r2 < 0 ? NLOPT_FAILURE : nlopt_set_local_optimizer(p->nl, local);
+    nlopt_destroy(local);   /* nlopt_set_local_optimizer keeps a copy */
+    if (r1 < 0 || r2 < 0 || r3 < 0) {
+      nlopt_destroy(p->nl);
+      p->nl = NULL;
+      return ds_fail(err, DS_ESOLVER, "output error: NLopt's local optimiser could not be set up (%s)",
+                     nlopt_words(r1 < 0 ? r1 : r2 < 0 ? r2 : r3));
     }
   }
-  if (!p->nl) return ds_fail(err, DS_ENOMEM, "output error: NLopt could not be created");
-  nlopt_set_lower_bounds(p->nl, lo);
-  nlopt_set_upper_bounds(p->nl, hi);
-  nlopt_set_min_objective(p->nl, nl_cost, p);
-  nlopt_set_maxeval(p->nl, maxeval);
-  /* the search only has to land in the right basin; Ipopt does the rest */
-  nlopt_set_xtol_rel(p->nl, 1e-4);
+  /* every setting checked: NLopt refuses bounds with lo > hi, for one */
+  nlopt_result rs;
+  const char *what = (rs = nlopt_set_lower_bounds(p->nl, lo)) < 0          ? "the lower bounds"
+                     : (rs = nlopt_set_upper_bounds(p->nl, hi)) < 0        ? "the upper bounds"
+                     : (rs = nlopt_set_min_objective(p->nl, nl_cost, p)) < 0 ? "the objective"
+                     : (rs = nlopt_set_maxeval(p->nl, maxeval)) < 0        ? "the evaluation budget"
+                     /* the search only has to land in the right basin; Ipopt does the rest */
+                     : (rs = nlopt_set_xtol_rel(p->nl, 1e-4)) < 0 ? "the tolerance"
+                                                                  : NULL;
+  if (what) {
+    nlopt_destroy(p->nl);
+    p->nl = NULL;
+    return ds_fail(err, DS_ESOLVER, "output error: NLopt %s refused %s (%s)", algo, what,
+                   nlopt_words(rs));
+  }
   p->nl_evals = 0;
   p->in_solver = 1;
   nlopt_result res = nlopt_optimize(p->nl, xg, &fg);
   p->in_solver = 0;
   nlopt_destroy(p->nl);
   p->nl = NULL;
-  const char *algo = algo_kind == SID_OE_GLOBAL_CRS2 ? "CRS2" : "multistart";
   if (rep) {
     rep->global_evaluations = p->nl_evals;
     rep->global_cost = fg;
@@ -1425,20 +1678,20 @@ static size_t next_pow2(size_t n) {
 /* Longest autoregression fitted to the residuals of one output. */
 #define COLOUR_AR_MAX 30
 
-/* The autocovariance of one residual channel as an autoregression: AR(q)
-** by Levinson–Durbin on the sample autocovariances r̂(0..qmax), q by AIC,
-** then the model's autocovariance at every lag 0..N−1 (Yule–Walker: it
-** matches r̂ at lags ≤ q and continues r(k) = Σ φ_j r(k−j)). r̂ must be the
-** biased (1/N) estimate, which keeps the Toeplitz matrix positive definite
-** and the model stable. Returns q. */
-static size_t ar_autocov(const double *rhat, size_t qmax, double nvalid, size_t N, double *r) {
-  double phi[COLOUR_AR_MAX + 1] = { 0 }, best[COLOUR_AR_MAX + 1] = { 0 }, tmp[COLOUR_AR_MAX + 1];
+/* An autoregression of one residual channel: AR(q) by Levinson–Durbin on
+** the sample autocovariances r̂(0..qmax), q by AIC. Keeps the predictor of
+** every order m ≤ q, phis[m][1..m], and its prediction-error variance E[m]
+** (what the exact whitening of colour_whitened needs). r̂ must be the biased
+** (1/N) estimate, which keeps the Toeplitz matrix positive definite and the
+** model stable. Returns q; r̂(0) ≤ 0 gives q = 0 and E[0] = r̂(0). */
+static size_t ar_levinson(const double *rhat, size_t qmax, double nvalid,
+                          double phis[][COLOUR_AR_MAX + 1], double *Es) {
+  double phi[COLOUR_AR_MAX + 1] = { 0 }, tmp[COLOUR_AR_MAX + 1];
   double E = rhat[0];
   size_t qb = 0;
-  if (!(E > 0)) {
-    for (size_t k = 0; k < N; k++) r[k] = k == 0 ? (E > 0 ? E : 0) : 0;
-    return 0;
-  }
+  memset(phis[0], 0, sizeof phis[0]);
+  Es[0] = E;
+  if (!(E > 0)) return 0;
   double aic_best = nvalid * log(E);
   for (size_t q = 1; q <= qmax; q++) {
     double acc = rhat[q];
@@ -1449,13 +1702,27 @@ static size_t ar_autocov(const double *rhat, size_t qmax, double nvalid, size_t 
     for (size_t j = 1; j < q; j++) phi[j] = tmp[j];
     phi[q] = kq;
     E *= 1 - kq * kq;
+    memcpy(phis[q], phi, sizeof phi);
+    Es[q] = E;
     double aic = nvalid * log(E) + 2.0 * (double)q;
     if (aic < aic_best) {
       aic_best = aic;
       qb = q;
-      memcpy(best, phi, sizeof phi);
     }
   }
+  return qb;
+}
+
+/* The model's autocovariance at every lag 0..N−1 (Yule–Walker: it matches
+** r̂ at lags ≤ q and continues r(k) = Σ φ_j r(k−j)). Returns q. */
+static size_t ar_autocov(const double *rhat, size_t qmax, double nvalid, size_t N, double *r) {
+  double phis[COLOUR_AR_MAX + 1][COLOUR_AR_MAX + 1], Es[COLOUR_AR_MAX + 1];
+  size_t qb = ar_levinson(rhat, qmax, nvalid, phis, Es);
+  if (!(rhat[0] > 0)) {
+    for (size_t k = 0; k < N; k++) r[k] = 0;
+    return 0;
+  }
+  const double *best = phis[qb];
   for (size_t k = 0; k < N; k++) {
     if (k <= qb) {
       r[k] = rhat[k];
@@ -1466,6 +1733,41 @@ static size_t ar_autocov(const double *rhat, size_t qmax, double nvalid, size_t 
     r[k] = acc;
   }
   return qb;
+}
+
+/* aᵀ T b summed into Mid for every pair of the n columns a_p (N samples
+** each, stored a_p(i) at a[p * N + i]), T the N × N Toeplitz covariance of
+** the AR(q) model of ar_levinson — without forming T and without an FFT.
+** N consecutive samples of a stationary AR(q) process are whitened exactly
+** by the innovations e = B v (row i < q: the order-i predictor, variance
+** E[i]; row i ≥ q: the order-q one, variance E[q]), so T = B⁻¹ D B⁻ᵀ and
+** aᵀ T b = (B⁻ᵀ a)ᵀ D (B⁻ᵀ b): one backward substitution of bandwidth q
+** per column, O(N q), where the FFT of the general path costs O(L log L)
+** with L ≥ 2N (and was a quarter of a 2-record fit's time). Overwrites a
+** with B⁻ᵀ a. */
+static void colour_whitened(double *a, size_t n, size_t N, size_t q,
+                            double phis[][COLOUR_AR_MAX + 1], const double *Es, double *Mid) {
+  const double *phq = phis[q];
+  for (size_t p = 0; p < n; p++) {
+    double *x = a + p * N;
+    /* Bᵀ x = a: (Bᵀ x)_k = x_k − Σ_j φ^(m(k+j))_j x_{k+j}, m(i) = min(i, q) */
+    for (size_t k = N; k-- > 0;) {
+      double acc = x[k];
+      for (size_t j = 1; j <= q && k + j < N; j++) {
+        size_t i = k + j;
+        acc += (i >= q ? phq[j] : phis[i][j]) * x[i];
+      }
+      x[k] = acc;
+    }
+  }
+  for (size_t p = 0; p < n; p++)
+    for (size_t r = 0; r <= p; r++) {
+      const double *xp = a + p * N, *xr = a + r * N;
+      double acc = 0;
+      for (size_t k = 0; k < N; k++) acc += Es[k < q ? k : q] * xp[k] * xr[k];
+      Mid[p * n + r] += acc;
+      if (r != p) Mid[r * n + p] += acc;
+    }
 }
 
 /* The middle matrix of the residual-colour correction (Morelli & Klein):
@@ -1496,11 +1798,66 @@ static size_t ar_autocov(const double *rhat, size_t qmax, double nvalid, size_t 
 ** outputs are sample correlations summed up to K = 4 × the lag where the
 ** residual autocorrelation first falls inside its white-noise band 2/√N
 ** (at most N/4): far lags of r̂ are estimation noise. */
+/* colour_middle for one output (the rigs' α): the same sum, through the
+** exact whitening of colour_whitened instead of FFTs. */
+static ds_status colour_middle_one(sid_oe_problem *p, const double *Minv, double *Mid,
+                                   size_t *arorder, ds_error *err) {
+  size_t n = p->nfree;
+  memset(Mid, 0, n * n * sizeof *Mid);
+  *arorder = 0;
+  size_t nmax = 0;
+  for (size_t r = 0; r < p->nruns; r++)
+    if (p->runs[r].n > nmax) nmax = p->runs[r].n;
+  double *a = malloc(n * nmax * sizeof *a);
+  if (!a) return ds_fail(err, DS_ENOMEM, "output error: out of memory for the colour correction");
+  double phis[COLOUR_AR_MAX + 1][COLOUR_AR_MAX + 1], Es[COLOUR_AR_MAX + 1];
+  for (size_t r = 0; r < p->nruns; r++) {
+    const oe_run *run = &p->runs[r];
+    size_t N = run->n;
+    if (run->nvalid < 4) continue;
+    double Nv = (double)run->nvalid;
+    size_t qmax = N / 10 < COLOUR_AR_MAX ? N / 10 : COLOUR_AR_MAX;
+    const double *v = p->v + run->offset;
+    double rr[COLOUR_AR_MAX + 1];
+    for (size_t k = 0; k <= qmax; k++) {
+      double acc = 0;
+      for (size_t i = 0; i + k < N; i++) acc += v[i] * v[i + k];
+      rr[k] = acc / Nv;
+    }
+    /* r̂ scaled by the degrees of freedom the fit took from the channel */
+    double lev = 0;
+    for (size_t i = 0; i < N; i++) {
+      const double *Jk = p->J + (run->offset + i) * n;
+      for (size_t s = 0; s < n; s++) {
+        double as = 0;
+        for (size_t q = 0; q < n; q++) as += Jk[q] * Minv[q * n + s];
+        lev += as * (p->W[0] * Jk[s]);
+      }
+    }
+    double dof = Nv - lev > 1 ? Nv / (Nv - lev) : 1.0;
+    double rh[COLOUR_AR_MAX + 1];
+    for (size_t k = 0; k <= qmax; k++) rh[k] = dof * rr[k];
+    if (!(rh[0] > 0)) continue;   /* no residual: nothing to add */
+    size_t q = ar_levinson(rh, qmax, Nv, phis, Es);
+    if (q > *arorder) *arorder = q;
+    /* the weighted sensitivities a = W J, one column per parameter */
+    for (size_t i = 0; i < N; i++) {
+      const double *Jk = p->J + (run->offset + i) * n;
+      for (size_t s = 0; s < n; s++) a[s * N + i] = p->W[0] * Jk[s];
+    }
+    colour_whitened(a, n, N, q, phis, Es, Mid);
+  }
+  free(a);
+  return DS_OK;
+}
+
 static ds_status colour_middle(sid_oe_problem *p, const double *Minv, double *Mid, size_t *maxlag,
                                size_t *arorder, ds_error *err) {
   size_t n = p->nfree, ny = p->ny, na = n * ny;
-  memset(Mid, 0, n * n * sizeof *Mid);
   *maxlag = 0;
+  /* one output: the exact whitening, no FFT */
+  if (ny == 1) return colour_middle_one(p, Minv, Mid, arorder, err);
+  memset(Mid, 0, n * n * sizeof *Mid);
   *arorder = 0;
   size_t nmax = 0;
   for (size_t r = 0; r < p->nruns; r++)
@@ -1529,7 +1886,7 @@ static ds_status colour_middle(sid_oe_problem *p, const double *Minv, double *Mi
     double Nv = (double)run->nvalid;
     size_t qmax = N / 10 < COLOUR_AR_MAX ? N / 10 : COLOUR_AR_MAX;
     size_t K = 0;
-    if (ny > 1) {
+    {
       /* residual spectra; r_jl(k) for all lags, stored at [k + L] for k in (−L, L) */
       for (size_t j = 0; j < ny; j++) {
         memset(buf, 0, L * sizeof *buf);
@@ -1565,15 +1922,6 @@ static ds_status colour_middle(sid_oe_problem *p, const double *Minv, double *Mi
       K = 4 * kc;
       if (K > N / 4) K = N / 4;
       if (K > *maxlag) *maxlag = K;
-    } else {
-      /* one output: only the lags of the autoregression */
-      double *dst = rjl + L;
-      for (size_t k = 0; k <= qmax; k++) {
-        double acc = 0;
-        for (size_t i = 0; i + k < N; i++)
-          acc += p->v[run->offset + i] * p->v[run->offset + i + k];
-        dst[k] = acc / Nv;
-      }
     }
     /* each output's autocovariance as an autoregression, r̂ scaled by the
     ** degrees of freedom the fit took from it */
@@ -1620,7 +1968,6 @@ static ds_status colour_middle(sid_oe_problem *p, const double *Minv, double *Mi
     for (size_t a = 0; a < na; a++)
       for (size_t b = 0; b < na; b++) {
         size_t j = a / n, pp = a % n, l = b / n, qq = b % n;
-        if (ny == 1 && b < a) continue;   /* symmetric: fill from (b, a) below */
         double acc = 0;
         if (j == l) {
           /* Σ_k r(k) c(k) = (1/L) Σ_f S(f) conj(A_a) A_b over the full
@@ -1646,15 +1993,13 @@ static ds_status colour_middle(sid_oe_problem *p, const double *Minv, double *Mi
         }
         acc /= (double)L;
         Mid[pp * n + qq] += acc;
-        if (ny == 1 && b != a) Mid[qq * n + pp] += acc;
       }
   }
-  if (ny > 1)
-    for (size_t i = 0; i < n; i++)
-      for (size_t j = 0; j < i; j++) {
-        double s = 0.5 * (Mid[i * n + j] + Mid[j * n + i]);
-        Mid[i * n + j] = Mid[j * n + i] = s;
-      }
+  for (size_t i = 0; i < n; i++)
+    for (size_t j = 0; j < i; j++) {
+      double s = 0.5 * (Mid[i * n + j] + Mid[j * n + i]);
+      Mid[i * n + j] = Mid[j * n + i] = s;
+    }
 done:
   free(fwd);
   free(inv);
@@ -2375,7 +2720,7 @@ ds_status sid_oe_simulate(const sid_oe_model *m, const double *theta, const doub
     run.nut = inputs->nsamples;
   }
   oe_integrator it;
-  ds_status st = integ_init(&it, m->nx, 0, rtol, atol, &run, err);
+  ds_status st = integ_init(&it, m->nx, 0, rtol, atol, SID_OE_DOP853, &run, err);
   if (st) return st;
   st = integ_run(&it, &run, 0, 0, y, NULL, err);
   integ_free(&it);

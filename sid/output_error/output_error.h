@@ -7,7 +7,8 @@
 **
 ** R (the output-noise covariance) is estimated by relaxation: minimise J at
 ** fixed R, set R to the residual covariance, repeat. Output gradients come
-** from CVODES forward sensitivities; Ipopt minimises J with the exact
+** from forward sensitivities (integrated with the states by DOP853, or by
+** CVODES for a stiff model); Ipopt minimises J with the exact
 ** gradient and the Gauss–Newton Hessian Σ JₖᵀR⁻¹Jₖ (+ P⁻¹); an optional
 ** NLopt global search (CRS2 or multistart) supplies Ipopt's start. Results:
 ** Cramér–Rao bounds, the residual-colour corrected bounds (Morelli & Klein),
@@ -39,6 +40,14 @@
 typedef enum sid_oe_noise { SID_OE_NOISE_DIAGONAL, SID_OE_NOISE_FULL } sid_oe_noise;
 typedef enum sid_oe_global { SID_OE_GLOBAL_NONE, SID_OE_GLOBAL_CRS2, SID_OE_GLOBAL_MULTISTART } sid_oe_global;
 typedef enum sid_oe_gradient { SID_OE_SENSITIVITIES, SID_OE_FINITE_DIFFERENCE } sid_oe_gradient;
+/* The integrator of the simulations and their sensitivities: DOP853 (the
+** default: the explicit 8th-order Runge–Kutta of dop853.h on the states and
+** sensitivities together, for the small non-stiff models of the rigs) or
+** CVODES (Adams–Moulton with Newton on the analytic Jacobian and
+** simultaneous corrected sensitivities, for a model that is stiff). A
+** DOP853 simulation that reaches its step limit (the sign of stiffness) is
+** repeated with CVODES. */
+typedef enum sid_oe_integrator { SID_OE_DOP853, SID_OE_CVODES } sid_oe_integrator;
 
 /* What the user says about one parameter, by name. NaN / ±inf mean "not given". */
 typedef struct sid_oe_setting {
@@ -69,7 +78,8 @@ typedef struct sid_oe_options {
   int max_iterations;              /* Ipopt iterations per relaxation step (default 100) */
   int max_relaxations;             /* outer R updates (default 10) */
   double tol;                      /* Ipopt's tolerance (default 1e-10) */
-  double rtol, atol;               /* CVODES tolerances (default 1e-7, 1e-10) */
+  double rtol, atol;               /* integration tolerances (default 1e-7, 1e-10) */
+  sid_oe_integrator integrator;    /* DOP853 (default) or CVODES */
   double warn_correlation;         /* 0.95 */
   double warn_condition;           /* 1e8: condition number of the scaled information matrix */
   double max_seconds;              /* CPU time of the fitting thread for the whole fit, restarts

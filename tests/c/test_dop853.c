@@ -5,7 +5,10 @@
 ** a step-size sweep on the Kepler problem, adaptive runs meeting their
 ** tolerance, events located on the interpolant (earliest of several, the
 ** same sample count as CVODES), bit-identical reruns of a reused
-** integrator, and the error paths. (The NESC tumbling brick and the
+** integrator, the error paths, and the sample-callback form at irregular
+** times (ds_dop853_integrate_samples, output_error.c's integrator): the
+** same states as the uniform form at shared times, the callback's stop.
+** (The NESC tumbling brick and the
 ** conservation checks run through DOP853 in test_rigid_body.c.)
 */
 #include <math.h>
@@ -13,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dop853.h"
 #include "integrator.h"
 #include "unit.h"
 
@@ -266,6 +270,84 @@ static void test_reuse_and_errors(ds_integrator *it) {
   ds_integrator_free(i2);
 }
 
+/* ----------------------------------------- samples through a callback */
+
+typedef struct collect {
+  double *t, *y;     /* times and states received */
+  size_t n, stop_at; /* stop_at: end the run at this sample (0: never) */
+} collect;
+
+static ds_status collect_sample(size_t k, double t, const double *y, void *ctx, ds_error *err) {
+  collect *c = ctx;
+  CHECK(k == c->n);   /* in order, each once */
+  c->t[k] = t;
+  memcpy(c->y + 4 * k, y, 4 * sizeof *y);
+  c->n++;
+  if (c->stop_at && k == c->stop_at) return ds_fail(err, DS_EINTERRUPTED, "stopped at sample %zu", k);
+  return DS_OK;
+}
+
+/* Irregular times (uniform with every third sample moved by a fraction of
+** the spacing): each state within the tolerance of Kepler's solution; at
+** the times shared with a uniform grid, equal to ds_integrate's samples
+** (the same steps: the step sequence does not depend on the sample times)
+** to round-off of the interpolant; a callback's failure ends the run with
+** its status. Times that do not increase are refused. */
+static void test_samples_callback(ds_integrator *it) {
+  ds_error err;
+  ds_ode_options o;
+  ds_ode_options_default(&o);
+  o.method = DS_ODE_DOP853;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  double y0[4];
+  kepler_exact(0, y0);
+  const size_t ns = 1001;
+  const double dt = PERIOD / (double)(ns - 1);
+  double *times = malloc(ns * sizeof *times), *uni = malloc(ns * 4 * sizeof *uni);
+  collect c = { malloc(ns * sizeof(double)), malloc(ns * 4 * sizeof(double)), 0, 0 };
+  for (size_t k = 0; k < ns; k++) times[k] = (double)k * dt + (k % 3 == 1 && k + 1 < ns ? 0.37 * dt : 0);
+  ds_dop853 *w = NULL;
+  CHECK_OK(ds_dop853_new(4, 0, &w, &err), err);
+  ds_ode_result res, ru;
+  CHECK_OK(ds_dop853_integrate_samples(w, &o, kepler_rhs, NULL, times, ns, y0, collect_sample, &c, NULL, &res, &err),
+           err);
+  CHECK(c.n == ns && res.nsamples == ns);
+  double worst = 0;
+  for (size_t k = 0; k < ns; k++) {
+    double ye[4];
+    kepler_exact(times[k], ye);
+    for (int i = 0; i < 4; i++) worst = fmax(worst, fabs(c.y[4 * k + i] - ye[i]));
+  }
+  printf("samples callback, irregular times: %ld steps, max error %.3g\n", res.steps, worst);
+  CHECK(worst < 1000 * o.rtol);
+  CHECK_OK(ds_integrate(it, &o, kepler_rhs, NULL, NULL, 0, y0, dt, ns, uni, NULL, &ru, &err), err);
+  CHECK(ru.steps == res.steps);
+  double diff = 0;
+  for (size_t k = 0; k < ns; k += 3)
+    for (int i = 0; i < 4; i++) diff = fmax(diff, fabs(c.y[4 * k + i] - uni[4 * k + i]));
+  printf("samples callback against ds_integrate at the shared times: max difference %.3g\n", diff);
+  CHECK(diff < 1e-13);
+  /* the callback ends the run */
+  c.n = 0;
+  c.stop_at = 500;
+  CHECK(ds_dop853_integrate_samples(w, &o, kepler_rhs, NULL, times, ns, y0, collect_sample, &c, NULL, &res, &err) ==
+        DS_EINTERRUPTED);
+  CHECK(c.n == 501 && strstr(err.message, "stopped at sample 500") != NULL);
+  /* times that do not increase */
+  times[10] = times[9];
+  c.n = 0;
+  c.stop_at = 0;
+  CHECK(ds_dop853_integrate_samples(w, &o, kepler_rhs, NULL, times, ns, y0, collect_sample, &c, NULL, &res, &err) ==
+        DS_EINVAL);
+  CHECK(strstr(err.message, "increase") != NULL);
+  ds_dop853_free(w);
+  free(times);
+  free(uni);
+  free(c.t);
+  free(c.y);
+}
+
 int main(void) {
   ds_error err;
   ds_integrator *it = NULL;
@@ -274,6 +356,7 @@ int main(void) {
   test_adaptive_accuracy(it);
   test_events();
   test_reuse_and_errors(it);
+  test_samples_callback(it);
   ds_integrator_free(it);
   return unit_done();
 }

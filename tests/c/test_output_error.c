@@ -306,7 +306,9 @@ static void test_failures(void) {
   fix_start(&o, "Cma", 80);   /* divergent: e^(600 t) overflows within the record */
   ds_status st = fit(ds, &o, &e, NULL, &err);
   CHECK(st == DS_ESOLVER);
-  CHECK(strstr(err.message, "CVODES") != NULL);
+  /* the message names the integrator that failed and why */
+  CHECK(strstr(err.message, "DOP853") != NULL);
+  CHECK(strstr(err.message, "left the pitch model's domain") != NULL);
   CHECK(strstr(err.message, "Cma = 80") != NULL);
   printf("blown-up start: %s\n", err.message);
   /* with the restarts (the default) the fit starts from the data instead */
@@ -327,6 +329,14 @@ static void test_failures(void) {
   sid_oe_options_estimate(&o, "Cmq", NULL);
   sid_oe_options_setting(&o, "Cmq")->fix = 0;
   CHECK(fit(ds, &o, &e, NULL, &err) == DS_EINVAL);
+  /* an option Ipopt refuses (its tol must be positive) is an error naming
+  ** it, not a solve with Ipopt's default in its place */
+  sid_oe_options_init(&o);
+  o.tol = -1;
+  o.restart = 0;
+  CHECK(fit(ds, &o, &e, NULL, &err) == DS_ESOLVER);
+  CHECK(strstr(err.message, "Ipopt refused the option tol") != NULL);
+  printf("refused option: %s\n", err.message);
   ds_dataset_free(ds);
 }
 
