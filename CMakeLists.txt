@@ -162,6 +162,12 @@ endfunction()
 file(GLOB_RECURSE FACILITIES_SRC CONFIGURE_DEPENDS facilities/*.c)
 dynstab_subdirs(FACILITIES_DIRS facilities)
 add_library(facilities STATIC ${FACILITIES_SRC})
+# DOP853's loops over the components of small systems (the output-error
+# engine's states and sensitivities, 16-300 values): vectorised, they take
+# half the instructions; the component loops are independent, so the
+# results are bit-identical (no reassociation without -ffast-math).
+set_source_files_properties(facilities/core/dop853.c PROPERTIES COMPILE_OPTIONS
+  "$<$<NOT:$<CONFIG:Debug>>:-ftree-vectorize;-fvect-cost-model=dynamic>")
 target_include_directories(facilities PUBLIC ${FACILITIES_DIRS} ${CMAKE_BINARY_DIR}/generated ${RANDOM123_INCLUDE})
 target_include_directories(facilities SYSTEM PRIVATE ${UDUNITS2_INCLUDE})
 target_link_libraries(facilities PUBLIC ${DYNSTAB_SUNDIALS_LIBS} ${DYNSTAB_UDUNITS_LIBS} ${MATH_LIB} Threads::Threads)

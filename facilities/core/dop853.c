@@ -107,27 +107,16 @@ ds_status ds_dop853_new(size_t n, int nroots, ds_dop853 **out, ds_error *err) {
   return DS_OK;
 }
 
-/* ytmp = y + h Σ_{j<s} a[s][j] k[j], summed in the order of j (the same
-** roundings as one pass per stage over the vector), each component in a
-** register: for the small augmented systems of output_error.c the loop
-** over the stages, not the one over the components, is the long one. */
+/* ytmp = y + h Σ_{j<s} a[s][j] k[j] */
 static void stage_point(const ds_dop853 *w, int s, double h) {
   const size_t n = w->n;
-  double ha[16];
-  const double *kj[16];
-  int m = 0;
-  for (int j = 0; j < s; j++) {
-    double c = h * A[s][j];
-    if (c == 0) continue;
-    ha[m] = c;
-    kj[m++] = w->k[j];
-  }
   double *restrict yt = w->ytmp;
-  const double *restrict y = w->y;
-  for (size_t i = 0; i < n; i++) {
-    double acc = y[i];
-    for (int j = 0; j < m; j++) acc += ha[j] * kj[j][i];
-    yt[i] = acc;
+  memcpy(yt, w->y, n * sizeof *yt);
+  for (int j = 0; j < s; j++) {
+    double ha = h * A[s][j];
+    if (ha == 0) continue;
+    const double *restrict kj = w->k[j];
+    for (size_t i = 0; i < n; i++) yt[i] += ha * kj[i];
   }
 }
 
@@ -212,12 +201,12 @@ static int build_dense(ds_dop853 *w, run *r, double t, double h) {
     c[3 * n + i] = dy - h * f1[i] - bspl;
   }
   for (int row = 0; row < 4; row++) {
-    double *cr = c + (size_t)(4 + row) * n;
+    double *restrict cr = c + (size_t)(4 + row) * n;
     memset(cr, 0, n * sizeof *cr);
     for (int j = 0; j < 16; j++) {
       double hd = h * D[row][j];
       if (hd == 0) continue;
-      const double *kj = w->k[j];
+      const double *restrict kj = w->k[j];
       for (size_t i = 0; i < n; i++) cr[i] += hd * kj[i];
     }
   }
@@ -354,14 +343,26 @@ static ds_status core(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs
     }
     double errn = 0;
     if (rc == 0) {
-      /* the 8th-order solution and its two error estimates (Hairer's norm) */
+      /* the 8th-order solution and its two error estimates (Hairer's norm).
+      ** The weighted sums of the stages b and d5 are accumulated stage by
+      ** stage over the vector (in k[13], k[14]: the dense output's stages,
+      ** not yet used in this step), each component in the order of j as
+      ** before, so that the component loops vectorise; stages 1–4 have zero
+      ** weight in both. */
+      double *restrict bsum = w->k[13], *restrict d5sum = w->k[14];
+      memset(bsum, 0, n * sizeof *bsum);
+      memset(d5sum, 0, n * sizeof *d5sum);
+      for (int j = 0; j < 12; j = j ? j + 1 : 5) {
+        const double *restrict kj = w->k[j];
+        const double aj = A[12][j], ej = E5[j];
+        for (size_t i = 0; i < n; i++) {
+          bsum[i] += aj * kj[i];
+          d5sum[i] += ej * kj[i];
+        }
+      }
       double e5 = 0, e3 = 0;
       for (size_t i = 0; i < n; i++) {
-        double b = 0, d5 = 0, d3;
-        for (int j = 0; j < 12; j++) {
-          b += A[12][j] * w->k[j][i];
-          d5 += E5[j] * w->k[j][i];
-        }
+        double b = bsum[i], d5 = d5sum[i], d3;
         d3 = b - BHH[0] * w->k[0][i] - BHH[8] * w->k[8][i] - BHH[11] * w->k[11][i];
         w->ynew[i] = w->y[i] + h * b;
         if (!fixed) {

@@ -14,12 +14,14 @@
 **   - nu inputs u(t), taken from measured channels and interpolated linearly;
 **   - ny outputs y = h(t, x, θ, u), matched to measured channels.
 ** It supplies the analytic Jacobians ∂f/∂x, ∂f/∂θ, ∂h/∂x, ∂h/∂θ and the
-** initial state x0(θ) with ∂x0/∂θ, so that CVODES forward sensitivities
-** (ṡ = ∂f/∂x s + ∂f/∂θ) give exact output gradients. Matrices are row-major.
+** initial state x0(θ) with ∂x0/∂θ, so that forward sensitivities
+** (ṡ = ∂f/∂x s + ∂f/∂θ, integrated with the states) give exact output
+** gradients. Matrices are row-major.
 **
-** Callbacks are called from inside CVODES and Ipopt: they must not allocate,
-** must not fail except by returning nonzero (the engine turns that into a
-** recoverable CVODES failure), and must not touch global state.
+** Callbacks are called from inside the integrator (DOP853 or CVODES) and
+** Ipopt: they must not allocate, must not fail except by returning nonzero
+** (the engine turns that into a recoverable integrator failure), and must
+** not touch global state.
 */
 #ifndef SID_OE_MODEL_H
 #define SID_OE_MODEL_H
@@ -60,6 +62,12 @@ typedef struct sid_oe_model_ops {
                  const double *u, double *y, double *C, double *D);
   /* x0(θ) and X0 = ∂x0/∂θ (nx × np). */
   void (*initial)(const sid_oe_model *m, const double *theta, double *x0, double *X0);
+  /* Optional (NULL: rhs, then jac): f, A and B in one call, for a model
+  ** whose right-hand side and Jacobians share work (the pitch model's sin,
+  ** cos and tanh); the sensitivity integration calls it at every stage.
+  ** The rhs's return convention; f, A and B as rhs and jac give them. */
+  int (*rhs_jac)(const sid_oe_model *m, double t, const double *x, const double *theta,
+                 const double *u, double *f, double *A, double *B);
 } sid_oe_model_ops;
 
 /* Every model struct begins with this header. */

@@ -189,6 +189,38 @@ static int pitch_jac(const sid_oe_model *mm, double t, const double *x, const do
   return 0;
 }
 
+/* pitch_rhs and pitch_jac in one: sin α, cos α and tanh(α̇/ε) once. */
+static int pitch_rhs_jac(const sid_oe_model *mm, double t, const double *x, const double *th,
+                         const double *u, double *f, double *A, double *B) {
+  const pitch_model *m = (const pitch_model *)mm;
+  double a = x[0], ad = x[1];
+  if (fabs(a) > PITCH_ALPHA_MAX_RAD) return -1;   /* as pitch_rhs */
+  if (!isfinite(a) || !isfinite(ad)) return 1;
+  double eps = m->c.coulomb_epsilon, iI = m->inv_I;
+  double sa = sin(a), ca = cos(a), th_ = tanh(ad / eps);
+  double sech2 = 1.0 - th_ * th_;
+  double moment = m->K * (th[P_CM0] + th[P_CMA] * a + th[P_CMQ] * m->k * ad) +
+                  m->c.gravity_sin_nm * sa + m->c.gravity_cos_nm * ca -
+                  th[P_KS] * (a - th[P_AS]) - th[P_CV] * ad - th[P_CC] * th_ +
+                  (m->has_torque ? u[0] : 0.0);
+  f[0] = ad;
+  f[1] = moment * iI;
+  A[0] = 0;
+  A[1] = 1;
+  A[2] = (m->K * th[P_CMA] + m->c.gravity_sin_nm * ca - m->c.gravity_cos_nm * sa - th[P_KS]) * iI;
+  A[3] = (m->K * th[P_CMQ] * m->k - th[P_CV] - th[P_CC] * sech2 / eps) * iI;
+  double *b1 = B + P_COUNT;
+  memset(B, 0, 2 * P_COUNT * sizeof *B);
+  b1[P_CM0] = m->K * iI;
+  b1[P_CMA] = m->K * a * iI;
+  b1[P_CMQ] = m->K * m->k * ad * iI;
+  b1[P_CV] = -ad * iI;
+  b1[P_CC] = -th_ * iI;
+  b1[P_KS] = -(a - th[P_AS]) * iI;
+  b1[P_AS] = th[P_KS] * iI;
+  return 0;
+}
+
 static void pitch_output(const sid_oe_model *mm, double t, const double *x, const double *th,
                          const double *u, double *y, double *C, double *D) {
   y[0] = x[0] + th[P_BIAS];
@@ -219,6 +251,7 @@ static const sid_oe_model_ops pitch_ops = {
   .jac = pitch_jac,
   .output = pitch_output,
   .initial = pitch_initial,
+  .rhs_jac = pitch_rhs_jac,
 };
 
 /* Start values from the data: α0 and α̇0 from a least-squares parabola

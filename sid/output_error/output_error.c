@@ -521,29 +521,44 @@ static int dp_rhs(double t, const double *z, double *f, void *ctx) {
   oe_integrator *it = ctx;
   oe_run *r = it->run;
   const sid_oe_model *m = r->model;
-  size_t nx = m->nx, np = m->np;
+  const size_t nx = m->nx, np = m->np;
+  const int ns = it->ns_run;
   inputs_at(r, t, r->ubuf);
-  int st = m->ops->rhs(m, t, z, r->theta, r->ubuf, f);
+  int st;
+  if (ns == 0) st = m->ops->rhs(m, t, z, r->theta, r->ubuf, f);
+  else if (m->ops->rhs_jac) st = m->ops->rhs_jac(m, t, z, r->theta, r->ubuf, f, r->A, r->B);
+  else {
+    st = m->ops->rhs(m, t, z, r->theta, r->ubuf, f);
+    if (st == 0 && m->ops->jac(m, t, z, r->theta, r->ubuf, r->A, r->B)) st = 1;
+  }
   if (st < 0) {
     ds_fail(&it->rhs_err, DS_ESOLVER,
             "the state left the %s model's domain (the parameters make the motion diverge)",
             m->ops->name);
     return -1;
   }
-  if (st > 0) return 1;
-  int ns = it->ns_run;
-  if (ns == 0) return 0;
-  if (m->ops->jac(m, t, z, r->theta, r->ubuf, r->A, r->B)) return 1;
-  const double *A = r->A, *B = r->B;
-  for (int j = 0; j < ns; j++) {
-    const double *sj = z + nx * (size_t)(j + 1);
-    double *fj = f + nx * (size_t)(j + 1);
-    int pj = r->loc_pidx[j];
+  if (st > 0 || ns == 0) return st > 0;
+  const double *restrict A = r->A, *restrict B = r->B;
+  const double *restrict s = z + nx;
+  double *restrict fs = f + nx;
+  if (nx == 2) {
+    /* the rigs' pitch model (and any 2-state one): the loops written out,
+    ** the same sums in the same order as the general case */
+    const double a00 = A[0], a01 = A[1], a10 = A[2], a11 = A[3];
+    for (int j = 0; j < ns; j++, s += 2, fs += 2) {
+      const size_t pj = (size_t)r->loc_pidx[j];
+      fs[0] = B[pj] + a00 * s[0] + a01 * s[1];
+      fs[1] = B[np + pj] + a10 * s[0] + a11 * s[1];
+    }
+    return 0;
+  }
+  for (int j = 0; j < ns; j++, s += nx, fs += nx) {
+    const int pj = r->loc_pidx[j];
     for (size_t i = 0; i < nx; i++) {
-      double acc = B[i * np + pj];
+      double acc = B[i * np + (size_t)pj];
       const double *Ai = A + i * nx;
-      for (size_t k = 0; k < nx; k++) acc += Ai[k] * sj[k];
-      fj[i] = acc;
+      for (size_t k = 0; k < nx; k++) acc += Ai[k] * s[k];
+      fs[i] = acc;
     }
   }
   return 0;

@@ -69,11 +69,45 @@ static void test_noise_free(void) {
   ds_dataset_free(ds);
 }
 
-/* CVODES sensitivities against central differences of the simulated output
-** (tight tolerances, step 1e-4 of the parameter scale: truncation and
-** integration errors both far below 1e-5). Every parameter kind: aero,
-** initial states, bias, friction. */
-static void test_sensitivities(void) {
+/* The pitch model's fused rhs_jac (what the DOP853 sensitivity integration
+** calls) gives exactly what rhs and jac give, every column of B included,
+** at states across the smoothed Coulomb sign and with a torque input. */
+static void test_rhs_jac(void) {
+  ds_dataset *ds = fix_decay(&cond, fix_Cma, fix_Cmq, 10 * FIX_DEG, 0.3, 1, 100, NULL);
+  ds_error err;
+  sid_oe_model *m = sid_oe_model_for_dataset(NULL, ds, &err);
+  CHECK(m != NULL && m->ops->rhs_jac != NULL);
+  if (!m) return;
+  double th[SID_OE_MAX_MODEL_PARAMS];
+  memcpy(th, m->theta, m->np * sizeof *th);
+  th[0] = 0.01, th[1] = -0.2, th[2] = -0.1;
+  for (size_t i = 6; i < m->np; i++) th[i] = 1e-3 * (double)(i - 4);   /* friction, spring */
+  const double states[][2] = { { 0.2, 0 }, { -0.1, 0.01 }, { 0.05, -3 }, { 1.0, 0.002 } };
+  const double u[1] = { 0.01 };
+  size_t nx = m->nx, np = m->np;
+  for (size_t k = 0; k < sizeof states / sizeof states[0]; k++) {
+    double f1[SID_OE_MAX_STATES], f2[SID_OE_MAX_STATES], A1[4], A2[4], B1[2 * SID_OE_MAX_MODEL_PARAMS],
+        B2[2 * SID_OE_MAX_MODEL_PARAMS];
+    CHECK(m->ops->rhs(m, 0, states[k], th, u, f1) == 0);
+    CHECK(m->ops->jac(m, 0, states[k], th, u, A1, B1) == 0);
+    CHECK(m->ops->rhs_jac(m, 0, states[k], th, u, f2, A2, B2) == 0);
+    CHECK(memcmp(f1, f2, nx * sizeof *f1) == 0);
+    CHECK(memcmp(A1, A2, nx * nx * sizeof *A1) == 0);
+    CHECK(memcmp(B1, B2, nx * np * sizeof *B1) == 0);
+  }
+  /* the domain guard is the same */
+  double f[2], A[4], B[2 * SID_OE_MAX_MODEL_PARAMS];
+  CHECK(m->ops->rhs_jac(m, 0, (const double[]){ 7.0, 0 }, th, u, f, A, B) < 0);
+  sid_oe_model_free(m);
+  ds_dataset_free(ds);
+}
+
+/* The sensitivities of both integrators (DOP853 on the augmented system,
+** CVODES's simultaneous corrector) against central differences of the
+** simulated output (tight tolerances, step 1e-4 of the parameter scale:
+** truncation and integration errors both far below 1e-5). Every parameter
+** kind: aero, initial states, bias, friction. */
+static void test_sensitivities_with(sid_oe_integrator integrator) {
   sid_oe_pitch_conditions c = cond;
   c.friction_viscous = 2e-4;
   c.friction_coulomb = 2e-4;
@@ -83,6 +117,7 @@ static void test_sensitivities(void) {
   sid_oe_options_init(&o);
   o.rtol = 1e-12;
   o.atol = 1e-14;
+  o.integrator = integrator;
   fix_estimate(&o, (const char *[]){ "Cm0", "Cma", "Cmq", "alpha0", "alpha_dot0", "alpha_bias",
                                      "friction_viscous", "friction_coulomb", NULL });
   ds_error err;
@@ -115,7 +150,8 @@ static void test_sensitivities(void) {
       if (fabs(dy[k * n + j]) > maxs) maxs = fabs(dy[k * n + j]);
     }
     double rel = maxd / maxs;
-    if (!(rel < 1e-5)) fprintf(stderr, "sensitivity of %s: relative error %.3g\n", sid_oe_problem_name(p, j), rel);
+    printf("%s sensitivity of %-16s: relative error against central differences %.3g\n",
+           integrator == SID_OE_CVODES ? "CVODES" : "DOP853", sid_oe_problem_name(p, j), rel);
     CHECK(rel < 1e-5);
     CHECK(maxs > 0);
   }
@@ -123,6 +159,11 @@ static void test_sensitivities(void) {
   sid_oe_problem_free(p);
   sid_oe_model_free(m);
   ds_dataset_free(ds);
+}
+
+static void test_sensitivities(void) {
+  test_sensitivities_with(SID_OE_DOP853);
+  test_sensitivities_with(SID_OE_CVODES);
 }
 
 #ifndef POOR_CMA
@@ -385,6 +426,7 @@ static void test_interrupt(void) {
 int main(void) {
   fix_conditions(&cond);
   test_noise_free();
+  test_rhs_jac();
   test_sensitivities();
   test_global_start();
   test_bounds();
