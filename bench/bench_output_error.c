@@ -1,7 +1,7 @@
 /*
 ** bench_output_error.c — one free-to-oscillate output-error fit, start to
 ** finish (model built from the data set, start values from the data, Ipopt
-** with CVODES sensitivities, Cramér–Rao and colour-corrected bounds): 6 s at
+** with forward sensitivities, Cramér–Rao and colour-corrected bounds): 6 s at
 ** 500 Hz, 4 free parameters (Cma, Cmq, alpha0, alpha_dot0), 0.05° encoder
 ** noise. Target < 50 ms CPU. The same fit with central finite-difference
 ** gradients (of the simulated outputs, i.e. of the cost's residuals; step
@@ -9,7 +9,8 @@
 ** timed for comparison, and the two estimates compared in units of their
 ** Cramér–Rao bound. Prints the median CPU time (CLOCK_PROCESS_CPUTIME_ID:
 ** the machine is shared) of several repeats and the work counts (Ipopt
-** iterations, simulations).
+** iterations, simulations). The sensitivity fit runs with both integrators
+** (DOP853, the default, and CVODES).
 **
 ** The data come from the TDT free-to-oscillate facility when it is built in
 ** (facility "tdt_fto"), else from the pitch model itself (tests/c/oe_fixture.h).
@@ -37,13 +38,14 @@ typedef struct result {
   int iterations, simulations, converged;
 } result;
 
-static result one_fit(const ds_dataset *ds, sid_oe_gradient g) {
+static result one_fit(const ds_dataset *ds, sid_oe_gradient g, sid_oe_integrator integ) {
   result res = { 0 };
   double t0 = now_s();
   ds_error err;
   sid_oe_options o;
   sid_oe_options_init(&o);
   o.gradient = g;
+  o.integrator = integ;
   sid_oe_options_setting(&o, "Cmq")->start = 0;
   sid_oe_model *m = sid_oe_model_for_dataset(NULL, ds, &err);
   if (!m) {
@@ -73,11 +75,12 @@ static result one_fit(const ds_dataset *ds, sid_oe_gradient g) {
   return res;
 }
 
-static result bench(const char *label, const ds_dataset *ds, sid_oe_gradient g, int repeats) {
+static result bench(const char *label, const ds_dataset *ds, sid_oe_gradient g, sid_oe_integrator integ,
+                    int repeats) {
   double ms[64];
   result r = { 0 };
   for (int i = 0; i < repeats; i++) {
-    r = one_fit(ds, g);
+    r = one_fit(ds, g, integ);
     ms[i] = r.ms;
   }
   qsort(ms, (size_t)repeats, sizeof *ms, cmp);
@@ -94,8 +97,9 @@ int main(void) {
   ds_dataset *ds = fix_decay(&c, fix_Cma, fix_Cmq, 12 * FIX_DEG, 0, 6, 500, &nz);
   printf("output error, FTO-like free decay: 6 s at 500 Hz (%zu samples), 4 free parameters\n",
          ds->nsamples);
-  result s = bench("CVODES sensitivities (target 50 ms)", ds, SID_OE_SENSITIVITIES, 9);
-  result f = bench("central finite differences", ds, SID_OE_FINITE_DIFFERENCE, 5);
+  result s = bench("DOP853 sensitivities (target 50 ms)", ds, SID_OE_SENSITIVITIES, SID_OE_DOP853, 9);
+  bench("CVODES sensitivities", ds, SID_OE_SENSITIVITIES, SID_OE_CVODES, 5);
+  result f = bench("central finite differences (DOP853)", ds, SID_OE_FINITE_DIFFERENCE, SID_OE_DOP853, 5);
   printf("agreement (finite differences − sensitivities): Cma %+.3g CRB, Cmq %+.3g CRB\n",
          (f.Cma - s.Cma) / s.crb_Cma, (f.Cmq - s.Cmq) / s.crb);
   ds_dataset_free(ds);

@@ -1189,6 +1189,26 @@ static ds_status fd_jacobian(sid_oe_problem *p, const double *x, ds_error *err) 
   return DS_OK;
 }
 
+/* H[i][j] += w Σ_b Jc[i][b] Jc[j][b] for j ≤ i: one block of evaluate's
+** one-output Hessian. */
+static void hessian_block(double Jc[][32], size_t n, double w, double *H) {
+  for (size_t i = 0; i < n; i++) {
+    const double *ji = Jc[i];
+    for (size_t j = 0; j <= i; j++) {
+      const double *jj = Jc[j];
+      /* four partial sums: independent chains the compiler can pair */
+      double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+      for (size_t b = 0; b < 32; b += 4) {
+        a0 += ji[b] * jj[b];
+        a1 += ji[b + 1] * jj[b + 1];
+        a2 += ji[b + 2] * jj[b + 2];
+        a3 += ji[b + 3] * jj[b + 3];
+      }
+      H[i * n + j] += w * ((a0 + a1) + (a2 + a3));
+    }
+  }
+}
+
 /* Cost, and with `full` its gradient and Gauss–Newton Hessian, at x. The
 ** result is cached: Ipopt asks for f, ∇f and the Hessian at the same point. */
 static ds_status evaluate(sid_oe_problem *p, const double *x, int full, ds_error *err) {
@@ -1209,6 +1229,15 @@ static ds_status evaluate(sid_oe_problem *p, const double *x, int full, ds_error
   double cost = 0;
   double g[NMAX] = { 0 }, H[NMAX * NMAX] = { 0 };
   const double *W = p->W;
+  /* One output: the Hessian Σ w J_kᵀ J_k as dot products over blocks of
+  ** HBLOCK samples (the block's gradients transposed into Jc), inner loops
+  ** of a fixed length the compiler vectorises, instead of a rank-one update
+  ** of the whole triangle per sample — a tenth of evaluate's work. */
+  enum { HBLOCK = 32 };
+  double Jc[NMAX][HBLOCK];
+  size_t nb = 0;
+  const int blocked = full && ny == 1;
+  if (blocked) memset(Jc, 0, sizeof Jc);
   for (size_t r = 0; r < p->nruns; r++) {
     const oe_run *run = &p->runs[r];
     for (size_t k = 0; k < run->n; k++) {
@@ -1232,6 +1261,15 @@ static ds_status evaluate(sid_oe_problem *p, const double *x, int full, ds_error
         cost += 0.5 * v[a] * acc;
       }
       if (!full) continue;
+      if (blocked) {
+        for (size_t i = 0; i < n; i++) g[i] -= Jk[i] * Wv[0];
+        for (size_t i = 0; i < n; i++) Jc[i][nb] = Jk[i];
+        if (++nb == HBLOCK) {
+          hessian_block(Jc, n, W[0], H);
+          nb = 0;
+        }
+        continue;
+      }
       for (size_t a = 0; a < ny; a++) {
         const double *ja = Jk + a * n;
         for (size_t i = 0; i < n; i++) g[i] -= ja[i] * Wv[a];
@@ -1246,6 +1284,12 @@ static ds_status evaluate(sid_oe_problem *p, const double *x, int full, ds_error
         }
       }
     }
+  }
+  if (blocked && nb > 0) {
+    /* the last, partial block: the unused columns are zero */
+    for (size_t i = 0; i < n; i++)
+      for (size_t b = nb; b < HBLOCK; b++) Jc[i][b] = 0;
+    hessian_block(Jc, n, W[0], H);
   }
   p->data_cost = cost;
   if (p->has_prior) {

@@ -185,20 +185,30 @@ static void singular(void) {
   ds_dataset_free(ds);
 }
 
+/* A limit of a fifth of what the same fit takes without one (measured
+** here: a fixed limit would pass or fail with the speed of the engine and
+** the machine) ends it with converged = false and says so. */
 static void time_limit(void) {
   ds_dataset *ds = fix_decay(&cond, fix_Cma, fix_Cmq, 12 * FIX_DEG, 0, 6, 1000, &encoder);
   sid_oe_options o;
   sid_oe_options_init(&o);
-  o.max_seconds = 0.02;
+  o.max_seconds = 0;
   o.rtol = 1e-11;   /* slow on purpose */
   o.atol = 1e-14;
   fix_start(&o, "Cma", -0.3);
   sid_estimate e;
   ds_error err;
   double t0 = cpu_seconds();
+  CHECK_OK(fit(ds, &o, &e, NULL, &err), err);
+  double full = cpu_seconds() - t0;
+  CHECK(e.converged);
+  sid_estimate_clear(&e);
+  o.max_seconds = full / 5;
+  t0 = cpu_seconds();
   ds_status st = fit(ds, &o, &e, NULL, &err);
   double dt = cpu_seconds() - t0;
-  printf("time limit (%.3f s CPU): %s\n", dt, st ? err.message : e.message);
+  printf("time limit %.4f s (the fit alone %.4f s; this one %.4f s CPU): %s\n", o.max_seconds, full, dt,
+         st ? err.message : e.message);
   if (st == DS_OK) {
     CHECK(!e.converged);
     CHECK(strstr(e.message, "time limit") != NULL);
