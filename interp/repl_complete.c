@@ -3,7 +3,10 @@
 ** cursor is split at its last "." or ":"; the prefix is evaluated as a chain
 ** of field look-ups (never as code, so completion cannot run anything) and
 ** the keys of the resulting table, or of its metatable's __index table, are
-** offered.
+** offered. An object whose keys are computed (a data set's channels, a
+** facility's fields) lists them through its metatable's __complete(obj),
+** a side-effect-free C function of the class returning an array of names:
+** the one piece of the object's own code completion calls.
 */
 #include "repl_complete.h"
 
@@ -85,6 +88,38 @@ static void collect_keys(lua_State *L, int out, const char *head, size_t headlen
   }
 }
 
+/* Adds the names the object at -1 lists through its metatable's
+** __complete (see the file comment) that start with `stem`. An error in the
+** hook offers nothing rather than breaking the line being edited. */
+static void collect_computed(lua_State *L, int out, const char *head, size_t headlen, const char *stem) {
+  int t = luaL_getmetafield(L, -1, "__complete"); /* v [hook] */
+  if (t != LUA_TFUNCTION) {
+    if (t != LUA_TNIL) lua_pop(L, 1);              /* v */
+    return;
+  }
+  lua_pushvalue(L, -2);                            /* v fn v */
+  if (lua_pcall(L, 1, 1, 0) != LUA_OK || !lua_istable(L, -1)) { /* v names|err */
+    lua_pop(L, 1);                                 /* v */
+    return;
+  }
+  size_t stemlen = strlen(stem);
+  lua_Integer n = luaL_len(L, -1);
+  for (lua_Integer i = 1; i <= n; i++) {
+    if (lua_rawgeti(L, -1, i) == LUA_TSTRING) {    /* v names k */
+      const char *k = lua_tostring(L, -1);
+      if (strncmp(k, stem, stemlen) == 0) {
+        lua_pushlstring(L, head, headlen);         /* v names k head */
+        lua_rotate(L, -2, 1);                      /* v names head k */
+        lua_concat(L, 2);                          /* v names full */
+        lua_rawseti(L, out, (lua_Integer)luaL_len(L, out) + 1); /* v names */
+        continue;
+      }
+    }
+    lua_pop(L, 1);                                 /* v names */
+  }
+  lua_pop(L, 1);                                   /* v */
+}
+
 /* What to type after a unique completion: "." after a module table, "("
 ** after a function, nothing after an object (both "." and ":" make sense),
 ** a space otherwise. */
@@ -128,6 +163,7 @@ static char **complete(const char *text, int start, int end) {
       if (lua_istable(L, -1)) collect_keys(L, out, text, cut, stem);
       lua_pop(L, 1);
     }
+    if (cut > 0 && text[cut - 1] == '.') collect_computed(L, out, text, cut, stem); /* out v */
     if (cut == 0) {                                /* keywords too */
       static const char *const kw[] = { "and", "break", "do", "else", "elseif", "end", "false",
                                         "for", "function", "goto", "if", "in", "local", "nil",

@@ -95,6 +95,23 @@ static void push_meta_table(lua_State *L, const ds_dataset *ds, const char *pref
   }
 }
 
+/* __complete: the names ds.<name> reads, for the REPL's completion
+** (interp/repl_complete.c): the channels, then truth, meta and n. */
+static int dataset_complete(lua_State *L) {
+  ds_dataset *ds = dsl_check_dataset(L, 1, "data set");
+  static const char *const extra[] = { "truth", "meta", "n" };
+  lua_createtable(L, (int)ds->nchannels + 3, 0);     /* ds names */
+  for (size_t i = 0; i < ds->nchannels; i++) {
+    lua_pushstring(L, ds->channels[i].name);          /* ds names name */
+    lua_rawseti(L, -2, (lua_Integer)i + 1);           /* ds names */
+  }
+  for (int i = 0; i < 3; i++) {
+    lua_pushstring(L, extra[i]);                      /* ds names name */
+    lua_rawseti(L, -2, (lua_Integer)ds->nchannels + i + 1); /* ds names */
+  }
+  return 1;
+}
+
 static int dataset_index(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "data set");
   if (lua_type(L, 2) == LUA_TSTRING) {
@@ -547,7 +564,7 @@ int dsl_open_data(lua_State *L) {
   };
   static const luaL_Reg dataset_meta[] = {
     { "__index", dataset_index }, { "__len", dataset_len }, { "__tostring", dataset_tostring },
-    { "__gc", dataset_gc },       { NULL, NULL },
+    { "__gc", dataset_gc },       { "__complete", dataset_complete }, { NULL, NULL },
   };
   static const luaL_Reg channel_methods[] = {
     { "totable", channel_totable }, { "stats", channel_stats }, { NULL, NULL },

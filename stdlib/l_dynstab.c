@@ -12,10 +12,14 @@
 **   dynstab.mpi                true when built with MPI support
 **   dynstab.limits{ max_samples, max_bytes, max_runs }
 **                              sets the size limits (ds_limits.h); returns them
+**   dynstab.page(text)         shows text through $PAGER (or less -FRX) when
+**                              stdout is a terminal and text is longer than
+**                              the screen; true when it did (help() uses it)
 */
 #include <lauxlib.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "argcheck.h"
@@ -26,6 +30,9 @@
 
 /* after argcheck.h: <signal.h> defines si_value, a parameter name there */
 #include <signal.h>
+#include <sys/ioctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 /* dynstab.warnings(): the warnings given so far (dsl_warning), oldest first. */
 static int dynstab_warnings(lua_State *L) {
@@ -52,6 +59,66 @@ static int dynstab_reference(lua_State *L) {
     return 2;
   }
   lua_pushlstring(L, f->text, f->size);            /* text */
+  return 1;
+}
+
+/* Rows text takes on a terminal `cols` wide (a long line wraps). */
+static size_t screen_rows(const char *text, size_t len, size_t cols) {
+  size_t rows = 0, col = 0;
+  for (size_t i = 0; i < len; i++) {
+    if (text[i] == '\n') {
+      rows++;
+      col = 0;
+    } else if (((unsigned char)text[i] & 0xC0) != 0x80 && ++col > cols) { /* UTF-8 lead bytes only */
+      rows++;
+      col = 1;
+    }
+  }
+  return rows + (col > 0);
+}
+
+/* dynstab.page(text) → true when text went to a pager, false when the
+** caller should print it: stdout is not a terminal (a pipe, a file, a
+** test), the text fits the screen, or the pager could not be run (exit
+** 127: not found). Ctrl-C and a pager quitting early (SIGPIPE) belong to
+** the pager while it runs; the REPL's handlers are back afterwards. */
+static int dynstab_page(lua_State *L) {
+  size_t len;
+  const char *text = luaL_checklstring(L, 1, &len);
+  struct winsize ws;
+  size_t rows = 24, cols = 80;
+  if (!isatty(STDOUT_FILENO)) {
+    lua_pushboolean(L, 0);                         /* text false */
+    return 1;
+  }
+  if (ioctl(STDOUT_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_row > 0 && ws.ws_col > 0) {
+    rows = ws.ws_row;
+    cols = ws.ws_col;
+  }
+  if (screen_rows(text, len, cols) < rows) {       /* the prompt needs a row too */
+    lua_pushboolean(L, 0);                         /* text false */
+    return 1;
+  }
+  const char *pager = getenv("PAGER");
+  if (!pager || !*pager) pager = "less -FRX";
+  fflush(stdout);
+  struct sigaction ignore, old_int, old_pipe;
+  memset(&ignore, 0, sizeof ignore);
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGINT, &ignore, &old_int);
+  sigaction(SIGPIPE, &ignore, &old_pipe);
+  int paged = 0;
+  FILE *p = popen(pager, "w");
+  if (p) {
+    fwrite(text, 1, len, p);                       /* a short write: the pager quit, fine */
+    if (len == 0 || text[len - 1] != '\n') fputc('\n', p);
+    int status = pclose(p);
+    paged = status != -1 && !(WIFEXITED(status) && WEXITSTATUS(status) == 127);
+  }
+  sigaction(SIGPIPE, &old_pipe, NULL);
+  sigaction(SIGINT, &old_int, NULL);
+  lua_pushboolean(L, paged);                       /* text paged */
   return 1;
 }
 
@@ -153,6 +220,8 @@ int dsl_open_dynstab(lua_State *L) {
   lua_setfield(L, -2, "warnings");                 /* dynstab */
   lua_pushcfunction(L, dynstab_limits);            /* dynstab fn */
   lua_setfield(L, -2, "limits");                   /* dynstab */
+  lua_pushcfunction(L, dynstab_page);              /* dynstab fn */
+  lua_setfield(L, -2, "page");                     /* dynstab */
   lua_pop(L, 1);                                   /* (empty) */
   return 0;
 }

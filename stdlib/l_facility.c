@@ -302,6 +302,25 @@ static int facility_index(lua_State *L) {
   return 1;
 }
 
+/* __complete: the names f.<name> reads, for the REPL's completion
+** (interp/repl_complete.c): name, noise and the undotted declared fields
+** (a dotted one, balance.station, is read as f["balance.station"]). */
+static int facility_complete(lua_State *L) {
+  l_facility *u = check_ud(L, 1, "facility");
+  const ds_facility_ops *ops = u->f->ops;
+  lua_newtable(L);                                    /* f names */
+  lua_pushstring(L, "name");                          /* f names "name" */
+  lua_rawseti(L, -2, 1);                              /* f names */
+  lua_pushstring(L, "noise");                         /* f names "noise" */
+  lua_rawseti(L, -2, 2);                              /* f names */
+  for (size_t i = 0; i < ops->ndecl; i++) {
+    if (strchr(ops->decl[i].name, '.')) continue;
+    lua_pushstring(L, ops->decl[i].name);             /* f names field */
+    lua_rawseti(L, -2, (lua_Integer)luaL_len(L, -2) + 1); /* f names */
+  }
+  return 1;
+}
+
 static int facility_tostring(lua_State *L) {
   l_facility *u = check_ud(L, 1, "facility");
   const ds_facility_ops *ops = u->f->ops;
@@ -497,7 +516,8 @@ int dsl_open_facility(lua_State *L) {
     { "run", facility_run }, { "with", facility_with }, { "fields", facility_fields }, { NULL, NULL }
   };
   static const luaL_Reg meta[] = {
-    { "__index", facility_index }, { "__tostring", facility_tostring }, { "__gc", facility_gc }, { NULL, NULL }
+    { "__index", facility_index }, { "__tostring", facility_tostring }, { "__gc", facility_gc },
+    { "__complete", facility_complete }, { NULL, NULL }
   };
   dsl_new_class(L, DSL_FACILITY, methods, meta);
   static const luaL_Reg funcs[] = {

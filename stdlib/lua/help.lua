@@ -505,10 +505,15 @@ function dynstab.name_of(v)
   return names_of(v)[1]
 end
 
+-- A long entry on a terminal goes through the pager (dynstab.page: $PAGER
+-- or less -FRX); otherwise, and in pipes and files, it is printed.
 function help(...)
   local text, msg = dynstab.doc(...)
-  io.stdout:write(text or ("help: " .. msg), "\n")
-  io.stdout:flush()
+  text = text or ("help: " .. msg)
+  if not dynstab.page(text) then
+    io.stdout:write(text, "\n")
+    io.stdout:flush()
+  end
 end
 
 return help

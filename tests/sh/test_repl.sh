@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # test_repl.sh — drives the real REPL through a terminal (tmux send-keys /
 # capture-pane): expression printing, multi-line statements, tab completion,
-# help(), Ctrl-C (interrupting a computation, cancelling a line) with the
+# completion of a data set's channels and a facility's fields, help() and
+# its pager for long entries, print(fo) with every field, Ctrl-C (interrupting a computation, cancelling a line) with the
 # session intact, errors, and history persisted across sessions.
 # A private tmux server (-L) and HOME/DYNSTAB_HISTORY in the work folder
 # keep it away from the user's own; every wait is bounded.
@@ -13,6 +14,11 @@ work=$(pwd)/repl-work
 rm -rf "$work"
 mkdir -p "$work"
 hist=$work/history
+# A pager that marks what it was given, so the test sees which text went
+# through it (and needs no particular pager installed).
+pager=$work/pager.sh
+printf '#!/bin/sh\nsed "s/^/paged| /"\n' >"$pager"
+chmod +x "$pager"
 T="tmux -L dynstab-test-$$"
 cleanup() { $T kill-server 2>/dev/null || true; }
 trap cleanup EXIT
@@ -79,7 +85,7 @@ key() { $T send-keys -t repl:0 "$@"; }
 start_session() {
   $T kill-session -t repl 2>/dev/null || true
   $T new-session -d -s repl -x 100 -y 50 \
-    "env HOME='$work' DYNSTAB_HISTORY='$hist' LANG=C.UTF-8 TERM=xterm '$DYN'; echo \"[dynstab exited with status \$?]\"; sleep 600"
+    "env HOME='$work' DYNSTAB_HISTORY='$hist' PAGER='$pager' LANG=C.UTF-8 TERM=xterm '$DYN'; echo \"[dynstab exited with status \$?]\"; sleep 600"
   $T set-option -t repl remain-on-exit on >/dev/null
 }
 
@@ -114,6 +120,28 @@ expect "the completed call ran" line "3.0"
 
 type_line "help(units.to)"
 expect "help(units.to) prints the reference entry" text "Converts an SI value to"
+expect_absent "an entry that fits the screen is printed, not paged" "paged| "
+
+type_line "help(facility.tdt_fo)"
+expect "a long entry goes through \$PAGER" text "paged| facility.tdt_fo{...}"
+expect "and the prompt is back after the pager" prompt_waiting "dynstab>"
+
+type_line 'd = data.new{ t = { 0, 1 }, alpha = { 0, 0.5 }, beta = { 1, 2 } }'
+type_text "d.al"
+key Tab
+expect "completion of a data set's channel after '.'" text "dynstab> d.alpha"
+key Enter
+expect "the completed channel reads" line "channel alpha (2 samples): 0 0.5"
+
+type_line "fo = facility.tdt_fo{}"
+type_text "fo.mod"
+key Tab
+expect "completion of a facility's field after '.'" text "dynstab> fo.mode"
+key Enter
+expect "fo.mode reads the option" line "motion"
+type_line "print(fo)"
+expect "print(fo) shows the mode" text 'mode = "motion"'
+expect "print(fo) shows the gas" text 'gas = "air"'
 
 # Keys typed after a Ctrl-C may overtake it (the terminal turns ^C into a
 # signal at once; the REPL may not have read the keys before it yet), so
