@@ -98,6 +98,10 @@ static int estimate_index(lua_State *L) {
   if (lua_type(L, 2) != LUA_TSTRING) return 0;
   const char *key = lua_tostring(L, 2);
   const sid_param *p = find_param(e, key);
+  const char *renamed = p ? NULL : sid_param_renamed(key);
+  if (renamed && (p = find_param(e, renamed)))
+    dsl_warning(L, "estimate", "'%s' is now spelled '%s' (one name in every estimator); the old name will go",
+                key, renamed);
   if (p) {
     push_param(L, p);
     return 1;

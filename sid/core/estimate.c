@@ -8,6 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "record_keys.h"
+
 void sid_estimate_init(sid_estimate *e, const char *method) {
   memset(e, 0, sizeof *e);
   snprintf(e->method, sizeof e->method, "%s", method);
@@ -37,9 +39,25 @@ sid_param *sid_estimate_add(sid_estimate *e, const char *name) {
   return p;
 }
 
+/* old spelling → current name → the facility's truth key */
+static const struct {
+  const char *old_name, *name, *truth_key;
+} renamed[] = {
+  { "friction.viscous", "friction_viscous", DS_KEY_TRUTH_FRICTION_VISCOUS },
+  { "friction.coulomb", "friction_coulomb", DS_KEY_TRUTH_FRICTION_COULOMB },
+};
+enum { NRENAMED = sizeof renamed / sizeof renamed[0] };
+
+const char *sid_param_renamed(const char *old_name) {
+  for (size_t i = 0; i < NRENAMED; i++)
+    if (strcmp(renamed[i].old_name, old_name) == 0) return renamed[i].name;
+  return NULL;
+}
+
 sid_param *sid_estimate_find(sid_estimate *e, const char *name) {
+  const char *now = sid_param_renamed(name);
   for (size_t i = 0; i < e->nparams; i++)
-    if (strcmp(e->param[i].name, name) == 0) return &e->param[i];
+    if (strcmp(e->param[i].name, name) == 0 || (now && strcmp(e->param[i].name, now) == 0)) return &e->param[i];
   return NULL;
 }
 
@@ -48,6 +66,12 @@ void sid_estimate_set_truth(sid_estimate *e, const ds_dataset *ds) {
   for (size_t i = 0; i < e->nparams; i++) {
     snprintf(key, sizeof key, "truth.%s", e->param[i].name);
     double v;
-    if (ds_dataset_get_number(ds, key, &v)) e->param[i].truth = v;
+    if (ds_dataset_get_number(ds, key, &v)) {
+      e->param[i].truth = v;
+      continue;
+    }
+    for (size_t k = 0; k < NRENAMED; k++)
+      if (strcmp(renamed[k].name, e->param[i].name) == 0 && ds_dataset_get_number(ds, renamed[k].truth_key, &v))
+        e->param[i].truth = v;
   }
 }

@@ -45,8 +45,17 @@ void sid_estimate_init(sid_estimate *e, const char *method);
 void sid_estimate_clear(sid_estimate *e);    /* frees correlation */
 /* Adds a parameter (NaN-filled uncertainties and truth); NULL when full. */
 sid_param *sid_estimate_add(sid_estimate *e, const char *name);
+/* By name; a deprecated spelling (sid_param_renamed) finds its parameter. */
 sid_param *sid_estimate_find(sid_estimate *e, const char *name);
-/* Fills each parameter's truth from the data set's "truth.<name>" metadata. */
+/* Fills each parameter's truth from the data set's "truth.<name>" metadata
+** (for the mechanism, the facility's key: truth.friction.viscous). */
 void sid_estimate_set_truth(sid_estimate *e, const ds_dataset *ds);
+
+/* One spelling per parameter across estimators, a Lua identifier so that
+** fit.friction_viscous works: friction_viscous, friction_coulomb (output
+** error's names). The decay envelope and the FTO regression used to say
+** friction.viscous / friction.coulomb; those are still accepted for look-ups,
+** deprecated. Returns the current name for an old one, NULL otherwise. */
+const char *sid_param_renamed(const char *old_name);
 
 #endif

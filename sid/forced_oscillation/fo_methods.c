@@ -465,8 +465,8 @@ ds_status sid_fto_decay(const ds_dataset *ds, const sid_fo_opts *o, sid_estimate
   /* The mechanism as the tare saw it (truth.friction.* / truth.spring are
   ** in a simulated data set's metadata for comparison). */
   double c_mech = 2 * IP * off.sigma;
-  put(e, "friction.viscous", c_mech, 2 * IP * off.sigma_se);
-  if (o->coulomb) put(e, "friction.coulomb", Tc, NAN);
+  put(e, "friction_viscous", c_mech, 2 * IP * off.sigma_se);
+  if (o->coulomb) put(e, "friction_coulomb", Tc, NAN);
   if (ta) put(e, "spring", IP * (off.omega_d * off.omega_d + off.sigma * off.sigma), se_k);
   e->nsamples = ds->nsamples;
   if (!ta) snprintf(e->message, sizeof e->message, "no wind-off tare used: mechanical damping not removed");
@@ -568,8 +568,8 @@ ds_status sid_fto_regression(const ds_dataset *ds, const sid_fo_opts *o, sid_est
   if (ta) {
     sid_param *q;
     if ((q = sid_estimate_add(e, "spring"))) q->value = -mech[1];
-    if ((q = sid_estimate_add(e, "friction.viscous"))) q->value = -mech[2];
-    if (pm == 4 && (q = sid_estimate_add(e, "friction.coulomb"))) q->value = -mech[3];
+    if ((q = sid_estimate_add(e, "friction_viscous"))) q->value = -mech[2];
+    if (pm == 4 && (q = sid_estimate_add(e, "friction_coulomb"))) q->value = -mech[3];
   }
   snprintf(e->model, sizeof e->model, "I_P alpha_ddot - M_mech = qbar S c (Cm0 + Cma alpha + Cmq qhat); smoothing cutoff %.3g Hz",
            sr.cutoff_hz);

@@ -107,7 +107,7 @@ ds_status sid_fto_decay(const ds_dataset *ds, const sid_fo_opts *o, sid_estimate
 ** is regressed on 1, α, q̂ = α̇ c̄/(2V) (sid_ls_fit: conventional and
 ** colour-corrected bounds). 5 % of the record at each end is left out (the
 ** smoothed derivatives' end errors). Fills Cm0, Cma, Cmq and the
-** mechanism's spring, friction.viscous [, friction.coulomb]. */
+** mechanism's spring, friction_viscous [, friction_coulomb]. */
 ds_status sid_fto_regression(const ds_dataset *ds, const sid_fo_opts *o, sid_estimate *e, ds_error *err);
 
 #endif

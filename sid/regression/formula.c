@@ -336,6 +336,14 @@ const char *sid_short_name(const char *channel) {
   return channel;
 }
 
+/* 1 when name is letters and digits only (Cm, qhat, de), which parameter
+** names may run together. */
+static int plain_word(const char *name) {
+  for (const char *c = name; *c; c++)
+    if (!isalnum((unsigned char)*c)) return 0;
+  return 1;
+}
+
 /* Collects a monomial (product of names to positive integer powers);
 ** returns 0 when the tree is not one. */
 typedef struct mono {
@@ -387,11 +395,19 @@ static void name_term(sid_formula *f, term *t) {
   int ok = 1;
   for (size_t i = 0; i < t->nfactors && ok; i++) ok = collect_mono(t->factor[i], &m, 1);
   if (ok) {
+    /* Run together ("Cmaq2") only when every part is one plain word; a
+    ** response or channel with '_' or '.' in it would run into the next
+    ** part unreadably ("Cm_measalpha_smooth"), so then the parts are
+    ** joined by '_' and powers written with '^' ("Cm_meas_alpha_smooth^2"). */
+    int compact = plain_word(f->response);
+    for (size_t i = 0; i < m.n && compact; i++) compact = plain_word(sid_short_name(m.name[i]));
     used = (size_t)snprintf(t->param, LABEL_MAX, "%s", f->response);
     for (size_t i = 0; i < m.n; i++) {
-      used += (size_t)snprintf(t->param + used, used < LABEL_MAX ? LABEL_MAX - used : 0, "%s", sid_short_name(m.name[i]));
+      used += (size_t)snprintf(t->param + used, used < LABEL_MAX ? LABEL_MAX - used : 0, "%s%s", compact ? "" : "_",
+                               sid_short_name(m.name[i]));
       if (m.power[i] > 1)
-        used += (size_t)snprintf(t->param + used, used < LABEL_MAX ? LABEL_MAX - used : 0, "%d", m.power[i]);
+        used += (size_t)snprintf(t->param + used, used < LABEL_MAX ? LABEL_MAX - used : 0, "%s%d", compact ? "" : "^",
+                                 m.power[i]);
     }
   } else {
     snprintf(t->param, LABEL_MAX, "%.63s_%.63s", f->response, t->label);
@@ -539,7 +555,7 @@ sid_formula *sid_formula_parse(const char *text, ds_error *err) {
     ds_fail(err, DS_EINVAL, "formula '%s' has no terms", text);
     goto fail;
   }
-  snprintf(f->intercept_param, LABEL_MAX, "%s0", f->response);
+  snprintf(f->intercept_param, LABEL_MAX, plain_word(f->response) ? "%s0" : "%s_0", f->response);
   /* two terms that would carry the same parameter name would be ambiguous */
   for (size_t i = 0; i < f->nterms; i++) {
     if (f->intercept && strcmp(f->terms[i].param, f->intercept_param) == 0) {

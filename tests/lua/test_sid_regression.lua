@@ -45,6 +45,22 @@ print(s)
 check.ok(s:find("parameter", 1, true) and s:find("Cmaq", 1, true) and s:find("truth", 1, true), "tostring table")
 check.ok(fit:totable()[3].name == "Cmq", "totable")
 
+-- multi-part channel names are joined by '_' (issue 15: "Cm_measalpha_smooth"),
+-- plain ones still run together; the values are the same fit's
+do
+  local t, a, q, cm = ds:channel("t"):totable(), ds:channel("alpha"):totable(), ds:channel("qhat"):totable(), {}
+  for i = 1, #t do cm[i] = 0.01 - 0.17 * a[i] - 0.9 * q[i] + 1.5 * a[i]^2 end
+  local d = data.new { t = t, alpha_smooth = a, qhat = q, Cm_meas = cm, alpha = a }
+  local f = sid.regression(d, "Cm_meas ~ 1 + alpha_smooth + qhat + I(alpha_smooth^2)")
+  check.eq(table.concat(f:params(), ","), "Cm_meas_0,Cm_meas_alpha_smooth,Cm_meas_q,Cm_meas_alpha_smooth^2",
+           "readable names")
+  check.near(f.Cm_meas_alpha_smooth.value, -0.17, 1e-10, 0, "Cm_meas_alpha_smooth")
+  check.near(f["Cm_meas_alpha_smooth^2"].value, 1.5, 1e-10, 0, "power")
+  check.eq(f.alpha_smooth.name, "Cm_meas_alpha_smooth", "regressor alias")
+  local g = sid.regression(d, "Cm_meas ~ alpha + qhat")
+  check.eq(table.concat(g:params(), ","), "Cm_meas_0,Cm_meas_a,Cm_meas_q", "short names after a multi-part response")
+end
+
 -- several runs estimated together
 local ds2 = make(300, 1.0)
 local fit2 = sid.regression({ ds, ds2 }, "Cm ~ alpha + qhat + alpha:qhat + I(alpha^2) + de")
