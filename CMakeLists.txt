@@ -15,8 +15,16 @@ endif()
 option(DYNSTAB_WERROR   "Treat warnings as errors (on under CI)" OFF)
 option(DYNSTAB_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(DYNSTAB_MPI      "Distribute campaigns with MPI when found" ON)
+option(DYNSTAB_ASSERTS  "Keep assert() in optimised builds (the engines' invariants)" ON)
 if(DEFINED ENV{CI})
   set(DYNSTAB_WERROR ON)
+endif()
+# CMake's Release and RelWithDebInfo add -DNDEBUG, which would compile out
+# the invariants the tests are meant to exercise (docs/contributing.md).
+if(DYNSTAB_ASSERTS)
+  foreach(flags CMAKE_C_FLAGS_RELEASE CMAKE_C_FLAGS_RELWITHDEBINFO CMAKE_C_FLAGS_MINSIZEREL)
+    string(REGEX REPLACE "(^| )[-/]DNDEBUG( |$)" " " ${flags} "${${flags}}")
+  endforeach()
 endif()
 
 add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes)

@@ -21,18 +21,18 @@ static double now_ms(void) {
 
 /* Renders f `reps` times; prints the mean time and the size. */
 static void time_render(const char *what, const plot_figure *f, int reps) {
-  plot_buf b;
+  ds_buf b;
   ds_error err = { 0 };
   size_t size = 0;
   double t0 = now_ms();
   for (int k = 0; k < reps; k++) {
-    plot_buf_init(&b);
+    ds_buf_init(&b);
     if (plot_svg(f, 0, &b, &err) != DS_OK) {
       fprintf(stderr, "%s: %s\n", what, err.message);
       exit(1);
     }
     size = b.len;
-    plot_buf_free(&b);
+    ds_buf_free(&b);
   }
   double ms = (now_ms() - t0) / reps;
   printf("%-44s %8.3f ms  %8zu bytes\n", what, ms, size);
@@ -81,21 +81,21 @@ int main(void) {
   rpt_report *r = rpt_new("bench");
   const plot_figure *figs[4] = { f1, f3, fh, fs };
   for (int k = 0; k < 4; k++) {
-    plot_buf b;
-    plot_buf_init(&b);
+    ds_buf b;
+    ds_buf_init(&b);
     plot_svg(figs[k], 0, &b, &err);
     rpt_figure(r, b.data, "figure", &err);
-    plot_buf_free(&b);
+    ds_buf_free(&b);
   }
   rpt_text(r, "Some **prose** with a [link](#figure-1).", &err);
   double t0 = now_ms();
   size_t size = 0;
   for (int k = 0; k < 50; k++) {
-    plot_buf b;
-    plot_buf_init(&b);
+    ds_buf b;
+    ds_buf_init(&b);
     rpt_render_html(r, &b, &err);
     size = b.len;
-    plot_buf_free(&b);
+    ds_buf_free(&b);
   }
   printf("%-44s %8.3f ms  %8zu bytes\n", "report HTML with the 4 figures", (now_ms() - t0) / 50, size);
   rpt_free(r);

@@ -298,6 +298,31 @@ const char *dsl_check_string_arg(lua_State *L, int arg, const char *fname, const
   return lua_tostring(L, arg);
 }
 
+lua_Integer dsl_check_integer_arg(lua_State *L, int arg, const char *fname, const char *what) {
+  if (lua_type(L, arg) != LUA_TNUMBER)
+    dsl_error(L, fname, "argument #%d (%s) must be an integer (got %s)", arg, what, luaL_typename(L, arg));
+  int isint = 0;
+  lua_Integer v = lua_tointegerx(L, arg, &isint);
+  if (!isint) {
+    char num[64];
+    dsl_format_value(num, sizeof num, lua_tonumber(L, arg), NULL);
+    dsl_error(L, fname, "argument #%d (%s) must be an integer (got %s)", arg, what, num);
+  }
+  return v;
+}
+
+lua_Integer dsl_opt_integer_arg(lua_State *L, int arg, const char *fname, const char *what, lua_Integer def) {
+  return lua_isnoneornil(L, arg) ? def : dsl_check_integer_arg(L, arg, fname, what);
+}
+
+const char *dsl_opt_string_arg(lua_State *L, int arg, const char *fname, const char *what, const char *def) {
+  return lua_isnoneornil(L, arg) ? def : dsl_check_string_arg(L, arg, fname, what);
+}
+
+const char *dsl_index_key(lua_State *L, int arg) {
+  return lua_type(L, arg) == LUA_TSTRING ? lua_tostring(L, arg) : NULL;
+}
+
 const char *dsl_check_path_arg(lua_State *L, int arg, const char *fname) {
   if (lua_type(L, arg) != LUA_TSTRING)
     dsl_error(L, fname, "argument #%d (file name) must be a string (got %s)", arg, luaL_typename(L, arg));
@@ -320,6 +345,11 @@ void *dsl_check_object(lua_State *L, int arg, const char *tname, const char *fna
 }
 
 void dsl_new_class(lua_State *L, const char *tname, const luaL_Reg *methods, const luaL_Reg *meta) {
+  /* every class prints itself (docs/contributing.md, "Conventions") */
+  int has_tostring = 0;
+  for (const luaL_Reg *r = meta; r && r->name; r++) has_tostring |= strcmp(r->name, "__tostring") == 0;
+  assert(has_tostring && "a class without __tostring");
+  (void)has_tostring;
   luaL_newmetatable(L, tname);                     /* mt */
   if (meta) luaL_setfuncs(L, meta, 0);
   if (methods) {

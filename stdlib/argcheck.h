@@ -8,7 +8,8 @@
 ** Field names may be dotted paths into nested tables ("release.theta").
 ** Values are SI; `unit` (may be NULL) only says how to show a bad value.
 ** Also here: the class helpers (methods and metamethods in tables,
-** __gc = __close, __tostring on every class) and status-to-error translation.
+** __gc = __close where something is freed, __tostring on every class) and
+** status-to-error translation.
 */
 #ifndef DSL_CHECK_H
 #define DSL_CHECK_H
@@ -87,13 +88,23 @@ double *dsl_get_number_array(lua_State *L, int idx, const char *fname, const cha
 /* Positional argument checks with the same message style. */
 double dsl_check_number_arg(lua_State *L, int arg, const char *fname, const char *what);
 const char *dsl_check_string_arg(lua_State *L, int arg, const char *fname, const char *what);
+/* A number with an integer value ("must be an integer (got 2.5)"). */
+lua_Integer dsl_check_integer_arg(lua_State *L, int arg, const char *fname, const char *what);
+/* Optional positional arguments: def when the argument is absent or nil. */
+lua_Integer dsl_opt_integer_arg(lua_State *L, int arg, const char *fname, const char *what, lua_Integer def);
+const char *dsl_opt_string_arg(lua_State *L, int arg, const char *fname, const char *what, const char *def);
+/* The key of an __index metamethod when it is a string, else NULL: a
+** non-string key reads nil, as in a table (obj[1] is not an error). */
+const char *dsl_index_key(lua_State *L, int arg);
 /* A file name argument: a string without NUL bytes (C would silently open
 ** the shorter name before the NUL). */
 const char *dsl_check_path_arg(lua_State *L, int arg, const char *fname);
 void *dsl_check_object(lua_State *L, int arg, const char *tname, const char *fname, const char *what);
 
 /* Registers a class: metatable `tname` with __index = methods, the given
-** metamethods, __name = tname, and __close = __gc when __gc is given. */
+** metamethods, __name = tname, and __close = __gc when __gc is given.
+** `meta` must hold __tostring (asserted); __gc only when the object owns
+** something to free (plain-data userdata such as a body needs none). */
 void dsl_new_class(lua_State *L, const char *tname, const luaL_Reg *methods, const luaL_Reg *meta);
 
 /* Pushes the global module table `name` ("sid", or a dotted path like

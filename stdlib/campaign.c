@@ -571,7 +571,7 @@ static int mpi_poll(const world *w, collector *c, size_t nest, int *interrupted)
 /* Rank 0 sends every finished run to all ranks; the others rebuild the
 ** result from it, so all ranks continue with identical results. */
 static ds_status mpi_share_result(const world *w, dsl_campaign_result *r, int *interrupted, ds_error *err) {
-  dsl_buf b = { 0 };
+  ds_buf b = { 0 };
   ds_status st = DS_OK;
   uint64_t len = 0;
   if (w->rank == 0) {
@@ -581,7 +581,7 @@ static ds_status mpi_share_result(const world *w, dsl_campaign_result *r, int *i
       if (r->finished[run])
         dsl_wire_put_run(&b, run, r->ninputs, &r->inputs[run * r->ninputs], r->nestimators,
                          &r->est[run * r->nestimators], 0.0);
-    len = b.failed ? UINT64_MAX : b.len;
+    len = b.oom ? UINT64_MAX : b.len;
   }
   w->mpi->bcast(&len, sizeof len, 0);
   if (len == UINT64_MAX) {
@@ -597,7 +597,7 @@ static ds_status mpi_share_result(const world *w, dsl_campaign_result *r, int *i
     goto cleanup;
   }
   if (w->rank != 0) {
-    dsl_reader rd = { b.data, (size_t)len, 0 };
+    dsl_reader rd = { (const unsigned char *)b.data, (size_t)len, 0 };
     uint64_t flag = 0, computed = 0;
     dsl_wire_get_u64(&rd, &flag);
     dsl_wire_get_u64(&rd, &computed);
@@ -623,7 +623,7 @@ static ds_status mpi_share_result(const world *w, dsl_campaign_result *r, int *i
     r->resumed = r->nfinished - r->computed;
   }
 cleanup:
-  dsl_buf_free(&b);
+  ds_buf_free(&b);
   return st;
 }
 
@@ -781,11 +781,11 @@ ds_status dsl_campaign_run(const dsl_campaign_spec *spec, const dsl_campaign_opt
         collect_one(&c, m->run, m->inputs, m->est, m->seconds);
       }
       else {
-        dsl_buf b = { 0 };
+        ds_buf b = { 0 };
         dsl_wire_put_run(&b, m->run, ninputs, m->inputs, spec->nestimators, m->est, m->seconds);
         /* a lost result would make rank 0 wait forever */
-        if (b.failed || w.mpi->send(b.data, b.len, 0, TAG_RESULT)) abort();
-        dsl_buf_free(&b);
+        if (b.oom || w.mpi->send(b.data, b.len, 0, TAG_RESULT)) abort();
+        ds_buf_free(&b);
       }
       msg_free(m, spec->nestimators);
       m = next;

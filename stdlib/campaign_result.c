@@ -225,29 +225,10 @@ cleanup:
 
 /* ---------------------------------------------------------- wire encoding */
 
-static int buf_reserve(dsl_buf *b, size_t more) {
-  if (b->failed) return 0;
-  if (b->len + more <= b->cap) return 1;
-  size_t cap = b->cap ? b->cap : 4096;
-  while (cap < b->len + more) cap *= 2;
-  unsigned char *p = realloc(b->data, cap);
-  if (!p) {
-    b->failed = 1;
-    return 0;
-  }
-  b->data = p;
-  b->cap = cap;
-  return 1;
-}
-
-static void put(dsl_buf *b, const void *p, size_t n) {
-  if (!buf_reserve(b, n)) return;
-  memcpy(b->data + b->len, p, n);
-  b->len += n;
-}
-static void put_u64(dsl_buf *b, uint64_t v) { put(b, &v, sizeof v); }
-static void put_f64(dsl_buf *b, double v) { put(b, &v, sizeof v); }
-static void put_str(dsl_buf *b, const char *s) {
+static void put(ds_buf *b, const void *p, size_t n) { ds_buf_add(b, p, n); }
+static void put_u64(ds_buf *b, uint64_t v) { put(b, &v, sizeof v); }
+static void put_f64(ds_buf *b, double v) { put(b, &v, sizeof v); }
+static void put_str(ds_buf *b, const char *s) {
   uint64_t n = s ? strlen(s) : 0;
   put_u64(b, n);
   if (n) put(b, s, n);
@@ -283,14 +264,9 @@ static int get_str(dsl_reader *rd, char *fixed, size_t size, char **heap) {
   return 1;
 }
 
-void dsl_buf_free(dsl_buf *b) {
-  free(b->data);
-  memset(b, 0, sizeof *b);
-}
-
 /* Doubles travel as raw IEEE bytes: rank 0 must store exactly the bits the
 ** computing rank produced (the ranks share one architecture under mpirun). */
-void dsl_wire_put_run(dsl_buf *b, size_t run, size_t ninputs, const double *inputs, size_t nestimators,
+void dsl_wire_put_run(ds_buf *b, size_t run, size_t ninputs, const double *inputs, size_t nestimators,
                       const dsl_run_estimate *est, double seconds) {
   put_u64(b, run);
   put_f64(b, seconds);
@@ -354,5 +330,5 @@ int dsl_wire_get_run(dsl_reader *rd, size_t *run, size_t ninputs, double *inputs
   return 1;
 }
 
-void dsl_wire_put_u64(dsl_buf *b, uint64_t v) { put_u64(b, v); }
+void dsl_wire_put_u64(ds_buf *b, uint64_t v) { put_u64(b, v); }
 int dsl_wire_get_u64(dsl_reader *rd, uint64_t *v) { return get_u64(rd, v); }

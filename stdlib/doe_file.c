@@ -9,6 +9,7 @@
 #include "doe_file.h"
 
 #include "atomic_file.h"
+#include "text_buf.h"
 
 #include <cjson/cJSON.h>
 #include <ctype.h>
@@ -77,26 +78,6 @@ static cJSON *sidecar_json(const doe_design *d) {
   return root;
 }
 
-/* A growing text buffer. */
-typedef struct sbuf { char *s; size_t n, cap; int oom; } sbuf;
-
-static void sb_add(sbuf *b, const char *t) {
-  size_t l = strlen(t);
-  if (b->oom) return;
-  if (b->n + l + 1 > b->cap) {
-    size_t cap = b->cap ? b->cap * 2 : 4096;
-    while (cap < b->n + l + 1) cap *= 2;
-    char *s = realloc(b->s, cap);
-    if (!s) {
-      b->oom = 1;
-      return;
-    }
-    b->s = s, b->cap = cap;
-  }
-  memcpy(b->s + b->n, t, l + 1);
-  b->n += l;
-}
-
 /* A row and its sort key: rows in run order (Minitab's worksheet order,
 ** and JMP's only order); the row index breaks ties, so the sort is stable. */
 typedef struct keyed_row { long key; size_t row; } keyed_row;
@@ -120,7 +101,8 @@ static char pattern_char(double c) {
 
 ds_status doe_file_format_as(const doe_design *d, doe_file_layout layout, char **csv, char **json_out, ds_error *err) {
   *csv = *json_out = NULL;
-  sbuf b = { 0 };
+  ds_buf b;
+  ds_buf_init(&b);
   char num[64];
   keyed_row *order = malloc((d->n ? d->n : 1) * sizeof *order);
   char *pattern = malloc(d->k + 1);
@@ -132,15 +114,15 @@ ds_status doe_file_format_as(const doe_design *d, doe_file_layout layout, char *
   int rsm = 0;   /* Minitab names the column PtType in response-surface designs, CenterPt in factorials */
   for (size_t r = 0; r < d->n; r++) rsm |= d->pt_type[r] != DOE_PT_CORNER && d->pt_type[r] != DOE_PT_CENTER;
   if (layout == DOE_LAYOUT_DYNSTAB) {
-    for (int i = 0; i < 4; i++) sb_add(&b, i ? "," : ""), sb_add(&b, bookkeeping[i]);
+    for (int i = 0; i < 4; i++) ds_buf_puts(&b, i ? "," : ""), ds_buf_puts(&b, bookkeeping[i]);
   } else {
     qsort(order, d->n, sizeof *order, cmp_keyed);
-    sb_add(&b, layout == DOE_LAYOUT_MINITAB ? (rsm ? "StdOrder,RunOrder,PtType,Blocks" : "StdOrder,RunOrder,CenterPt,Blocks")
+    ds_buf_puts(&b, layout == DOE_LAYOUT_MINITAB ? (rsm ? "StdOrder,RunOrder,PtType,Blocks" : "StdOrder,RunOrder,CenterPt,Blocks")
                                             : "Pattern");
   }
-  for (size_t j = 0; j < d->k; j++) sb_add(&b, ","), sb_add(&b, d->factors[j].name);
-  for (size_t j = 0; j < d->nresp; j++) sb_add(&b, ","), sb_add(&b, d->resp_name[j]);
-  sb_add(&b, "\n");
+  for (size_t j = 0; j < d->k; j++) ds_buf_puts(&b, ","), ds_buf_puts(&b, d->factors[j].name);
+  for (size_t j = 0; j < d->nresp; j++) ds_buf_puts(&b, ","), ds_buf_puts(&b, d->resp_name[j]);
+  ds_buf_puts(&b, "\n");
   for (size_t i = 0; i < d->n; i++) {
     size_t r = order[i].row;
     if (layout == DOE_LAYOUT_DYNSTAB)
@@ -150,28 +132,30 @@ ds_status doe_file_format_as(const doe_design *d, doe_file_layout layout, char *
     else {
       for (size_t j = 0; j < d->k; j++) pattern[j] = pattern_char(d->coded[r * d->k + j]);
       pattern[d->k] = 0;
-      snprintf(num, sizeof num, "%s", pattern);
+      num[0] = '\0';
+      ds_buf_puts(&b, pattern);   /* one letter per factor: may be longer than num */
     }
-    sb_add(&b, num);
+    ds_buf_puts(&b, num);
     for (size_t j = 0; j < d->k; j++) {
       fmt_number(num, sizeof num, d->x[r * d->k + j]);
-      sb_add(&b, ","), sb_add(&b, num);
+      ds_buf_puts(&b, ","), ds_buf_puts(&b, num);
     }
     for (size_t j = 0; j < d->nresp; j++) {
       double v = d->resp[j * d->n + r];
-      sb_add(&b, ",");
+      ds_buf_puts(&b, ",");
       /* a response not measured yet is an empty cell, as in a spreadsheet */
-      if (isfinite(v)) fmt_number(num, sizeof num, v), sb_add(&b, num);
+      if (isfinite(v)) fmt_number(num, sizeof num, v), ds_buf_puts(&b, num);
     }
-    sb_add(&b, "\n");
+    ds_buf_puts(&b, "\n");
   }
   free(order), free(pattern);
   cJSON *root = sidecar_json(d);
   char *json = root ? cJSON_Print(root) : NULL;
   cJSON_Delete(root);
   char *jn = json ? malloc(strlen(json) + 2) : NULL;
+  ds_buf_add(&b, "", 0);   /* the CSV is a C string even when empty */
   if (b.oom || !jn) {
-    free(b.s), free(jn);
+    ds_buf_free(&b), free(jn);
     if (json) cJSON_free(json);
     return ds_fail(err, DS_ENOMEM, "out of memory formatting a %zu-run design", d->n);
   }
@@ -180,8 +164,7 @@ ds_status doe_file_format_as(const doe_design *d, doe_file_layout layout, char *
   jn[jl] = '\n';
   jn[jl + 1] = '\0';
   cJSON_free(json);
-  if (!b.s) b.s = calloc(1, 1);
-  *csv = b.s;
+  *csv = b.data;   /* the caller frees it */
   *json_out = jn;
   return DS_OK;
 }

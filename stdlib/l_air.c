@@ -127,14 +127,12 @@ static int air_tostring(lua_State *L) {
   return 1;
 }
 
-static int air_gc(lua_State *L) { return 0; }   /* plain data; every class has __gc */
-
 int dsl_open_air(lua_State *L) {
   static const luaL_Reg methods[] = {
     { "mach", air_mach }, { "reynolds", air_reynolds }, { "qbar", air_qbar }, { NULL, NULL },
   };
   static const luaL_Reg meta[] = {
-    { "__index", air_index }, { "__tostring", air_tostring }, { "__gc", air_gc }, { NULL, NULL },
+    { "__index", air_index }, { "__tostring", air_tostring }, { NULL, NULL },
   };
   dsl_new_class(L, DSL_AIR, methods, meta);
   dsl_push_module(L, "air");                          /* air */

@@ -417,7 +417,8 @@ static int campaign_run(lua_State *L) {
 
 static int campaign_index(lua_State *L) {
   l_campaign *c = check_campaign(L, 1, "campaign");
-  const char *k = luaL_checkstring(L, 2);
+  const char *k = dsl_index_key(L, 2);
+  if (!k) return 0;                                   /* nil */
   if (!strcmp(k, "runs")) return lua_pushinteger(L, (lua_Integer)c->spec.runs), 1;
   if (!strcmp(k, "seed")) return lua_pushinteger(L, (lua_Integer)c->spec.seed), 1;
   if (!strcmp(k, "kind")) return lua_pushstring(L, c->kind), 1;
@@ -620,7 +621,7 @@ static void push_failures(lua_State *L, const l_result *u) {
 static int result_estimates(lua_State *L) {
   const char *fname = "res:estimates";
   l_result *u = check_result(L, 1, fname);
-  lua_Integer i = luaL_checkinteger(L, 2);
+  lua_Integer i = dsl_check_integer_arg(L, 2, fname, "run");
   size_t e;
   if (lua_type(L, 3) == LUA_TSTRING) {
     int k = dsl_campaign_result_estimator(u->r, lua_tostring(L, 3));
@@ -783,7 +784,7 @@ static void text_pad(text *t, size_t n) {
 }
 
 static int summary_tostring(lua_State *L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  dsl_check_table(L, 1, "summary");
   lua_settop(L, 1);
   int shown[NCOLS];
   lua_Integer n = (lua_Integer)lua_rawlen(L, 1);
@@ -829,7 +830,7 @@ static int summary_tostring(lua_State *L) {
 
 /* __report_table: header and rows of cells for report r:table(res:summary()). */
 static int summary_report_table(lua_State *L) {
-  luaL_checktype(L, 1, LUA_TTABLE);
+  dsl_check_table(L, 1, "summary");
   lua_settop(L, 1);
   int shown[NCOLS];
   summary_shown(L, 1, shown);

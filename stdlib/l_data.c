@@ -60,7 +60,7 @@ static void push_channel(lua_State *L, int ds_idx, size_t index, const char *nam
 }
 
 static const ds_channel *check_channel(lua_State *L, int idx, const ds_dataset **out) {
-  l_channel *c = luaL_checkudata(L, idx, DSL_CHANNEL);
+  l_channel *c = dsl_check_object(L, idx, DSL_CHANNEL, "channel", "a channel");
   lua_getiuservalue(L, idx, 1);                       /* ... ds */
   l_dataset *u = luaL_testudata(L, -1, DSL_DATASET);
   lua_pop(L, 1);                                      /* ... */
@@ -225,7 +225,7 @@ static int dataset_slice(lua_State *L) {
 static int dataset_add(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "ds:add");
   const char *name = dsl_check_string_arg(L, 2, "ds:add", "channel name");
-  const char *unit = luaL_optstring(L, 4, "");
+  const char *unit = dsl_opt_string_arg(L, 4, "ds:add", "unit", "");
   lua_settop(L, 4);
   lua_newtable(L);                                    /* ... {} */
   lua_pushvalue(L, 3);                                /* ... {} values */
@@ -248,8 +248,10 @@ static int dataset_add(lua_State *L) {
 static int dataset_set_meta(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "ds:set_meta");
   const char *key = dsl_check_string_arg(L, 2, "ds:set_meta", "key");
+  if (lua_type(L, 3) != LUA_TNUMBER && lua_type(L, 3) != LUA_TSTRING)
+    dsl_error(L, "ds:set_meta", "argument #3 (value) must be a number or a string (got %s)", luaL_typename(L, 3));
   ds_status st = lua_type(L, 3) == LUA_TNUMBER ? ds_dataset_set_number(ds, key, lua_tonumber(L, 3))
-                                               : ds_dataset_set_text(ds, key, luaL_checkstring(L, 3));
+                                               : ds_dataset_set_text(ds, key, lua_tostring(L, 3));
   if (st) dsl_error(L, "ds:set_meta", "out of memory");
   lua_settop(L, 1);
   return 1;
@@ -404,8 +406,8 @@ static int channel_index(lua_State *L) {
 static int channel_newindex(lua_State *L) {
   const ds_dataset *ds;
   const ds_channel *c = check_channel(L, 1, &ds);
-  lua_Integer i = luaL_checkinteger(L, 2);
-  double v = luaL_checknumber(L, 3);
+  lua_Integer i = dsl_check_integer_arg(L, 2, "channel", "index");
+  double v = dsl_check_number_arg(L, 3, "channel", "value");
   if (i < 1 || (size_t)i > ds->nsamples)
     dsl_error(L, "channel", "index %lld is outside channel '%s' (1..%zu)", (long long)i, c->name, ds->nsamples);
   c->values[i - 1] = v;
@@ -541,12 +543,14 @@ static int data_new(lua_State *L) {
     while (lua_next(L, -2)) {                         /* args ds meta k v */
       if (lua_type(L, -2) == LUA_TSTRING) {
         const char *k = lua_tostring(L, -2);
+        ds_status st;
         if (lua_type(L, -1) == LUA_TNUMBER)
-          ds_dataset_set_number(ds, k, lua_tonumber(L, -1));
+          st = ds_dataset_set_number(ds, k, lua_tonumber(L, -1));
         else if (lua_type(L, -1) == LUA_TSTRING)
-          ds_dataset_set_text(ds, k, lua_tostring(L, -1));
+          st = ds_dataset_set_text(ds, k, lua_tostring(L, -1));
         else
           dsl_error(L, fname, "field 'meta.%s' must be a number or a string (got %s)", k, luaL_typename(L, -1));
+        if (st != DS_OK) dsl_error(L, fname, "field 'meta.%s': out of memory", k);
       }
       lua_pop(L, 1);                                  /* args ds meta k */
     }

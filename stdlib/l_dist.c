@@ -75,9 +75,9 @@ static int d_tostring(lua_State *L) {
 static int d_sample(lua_State *L) {
   const char *fname = "d:sample";
   const dsl_dist *d = dsl_check_object(L, 1, DSL_DIST, fname, "a distribution");
-  lua_Integer n = luaL_checkinteger(L, 2);
+  lua_Integer n = dsl_check_integer_arg(L, 2, fname, "sample size");
   if (n < 0 || n > 100000000) dsl_error(L, fname, "the sample size must be between 0 and 1e8 (got %lld)", (long long)n);
-  lua_Integer seed = luaL_optinteger(L, 3, 1), run = luaL_optinteger(L, 4, 0);
+  lua_Integer seed = dsl_opt_integer_arg(L, 3, fname, "seed", 1), run = dsl_opt_integer_arg(L, 4, fname, "run", 0);
   ds_rng r;
   ds_rng_init_named(&r, (uint64_t)seed, (uint64_t)run, "dist.sample");
   lua_createtable(L, (int)n, 0);                            /* d n seed t */
@@ -100,7 +100,8 @@ static int d_quantile(lua_State *L) {
 
 static int d_index(lua_State *L) {
   const dsl_dist *d = luaL_checkudata(L, 1, DSL_DIST);
-  const char *k = luaL_checkstring(L, 2);
+  const char *k = dsl_index_key(L, 2);
+  if (!k) return 0;                                         /* nil */
   if (!strcmp(k, "kind")) return lua_pushstring(L, dsl_dist_kind_name(d->kind)), 1;
   if (!strcmp(k, "mean")) return lua_pushnumber(L, dsl_dist_mean(d)), 1;
   if (!strcmp(k, "std")) return lua_pushnumber(L, sqrt(dsl_dist_variance(d))), 1;

@@ -84,7 +84,8 @@ static size_t screen_rows(const char *text, size_t len, size_t cols) {
 ** the pager while it runs; the REPL's handlers are back afterwards. */
 static int dynstab_page(lua_State *L) {
   size_t len;
-  const char *text = luaL_checklstring(L, 1, &len);
+  dsl_check_string_arg(L, 1, "dynstab.page", "text");
+  const char *text = lua_tolstring(L, 1, &len);
   struct winsize ws;
   size_t rows = 24, cols = 80;
   if (!isatty(STDOUT_FILENO)) {

@@ -271,7 +271,8 @@ static int facility_with(lua_State *L) {
 
 static int facility_index(lua_State *L) {
   l_facility *u = check_ud(L, 1, "facility");
-  const char *key = luaL_checkstring(L, 2);
+  const char *key = dsl_index_key(L, 2);
+  if (!key) return 0;                                 /* nil */
   luaL_getmetafield(L, 1, "methods");                 /* methods */
   if (lua_getfield(L, -1, key) != LUA_TNIL) return 1; /* methods fn */
   lua_pop(L, 2);

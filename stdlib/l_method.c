@@ -81,7 +81,8 @@ static int method_apply(lua_State *L) {
 
 static int method_index(lua_State *L) {
   const sid_method *m = check_open(L, 1, "estimator");
-  const char *key = luaL_checkstring(L, 2);
+  const char *key = dsl_index_key(L, 2);
+  if (!key) return 0;                                 /* nil */
   if (strcmp(key, "name") == 0) {
     lua_pushstring(L, m->ops->name);
     return 1;

@@ -90,7 +90,8 @@ static void push_vec3(lua_State *L, const double v[3]) {
 
 static int body_index(lua_State *L) {
   const ds_body *b = dsl_check_body(L, 1, "body", NULL);
-  const char *k = luaL_checkstring(L, 2);
+  const char *k = dsl_index_key(L, 2);
+  if (!k) return 0;                                   /* nil */
   if (strcmp(k, "name") == 0) lua_pushstring(L, b->name);
   else if (strcmp(k, "diameter") == 0) lua_pushnumber(L, b->diameter_m);
   else if (strcmp(k, "area") == 0) lua_pushnumber(L, b->area_m2);
@@ -108,9 +109,6 @@ static int body_index(lua_State *L) {
     lua_pushnil(L);
   return 1;
 }
-
-/* The body owns no resource; __gc exists because every class has one. */
-static int body_gc(lua_State *L) { return 0; }
 
 static int body_tostring(lua_State *L) {
   const ds_body *b = dsl_check_body(L, 1, "body", NULL);
@@ -271,7 +269,7 @@ static int aero_get(lua_State *L) {
 static int aero_with(lua_State *L) {
   static const char *fname = "aero:with";
   const ds_aero *a = dsl_check_aero(L, 1, fname, NULL);
-  luaL_checktype(L, 2, LUA_TTABLE);
+  dsl_check_table(L, 2, fname);
   l_aero *u = new_aero_ud(L);                         /* a t ud */
   u->a = ds_aero_clone(a);
   if (!u->a) dsl_error(L, fname, "out of memory");
@@ -344,7 +342,7 @@ static int aero_tostring(lua_State *L) {
 }
 
 int dsl_open_model(lua_State *L) {
-  static const luaL_Reg body_meta[] = { { "__index", body_index }, { "__tostring", body_tostring }, { "__gc", body_gc }, { NULL, NULL } };
+  static const luaL_Reg body_meta[] = { { "__index", body_index }, { "__tostring", body_tostring }, { NULL, NULL } };
   static const luaL_Reg aero_methods[] = {
     { "get", aero_get }, { "with", aero_with }, { "params", aero_params }, { NULL, NULL },
   };

@@ -231,7 +231,8 @@ static int set_len(lua_State *L) {
 
 static int set_index(lua_State *L) {
   const ds_noise_set *set = dsl_check_noise_set(L, 1, "noise set", NULL);
-  const char *key = luaL_checkstring(L, 2);
+  const char *key = dsl_index_key(L, 2);
+  if (!key) return 0;                                 /* nil */
   luaL_getmetafield(L, 1, "methods");                 /* methods */
   if (lua_getfield(L, -1, key) != LUA_TNIL) return 1; /* methods fn */
   lua_pop(L, 2);
@@ -244,7 +245,8 @@ static int set_index(lua_State *L) {
 
 static int source_index(lua_State *L) {
   ds_noise_source *s = check_source(L, 1, "noise source");
-  const char *key = luaL_checkstring(L, 2);
+  const char *key = dsl_index_key(L, 2);
+  if (!key) return 0;                                 /* nil */
   if (strcmp(key, "kind") == 0) lua_pushstring(L, kind_names[s->kind]);
   else if (strcmp(key, "sigma") == 0) lua_pushnumber(L, s->sigma);
   else if (strcmp(key, "fraction_of_full_scale") == 0) lua_pushnumber(L, s->fraction_of_full_scale);
@@ -266,15 +268,14 @@ static int source_tostring(lua_State *L) {
   return 1;
 }
 
-static int no_gc(lua_State *L) { return 0; }
 
 int dsl_open_noise(lua_State *L) {
   static const luaL_Reg set_methods[] = { { "scaled", set_scaled }, { "with", set_with }, { "sources", set_sources }, { NULL, NULL } };
   static const luaL_Reg set_meta[] = {
-    { "__index", set_index }, { "__tostring", set_tostring }, { "__len", set_len }, { "__gc", no_gc }, { NULL, NULL }
+    { "__index", set_index }, { "__tostring", set_tostring }, { "__len", set_len }, { NULL, NULL }
   };
   dsl_new_class(L, DSL_NOISESET, set_methods, set_meta);
-  static const luaL_Reg src_meta[] = { { "__index", source_index }, { "__tostring", source_tostring }, { "__gc", no_gc }, { NULL, NULL } };
+  static const luaL_Reg src_meta[] = { { "__index", source_index }, { "__tostring", source_tostring }, { NULL, NULL } };
   dsl_new_class(L, DSL_NOISE, NULL, src_meta);
   static const luaL_Reg funcs[] = {
     { "white", noise_white }, { "dryden", noise_dryden }, { "tone", noise_tone }, { "bias", noise_bias },

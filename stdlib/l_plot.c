@@ -884,16 +884,16 @@ static int l_new(lua_State *L) {
 
 static int fig_svg(lua_State *L) {
   plot_figure *f = check_figure(L, 1, "fig:svg");
-  plot_buf b;
-  plot_buf_init(&b);
+  ds_buf b;
+  ds_buf_init(&b);
   ds_error err = { 0 };
   ds_status st = plot_svg(f, 0, &b, &err);
   if (st != DS_OK) {
-    plot_buf_free(&b);
+    ds_buf_free(&b);
     dsl_raise(L, "fig:svg", &err);
   }
   lua_pushlstring(L, b.data, b.len);
-  plot_buf_free(&b);
+  ds_buf_free(&b);
   return 1;
 }
 

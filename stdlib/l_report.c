@@ -117,11 +117,11 @@ static int r_figure(lua_State *L) {
   ds_error err = { 0 };
   plot_figure *f = dsl_test_figure(L, 2);
   if (f) {
-    plot_buf b;
-    plot_buf_init(&b);
+    ds_buf b;
+    ds_buf_init(&b);
     ds_status st = plot_svg(f, 0, &b, &err);
     if (st == DS_OK) st = rpt_figure(r, b.data, caption, &err);
-    plot_buf_free(&b);
+    ds_buf_free(&b);
     raise_if(L, fname, st, &err);
   } else if (lua_type(L, 2) == LUA_TSTRING) {
     raise_if(L, fname, rpt_figure(r, lua_tostring(L, 2), caption, &err), &err);
@@ -320,16 +320,16 @@ static int r_stamp_text(lua_State *L) {
 
 static int r_html(lua_State *L) {
   rpt_report *r = check_report(L, 1, "r:html");
-  plot_buf b;
-  plot_buf_init(&b);
+  ds_buf b;
+  ds_buf_init(&b);
   ds_error err = { 0 };
   ds_status st = rpt_render_html(r, &b, &err);
   if (st != DS_OK) {
-    plot_buf_free(&b);
+    ds_buf_free(&b);
     dsl_raise(L, "r:html", &err);
   }
   lua_pushlstring(L, b.data, b.len);
-  plot_buf_free(&b);
+  ds_buf_free(&b);
   return 1;
 }
 
@@ -370,7 +370,8 @@ static void literate_hook(lua_State *L, lua_Debug *ar) {
 }
 
 static int lit_hook(lua_State *L) {
-  luaL_checktype(L, 1, LUA_TFUNCTION);
+  if (lua_type(L, 1) != LUA_TFUNCTION)
+    dsl_error(L, "report literate hook", "argument #1 must be a function (got %s)", luaL_typename(L, 1));
   lua_pushvalue(L, 1);
   lua_rawsetp(L, LUA_REGISTRYINDEX, &MAIN_KEY);
   lua_pushinteger(L, 0);

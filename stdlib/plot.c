@@ -19,67 +19,18 @@
 
 /* ================================================================ buffer */
 
-void plot_buf_init(plot_buf *b) { memset(b, 0, sizeof *b); }
-
-void plot_buf_free(plot_buf *b) {
-  free(b->data);
-  memset(b, 0, sizeof *b);
-}
-
-static int buf_reserve(plot_buf *b, size_t extra) {
-  if (b->oom) return 0;
-  if (b->len + extra + 1 <= b->cap) return 1;
-  size_t cap = b->cap ? b->cap : 4096;
-  while (cap < b->len + extra + 1) cap *= 2;
-  char *p = realloc(b->data, cap);
-  if (!p) {
-    b->oom = 1;
-    return 0;
-  }
-  b->data = p;
-  b->cap = cap;
-  return 1;
-}
-
-void plot_buf_add(plot_buf *b, const char *s, size_t n) {
-  if (!buf_reserve(b, n)) return;
-  memcpy(b->data + b->len, s, n);
-  b->len += n;
-  b->data[b->len] = '\0';
-}
-
-void plot_buf_puts(plot_buf *b, const char *s) { plot_buf_add(b, s, strlen(s)); }
-
-void plot_buf_printf(plot_buf *b, const char *fmt, ...) {
-  char small[512];
-  va_list ap;
-  va_start(ap, fmt);
-  int n = vsnprintf(small, sizeof small, fmt, ap);
-  va_end(ap);
-  if (n < 0) return;
-  if ((size_t)n < sizeof small) {
-    plot_buf_add(b, small, (size_t)n);
-    return;
-  }
-  if (!buf_reserve(b, (size_t)n)) return;
-  va_start(ap, fmt);
-  vsnprintf(b->data + b->len, (size_t)n + 1, fmt, ap);
-  va_end(ap);
-  b->len += (size_t)n;
-}
-
-void plot_buf_xml(plot_buf *b, const char *s) {
+void plot_buf_xml(ds_buf *b, const char *s) {
   if (!s) return;
   for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
     switch (*p) {
-    case '&': plot_buf_puts(b, "&amp;"); break;
-    case '<': plot_buf_puts(b, "&lt;"); break;
-    case '>': plot_buf_puts(b, "&gt;"); break;
-    case '"': plot_buf_puts(b, "&quot;"); break;
-    case '\'': plot_buf_puts(b, "&#39;"); break;
+    case '&': ds_buf_puts(b, "&amp;"); break;
+    case '<': ds_buf_puts(b, "&lt;"); break;
+    case '>': ds_buf_puts(b, "&gt;"); break;
+    case '"': ds_buf_puts(b, "&quot;"); break;
+    case '\'': ds_buf_puts(b, "&#39;"); break;
     default:
       if (*p < 0x20 && *p != '\t' && *p != '\n') break; /* not allowed in XML 1.0 */
-      plot_buf_add(b, (const char *)p, 1);
+      ds_buf_add(b, (const char *)p, 1);
     }
   }
 }
@@ -87,7 +38,7 @@ void plot_buf_xml(plot_buf *b, const char *s) {
 /* Coordinates are written by hand with one decimal: printf("%.1f") would
 ** follow LC_NUMERIC (a script may call os.setlocale) and is the hot spot of
 ** a 10,000-point figure. */
-void plot_buf_coord(plot_buf *b, double v) {
+void plot_buf_coord(ds_buf *b, double v) {
   if (!isfinite(v)) v = 0;
   if (v > 1e9) v = 1e9;
   if (v < -1e9) v = -1e9;
@@ -106,7 +57,7 @@ void plot_buf_coord(plot_buf *b, double v) {
     t /= 10;
   } while (t);
   if (neg) tmp[--i] = '-';
-  plot_buf_add(b, tmp + i, sizeof tmp - (size_t)i);
+  ds_buf_add(b, tmp + i, sizeof tmp - (size_t)i);
 }
 
 ds_status plot_write_file(const char *path, const char *data, size_t n, ds_error *err) {
@@ -733,7 +684,7 @@ typedef struct box {
 
 /* Path writer that joins consecutive segments into one subpath. */
 typedef struct pathw {
-  plot_buf *b;
+  ds_buf *b;
   double lx, ly;
   int open;
 } pathw;
@@ -744,14 +695,14 @@ static void path_seg(pathw *w, double x0, double y0, double x1, double y1, const
     return;
   }
   if (!w->open || fabs(w->lx - x0) > 0.05 || fabs(w->ly - y0) > 0.05) {
-    plot_buf_puts(w->b, "M");
+    ds_buf_puts(w->b, "M");
     plot_buf_coord(w->b, x0);
-    plot_buf_puts(w->b, " ");
+    ds_buf_puts(w->b, " ");
     plot_buf_coord(w->b, y0);
   }
-  plot_buf_puts(w->b, "L");
+  ds_buf_puts(w->b, "L");
   plot_buf_coord(w->b, x1);
-  plot_buf_puts(w->b, " ");
+  ds_buf_puts(w->b, " ");
   plot_buf_coord(w->b, y1);
   w->lx = x1;
   w->ly = y1;
@@ -762,7 +713,7 @@ static void path_seg(pathw *w, double x0, double y0, double x1, double y1, const
 ** there are many more points than pixel columns, each column keeps its
 ** first, lowest, highest and last point (M4 decimation): the drawn line is
 ** the same to the pixel, the file a fraction of the size. */
-static void line_path(plot_buf *b, const double *px, const double *py, size_t n, const box *bx) {
+static void line_path(ds_buf *b, const double *px, const double *py, size_t n, const box *bx) {
   pathw w = { b, 0, 0, 0 };
   int monotone = 1;
   for (size_t i = 1; i < n && monotone; i++)
@@ -823,101 +774,101 @@ static void colormap(double t, char out[8]) {
   snprintf(out, 8, "#%02x%02x%02x", c[0], c[1], c[2]);
 }
 
-static void text_el(plot_buf *b, double x, double y, const char *anchor, int size, const char *cls,
+static void text_el(ds_buf *b, double x, double y, const char *anchor, int size, const char *cls,
                     const char *extra, const char *text) {
-  plot_buf_puts(b, "<text x=\"");
+  ds_buf_puts(b, "<text x=\"");
   plot_buf_coord(b, x);
-  plot_buf_puts(b, "\" y=\"");
+  ds_buf_puts(b, "\" y=\"");
   plot_buf_coord(b, y);
-  plot_buf_printf(b, "\" font-size=\"%d\"", size);
-  if (anchor) plot_buf_printf(b, " text-anchor=\"%s\"", anchor);
-  if (cls) plot_buf_printf(b, " class=\"%s\"", cls);
-  if (extra) plot_buf_puts(b, extra);
-  plot_buf_puts(b, ">");
+  ds_buf_printf(b, "\" font-size=\"%d\"", size);
+  if (anchor) ds_buf_printf(b, " text-anchor=\"%s\"", anchor);
+  if (cls) ds_buf_printf(b, " class=\"%s\"", cls);
+  if (extra) ds_buf_puts(b, extra);
+  ds_buf_puts(b, ">");
   plot_buf_xml(b, text);
-  plot_buf_puts(b, "</text>");
+  ds_buf_puts(b, "</text>");
 }
 
-static void line_el(plot_buf *b, double x0, double y0, double x1, double y1, const char *stroke, double width,
+static void line_el(ds_buf *b, double x0, double y0, double x1, double y1, const char *stroke, double width,
                     const char *extra) {
-  plot_buf_puts(b, "<line x1=\"");
+  ds_buf_puts(b, "<line x1=\"");
   plot_buf_coord(b, x0);
-  plot_buf_puts(b, "\" y1=\"");
+  ds_buf_puts(b, "\" y1=\"");
   plot_buf_coord(b, y0);
-  plot_buf_puts(b, "\" x2=\"");
+  ds_buf_puts(b, "\" x2=\"");
   plot_buf_coord(b, x1);
-  plot_buf_puts(b, "\" y2=\"");
+  ds_buf_puts(b, "\" y2=\"");
   plot_buf_coord(b, y1);
-  plot_buf_printf(b, "\" stroke=\"%s\" stroke-width=\"%g\"%s/>", stroke, width, extra ? extra : "");
+  ds_buf_printf(b, "\" stroke=\"%s\" stroke-width=\"%g\"%s/>", stroke, width, extra ? extra : "");
 }
 
-static void rect_el(plot_buf *b, double x, double y, double w, double h, const char *fill, const char *extra) {
-  plot_buf_puts(b, "<rect x=\"");
+static void rect_el(ds_buf *b, double x, double y, double w, double h, const char *fill, const char *extra) {
+  ds_buf_puts(b, "<rect x=\"");
   plot_buf_coord(b, x);
-  plot_buf_puts(b, "\" y=\"");
+  ds_buf_puts(b, "\" y=\"");
   plot_buf_coord(b, y);
-  plot_buf_puts(b, "\" width=\"");
+  ds_buf_puts(b, "\" width=\"");
   plot_buf_coord(b, w);
-  plot_buf_puts(b, "\" height=\"");
+  ds_buf_puts(b, "\" height=\"");
   plot_buf_coord(b, h);
-  plot_buf_printf(b, "\" fill=\"%s\"%s/>", fill, extra ? extra : "");
+  ds_buf_printf(b, "\" fill=\"%s\"%s/>", fill, extra ? extra : "");
 }
 
-static void marker_el(plot_buf *b, int marker, double x, double y, double r) {
+static void marker_el(ds_buf *b, int marker, double x, double y, double r) {
   switch (marker) {
   case PLOT_SQUARE:
-    plot_buf_puts(b, "<rect x=\"");
+    ds_buf_puts(b, "<rect x=\"");
     plot_buf_coord(b, x - r);
-    plot_buf_puts(b, "\" y=\"");
+    ds_buf_puts(b, "\" y=\"");
     plot_buf_coord(b, y - r);
-    plot_buf_puts(b, "\" width=\"");
+    ds_buf_puts(b, "\" width=\"");
     plot_buf_coord(b, 2 * r);
-    plot_buf_puts(b, "\" height=\"");
+    ds_buf_puts(b, "\" height=\"");
     plot_buf_coord(b, 2 * r);
-    plot_buf_puts(b, "\"/>");
+    ds_buf_puts(b, "\"/>");
     break;
   case PLOT_DIAMOND:
   case PLOT_TRIANGLE:
-    plot_buf_puts(b, "<path d=\"M");
+    ds_buf_puts(b, "<path d=\"M");
     if (marker == PLOT_DIAMOND) {
       plot_buf_coord(b, x);
-      plot_buf_puts(b, " ");
+      ds_buf_puts(b, " ");
       plot_buf_coord(b, y - 1.3 * r);
-      plot_buf_puts(b, "L");
+      ds_buf_puts(b, "L");
       plot_buf_coord(b, x + 1.3 * r);
-      plot_buf_puts(b, " ");
+      ds_buf_puts(b, " ");
       plot_buf_coord(b, y);
-      plot_buf_puts(b, "L");
+      ds_buf_puts(b, "L");
       plot_buf_coord(b, x);
-      plot_buf_puts(b, " ");
+      ds_buf_puts(b, " ");
       plot_buf_coord(b, y + 1.3 * r);
-      plot_buf_puts(b, "L");
+      ds_buf_puts(b, "L");
       plot_buf_coord(b, x - 1.3 * r);
-      plot_buf_puts(b, " ");
+      ds_buf_puts(b, " ");
       plot_buf_coord(b, y);
     } else {
       plot_buf_coord(b, x);
-      plot_buf_puts(b, " ");
+      ds_buf_puts(b, " ");
       plot_buf_coord(b, y - 1.3 * r);
-      plot_buf_puts(b, "L");
+      ds_buf_puts(b, "L");
       plot_buf_coord(b, x + 1.2 * r);
-      plot_buf_puts(b, " ");
+      ds_buf_puts(b, " ");
       plot_buf_coord(b, y + 0.9 * r);
-      plot_buf_puts(b, "L");
+      ds_buf_puts(b, "L");
       plot_buf_coord(b, x - 1.2 * r);
-      plot_buf_puts(b, " ");
+      ds_buf_puts(b, " ");
       plot_buf_coord(b, y + 0.9 * r);
     }
-    plot_buf_puts(b, "Z\"/>");
+    ds_buf_puts(b, "Z\"/>");
     break;
   default:
-    plot_buf_puts(b, "<circle cx=\"");
+    ds_buf_puts(b, "<circle cx=\"");
     plot_buf_coord(b, x);
-    plot_buf_puts(b, "\" cy=\"");
+    ds_buf_puts(b, "\" cy=\"");
     plot_buf_coord(b, y);
-    plot_buf_puts(b, "\" r=\"");
+    ds_buf_puts(b, "\" r=\"");
     plot_buf_coord(b, r);
-    plot_buf_puts(b, "\"/>");
+    ds_buf_puts(b, "\"/>");
   }
 }
 
@@ -986,15 +937,15 @@ static double tick_label_width(const plot_ticks *t) {
 }
 
 /* A tick label; log axes get 10 with a superscript exponent. */
-static void tick_text(plot_buf *b, const plot_ticks *t, double v, double x, double y, const char *anchor) {
+static void tick_text(ds_buf *b, const plot_ticks *t, double v, double x, double y, const char *anchor) {
   if (t->decimals < 0) {
     char e[16];
     snprintf(e, sizeof e, "%d", (int)lround(log10(v)));
-    plot_buf_puts(b, "<text x=\"");
+    ds_buf_puts(b, "<text x=\"");
     plot_buf_coord(b, x);
-    plot_buf_puts(b, "\" y=\"");
+    ds_buf_puts(b, "\" y=\"");
     plot_buf_coord(b, y);
-    plot_buf_printf(b, "\" font-size=\"%d\" text-anchor=\"%s\">10<tspan dy=\"-5\" font-size=\"%d\">%s</tspan></text>",
+    ds_buf_printf(b, "\" font-size=\"%d\" text-anchor=\"%s\">10<tspan dy=\"-5\" font-size=\"%d\">%s</tspan></text>",
                     FS_TICK, anchor, FS_TICK - 2, e);
     return;
   }
@@ -1003,20 +954,20 @@ static void tick_text(plot_buf *b, const plot_ticks *t, double v, double x, doub
   text_el(b, x, y, anchor, FS_TICK, NULL, NULL, buf);
 }
 
-static void exponent_text(plot_buf *b, const plot_ticks *t, double x, double y, const char *anchor) {
+static void exponent_text(ds_buf *b, const plot_ticks *t, double x, double y, const char *anchor) {
   if (t->decimals < 0 || t->exponent == 0) return;
-  plot_buf_puts(b, "<text x=\"");
+  ds_buf_puts(b, "<text x=\"");
   plot_buf_coord(b, x);
-  plot_buf_puts(b, "\" y=\"");
+  ds_buf_puts(b, "\" y=\"");
   plot_buf_coord(b, y);
-  plot_buf_printf(b, "\" font-size=\"%d\" text-anchor=\"%s\" class=\"exponent\">&#215;10<tspan dy=\"-5\" font-size=\"%d\">%d</tspan></text>",
+  ds_buf_printf(b, "\" font-size=\"%d\" text-anchor=\"%s\" class=\"exponent\">&#215;10<tspan dy=\"-5\" font-size=\"%d\">%d</tspan></text>",
                   FS_TICK, anchor, FS_TICK - 2, t->exponent);
 }
 
-static void draw_heatmap(plot_buf *b, const plot_series *s, const panel_layout *pl) {
+static void draw_heatmap(ds_buf *b, const plot_series *s, const panel_layout *pl) {
   const scale *xs = &pl->xs, *ys = &pl->ys;
   double zlo = pl->zlo, zhi = pl->zhi;
-  plot_buf_puts(b, "<g class=\"series heatmap\" shape-rendering=\"crispEdges\">");
+  ds_buf_puts(b, "<g class=\"series heatmap\" shape-rendering=\"crispEdges\">");
   for (size_t j = 0; j < s->ny; j++) {
     double ya = j == 0 ? s->y[0] : 0.5 * (s->y[j - 1] + s->y[j]);
     double yb = j + 1 == s->ny ? s->y[j] : 0.5 * (s->y[j] + s->y[j + 1]);
@@ -1033,14 +984,14 @@ static void draw_heatmap(plot_buf *b, const plot_series *s, const panel_layout *
       rect_el(b, px0, py0, px1 - px0 + 0.25, py1 - py0 + 0.25, c, NULL);
     }
   }
-  plot_buf_puts(b, "</g>");
+  ds_buf_puts(b, "</g>");
   if (s->contours <= 0 || s->nx < 2 || s->ny < 2) return;
   /* Marching squares over the node grid, one path per level. */
-  plot_buf_puts(b, "<g class=\"contour\" fill=\"none\" stroke=\"#ffffff\" stroke-opacity=\"0.75\" stroke-width=\"1\">");
+  ds_buf_puts(b, "<g class=\"contour\" fill=\"none\" stroke=\"#ffffff\" stroke-opacity=\"0.75\" stroke-width=\"1\">");
   for (size_t li = 0; li < pl->zt.n; li++) {
     double lev = pl->zt.v[li];
     if (!(lev > zlo && lev < zhi)) continue;
-    plot_buf_puts(b, "<path d=\"");
+    ds_buf_puts(b, "<path d=\"");
     size_t start = b->len;
     for (size_t j = 0; j + 1 < s->ny; j++) {
       for (size_t i = 0; i + 1 < s->nx; i++) {
@@ -1075,27 +1026,27 @@ static void draw_heatmap(plot_buf *b, const plot_series *s, const panel_layout *
           sg = (c == 5) == (mid > lev) ? cut_a : cut_b;
         }
         for (int q = 0; q < 4 && sg[q] >= 0; q += 2) {
-          plot_buf_puts(b, "M");
+          ds_buf_puts(b, "M");
           plot_buf_coord(b, map(xs, ex[sg[q]]));
-          plot_buf_puts(b, " ");
+          ds_buf_puts(b, " ");
           plot_buf_coord(b, map(ys, ey[sg[q]]));
-          plot_buf_puts(b, "L");
+          ds_buf_puts(b, "L");
           plot_buf_coord(b, map(xs, ex[sg[q + 1]]));
-          plot_buf_puts(b, " ");
+          ds_buf_puts(b, " ");
           plot_buf_coord(b, map(ys, ey[sg[q + 1]]));
         }
       }
     }
-    if (b->len == start) plot_buf_puts(b, "M0 0"); /* an empty d is invalid */
-    plot_buf_puts(b, "\"/>");
+    if (b->len == start) ds_buf_puts(b, "M0 0"); /* an empty d is invalid */
+    ds_buf_puts(b, "\"/>");
   }
-  plot_buf_puts(b, "</g>");
+  ds_buf_puts(b, "</g>");
 }
 
-static void draw_colorbar(plot_buf *b, const panel_layout *pl) {
+static void draw_colorbar(ds_buf *b, const panel_layout *pl) {
   const box *bx = &pl->bx;
   double x = bx->r + 14, w = 14, top = bx->t, bot = bx->b;
-  plot_buf_puts(b, "<g class=\"colorbar\" shape-rendering=\"crispEdges\">");
+  ds_buf_puts(b, "<g class=\"colorbar\" shape-rendering=\"crispEdges\">");
   int steps = 64;
   for (int i = 0; i < steps; i++) {
     char c[8];
@@ -1103,7 +1054,7 @@ static void draw_colorbar(plot_buf *b, const panel_layout *pl) {
     double y0 = bot - (bot - top) * (i + 1) / steps;
     rect_el(b, x, y0, w, (bot - top) / steps + 0.5, c, NULL);
   }
-  plot_buf_puts(b, "</g><g class=\"axis z\" font-size=\"11\">");
+  ds_buf_puts(b, "</g><g class=\"axis z\" font-size=\"11\">");
   rect_el(b, x, top, w, bot - top, "none", " stroke=\"#444444\" stroke-width=\"1\"");
   scale zs = { pl->zlo, pl->zhi, bot, top, 0, 0, pl->zt };
   double lw = 0;
@@ -1124,10 +1075,10 @@ static void draw_colorbar(plot_buf *b, const panel_layout *pl) {
     snprintf(rot, sizeof rot, " transform=\"rotate(90 %.1f %.1f)\"", lx, ly);
     text_el(b, lx, ly, "middle", FS_LABEL, "zlabel", rot, pl->heat->label);
   }
-  plot_buf_puts(b, "</g>");
+  ds_buf_puts(b, "</g>");
 }
 
-static void draw_series(plot_buf *b, const plot_panel *p, size_t k, const panel_layout *pl) {
+static void draw_series(ds_buf *b, const plot_panel *p, size_t k, const panel_layout *pl) {
   const plot_series *s = p->s[k];
   const scale *xs = &pl->xs, *ys = s->y2 ? &pl->y2s : &pl->ys;
   const box *bx = &pl->bx;
@@ -1144,32 +1095,32 @@ static void draw_series(plot_buf *b, const plot_panel *p, size_t k, const panel_
       px[i] = map(xs, s->x[i]);
       py[i] = isfinite(s->y[i]) && (!ys->log || s->y[i] > 0) ? map(ys, s->y[i]) : NAN;
     }
-    plot_buf_printf(b, "<path class=\"series line\" fill=\"none\" stroke=\"%s\" stroke-width=\"%g\"%s"
+    ds_buf_printf(b, "<path class=\"series line\" fill=\"none\" stroke=\"%s\" stroke-width=\"%g\"%s"
                        " stroke-linejoin=\"round\" stroke-linecap=\"round\"",
                     color, s->width, dash_attr(s->dash));
-    if (s->opacity < 1) plot_buf_printf(b, " stroke-opacity=\"%g\"", s->opacity);
-    plot_buf_puts(b, " d=\"");
+    if (s->opacity < 1) ds_buf_printf(b, " stroke-opacity=\"%g\"", s->opacity);
+    ds_buf_puts(b, " d=\"");
     size_t start = b->len;
     line_path(b, px, py, s->n, bx);
-    if (b->len == start) plot_buf_puts(b, "M0 0");
-    plot_buf_puts(b, "\"/>");
+    if (b->len == start) ds_buf_puts(b, "M0 0");
+    ds_buf_puts(b, "\"/>");
     free(px);
     break;
   }
   case PLOT_POINTS:
-    plot_buf_printf(b, "<g class=\"series points\" fill=\"%s\"", color);
-    if (s->opacity < 1) plot_buf_printf(b, " fill-opacity=\"%g\"", s->opacity);
-    plot_buf_puts(b, " stroke=\"#ffffff\" stroke-width=\"0.6\">");
+    ds_buf_printf(b, "<g class=\"series points\" fill=\"%s\"", color);
+    if (s->opacity < 1) ds_buf_printf(b, " fill-opacity=\"%g\"", s->opacity);
+    ds_buf_puts(b, " stroke=\"#ffffff\" stroke-width=\"0.6\">");
     for (size_t i = 0; i < s->n; i++) {
       if (!isfinite(s->x[i]) || !isfinite(s->y[i]) || (ys->log && !(s->y[i] > 0))) continue;
       double x = map(xs, s->x[i]), y = map(ys, s->y[i]);
       if (x < bx->l - 0.5 || x > bx->r + 0.5 || y < bx->t - 0.5 || y > bx->b + 0.5) continue;
       marker_el(b, s->marker, x, y, s->marker_size);
     }
-    plot_buf_puts(b, "</g>");
+    ds_buf_puts(b, "</g>");
     break;
   case PLOT_RECTS:
-    plot_buf_printf(b, "<g class=\"series rects\" fill=\"%s\" fill-opacity=\"%g\" stroke=\"#ffffff\" stroke-width=\"0.5\">",
+    ds_buf_printf(b, "<g class=\"series rects\" fill=\"%s\" fill-opacity=\"%g\" stroke=\"#ffffff\" stroke-width=\"0.5\">",
                     color, s->opacity);
     for (size_t i = 0; i < s->n; i++) {
       double ya = s->y0[i], yb = s->y1[i];
@@ -1184,10 +1135,10 @@ static void draw_series(plot_buf *b, const plot_panel *p, size_t k, const panel_
       if (r <= l || bt <= t) continue;
       rect_el(b, l, t, r - l, bt - t, "inherit", NULL);
     }
-    plot_buf_puts(b, "</g>");
+    ds_buf_puts(b, "</g>");
     break;
   case PLOT_ERRORBARS:
-    plot_buf_printf(b, "<g class=\"series errorbars\" stroke=\"%s\" stroke-width=\"%g\">", color, s->width);
+    ds_buf_printf(b, "<g class=\"series errorbars\" stroke=\"%s\" stroke-width=\"%g\">", color, s->width);
     for (size_t i = 0; i < s->n; i++) {
       if (!isfinite(s->x[i]) || !isfinite(s->y0[i]) || !isfinite(s->y1[i])) continue;
       double x = map(xs, s->x[i]), y0 = map(ys, s->y0[i]), y1 = map(ys, s->y1[i]);
@@ -1197,7 +1148,7 @@ static void draw_series(plot_buf *b, const plot_panel *p, size_t k, const panel_
       if (y0 >= bx->t && y0 <= bx->b) line_el(b, x - 4, y0, x + 4, y0, color, s->width, NULL);
       if (y1 >= bx->t && y1 <= bx->b) line_el(b, x - 4, y1, x + 4, y1, color, s->width, NULL);
     }
-    plot_buf_puts(b, "</g>");
+    ds_buf_puts(b, "</g>");
     break;
   case PLOT_VLINE: {
     double x = map(xs, s->x[0]);
@@ -1220,9 +1171,9 @@ static void draw_series(plot_buf *b, const plot_panel *p, size_t k, const panel_
   }
 }
 
-static void draw_legend(plot_buf *b, const plot_panel *p, const panel_layout *pl) {
+static void draw_legend(ds_buf *b, const plot_panel *p, const panel_layout *pl) {
   if (!pl->legend.rows) return;
-  plot_buf_printf(b, "<g class=\"legend\" font-size=\"%d\">", FS_LEGEND);
+  ds_buf_printf(b, "<g class=\"legend\" font-size=\"%d\">", FS_LEGEND);
   double x = pl->bx.l, y = pl->legend_top + 12, width = pl->bx.r - pl->bx.l;
   for (size_t k = 0; k < p->ns; k++) {
     const plot_series *s = p->s[k];
@@ -1235,9 +1186,9 @@ static void draw_legend(plot_buf *b, const plot_panel *p, const panel_layout *pl
     const char *c = series_color(p, k);
     switch (s->kind) {
     case PLOT_POINTS:
-      plot_buf_printf(b, "<g fill=\"%s\">", c);
+      ds_buf_printf(b, "<g fill=\"%s\">", c);
       marker_el(b, s->marker, x + 10, y - 4, 3.5);
-      plot_buf_puts(b, "</g>");
+      ds_buf_puts(b, "</g>");
       break;
     case PLOT_RECTS: rect_el(b, x + 3, y - 10, 14, 11, c, NULL); break;
     case PLOT_ERRORBARS: line_el(b, x + 10, y - 10, x + 10, y + 1, c, s->width, NULL); break;
@@ -1246,13 +1197,13 @@ static void draw_legend(plot_buf *b, const plot_panel *p, const panel_layout *pl
     text_el(b, x + 26, y, "start", FS_LEGEND, NULL, NULL, s->label);
     x += w;
   }
-  plot_buf_puts(b, "</g>");
+  ds_buf_puts(b, "</g>");
 }
 
-static void draw_axes(plot_buf *b, const plot_panel *p, const panel_layout *pl) {
+static void draw_axes(ds_buf *b, const plot_panel *p, const panel_layout *pl) {
   const box *bx = &pl->bx;
   /* grid */
-  plot_buf_puts(b, "<g class=\"grid\" stroke=\"#e6e6e6\" stroke-width=\"1\">");
+  ds_buf_puts(b, "<g class=\"grid\" stroke=\"#e6e6e6\" stroke-width=\"1\">");
   if (!pl->xs.cat)
     for (size_t i = 0; i < pl->xs.ticks.n; i++) {
       double x = map(&pl->xs, pl->xs.ticks.v[i]);
@@ -1262,15 +1213,15 @@ static void draw_axes(plot_buf *b, const plot_panel *p, const panel_layout *pl) 
     double y = map(&pl->ys, pl->ys.ticks.v[i]);
     if (y > bx->t + 0.5 && y < bx->b - 0.5) line_el(b, bx->l, y, bx->r, y, "#e6e6e6", 1, NULL);
   }
-  plot_buf_puts(b, "</g>");
+  ds_buf_puts(b, "</g>");
   (void)p;
 }
 
-static void draw_frame(plot_buf *b, const plot_panel *p, const panel_layout *pl) {
+static void draw_frame(ds_buf *b, const plot_panel *p, const panel_layout *pl) {
   const box *bx = &pl->bx;
   rect_el(b, bx->l, bx->t, bx->r - bx->l, bx->b - bx->t, "none", " class=\"frame\" stroke=\"#444444\" stroke-width=\"1\"");
   /* x axis */
-  plot_buf_printf(b, "<g class=\"axis x\" font-size=\"%d\" fill=\"#222222\">", FS_TICK);
+  ds_buf_printf(b, "<g class=\"axis x\" font-size=\"%d\" fill=\"#222222\">", FS_TICK);
   if (pl->xs.cat) {
     for (size_t i = 0; i < p->x.ncat; i++) {
       double x = map(&pl->xs, (double)i);
@@ -1293,13 +1244,13 @@ static void draw_frame(plot_buf *b, const plot_panel *p, const panel_layout *pl)
     }
     if (pl->show_x_ticks) exponent_text(b, &pl->xs.ticks, bx->r, bx->b + 30, "end");
   }
-  plot_buf_puts(b, "</g>");
+  ds_buf_puts(b, "</g>");
   /* y axes */
   for (int side = 0; side < 2; side++) {
     if (side == 1 && !pl->has_y2) break;
     const scale *ys = side ? &pl->y2s : &pl->ys;
     double x = side ? bx->r : bx->l, dir = side ? 1 : -1;
-    plot_buf_printf(b, "<g class=\"axis %s\" font-size=\"%d\" fill=\"#222222\">", side ? "y2" : "y", FS_TICK);
+    ds_buf_printf(b, "<g class=\"axis %s\" font-size=\"%d\" fill=\"#222222\">", side ? "y2" : "y", FS_TICK);
     for (size_t i = 0; i < ys->ticks.n; i++) {
       double v = ys->ticks.v[i], y = map(ys, v);
       if (y < bx->t - 0.5 || y > bx->b + 0.5) continue;
@@ -1307,11 +1258,11 @@ static void draw_frame(plot_buf *b, const plot_panel *p, const panel_layout *pl)
       tick_text(b, &ys->ticks, v, x + 7 * dir, y + 4, side ? "start" : "end");
     }
     exponent_text(b, &ys->ticks, x, bx->t - 5, side ? "end" : "start");
-    plot_buf_puts(b, "</g>");
+    ds_buf_puts(b, "</g>");
   }
 }
 
-static void draw_axis_labels(plot_buf *b, const plot_panel *p, const panel_layout *pl, double ylabel_x,
+static void draw_axis_labels(ds_buf *b, const plot_panel *p, const panel_layout *pl, double ylabel_x,
                              double y2label_x) {
   const box *bx = &pl->bx;
   if (p->x.label && pl->show_x_ticks) {
@@ -1332,7 +1283,7 @@ static void draw_axis_labels(plot_buf *b, const plot_panel *p, const panel_layou
   }
 }
 
-ds_status plot_svg(const plot_figure *f, int xml_decl, plot_buf *out, ds_error *err) {
+ds_status plot_svg(const plot_figure *f, int xml_decl, ds_buf *out, ds_error *err) {
   if (f->failed) return ds_fail(err, DS_ENOMEM, "the figure is incomplete: out of memory or a bad panel number");
   panel_layout pl[PLOT_MAX_PANELS];
   memset(pl, 0, sizeof pl);
@@ -1479,31 +1430,31 @@ ds_status plot_svg(const plot_figure *f, int xml_decl, plot_buf *out, ds_error *
   }
 
   /* document */
-  if (xml_decl) plot_buf_puts(out, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-  plot_buf_printf(out, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%g\" height=\"%g\" viewBox=\"0 0 %g %g\""
+  if (xml_decl) ds_buf_puts(out, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+  ds_buf_printf(out, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%g\" height=\"%g\" viewBox=\"0 0 %g %g\""
                        " font-family=\"" FONT "\" role=\"img\"",
                   W, H, W, H);
   if (f->title) {
-    plot_buf_puts(out, " aria-label=\"");
+    ds_buf_puts(out, " aria-label=\"");
     plot_buf_xml(out, f->title);
-    plot_buf_puts(out, "\"");
+    ds_buf_puts(out, "\"");
   }
-  plot_buf_puts(out, ">\n");
+  ds_buf_puts(out, ">\n");
   if (f->title) {
-    plot_buf_puts(out, "<title>");
+    ds_buf_puts(out, "<title>");
     plot_buf_xml(out, f->title);
-    plot_buf_puts(out, "</title>\n");
+    ds_buf_puts(out, "</title>\n");
   }
   rect_el(out, 0, 0, W, H, "#ffffff", " class=\"background\"");
-  plot_buf_puts(out, "\n");
+  ds_buf_puts(out, "\n");
   if (f->title) {
     text_el(out, W / 2, 22, "middle", FS_TITLE, "title", " font-weight=\"bold\"", f->title);
-    plot_buf_puts(out, "\n");
+    ds_buf_puts(out, "\n");
   }
   for (int i = 0; i < f->np; i++) {
     const plot_panel *p = &f->p[i];
     panel_layout *L = &pl[i];
-    plot_buf_printf(out, "<g class=\"panel\" data-panel=\"%d\">\n", i + 1);
+    ds_buf_printf(out, "<g class=\"panel\" data-panel=\"%d\">\n", i + 1);
     draw_axes(out, p, L);
     /* heat maps and bars first, lines and points over them, reference
     ** lines on top so the truth is never hidden */
@@ -1512,26 +1463,26 @@ ds_status plot_svg(const plot_figure *f, int xml_decl, plot_buf *out, ds_error *
       for (size_t k = 0; k < p->ns; k++)
         if (p->s[k]->kind == order[o]) {
           draw_series(out, p, k, L);
-          plot_buf_puts(out, "\n");
+          ds_buf_puts(out, "\n");
         }
     draw_frame(out, p, L);
-    plot_buf_puts(out, "\n");
+    ds_buf_puts(out, "\n");
     draw_axis_labels(out, p, L, ylabel_x, y2label_x);
     draw_legend(out, p, L);
     if (L->heat) draw_colorbar(out, L);
-    plot_buf_puts(out, "</g>\n");
+    ds_buf_puts(out, "</g>\n");
   }
-  plot_buf_puts(out, "</svg>\n");
+  ds_buf_puts(out, "</svg>\n");
   if (out->oom) return ds_fail(err, DS_ENOMEM, "out of memory rendering the figure");
   return DS_OK;
 }
 
 ds_status plot_save(const plot_figure *f, const char *path, ds_error *err) {
-  plot_buf b;
-  plot_buf_init(&b);
+  ds_buf b;
+  ds_buf_init(&b);
   ds_status st = plot_svg(f, 1, &b, err);
   if (st == DS_OK) st = plot_write_file(path, b.data, b.len, err);
-  plot_buf_free(&b);
+  ds_buf_free(&b);
   return st;
 }
 

@@ -28,32 +28,18 @@
 #include <stddef.h>
 
 #include "ds_status.h"
+#include "text_buf.h"
 
 /* ------------------------------------------------------------ text buffer */
 
-/* A growable string. After an allocation failure `oom` is set and further
-** appends are ignored, so writers check once at the end. */
-typedef struct plot_buf {
-  char *data;
-  size_t len, cap;
-  int oom;
-} plot_buf;
-
-void plot_buf_init(plot_buf *b);
-void plot_buf_free(plot_buf *b);
-void plot_buf_add(plot_buf *b, const char *s, size_t n);
-void plot_buf_puts(plot_buf *b, const char *s);
-void plot_buf_printf(plot_buf *b, const char *fmt, ...)
-#if defined(__GNUC__)
-  __attribute__((format(printf, 2, 3)))
-#endif
-  ;
+/* Figures and reports are built in a ds_buf (text_buf.h); these two add
+** what SVG and HTML need. */
 /* Appends s with & < > " ' escaped, and control characters other than tab
 ** and newline dropped (XML 1.0 forbids them), so any user text is safe in an
 ** SVG or HTML element or attribute. */
-void plot_buf_xml(plot_buf *b, const char *s);
+void plot_buf_xml(ds_buf *b, const char *s);
 /* Appends a coordinate with one decimal (locale independent, never "nan"). */
-void plot_buf_coord(plot_buf *b, double v);
+void plot_buf_coord(ds_buf *b, double v);
 
 /* Writes data[0..n) to path through a temporary file and a rename. */
 ds_status plot_write_file(const char *path, const char *data, size_t n, ds_error *err);
@@ -170,7 +156,7 @@ plot_series *plot_heatmap(plot_figure *f, int panel, const double *x, size_t nx,
 ** heatmap", "contour", "colorbar". `xml_decl` adds the <?xml?> line a
 ** stand-alone .svg file wants. Fails on empty or non-finite ranges (e.g. a
 ** log axis with no positive value) and after an allocation failure. */
-ds_status plot_svg(const plot_figure *f, int xml_decl, plot_buf *out, ds_error *err);
+ds_status plot_svg(const plot_figure *f, int xml_decl, ds_buf *out, ds_error *err);
 /* Renders and writes an .svg file (temporary file + rename). */
 ds_status plot_save(const plot_figure *f, const char *path, ds_error *err);
 

@@ -635,7 +635,7 @@ static int is_lua_keyword(const char *s, size_t n) {
   return 0;
 }
 
-static void add_escaped_n(plot_buf *b, const char *s, size_t n) {
+static void add_escaped_n(ds_buf *b, const char *s, size_t n) {
   char *tmp = malloc(n + 1);
   if (!tmp) {
     b->oom = 1;
@@ -647,10 +647,10 @@ static void add_escaped_n(plot_buf *b, const char *s, size_t n) {
   free(tmp);
 }
 
-static void span(plot_buf *b, const char *cls, const char *s, size_t n) {
-  plot_buf_printf(b, "<span class=\"%s\">", cls);
+static void span(ds_buf *b, const char *cls, const char *s, size_t n) {
+  ds_buf_printf(b, "<span class=\"%s\">", cls);
   add_escaped_n(b, s, n);
-  plot_buf_puts(b, "</span>");
+  ds_buf_puts(b, "</span>");
 }
 
 /* Length of a Lua long bracket opening "[==[" at s, or 0; level in *lvl. */
@@ -674,7 +674,7 @@ static const char *long_close(const char *s, int lvl) {
 
 /* A Lua highlighter: comments, strings, numbers and keywords; everything
 ** else escaped as is. Good enough for reading, never wrong about text. */
-static void highlight_lua(plot_buf *b, const char *s) {
+static void highlight_lua(ds_buf *b, const char *s) {
   const char *p = s;
   while (*p) {
     int lvl;
@@ -722,12 +722,12 @@ static void highlight_lua(plot_buf *b, const char *s) {
   }
 }
 
-static ds_status markdown_html(plot_buf *b, const char *md, ds_error *err) {
+static ds_status markdown_html(ds_buf *b, const char *md, ds_error *err) {
   /* Safe mode (cmark's default since 0.29): raw HTML and javascript: links
   ** are dropped, so prose cannot smuggle a script into a report. */
   char *html = cmark_markdown_to_html(md, strlen(md), CMARK_OPT_DEFAULT | CMARK_OPT_SMART | CMARK_OPT_VALIDATE_UTF8);
   if (!html) return ds_fail(err, DS_ENOMEM, "out of memory rendering Markdown");
-  plot_buf_puts(b, html);
+  ds_buf_puts(b, html);
   free(html);
   return DS_OK;
 }
@@ -736,7 +736,7 @@ static ds_status markdown_html(plot_buf *b, const char *md, ds_error *err) {
 ** safe mode like the prose, its paragraph wrapper dropped. Block syntax
 ** (a leading "# ", a list) is not meant in a caption: only the inline
 ** content of the first paragraph is kept, so a caption is one line. */
-static void caption_html(plot_buf *b, const char *caption) {
+static void caption_html(ds_buf *b, const char *caption) {
   char *html = cmark_markdown_to_html(caption, strlen(caption), CMARK_OPT_DEFAULT | CMARK_OPT_SMART | CMARK_OPT_VALIDATE_UTF8);
   if (!html) {
     b->oom = 1;
@@ -744,7 +744,7 @@ static void caption_html(plot_buf *b, const char *caption) {
   }
   const char *p = strstr(html, "<p>"), *q = p ? strstr(p, "</p>") : NULL;
   if (p && q)
-    plot_buf_add(b, p + 3, (size_t)(q - p - 3));
+    ds_buf_add(b, p + 3, (size_t)(q - p - 3));
   else
     plot_buf_xml(b, caption);   /* block syntax only (a heading, a rule): shown as typed */
   free(html);
@@ -792,16 +792,16 @@ static double column_px(const block *t, size_t c) {
 ** (800 less main's 2 × 32 px padding, less a margin for the estimate). */
 #define TABLE_BUDGET_PX 700.0
 
-static void html_table_part(plot_buf *b, const block *t, size_t number, const size_t *cols, size_t ncols,
+static void html_table_part(ds_buf *b, const block *t, size_t number, const size_t *cols, size_t ncols,
                             size_t part, size_t nparts) {
-  plot_buf_puts(b, "<table class=\"data\">");
-  plot_buf_printf(b, "<caption><b>Table %zu%s.</b>", number, part > 1 ? " (continued)" : "");
+  ds_buf_puts(b, "<table class=\"data\">");
+  ds_buf_printf(b, "<caption><b>Table %zu%s.</b>", number, part > 1 ? " (continued)" : "");
   if (t->caption && part == 1) {
-    plot_buf_puts(b, " ");
+    ds_buf_puts(b, " ");
     caption_html(b, t->caption);
   }
-  if (nparts > 1) plot_buf_printf(b, " <span class=\"part\">(part %zu of %zu: the table is wider than the page)</span>", part, nparts);
-  plot_buf_puts(b, "</caption>\n<thead><tr>");
+  if (nparts > 1) ds_buf_printf(b, " <span class=\"part\">(part %zu of %zu: the table is wider than the page)</span>", part, nparts);
+  ds_buf_puts(b, "</caption>\n<thead><tr>");
   for (size_t k = 0; k < ncols; k++) {
     size_t c = cols[k];
     /* a column of numbers is right-aligned, its header too */
@@ -810,35 +810,35 @@ static void html_table_part(plot_buf *b, const block *t, size_t number, const si
       rpt_cell_kind kind = t->cells[r * t->ncol + c].kind;
       numeric = kind == RPT_CELL_NUMBER || kind == RPT_CELL_UNCERTAIN || kind == RPT_CELL_EMPTY;
     }
-    plot_buf_puts(b, numeric ? "<th style=\"text-align:right\">" : "<th>");
+    ds_buf_puts(b, numeric ? "<th style=\"text-align:right\">" : "<th>");
     plot_buf_xml(b, t->header[c]);
-    plot_buf_puts(b, "</th>");
+    ds_buf_puts(b, "</th>");
   }
-  plot_buf_puts(b, "</tr></thead>\n<tbody>\n");
+  ds_buf_puts(b, "</tr></thead>\n<tbody>\n");
   for (size_t r = 0; r < t->nrow; r++) {
-    plot_buf_puts(b, "<tr>");
+    ds_buf_puts(b, "<tr>");
     for (size_t k = 0; k < ncols; k++) {
       const rpt_cell *cell = &t->cells[r * t->ncol + cols[k]];
       if (cell->kind == RPT_CELL_TEXT) {
-        plot_buf_puts(b, "<td>");
+        ds_buf_puts(b, "<td>");
         plot_buf_xml(b, cell->text);
       } else {
         char buf[128];
         format_cell(cell, buf, sizeof buf);
-        plot_buf_puts(b, "<td class=\"n\">");
+        ds_buf_puts(b, "<td class=\"n\">");
         plot_buf_xml(b, buf);
       }
-      plot_buf_puts(b, "</td>");
+      ds_buf_puts(b, "</td>");
     }
-    plot_buf_puts(b, "</tr>\n");
+    ds_buf_puts(b, "</tr>\n");
   }
-  plot_buf_puts(b, "</tbody></table>\n");
+  ds_buf_puts(b, "</tbody></table>\n");
 }
 
 /* A table wider than the page is cut into parts stacked one under the
 ** other, each repeating the first column (the row's name), so every value
 ** is on the page without a horizontal scroll bar. */
-static void html_table(plot_buf *b, const block *t, size_t number) {
+static void html_table(ds_buf *b, const block *t, size_t number) {
   double *px = malloc((t->ncol ? t->ncol : 1) * sizeof *px);
   size_t *cols = malloc((t->ncol ? t->ncol : 1) * sizeof *cols);
   if (!px || !cols) {
@@ -874,8 +874,8 @@ static void html_table(plot_buf *b, const block *t, size_t number) {
   free(cols);
 }
 
-ds_status rpt_render_html(const rpt_report *r, plot_buf *b, ds_error *err) {
-  plot_buf_puts(b, "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
+ds_status rpt_render_html(const rpt_report *r, ds_buf *b, ds_error *err) {
+  ds_buf_puts(b, "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
                    "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"/>\n"
                    /* nothing in a report may be fetched: the policy makes the
                    ** browser refuse any attempt, so "self-contained" is enforced */
@@ -883,65 +883,65 @@ ds_status rpt_render_html(const rpt_report *r, plot_buf *b, ds_error *err) {
                    "style-src 'unsafe-inline'; img-src data:\"/>\n"
                    "<meta name=\"generator\" content=\"dynstab\"/>\n<title>");
   plot_buf_xml(b, r->title);
-  plot_buf_puts(b, "</title>\n<style>");
-  plot_buf_puts(b, CSS);
-  plot_buf_puts(b, "</style>\n</head>\n<body>\n<main>\n<h1>");
+  ds_buf_puts(b, "</title>\n<style>");
+  ds_buf_puts(b, CSS);
+  ds_buf_puts(b, "</style>\n</head>\n<body>\n<main>\n<h1>");
   plot_buf_xml(b, r->title);
-  plot_buf_puts(b, "</h1>\n");
+  ds_buf_puts(b, "</h1>\n");
   size_t nfig = 0, ntab = 0;
   for (size_t i = 0; i < r->n; i++) {
     const block *k = &r->b[i];
     ds_status st;
     switch (k->kind) {
     case B_TEXT:
-      plot_buf_puts(b, "<div class=\"prose\">\n");
+      ds_buf_puts(b, "<div class=\"prose\">\n");
       st = markdown_html(b, k->text, err);
       if (st != DS_OK) return st;
-      plot_buf_puts(b, "</div>\n");
+      ds_buf_puts(b, "</div>\n");
       break;
     case B_CODE:
-      plot_buf_printf(b, "<pre class=\"code%s\"><code class=\"language-", k->flags & RPT_CODE_NOT_RUN ? " not-run" : "");
+      ds_buf_printf(b, "<pre class=\"code%s\"><code class=\"language-", k->flags & RPT_CODE_NOT_RUN ? " not-run" : "");
       plot_buf_xml(b, k->lang);
-      plot_buf_puts(b, "\">");
+      ds_buf_puts(b, "\">");
       if (strcmp(k->lang, "lua") == 0) highlight_lua(b, k->text);
       else plot_buf_xml(b, k->text);
-      plot_buf_puts(b, "</code></pre>\n");
+      ds_buf_puts(b, "</code></pre>\n");
       break;
     case B_OUTPUT:
-      plot_buf_puts(b, "<pre class=\"output\">");
+      ds_buf_puts(b, "<pre class=\"output\">");
       plot_buf_xml(b, k->text);
-      plot_buf_puts(b, "</pre>\n");
+      ds_buf_puts(b, "</pre>\n");
       break;
     case B_ERROR:
-      plot_buf_puts(b, "<pre class=\"error\">");
+      ds_buf_puts(b, "<pre class=\"error\">");
       plot_buf_xml(b, k->text);
-      plot_buf_puts(b, "</pre>\n");
+      ds_buf_puts(b, "</pre>\n");
       break;
     case B_FIGURE:
       nfig++;
-      plot_buf_printf(b, "<figure class=\"figure\" id=\"figure-%zu\">\n<div class=\"svg\">", nfig);
-      plot_buf_puts(b, k->text);
-      plot_buf_printf(b, "</div>\n<figcaption><b>Figure %zu.</b>", nfig);
+      ds_buf_printf(b, "<figure class=\"figure\" id=\"figure-%zu\">\n<div class=\"svg\">", nfig);
+      ds_buf_puts(b, k->text);
+      ds_buf_printf(b, "</div>\n<figcaption><b>Figure %zu.</b>", nfig);
       if (k->caption) {
-        plot_buf_puts(b, " ");
+        ds_buf_puts(b, " ");
         caption_html(b, k->caption);
       }
-      plot_buf_puts(b, "</figcaption>\n</figure>\n");
+      ds_buf_puts(b, "</figcaption>\n</figure>\n");
       break;
     case B_TABLE: html_table(b, k, ++ntab); break;
     }
   }
   stamp_row rows[32];
   size_t nr = stamp_rows(r, rows, 32);
-  plot_buf_puts(b, "<footer class=\"stamp\">\n<h2>Reproducibility</h2>\n<table>\n");
+  ds_buf_puts(b, "<footer class=\"stamp\">\n<h2>Reproducibility</h2>\n<table>\n");
   for (size_t i = 0; i < nr; i++) {
-    plot_buf_printf(b, "<tr class=\"stamp-%s\"><td>", strcmp(rows[i].key, "script SHA-256") == 0 ? "sha256" : "row");
+    ds_buf_printf(b, "<tr class=\"stamp-%s\"><td>", strcmp(rows[i].key, "script SHA-256") == 0 ? "sha256" : "row");
     plot_buf_xml(b, rows[i].key);
-    plot_buf_puts(b, "</td><td>");
+    ds_buf_puts(b, "</td><td>");
     plot_buf_xml(b, rows[i].value);
-    plot_buf_puts(b, "</td></tr>\n");
+    ds_buf_puts(b, "</td></tr>\n");
   }
-  plot_buf_puts(b, "</table>\n</footer>\n</main>\n</body>\n</html>\n");
+  ds_buf_puts(b, "</table>\n</footer>\n</main>\n</body>\n</html>\n");
   if (b->oom) return ds_fail(err, DS_ENOMEM, "out of memory rendering the report");
   return DS_OK;
 }
@@ -958,16 +958,16 @@ static int fence_length(const char *s) {
   return best >= 3 ? best + 1 : 3;
 }
 
-static void md_fenced(plot_buf *b, const char *text, const char *info) {
+static void md_fenced(ds_buf *b, const char *text, const char *info) {
   int n = fence_length(text);
-  for (int i = 0; i < n; i++) plot_buf_puts(b, "`");
-  plot_buf_puts(b, info);
-  plot_buf_puts(b, "\n");
-  plot_buf_puts(b, text);
+  for (int i = 0; i < n; i++) ds_buf_puts(b, "`");
+  ds_buf_puts(b, info);
+  ds_buf_puts(b, "\n");
+  ds_buf_puts(b, text);
   size_t l = strlen(text);
-  if (l == 0 || text[l - 1] != '\n') plot_buf_puts(b, "\n");
-  for (int i = 0; i < n; i++) plot_buf_puts(b, "`");
-  plot_buf_puts(b, "\n\n");
+  if (l == 0 || text[l - 1] != '\n') ds_buf_puts(b, "\n");
+  for (int i = 0; i < n; i++) ds_buf_puts(b, "`");
+  ds_buf_puts(b, "\n\n");
 }
 
 /* Plain text into Markdown (a title, a table cell, a stamp entry): shown
@@ -975,36 +975,36 @@ static void md_fenced(plot_buf *b, const char *text, const char *info) {
 ** (so no tag reaches a renderer that passes raw HTML), Markdown's
 ** punctuation backslash-escaped, line breaks as spaces, a pipe escaped for
 ** tables. */
-static void md_text(plot_buf *b, const char *s) {
+static void md_text(ds_buf *b, const char *s) {
   for (; *s; s++) {
     switch (*s) {
-    case '<': plot_buf_puts(b, "&lt;"); break;
-    case '>': plot_buf_puts(b, "&gt;"); break;
-    case '&': plot_buf_puts(b, "&amp;"); break;
+    case '<': ds_buf_puts(b, "&lt;"); break;
+    case '>': ds_buf_puts(b, "&gt;"); break;
+    case '&': ds_buf_puts(b, "&amp;"); break;
     case '\n':
-    case '\r': plot_buf_puts(b, " "); break;
+    case '\r': ds_buf_puts(b, " "); break;
     case '\\': case '`': case '*': case '_': case '[': case ']': case '(': case ')': case '#': case '|':
     case '!': case '~': case '{': case '}':
-      plot_buf_add(b, "\\", 1);
-      plot_buf_add(b, s, 1);
+      ds_buf_add(b, "\\", 1);
+      ds_buf_add(b, s, 1);
       break;
-    default: plot_buf_add(b, s, 1);
+    default: ds_buf_add(b, s, 1);
     }
   }
 }
 
-static void md_cell(plot_buf *b, const char *s) { md_text(b, s); }
+static void md_cell(ds_buf *b, const char *s) { md_text(b, s); }
 
 /* A caption into Markdown: inline Markdown kept (emphasis, code), raw HTML
 ** neutralised (< and & as entities outside code spans), one line. */
-static void md_caption(plot_buf *b, const char *s) {
+static void md_caption(ds_buf *b, const char *s) {
   int in_code = 0;
   for (; *s; s++) {
     if (*s == '`') in_code = !in_code;
-    if (*s == '\n' || *s == '\r') plot_buf_puts(b, " ");
-    else if (!in_code && *s == '<') plot_buf_puts(b, "&lt;");
-    else if (!in_code && *s == '&') plot_buf_puts(b, "&amp;");
-    else plot_buf_add(b, s, 1);
+    if (*s == '\n' || *s == '\r') ds_buf_puts(b, " ");
+    else if (!in_code && *s == '<') ds_buf_puts(b, "&lt;");
+    else if (!in_code && *s == '&') ds_buf_puts(b, "&amp;");
+    else ds_buf_add(b, s, 1);
   }
 }
 
@@ -1023,7 +1023,7 @@ static int url_is_safe(const char *url) {
 /* cmark writes a literal < in text as \<, which CommonMark reads as text
 ** but older Markdown renderers pass on as the start of a tag: outside code
 ** (fenced blocks, backtick spans) \< and \> become &lt; and &gt;. */
-static void md_entities(plot_buf *b, const char *s) {
+static void md_entities(ds_buf *b, const char *s) {
   int fenced = 0, at_line_start = 1;
   size_t ticks = 0;   /* length of the open code span's backtick run, 0 outside */
   while (*s) {
@@ -1031,7 +1031,7 @@ static void md_entities(plot_buf *b, const char *s) {
     at_line_start = 0;
     if (*s == '\n') {
       at_line_start = 1;
-      plot_buf_add(b, s++, 1);
+      ds_buf_add(b, s++, 1);
       continue;
     }
     if (!fenced && *s == '`') {
@@ -1039,23 +1039,23 @@ static void md_entities(plot_buf *b, const char *s) {
       while (s[run] == '`') run++;
       if (ticks == 0) ticks = run;
       else if (run == ticks) ticks = 0;
-      plot_buf_add(b, s, run);
+      ds_buf_add(b, s, run);
       s += run;
       continue;
     }
     if (!fenced && !ticks && s[0] == '\\' && (s[1] == '<' || s[1] == '>')) {
-      plot_buf_puts(b, s[1] == '<' ? "&lt;" : "&gt;");
+      ds_buf_puts(b, s[1] == '<' ? "&lt;" : "&gt;");
       s += 2;
       continue;
     }
-    plot_buf_add(b, s++, 1);
+    ds_buf_add(b, s++, 1);
   }
 }
 
 /* Prose into the Markdown export as the HTML shows it: parsed by cmark, raw
 ** HTML turned into literal text and unsafe link destinations emptied (what
 ** safe mode does for HTML), rendered back to CommonMark. */
-static ds_status md_prose(plot_buf *b, const char *md, ds_error *err) {
+static ds_status md_prose(ds_buf *b, const char *md, ds_error *err) {
   cmark_node *doc = cmark_parse_document(md, strlen(md), CMARK_OPT_DEFAULT | CMARK_OPT_VALIDATE_UTF8);
   if (!doc) return ds_fail(err, DS_ENOMEM, "out of memory rendering Markdown");
   cmark_iter *it = cmark_iter_new(doc);
@@ -1111,10 +1111,10 @@ static ds_status md_prose(plot_buf *b, const char *md, ds_error *err) {
   return st;
 }
 
-ds_status rpt_render_markdown(const rpt_report *r, const char *stem, plot_buf *b, ds_error *err) {
-  plot_buf_puts(b, "# ");
+ds_status rpt_render_markdown(const rpt_report *r, const char *stem, ds_buf *b, ds_error *err) {
+  ds_buf_puts(b, "# ");
   md_text(b, r->title);
-  plot_buf_puts(b, "\n\n");
+  ds_buf_puts(b, "\n\n");
   size_t nfig = 0, ntab = 0;
   for (size_t i = 0; i < r->n; i++) {
     const block *k = &r->b[i];
@@ -1122,11 +1122,11 @@ ds_status rpt_render_markdown(const rpt_report *r, const char *stem, plot_buf *b
     case B_TEXT: {
       ds_status st = md_prose(b, k->text, err);
       if (st != DS_OK) return st;
-      plot_buf_puts(b, "\n");
+      ds_buf_puts(b, "\n");
       break;
     }
     case B_CODE:
-      if (k->flags & RPT_CODE_NOT_RUN) plot_buf_puts(b, "*(not run)*\n\n");
+      if (k->flags & RPT_CODE_NOT_RUN) ds_buf_puts(b, "*(not run)*\n\n");
       md_fenced(b, k->text, k->lang);
       break;
     case B_OUTPUT: md_fenced(b, k->text, "text"); break;
@@ -1135,60 +1135,60 @@ ds_status rpt_render_markdown(const rpt_report *r, const char *stem, plot_buf *b
       nfig++;
       /* the alt text is plain; the caption inline Markdown after a bold label
       ** (not inside emphasis, which the caption's own markup would break) */
-      plot_buf_printf(b, "![Figure %zu](", nfig);
+      ds_buf_printf(b, "![Figure %zu](", nfig);
       md_text(b, stem);
-      plot_buf_printf(b, "-fig%zu.svg)\n\n**Figure %zu.**", nfig, nfig);
+      ds_buf_printf(b, "-fig%zu.svg)\n\n**Figure %zu.**", nfig, nfig);
       if (k->caption) {
-        plot_buf_puts(b, " ");
+        ds_buf_puts(b, " ");
         md_caption(b, k->caption);
       }
-      plot_buf_puts(b, "\n\n");
+      ds_buf_puts(b, "\n\n");
       break;
     case B_TABLE: {
       ntab++;
-      plot_buf_printf(b, "**Table %zu.**", ntab);
+      ds_buf_printf(b, "**Table %zu.**", ntab);
       if (k->caption) {
-        plot_buf_puts(b, " ");
+        ds_buf_puts(b, " ");
         md_caption(b, k->caption);
       }
-      plot_buf_puts(b, "\n\n|");
+      ds_buf_puts(b, "\n\n|");
       for (size_t c = 0; c < k->ncol; c++) {
-        plot_buf_puts(b, " ");
+        ds_buf_puts(b, " ");
         md_cell(b, k->header[c]);
-        plot_buf_puts(b, " |");
+        ds_buf_puts(b, " |");
       }
-      plot_buf_puts(b, "\n|");
-      for (size_t c = 0; c < k->ncol; c++) plot_buf_puts(b, " --- |");
-      plot_buf_puts(b, "\n");
+      ds_buf_puts(b, "\n|");
+      for (size_t c = 0; c < k->ncol; c++) ds_buf_puts(b, " --- |");
+      ds_buf_puts(b, "\n");
       for (size_t rr = 0; rr < k->nrow; rr++) {
-        plot_buf_puts(b, "|");
+        ds_buf_puts(b, "|");
         for (size_t c = 0; c < k->ncol; c++) {
           const rpt_cell *cell = &k->cells[rr * k->ncol + c];
           char buf[128];
-          plot_buf_puts(b, " ");
+          ds_buf_puts(b, " ");
           if (cell->kind == RPT_CELL_TEXT) md_cell(b, cell->text);
           else {
             format_cell(cell, buf, sizeof buf);
             md_cell(b, buf);
           }
-          plot_buf_puts(b, " |");
+          ds_buf_puts(b, " |");
         }
-        plot_buf_puts(b, "\n");
+        ds_buf_puts(b, "\n");
       }
-      plot_buf_puts(b, "\n");
+      ds_buf_puts(b, "\n");
       break;
     }
     }
   }
   stamp_row rows[32];
   size_t nr = stamp_rows(r, rows, 32);
-  plot_buf_puts(b, "---\n\n## Reproducibility\n\n");
+  ds_buf_puts(b, "---\n\n## Reproducibility\n\n");
   for (size_t i = 0; i < nr; i++) {
-    plot_buf_puts(b, "- **");
+    ds_buf_puts(b, "- **");
     md_text(b, rows[i].key);
-    plot_buf_puts(b, "**: ");
+    ds_buf_puts(b, "**: ");
     md_text(b, rows[i].value);
-    plot_buf_puts(b, "\n");
+    ds_buf_puts(b, "\n");
   }
   if (b->oom) return ds_fail(err, DS_ENOMEM, "out of memory rendering the report");
   return DS_OK;
@@ -1206,13 +1206,13 @@ static int ends_with(const char *s, const char *suffix) {
 }
 
 ds_status rpt_save(const rpt_report *r, const char *path, ds_error *err) {
-  plot_buf b;
-  plot_buf_init(&b);
+  ds_buf b;
+  ds_buf_init(&b);
   ds_status st;
   if (ends_with(path, ".html") || ends_with(path, ".htm")) {
     st = rpt_render_html(r, &b, err);
     if (st == DS_OK) st = plot_write_file(path, b.data, b.len, err);
-    plot_buf_free(&b);
+    ds_buf_free(&b);
     return st;
   }
   if (!ends_with(path, ".md")) {
@@ -1238,17 +1238,17 @@ ds_status rpt_save(const rpt_report *r, const char *path, ds_error *err) {
       break;
     }
     snprintf(fp, len + 40, "%s-fig%zu.svg", full, nfig);
-    plot_buf svg;
-    plot_buf_init(&svg);
-    plot_buf_puts(&svg, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    plot_buf_puts(&svg, r->b[i].text);
-    plot_buf_puts(&svg, "\n");
+    ds_buf svg;
+    ds_buf_init(&svg);
+    ds_buf_puts(&svg, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    ds_buf_puts(&svg, r->b[i].text);
+    ds_buf_puts(&svg, "\n");
     st = svg.oom ? ds_fail(err, DS_ENOMEM, "out of memory") : plot_write_file(fp, svg.data, svg.len, err);
-    plot_buf_free(&svg);
+    ds_buf_free(&svg);
     free(fp);
   }
   if (st == DS_OK) st = plot_write_file(path, b.data, b.len, err);
   free(full);
-  plot_buf_free(&b);
+  ds_buf_free(&b);
   return st;
 }

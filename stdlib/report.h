@@ -79,9 +79,9 @@ void rpt_format_uncertain(double value, double unc, char *buf, size_t size);
 ** notation between 1e-3 and 1e6). */
 void rpt_format_number(double value, char *buf, size_t size);
 
-ds_status rpt_render_html(const rpt_report *r, plot_buf *out, ds_error *err);
+ds_status rpt_render_html(const rpt_report *r, ds_buf *out, ds_error *err);
 /* Markdown; figures are referenced as <figure_stem>-fig<N>.svg. */
-ds_status rpt_render_markdown(const rpt_report *r, const char *figure_stem, plot_buf *out, ds_error *err);
+ds_status rpt_render_markdown(const rpt_report *r, const char *figure_stem, ds_buf *out, ds_error *err);
 /* Writes path by its extension: .html/.htm, or .md plus <stem>-fig<N>.svg
 ** beside it. Every file goes through a temporary name and a rename. */
 ds_status rpt_save(const rpt_report *r, const char *path, ds_error *err);

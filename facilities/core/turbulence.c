@@ -47,10 +47,37 @@ void ds_turbulence_free(ds_turbulence *tb) {
   tb->n = 0;
 }
 
+/* The exact one-step coefficients of the first-order process: decay a and
+** innovation b (expm1: accurate when h << τ). */
+static void first_order_coefficients(double sigma, double tau, double h, double *a, double *b) {
+  *a = exp(-h / tau);
+  *b = sigma * sqrt(-expm1(-2 * h / tau));
+}
+
 static void first_order(double *g, size_t n, double sigma, double tau, double h, ds_rng *rng) {
-  double a = exp(-h / tau), b = sigma * sqrt(-expm1(-2 * h / tau));
+  double a, b;
+  first_order_coefficients(sigma, tau, h, &a, &b);
   g[0] = sigma * ds_rng_normal(rng);
   for (size_t k = 1; k < n; k++) g[k] = a * g[k - 1] + b * ds_rng_normal(rng);
+}
+
+void ds_gust_generate(ds_rng *r, double intensity, double velocity, double length_scale_m,
+                      double dt, size_t n, double *u, double *w) {
+  double sigma = intensity * velocity;
+  if (!(sigma > 0) || !(length_scale_m > 0) || n == 0) {
+    for (size_t i = 0; i < n; i++) u[i] = w[i] = 0;
+    return;
+  }
+  double a, b;
+  first_order_coefficients(sigma, length_scale_m / velocity, dt, &a, &b);
+  /* started from the stationary distribution; u and w draw alternately, so
+  ** a record's gusts do not depend on its length */
+  u[0] = sigma * ds_rng_normal(r);
+  w[0] = sigma * ds_rng_normal(r);
+  for (size_t i = 1; i < n; i++) {
+    u[i] = a * u[i - 1] + b * ds_rng_normal(r);
+    w[i] = a * w[i - 1] + b * ds_rng_normal(r);
+  }
 }
 
 static void second_order(double *g, size_t n, double sigma, double tau, double h, ds_rng *rng) {

@@ -54,6 +54,14 @@ void ds_turbulence_free(ds_turbulence *tb);
 ** t; outside the grid the end values hold. */
 void ds_turbulence_sample(const ds_turbulence *tb, double t, double gust_earth[3], double rate_earth[3]);
 /* The same with the signature of ds_rb_wind_fn (ctx = const ds_turbulence *). */
+/* The TDT's gusts: two independent first-order (Dryden longitudinal)
+** Gauss–Markov series u′, w′ (m/s) of standard deviation intensity ×
+** velocity and time constant L/V, sampled at dt, drawn from r alternately;
+** zeros when intensity, velocity or L is not positive. The same process as
+** the u component of ds_turbulence_generate. */
+void ds_gust_generate(ds_rng *r, double intensity, double velocity, double length_scale_m,
+                      double dt, size_t n, double *u, double *w);
+
 void ds_turbulence_wind(void *ctx, double t, const double pos_m[3], double wind[3], double wind_rate[3]);
 
 #endif

@@ -1,5 +1,5 @@
 /*
-** sensors.c — anti-alias filter, turbulence gusts and noise magnitudes
+** sensors.c — anti-alias filter and noise magnitudes
 ** (sensors.h).
 */
 #include "sensors.h"
@@ -100,25 +100,6 @@ void ds_aa_filter_decimate(const ds_aa_filter *f, const double *x, size_t n, siz
   case 2: cascade(f, x, n, offset, step, nout, y, 2); break;
   case 3: cascade(f, x, n, offset, step, nout, y, 3); break;
   default: cascade(f, x, n, offset, step, nout, y, 4); break;
-  }
-}
-
-void ds_gust_generate(ds_rng *r, double intensity, double velocity, double length_scale_m,
-                      double dt, size_t n, double *u, double *w) {
-  double sigma = intensity * velocity;
-  if (!(sigma > 0) || !(length_scale_m > 0) || n == 0) {
-    for (size_t i = 0; i < n; i++) u[i] = w[i] = 0;
-    return;
-  }
-  /* Exact discretisation of the first-order process: φ = e^(−V dt / L),
-  ** innovation σ √(1 − φ²); started from the stationary distribution. */
-  double phi = exp(-velocity * dt / length_scale_m);
-  double innov = sigma * sqrt(1 - phi * phi);
-  u[0] = sigma * ds_rng_normal(r);
-  w[0] = sigma * ds_rng_normal(r);
-  for (size_t i = 1; i < n; i++) {
-    u[i] = phi * u[i - 1] + innov * ds_rng_normal(r);
-    w[i] = phi * w[i - 1] + innov * ds_rng_normal(r);
   }
 }
 

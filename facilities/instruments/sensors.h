@@ -49,10 +49,6 @@ void ds_aa_filter_decimate(const ds_aa_filter *f, const double *x, size_t n, siz
 ** pole); 0 when the filter is off. */
 double ds_aa_filter_preroll(const ds_aa_filter *f);
 
-/* Gauss–Markov gusts u′, w′ (m/s) at interval dt for mean speed V. */
-void ds_gust_generate(ds_rng *r, double intensity, double velocity, double length_scale_m,
-                      double dt, size_t n, double *u, double *w);
-
 /* 1σ magnitude of a source in the measured quantity's units: scale ×
 ** (fraction_of_full_scale × full_scale when a fraction is given, else sigma).
 ** 0 when the source is absent. */

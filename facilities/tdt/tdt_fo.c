@@ -18,6 +18,7 @@
 #include "rng.h"
 #include "sensors.h"
 #include "tdt_fields.h"
+#include "turbulence.h"
 #include "tdt_reduce.h"
 
 const char *const ds_tdt_fo_noise_sources[] = {

@@ -16,6 +16,7 @@
 #include "rng.h"
 #include "sensors.h"
 #include "tdt_fields.h"
+#include "turbulence.h"
 
 const char *const ds_tdt_fto_noise_sources[] = { "encoder", "q", "turbulence", NULL };
 

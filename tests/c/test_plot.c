@@ -35,8 +35,8 @@ static void save_and_lint(const plot_figure *f, const char *name) {
 /* Renders f and checks what every figure must have. Returns the SVG
 ** (caller frees) for further checks. */
 static char *render(const plot_figure *f, const char *name) {
-  plot_buf b;
-  plot_buf_init(&b);
+  ds_buf b;
+  ds_buf_init(&b);
   ds_error err = { 0 };
   CHECK_OK(plot_svg(f, 0, &b, &err), err);
   if (!b.data) return NULL;
@@ -98,21 +98,21 @@ static void test_ticks(void) {
 }
 
 static void test_escaping(void) {
-  plot_buf b;
-  plot_buf_init(&b);
+  ds_buf b;
+  ds_buf_init(&b);
   plot_buf_xml(&b, "a<b & \"c\" 'd' >\x01");
   CHECK(strcmp(b.data, "a&lt;b &amp; &quot;c&quot; &#39;d&#39; &gt;") == 0);
-  plot_buf_free(&b);
-  plot_buf_init(&b);
+  ds_buf_free(&b);
+  ds_buf_init(&b);
   plot_buf_coord(&b, -0.04);
-  plot_buf_puts(&b, ",");
+  ds_buf_puts(&b, ",");
   plot_buf_coord(&b, 12.25);
-  plot_buf_puts(&b, ",");
+  ds_buf_puts(&b, ",");
   plot_buf_coord(&b, NAN);
-  plot_buf_puts(&b, ",");
+  ds_buf_puts(&b, ",");
   plot_buf_coord(&b, -3.0);
   CHECK(strcmp(b.data, "0,12.3,0,-3") == 0 || strcmp(b.data, "0,12.2,0,-3") == 0);
-  plot_buf_free(&b);
+  ds_buf_free(&b);
 
   plot_figure *f = plot_new("Cm & <Cmq> \"test\"", 0, 0);
   double x[3] = { 0, 1, 2 }, y[3] = { 1, NAN, 3 };
@@ -359,12 +359,12 @@ static void test_generic(void) {
   double neg[2] = { -1, -2 };
   plot_line(f, 0, x, neg, 2, NULL);
   plot_set_ylog(f, 0, 1);
-  plot_buf b;
-  plot_buf_init(&b);
+  ds_buf b;
+  ds_buf_init(&b);
   ds_error err = { 0 };
   CHECK(plot_svg(f, 0, &b, &err) == DS_EINVAL);
   CHECK(strstr(err.message, "log y axis needs a positive value") != NULL);
-  plot_buf_free(&b);
+  ds_buf_free(&b);
   plot_free(f);
 
   f = plot_new(NULL, 100, 60);
@@ -372,13 +372,13 @@ static void test_generic(void) {
   plot_add_panel(f, 1);
   CHECK(plot_add_panel(f, 1) == -1);
   plot_line(f, 0, x, y, 5, "a");
-  plot_buf_init(&b);
+  ds_buf_init(&b);
   CHECK(plot_svg(f, 0, &b, &err) == DS_EINVAL); /* too small */
-  plot_buf_free(&b);
+  ds_buf_free(&b);
   CHECK(plot_line(f, 7, x, y, 5, "bad panel") == NULL);
-  plot_buf_init(&b);
+  ds_buf_init(&b);
   CHECK(plot_svg(f, 0, &b, &err) == DS_ENOMEM);
-  plot_buf_free(&b);
+  ds_buf_free(&b);
   plot_free(f);
 
   /* an empty figure still renders its axes */

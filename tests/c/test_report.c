@@ -118,12 +118,12 @@ static void test_report(const char *dir) {
   plot_figure *f = plot_new("Fig & one", 0, 0);
   double x[3] = { 0, 1, 2 }, y[3] = { 1, 4, 9 };
   plot_line(f, 0, x, y, 3, "y");
-  plot_buf svg;
-  plot_buf_init(&svg);
+  ds_buf svg;
+  ds_buf_init(&svg);
   CHECK_OK(plot_svg(f, 1, &svg, &err), err);
   CHECK_OK(rpt_figure(r, svg.data, "A line & a caption", &err), err);
   CHECK_OK(rpt_figure(r, svg.data, NULL, &err), err);
-  plot_buf_free(&svg);
+  ds_buf_free(&svg);
   plot_free(f);
   const char *hdr[3] = { "parameter", "estimate", "n" };
   rpt_cell cells[6] = { { RPT_CELL_TEXT, "Cmq|x", 0, 0 }, { RPT_CELL_UNCERTAIN, NULL, -0.025034, 0.00041 },
@@ -146,8 +146,8 @@ static void test_report(const char *dir) {
   CHECK(rpt_stamp_script(r, "/nonexistent/study.lua", &err) == DS_EIO);
   CHECK(strstr(err.message, "/nonexistent/study.lua") != NULL);
 
-  plot_buf b;
-  plot_buf_init(&b);
+  ds_buf b;
+  ds_buf_init(&b);
   CHECK_OK(rpt_render_html(r, &b, &err), err);
   const char *h = b.data;
   char why[200] = "";
@@ -183,7 +183,7 @@ static void test_report(const char *dir) {
              *p4 = strstr(h, "<figure"), *p5 = strstr(h, "<table class=\"data\""), *p6 = strstr(h, "pre class=\"error\""),
              *p7 = strstr(h, "Reproducibility");
   CHECK(p1 && p2 && p3 && p4 && p5 && p6 && p7 && p1 < p2 && p2 < p3 && p3 < p4 && p4 < p5 && p5 < p6 && p6 < p7);
-  plot_buf_free(&b);
+  ds_buf_free(&b);
 
   char path[1200];
   snprintf(path, sizeof path, "%s/engine.html", dir);
@@ -217,10 +217,10 @@ static void test_report(const char *dir) {
   rpt_report *r2 = rpt_new(NULL);
   CHECK(strcmp(rpt_title(r2), "dynstab report") == 0);
   CHECK_OK(rpt_code(r2, "s = [[\n```\n]]", "lua", 0, &err), err);
-  plot_buf_init(&b);
+  ds_buf_init(&b);
   CHECK_OK(rpt_render_markdown(r2, "x", &b, &err), err);
   CHECK(strstr(b.data, "````lua\n") != NULL);
-  plot_buf_free(&b);
+  ds_buf_free(&b);
   rpt_free(r2);
   rpt_free(r);
 }

@@ -1,7 +1,8 @@
 /*
 ** test_turbulence.c — Dryden gust grids: variance, autocorrelation and
 ** spectrum against the continuous forms within their sampling error;
-** reproducibility from the Philox stream; the C¹ interpolation.
+** reproducibility from the Philox stream; the C¹ interpolation; the TDT's
+** u′/w′ gust pair (ds_gust_generate) against the same Dryden u spectrum.
 */
 #include <math.h>
 #include <stdio.h>
@@ -133,8 +134,50 @@ static void test_reproducible(void) {
   ds_turbulence_free(&c);
 }
 
+/* The TDT's pair: each series has the Dryden u variance and spectrum (the
+** same estimates and 5 σ bounds as above), and the two are uncorrelated
+** (sample correlation of independent AR(1) series with lag-1 coefficient a:
+** sd ≈ √((1 + a²)/((1 − a²) n))). */
+static void test_gust_pair(void) {
+  const double V = 20, intensity = 0.01, L = 1.0, h = 0.001, T = 2000;
+  ds_dryden_spec spec = { .airspeed_m_s = V, .intensity = intensity, .length_m = { L, 0, 0 } };
+  size_t n = (size_t)(T / h);
+  double *u = malloc(n * sizeof *u), *w = malloc(n * sizeof *w);
+  ds_rng rng;
+  ds_rng_init_named(&rng, 11, 0, "turbulence");
+  ds_gust_generate(&rng, intensity, V, L, h, n, u, w);
+  double sigma = intensity * V, tau = L / V, rel_sd = sqrt(2 * tau / T);
+  const double *g[2] = { u, w };
+  double cuw = 0, cuu = 0, cww = 0;
+  for (int c = 0; c < 2; c++) {
+    double var = 0;
+    for (size_t k = 0; k < n; k++) var += g[c][k] * g[c][k];
+    var /= (double)n;
+    printf("gust pair %c: variance %.6g (Dryden %.6g, sampling sd %.3g)\n", "uw"[c], var, sigma * sigma, rel_sd);
+    CHECK_NEAR(var, sigma * sigma, 5 * rel_sd, 0);
+    size_t m = 8192;
+    double sd = 1 / sqrt((double)(n / m) * 2.5);
+    const double ws[3] = { 3, 20, 100 };
+    for (int i = 0; i < 3; i++) {
+      double est = psd_estimate(g[c], n, h, m, ws[i]), want = ds_dryden_psd(&spec, 0, ws[i]);
+      printf("  PSD at %5.1f rad/s: %.5g (Dryden %.5g, ratio %.4f, sd %.3f)\n", ws[i], est, want, est / want, sd);
+      CHECK_NEAR(est, want, 5 * sd, 0);
+    }
+  }
+  for (size_t k = 0; k < n; k++) cuw += u[k] * w[k], cuu += u[k] * u[k], cww += w[k] * w[k];
+  double a = exp(-h / tau), rho_sd = sqrt((1 + a * a) / ((1 - a * a) * (double)n));
+  printf("gust pair: correlation u,w %.4g (sd %.3g)\n", cuw / sqrt(cuu * cww), rho_sd);
+  CHECK_NEAR(cuw / sqrt(cuu * cww), 0, 0, 5 * rho_sd);
+  /* no turbulence: zeros */
+  ds_gust_generate(&rng, 0, V, L, h, 10, u, w);
+  CHECK(u[9] == 0 && w[0] == 0);
+  free(u);
+  free(w);
+}
+
 int main(void) {
   test_statistics();
+  test_gust_pair();
   test_reproducible();
   return unit_done();
 }

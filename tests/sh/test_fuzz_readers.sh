@@ -37,6 +37,7 @@ sources=(
   "$src"/tests/fuzz/fuzz_readers.c
   "$src"/facilities/core/dataset_csv.c "$src"/facilities/core/dataset.c "$src"/facilities/core/ds_status.c
   "$src"/facilities/core/units_si.c "$src"/facilities/core/rng.c "$src"/facilities/core/atomic_file.c
+  "$src"/facilities/core/text_buf.c
   "$src"/stdlib/doe_file.c "$src"/sid/doe/doe_core.c "$src"/sid/doe/doe_factorial.c
 )
 echo "building the fuzzer with $cc"

@@ -27,7 +27,7 @@ cflags=(-g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefin
         "-I$DYNSTAB_BINARY_DIR/generated" $(pkg-config --cflags libcjson 2>/dev/null || echo -I/usr/include/cjson))
 # the reader and what it links to: the result type, statuses, limits, estimates, data sets
 for f in tests/fuzz/fuzz_store.c stdlib/store.c stdlib/campaign_result.c facilities/core/ds_status.c \
-         facilities/core/ds_limits.c sid/core/estimate.c facilities/core/dataset.c; do
+         facilities/core/ds_limits.c sid/core/estimate.c facilities/core/dataset.c facilities/core/text_buf.c; do
   clang "${cflags[@]}" -c "$src/$f" -o "$(basename "$f" .c).o"
 done
 clang -fsanitize=fuzzer,address,undefined ./*.o -lsqlite3 -lcjson -lm -o fuzz_store
