@@ -15,8 +15,16 @@ endif()
 option(DYNSTAB_WERROR   "Treat warnings as errors (on under CI)" OFF)
 option(DYNSTAB_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(DYNSTAB_MPI      "Distribute campaigns with MPI when found" ON)
+option(DYNSTAB_ASSERTS  "Keep assert() in optimised builds (the engines' invariants)" ON)
 if(DEFINED ENV{CI})
   set(DYNSTAB_WERROR ON)
+endif()
+# CMake's Release and RelWithDebInfo add -DNDEBUG, which would compile out
+# the invariants the tests are meant to exercise (docs/contributing.md).
+if(DYNSTAB_ASSERTS)
+  foreach(flags CMAKE_C_FLAGS_RELEASE CMAKE_C_FLAGS_RELWITHDEBINFO CMAKE_C_FLAGS_MINSIZEREL)
+    string(REGEX REPLACE "(^| )[-/]DNDEBUG( |$)" " " ${flags} "${${flags}}")
+  endforeach()
 endif()
 
 add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter -Wstrict-prototypes)
@@ -162,6 +170,12 @@ endfunction()
 file(GLOB_RECURSE FACILITIES_SRC CONFIGURE_DEPENDS facilities/*.c)
 dynstab_subdirs(FACILITIES_DIRS facilities)
 add_library(facilities STATIC ${FACILITIES_SRC})
+# DOP853's loops over the components of small systems (the output-error
+# engine's states and sensitivities, 16-300 values): vectorised, they take
+# half the instructions; the component loops are independent, so the
+# results are bit-identical (no reassociation without -ffast-math).
+set_source_files_properties(facilities/core/dop853.c PROPERTIES COMPILE_OPTIONS
+  "$<$<NOT:$<CONFIG:Debug>>:-ftree-vectorize;-fvect-cost-model=dynamic>")
 target_include_directories(facilities PUBLIC ${FACILITIES_DIRS} ${CMAKE_BINARY_DIR}/generated ${RANDOM123_INCLUDE})
 target_include_directories(facilities SYSTEM PRIVATE ${UDUNITS2_INCLUDE})
 target_link_libraries(facilities PUBLIC ${DYNSTAB_SUNDIALS_LIBS} ${DYNSTAB_UDUNITS_LIBS} ${MATH_LIB} Threads::Threads)
