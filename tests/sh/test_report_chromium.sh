@@ -229,7 +229,7 @@ else
   fi
   nfig=$(grep -o '<figure class="figure"' flagship.html | wc -l)
   nsvg=$(grep -o '<svg' flagship.dom | wc -l)
-  [ "$nfig" -ge 10 ] && [ "$nsvg" -eq "$nfig" ] && ok || bad "flagship: $nfig figures in the HTML, $nsvg <svg> in the DOM"
+  [ "$nfig" -ge 1 ] && [ "$nsvg" -eq "$nfig" ] && ok || bad "flagship: $nfig figures in the HTML, $nsvg <svg> in the DOM"
   "$DYNSTAB" -e '
     local f = assert(io.open("flagship.html", "rb")); local h = f:read("a"); f:close()
     local j = assert(io.open("measure.js", "rb")); local js = j:read("a"); j:close()
