@@ -172,14 +172,18 @@ dynstab_subdirs(FACILITIES_DIRS facilities)
 add_library(facilities STATIC ${FACILITIES_SRC})
 target_include_directories(facilities PUBLIC ${FACILITIES_DIRS} ${CMAKE_BINARY_DIR}/generated ${RANDOM123_INCLUDE})
 target_include_directories(facilities SYSTEM PRIVATE ${UDUNITS2_INCLUDE})
-target_link_libraries(facilities PUBLIC ${DYNSTAB_SUNDIALS_LIBS} ${DYNSTAB_UDUNITS_LIBS} ${MATH_LIB} Threads::Threads)
+# LAPACKE (with OpenBLAS) is opened on first use, not linked
+# (facilities/core/lazy_library.h): only dlopen is linked here.
+target_link_libraries(facilities PUBLIC ${DYNSTAB_SUNDIALS_LIBS} ${DYNSTAB_UDUNITS_LIBS} ${MATH_LIB} Threads::Threads
+                      ${CMAKE_DL_LIBS})
 
 file(GLOB_RECURSE SID_SRC CONFIGURE_DEPENDS sid/*.c)
 dynstab_subdirs(SID_DIRS sid)
 add_library(sid STATIC ${SID_SRC})
 target_include_directories(sid PUBLIC ${SID_DIRS})
-# Ipopt and LAPACKE (with OpenBLAS) are opened on first use, not linked:
-# see sid/lazy_library.h. Only their headers are needed here.
+# Ipopt is opened on first use, not linked, like LAPACKE (the loader is
+# facilities/core/lazy_library.h; Ipopt's forwarders are sid/core/lazy_ipopt.c).
+# Only its headers are needed here.
 target_include_directories(sid SYSTEM PUBLIC ${IPOPT_INCLUDE_DIRS})
 target_compile_options(sid PUBLIC ${IPOPT_CFLAGS_OTHER})
 target_link_libraries(sid PUBLIC facilities PkgConfig::NLOPT kissfft_double ${CMAKE_DL_LIBS})

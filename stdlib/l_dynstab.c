@@ -152,7 +152,7 @@ static int dynstab_limits(lua_State *L) {
 
 /* dynstab.versions is filled on first use: the LAPACK version is asked of
 ** the library itself, and opening LAPACK at every start would cost more than
-** the rest of start-up (sid/core/lazy_library.h). */
+** the rest of start-up (facilities/core/lazy_library.h). */
 static void versions_fill(lua_State *L, int t) {
   dsl_version_entry v[DSL_NVERSIONS];
   dsl_versions(v);

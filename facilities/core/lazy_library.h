@@ -6,12 +6,16 @@
 ** invocations — `dynstab -e ''`, the REPL, a script that only simulates —
 ** never call them. Linking them eagerly made the dynamic loader map ~25
 ** extra shared objects and resolve ~20,000 relocations on every start, three
-** quarters of the start-up time. sid/core/lazy_ipopt.c and sid/core/lazy_lapacke.c
+** quarters of the start-up time. sid/core/lazy_ipopt.c and facilities/core/lazy_lapacke.c
 ** define the functions dynstab calls under the libraries' own names; the
 ** first call opens the real library (dlopen, RTLD_LOCAL so that MUMPS's
 ** single-process MPI library (libmpiseq) never shadows a real MPI) and every later call goes
 ** straight through a function pointer. Callers keep the libraries' headers
 ** and APIs unchanged.
+**
+** The loader and LAPACKE live in facilities/core because the facilities'
+** small dense algebra (facilities/instruments/small_linalg.c) factors
+** through LAPACKE too; Ipopt's forwarders stay with the estimators.
 **
 ** The library file can be overridden per library with an environment
 ** variable (DYNSTAB_IPOPT_LIBRARY, DYNSTAB_LAPACKE_LIBRARY): an engineer can

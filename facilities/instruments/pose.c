@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "angles.h"
+#include "lazy_library.h"
 #include "small_linalg.h"
 
 const char *const ds_pose_method_names[] = { "paper", "least_squares", NULL };
@@ -228,6 +229,14 @@ static int obs_jacobian(const ds_camera *cam, const double d_b[3], const double 
   return 1;
 }
 
+/* A factorisation LAPACK refused: the library could not be loaded (its
+** loader says why), or the normal matrix held a NaN. */
+static ds_status lapack_failed(ds_error *err, const char *routine) {
+  ds_status st = ds_lazy_library_require(&ds_lapacke_library, err);
+  if (st != DS_OK) return ds_error_prefix(err, "pose (least squares): "), st;
+  return ds_fail(err, DS_ERANGE, "pose (least squares): LAPACK %s failed (a non-finite normal matrix)", routine);
+}
+
 static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern *pat, const ds_dot_obs *obs,
                                     size_t nobs, double sigma_px, ds_pose *out, ds_error *err) {
   int dots[DS_DOTS_MAX];
@@ -268,11 +277,13 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
     for (int a = 0; a < 6; a++)
       for (int b = 0; b < a; b++) A[a][b] = A[b][a];
     memcpy(L, A, sizeof L);
-    if (ds_la_cholesky(6, L) != 0)
+    int chol = ds_la_cholesky(6, L);
+    if (chol == -2) return lapack_failed(err, "dpotrf");
+    if (chol != 0)
       return ds_fail(err, DS_ERANGE, "pose (least squares): the %zu observations do not fix all six pose parameters",
                      nobs);
     if (converged) break;   /* one more pass made the normal matrix at the solution */
-    ds_la_cholesky_solve(6, (const double(*)[DS_LA_MAX])L, g);
+    if (ds_la_cholesky_solve(6, (const double(*)[DS_LA_MAX])L, g) != 0) return lapack_failed(err, "dpotrs");
     double E[3][3], Rn[3][3];
     ds_m3_rotation_exp(g, E);
     ds_m3_mul((const double(*)[3])E, (const double(*)[3])R, Rn);
@@ -289,7 +300,7 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
   memcpy(out->R_wb, R, sizeof R);
   memcpy(out->nose_m, nose, sizeof nose);
   double inv[DS_LA_MAX][DS_LA_MAX];
-  ds_la_cholesky_inverse(6, (const double(*)[DS_LA_MAX])L, inv);
+  if (ds_la_cholesky_inverse(6, (const double(*)[DS_LA_MAX])L, inv) != 0) return lapack_failed(err, "dpotri");
   for (int a = 0; a < 6; a++)
     for (int b = 0; b < 6; b++) out->cov[a][b] = sigma_px * sigma_px * inv[a][b];
   out->has_covariance = 1;

@@ -4,6 +4,8 @@
 */
 #include "small_linalg.h"
 
+#include <lapacke.h>
+
 #include <assert.h>
 #include <math.h>
 #include <string.h>
@@ -62,47 +64,41 @@ int ds_la_sym_eigen(int n, const double a_in[DS_LA_MAX][DS_LA_MAX], double w[DS_
   return converged ? 0 : -1;
 }
 
+/* The factorisation is LAPACK's (dpotrf/dpotrs/dpotri), called on the
+** row-major array read as column-major: the row-major lower triangle is
+** the column-major upper one, so 'U' in column-major order factors
+** A = L Lᵀ in place with L in the row-major lower triangle, as callers
+** expect, and needs no transposed copy (LAPACKE's row-major path would
+** allocate one in per-frame loops). */
 int ds_la_cholesky(int n, double a[DS_LA_MAX][DS_LA_MAX]) {
   assert(n >= 1 && n <= DS_LA_MAX);
   double dmax = 0;
   for (int i = 0; i < n; i++) dmax = fmax(dmax, fabs(a[i][i]));
-  for (int j = 0; j < n; j++) {
-    double d = a[j][j];
-    for (int k = 0; k < j; k++) d -= a[j][k] * a[j][k];
-    if (!(d > 1e-14 * dmax)) return -1;
-    a[j][j] = sqrt(d);
-    for (int i = j + 1; i < n; i++) {
-      double s = a[i][j];
-      for (int k = 0; k < j; k++) s -= a[i][k] * a[j][k];
-      a[i][j] = s / a[j][j];
-    }
-  }
+  lapack_int info = LAPACKE_dpotrf(LAPACK_COL_MAJOR, 'U', (lapack_int)n, &a[0][0], DS_LA_MAX);
+  if (info < 0) return -2;            /* LAPACK could not run (a missing library is reported by it) */
+  if (info > 0) return -1;            /* a non-positive pivot */
+  /* LAPACK takes any positive pivot; one below 1e-14 of the largest
+  ** diagonal entry means a direction the data do not fix */
+  for (int j = 0; j < n; j++)
+    if (!(a[j][j] * a[j][j] > 1e-14 * dmax)) return -1;
   return 0;
 }
 
-void ds_la_cholesky_solve(int n, const double l[DS_LA_MAX][DS_LA_MAX], double b[DS_LA_MAX]) {
-  for (int i = 0; i < n; i++) {
-    double s = b[i];
-    for (int k = 0; k < i; k++) s -= l[i][k] * b[k];
-    b[i] = s / l[i][i];
-  }
-  for (int i = n - 1; i >= 0; i--) {
-    double s = b[i];
-    for (int k = i + 1; k < n; k++) s -= l[k][i] * b[k];
-    b[i] = s / l[i][i];
-  }
+int ds_la_cholesky_solve(int n, const double l[DS_LA_MAX][DS_LA_MAX], double b[DS_LA_MAX]) {
+  assert(n >= 1 && n <= DS_LA_MAX);
+  lapack_int info = LAPACKE_dpotrs(LAPACK_COL_MAJOR, 'U', (lapack_int)n, 1, &l[0][0], DS_LA_MAX, b, DS_LA_MAX);
+  return info == 0 ? 0 : -2;
 }
 
-void ds_la_cholesky_inverse(int n, const double l[DS_LA_MAX][DS_LA_MAX], double inv[DS_LA_MAX][DS_LA_MAX]) {
-  for (int j = 0; j < n; j++) {
-    double e[DS_LA_MAX] = { 0 };
-    e[j] = 1;
-    ds_la_cholesky_solve(n, l, e);
-    for (int i = 0; i < n; i++) inv[i][j] = e[i];
-  }
-  /* Symmetrise the rounding. */
+int ds_la_cholesky_inverse(int n, const double l[DS_LA_MAX][DS_LA_MAX], double inv[DS_LA_MAX][DS_LA_MAX]) {
+  assert(n >= 1 && n <= DS_LA_MAX);
+  memcpy(inv, l, sizeof(double[DS_LA_MAX][DS_LA_MAX]));
+  lapack_int info = LAPACKE_dpotri(LAPACK_COL_MAJOR, 'U', (lapack_int)n, &inv[0][0], DS_LA_MAX);
+  if (info != 0) return -2;
+  /* dpotri fills the triangle it factored (row-major lower); mirror it */
   for (int i = 0; i < n; i++)
-    for (int j = i + 1; j < n; j++) inv[i][j] = inv[j][i] = 0.5 * (inv[i][j] + inv[j][i]);
+    for (int j = i + 1; j < n; j++) inv[i][j] = inv[j][i];
+  return 0;
 }
 
 void ds_m3_mul(const double a[3][3], const double b[3][3], double c[3][3]) {

@@ -3,11 +3,12 @@
 ** for matrices of order <= 6: a cyclic Jacobi eigen-decomposition of a
 ** symmetric matrix (plane fits, Horn's quaternion fit), a Cholesky
 ** factorisation with solve and inverse (normal equations of the bundle
-** adjustment and its covariance), and the 3-vector/3×3 helpers they need.
-** Fixed sizes on the stack: no allocation, callable from per-frame loops.
-** Jacobi is chosen over LAPACK because it is accurate to a few ulps for
-** these sizes, needs no library handle, and the facilities layer does not
-** link LAPACKE.
+** adjustment and its covariance) through LAPACKE (dpotrf, dpotrs, dpotri;
+** opened on first use, facilities/core/lazy_library.h), and the 3-vector/
+** 3×3 helpers they need. Fixed sizes on the stack: no allocation, callable
+** from per-frame loops. Jacobi is kept over LAPACK's dsyev because it is
+** accurate to a few ulps for these sizes and its eigenvector signs and
+** order are the ones the plane and quaternion fits were checked with.
 */
 #ifndef DS_SMALL_LINALG_H
 #define DS_SMALL_LINALG_H
@@ -21,13 +22,16 @@
 int ds_la_sym_eigen(int n, const double a[DS_LA_MAX][DS_LA_MAX], double w[DS_LA_MAX],
                     double v[DS_LA_MAX][DS_LA_MAX]);
 
-/* Cholesky a = L Lᵀ in place (lower triangle); -1 when a is not positive
-** definite (a pivot <= tiny × the largest diagonal entry). */
+/* Cholesky a = L Lᵀ in place (lower triangle; the upper is left as it
+** was). 0; -1 when a is not positive definite (a pivot <= 1e-14 × the
+** largest diagonal entry); -2 when LAPACK could not run (library missing,
+** reported on stderr by the loader, or a NaN in a). */
 int ds_la_cholesky(int n, double a[DS_LA_MAX][DS_LA_MAX]);
-/* Solves L Lᵀ x = b in place with the factor from ds_la_cholesky. */
-void ds_la_cholesky_solve(int n, const double l[DS_LA_MAX][DS_LA_MAX], double b[DS_LA_MAX]);
-/* inv = (L Lᵀ)⁻¹. */
-void ds_la_cholesky_inverse(int n, const double l[DS_LA_MAX][DS_LA_MAX], double inv[DS_LA_MAX][DS_LA_MAX]);
+/* Solves L Lᵀ x = b in place with the factor from ds_la_cholesky: 0, or
+** -2 when LAPACK failed. */
+int ds_la_cholesky_solve(int n, const double l[DS_LA_MAX][DS_LA_MAX], double b[DS_LA_MAX]);
+/* inv = (L Lᵀ)⁻¹, both triangles: 0, or -2 when LAPACK failed. */
+int ds_la_cholesky_inverse(int n, const double l[DS_LA_MAX][DS_LA_MAX], double inv[DS_LA_MAX][DS_LA_MAX]);
 
 /* 3-vectors and 3×3 matrices. */
 static inline double ds_v3_dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # test_lazy_libraries.sh — the heavy numerical libraries are opened on first
-# use, not at start-up (sid/core/lazy_library.h, stdlib/mpi_transport.h):
+# use, not at start-up (facilities/core/lazy_library.h, stdlib/mpi_transport.h):
 #  - dynstab's executable does not link Ipopt, LAPACK/BLAS/OpenBLAS or MPI;
 #  - a plain start does not load them (the loader's own list of objects);
 #  - the first regression loads LAPACKE and gives the right answer;
-#  - a missing library is one clear error, exit 1, no crash, for LAPACKE and
-#    for Ipopt (DYNSTAB_*_LIBRARY pointing at a file that does not exist).
+#  - a missing library is one clear error, exit 1, no crash, for LAPACKE (a
+#    regression, and the VST's pose in the facilities layer) and for Ipopt (DYNSTAB_*_LIBRARY pointing at a file that does not exist).
 set -euo pipefail
 bin="$DYNSTAB_BINARY_DIR/dynstab"
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -50,6 +50,12 @@ expect_missing() {   # variable what chunk
 expect_missing DYNSTAB_LAPACKE_LIBRARY LAPACKE '
   local d = data.new{ t = {0, 1, 2}, x = {0, 1, 2}, y = {1, 3, 5} }
   print(sid.regression(d, "y ~ 1 + x"))'
+# the facilities factor through LAPACKE too: the VST's bundle adjustment
+# (pose = "least_squares", facilities/instruments/small_linalg.c)
+expect_missing DYNSTAB_LAPACKE_LIBRARY LAPACKE '
+  local capsule = model.body { diameter = 8*inch, mass = 0.953*kg, inertia = { Ixx = 2.9e-3, Iyy = 2.2e-3, Izz = 2.2e-3 } }
+  local vst = facility.vst { duration = 0.2*sec, sample_rate = 50*Hz, pose = "least_squares" }
+  print(vst:run { body = capsule, aero = aero.linear { CA = 1, CNa = -0.1, Cma = -0.17, Cmq = -0.025 }, seed = 1 })'
 # a damped decay fitted by output error (the Ipopt path)
 expect_missing DYNSTAB_IPOPT_LIBRARY Ipopt '
   local t, a = {}, {}
