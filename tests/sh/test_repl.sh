@@ -126,7 +126,10 @@ type_line "help(facility.tdt_fo)"
 expect "a long entry goes through \$PAGER" text "paged| facility.tdt_fo{...}"
 expect "and the prompt is back after the pager" prompt_waiting "dynstab>"
 
+# text typed before the next prompt is drawn would be echoed ahead of it
+# ("d.aldynstab> pha" on a loaded machine): wait for the empty prompt first
 type_line 'd = data.new{ t = { 0, 1 }, alpha = { 0, 0.5 }, beta = { 1, 2 } }'
+expect "the data set is made" prompt_waiting "dynstab>"
 type_text "d.al"
 key Tab
 expect "completion of a data set's channel after '.'" text "dynstab> d.alpha"
@@ -134,6 +137,7 @@ key Enter
 expect "the completed channel reads" line "channel alpha (2 samples): 0 0.5"
 
 type_line "fo = facility.tdt_fo{}"
+expect "the facility is made" prompt_waiting "dynstab>"
 type_text "fo.mod"
 key Tab
 expect "completion of a facility's field after '.'" text "dynstab> fo.mode"
