@@ -197,14 +197,6 @@ struct plot_figure {
   int failed; /* an allocation or index error in a constructor */
 };
 
-static char *dupstr(const char *s) {
-  if (!s) return NULL;
-  size_t n = strlen(s) + 1;
-  char *d = malloc(n);
-  if (d) memcpy(d, s, n);
-  return d;
-}
-
 static void panel_init(plot_panel *p, double weight) {
   memset(p, 0, sizeof *p);
   p->weight = weight > 0 ? weight : 1;
@@ -214,7 +206,7 @@ static void panel_init(plot_panel *p, double weight) {
 plot_figure *plot_new(const char *title, double width, double height) {
   plot_figure *f = calloc(1, sizeof *f);
   if (!f) return NULL;
-  f->title = dupstr(title && *title ? title : NULL);
+  f->title = ds_strdup(title && *title ? title : NULL);
   f->width = width > 0 ? width : 720;
   f->height = height > 0 ? height : 440;
   f->np = 1;
@@ -268,7 +260,7 @@ const char *plot_title(const plot_figure *f) { return f->title ? f->title : ""; 
 
 void plot_set_title(plot_figure *f, const char *title) {
   free(f->title);
-  f->title = dupstr(title && *title ? title : NULL);
+  f->title = ds_strdup(title && *title ? title : NULL);
 }
 
 void plot_size(const plot_figure *f, double *w, double *h) {
@@ -278,7 +270,7 @@ void plot_size(const plot_figure *f, double *w, double *h) {
 
 void plot_set_kind(plot_figure *f, const char *kind) {
   free(f->kind);
-  f->kind = dupstr(kind);
+  f->kind = ds_strdup(kind);
 }
 
 const char *plot_kind_name(const plot_figure *f) { return f->kind ? f->kind : "figure"; }
@@ -293,7 +285,7 @@ static plot_panel *panel_at(plot_figure *f, int panel) {
 
 static void set_label(plot_figure *f, char **dst, const char *label) {
   free(*dst);
-  *dst = dupstr(label && *label ? label : NULL);
+  *dst = ds_strdup(label && *label ? label : NULL);
   if (label && *label && !*dst) f->failed = 1;
 }
 
@@ -352,7 +344,7 @@ void plot_set_categories(plot_figure *f, int panel, const char *const *names, si
   }
   p->x.ncat = n;
   for (size_t i = 0; i < n; i++) {
-    p->x.cats[i] = dupstr(names[i] ? names[i] : "");
+    p->x.cats[i] = ds_strdup(names[i] ? names[i] : "");
     if (!p->x.cats[i]) f->failed = 1;
   }
 }
@@ -387,7 +379,7 @@ static plot_series *add_series(plot_figure *f, int panel, plot_kind kind, const 
     return NULL;
   }
   s->kind = kind;
-  s->label = dupstr(label && *label ? label : NULL);
+  s->label = ds_strdup(label && *label ? label : NULL);
   s->width = kind == PLOT_LINE ? 1.6 : 1.4;
   s->opacity = 1;
   s->marker_size = 3;

@@ -46,18 +46,10 @@ struct rpt_report {
   int has_hash;
 };
 
-static char *dupstr(const char *s) {
-  if (!s) return NULL;
-  size_t n = strlen(s) + 1;
-  char *d = malloc(n);
-  if (d) memcpy(d, s, n);
-  return d;
-}
-
 rpt_report *rpt_new(const char *title) {
   rpt_report *r = calloc(1, sizeof *r);
   if (!r) return NULL;
-  r->title = dupstr(title && *title ? title : "dynstab report");
+  r->title = ds_strdup(title && *title ? title : "dynstab report");
   if (!r->title) {
     free(r);
     return NULL;
@@ -99,7 +91,7 @@ void rpt_free(rpt_report *r) {
 const char *rpt_title(const rpt_report *r) { return r->title; }
 
 void rpt_set_title(rpt_report *r, const char *title) {
-  char *t = dupstr(title && *title ? title : "dynstab report");
+  char *t = ds_strdup(title && *title ? title : "dynstab report");
   if (!t) return;
   free(r->title);
   r->title = t;
@@ -133,7 +125,7 @@ static block *push_block(rpt_report *r, bkind kind, ds_error *err) {
 static ds_status add_text_block(rpt_report *r, bkind kind, const char *text, ds_error *err) {
   block *b = push_block(r, kind, err);
   if (!b) return DS_ENOMEM;
-  b->text = dupstr(text ? text : "");
+  b->text = ds_strdup(text ? text : "");
   if (!b->text) return ds_fail(err, DS_ENOMEM, "out of memory adding to the report");
   r->n++;
   return DS_OK;
@@ -148,7 +140,7 @@ ds_status rpt_code(rpt_report *r, const char *code, const char *lang, int flags,
   if (st != DS_OK) return st;
   block *b = &r->b[r->n - 1];
   b->flags = flags;
-  b->lang = dupstr(lang && *lang ? lang : "lua");
+  b->lang = ds_strdup(lang && *lang ? lang : "lua");
   if (!b->lang) return ds_fail(err, DS_ENOMEM, "out of memory adding to the report");
   return DS_OK;
 }
@@ -316,7 +308,7 @@ ds_status rpt_figure(rpt_report *r, const char *svg, const char *caption, ds_err
   block *b = &r->b[r->n - 1];
   b->text[end + 6 - start] = '\0'; /* drop anything after the element */
   if (caption && *caption) {
-    b->caption = dupstr(caption);
+    b->caption = ds_strdup(caption);
     if (!b->caption) return ds_fail(err, DS_ENOMEM, "out of memory adding to the report");
   }
   return DS_OK;
@@ -332,18 +324,18 @@ ds_status rpt_table(rpt_report *r, const char *const *header, size_t ncol, const
   b->header = calloc(ncol, sizeof *b->header);
   b->cells = calloc(ncol * (nrow ? nrow : 1), sizeof *b->cells);
   int oom = !b->header || !b->cells;
-  for (size_t c = 0; c < ncol && !oom; c++) oom = !(b->header[c] = dupstr(header[c] ? header[c] : ""));
+  for (size_t c = 0; c < ncol && !oom; c++) oom = !(b->header[c] = ds_strdup(header[c] ? header[c] : ""));
   for (size_t i = 0; i < ncol * nrow && !oom; i++) {
     b->cells[i] = cells[i];
     if (cells[i].kind == RPT_CELL_TEXT) {
-      b->cells[i].text = dupstr(cells[i].text ? cells[i].text : "");
+      b->cells[i].text = ds_strdup(cells[i].text ? cells[i].text : "");
       if (!b->cells[i].text) {
         b->cells[i].kind = RPT_CELL_EMPTY;
         oom = 1;
       }
     }
   }
-  if (!oom && caption && *caption) oom = !(b->caption = dupstr(caption));
+  if (!oom && caption && *caption) oom = !(b->caption = ds_strdup(caption));
   if (oom) {
     block_free(b);
     return ds_fail(err, DS_ENOMEM, "out of memory adding a table to the report");
@@ -356,7 +348,7 @@ static ds_status add_kv(kv **a, size_t *n, const char *k, const char *v, ds_erro
   /* a key given twice keeps the last value: stamping is idempotent */
   for (size_t i = 0; i < *n; i++)
     if (strcmp((*a)[i].k, k) == 0) {
-      char *nv = dupstr(v ? v : "");
+      char *nv = ds_strdup(v ? v : "");
       if (!nv) return ds_fail(err, DS_ENOMEM, "out of memory");
       free((*a)[i].v);
       (*a)[i].v = nv;
@@ -365,8 +357,8 @@ static ds_status add_kv(kv **a, size_t *n, const char *k, const char *v, ds_erro
   kv *na = realloc(*a, (*n + 1) * sizeof *na);
   if (!na) return ds_fail(err, DS_ENOMEM, "out of memory");
   *a = na;
-  na[*n].k = dupstr(k);
-  na[*n].v = dupstr(v ? v : "");
+  na[*n].k = ds_strdup(k);
+  na[*n].v = ds_strdup(v ? v : "");
   if (!na[*n].k || !na[*n].v) {
     free(na[*n].k);
     free(na[*n].v);
@@ -387,7 +379,7 @@ ds_status rpt_stamp_note(rpt_report *r, const char *key, const char *value, ds_e
 }
 
 ds_status rpt_stamp_script_text(rpt_report *r, const char *path, const char *text, size_t len, ds_error *err) {
-  char *p = dupstr(path ? path : "(script)");
+  char *p = ds_strdup(path ? path : "(script)");
   if (!p) return ds_fail(err, DS_ENOMEM, "out of memory");
   free(r->script);
   r->script = p;
@@ -409,7 +401,7 @@ ds_status rpt_stamp_script(rpt_report *r, const char *path, ds_error *err) {
   if (bad) return ds_fail(err, DS_EIO, "cannot read the script %s", path);
   unsigned char d[32];
   dsl_sha256_final(&c, d);
-  char *p = dupstr(path);
+  char *p = ds_strdup(path);
   if (!p) return ds_fail(err, DS_ENOMEM, "out of memory");
   free(r->script);
   r->script = p;

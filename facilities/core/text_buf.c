@@ -10,6 +10,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+char *ds_strdup(const char *s) {
+  if (!s) return NULL;
+  size_t n = strlen(s) + 1;
+  char *d = malloc(n);
+  if (d) memcpy(d, s, n);
+  return d;
+}
+
 void ds_buf_init(ds_buf *b) { memset(b, 0, sizeof *b); }
 
 void ds_buf_free(ds_buf *b) {

@@ -5,7 +5,9 @@
 ** MPI ranks (stdlib/campaign_result.c).
 **
 ** After an allocation failure `oom` is set and further appends are
-** ignored, so a writer appends freely and checks once at the end. The data
+** ignored, so a writer appends freely and checks once at the end. Also
+** the one string copy that takes NULL (ds_strdup), for the figure and
+** report models. The data
 ** are kept NUL-terminated (data is NULL until the first append), so a
 ** text buffer can be handed to anything that wants a C string; binary
 ** contents are read through len.
@@ -33,5 +35,8 @@ void ds_buf_printf(ds_buf *b, const char *fmt, ...)
   __attribute__((format(printf, 2, 3)))
 #endif
   ;
+
+/* A malloc'ed copy of s; NULL for a NULL s (and when out of memory). */
+char *ds_strdup(const char *s);
 
 #endif
