@@ -25,6 +25,16 @@ typedef struct l_channel {
   char name[DS_NAME_MAX];  /* to detect a view outliving a removed channel */
 } l_channel;               /* user value 1: the data set object */
 
+/* A data-set object holding nothing yet: the bindings here create it before
+** the data set, so that an error in between (out of memory in Lua) leaves
+** the data set owned by a collectable object, never leaked. */
+static l_dataset *new_dataset_ud(lua_State *L) {
+  l_dataset *u = lua_newuserdatauv(L, sizeof *u, 0);   /* ud */
+  u->ds = NULL;
+  luaL_setmetatable(L, DSL_DATASET);
+  return u;
+}
+
 void dsl_push_dataset(lua_State *L, ds_dataset *ds) {
   l_dataset *u = lua_newuserdatauv(L, sizeof *u, 0);   /* ud */
   u->ds = ds;
@@ -215,9 +225,9 @@ static int dataset_slice(lua_State *L) {
   double t0 = dsl_check_number_arg(L, 2, "ds:slice", "start time");
   double t1 = dsl_check_number_arg(L, 3, "ds:slice", "end time");
   ds_error err;
-  ds_dataset *out = ds_dataset_slice(ds, t0, t1, &err);
-  if (!out) dsl_raise(L, "ds:slice", &err);
-  dsl_push_dataset(L, out);
+  l_dataset *u = new_dataset_ud(L);                   /* ... slice */
+  u->ds = ds_dataset_slice(ds, t0, t1, &err);
+  if (!u->ds) dsl_raise(L, "ds:slice", &err);
   return 1;
 }
 
@@ -259,9 +269,9 @@ static int dataset_set_meta(lua_State *L) {
 
 static int dataset_copy(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "ds:copy");
-  ds_dataset *c = ds_dataset_copy(ds);
-  if (!c) dsl_error(L, "ds:copy", "out of memory");
-  dsl_push_dataset(L, c);
+  l_dataset *u = new_dataset_ud(L);                   /* ... copy */
+  u->ds = ds_dataset_copy(ds);
+  if (!u->ds) dsl_error(L, "ds:copy", "out of memory");
   return 1;
 }
 
@@ -352,13 +362,10 @@ static int data_load(lua_State *L) {
   ds_csv_options o;
   const file_format *fmt = get_csv_options(L, 2, fname, 1, &o);
   ds_error err;
-  ds_dataset *ds = ds_csv_load(path, &o, &err);
-  if (!ds) dsl_raise(L, fname, &err);
-  if (fmt->after_load && fmt->after_load(ds, &err)) {
-    ds_dataset_free(ds);
-    dsl_raise(L, fname, &err);
-  }
-  dsl_push_dataset(L, ds);
+  l_dataset *u = new_dataset_ud(L);                   /* ... ds */
+  u->ds = ds_csv_load(path, &o, &err);
+  if (!u->ds) dsl_raise(L, fname, &err);
+  if (fmt->after_load && fmt->after_load(u->ds, &err)) dsl_raise(L, fname, &err);   /* __gc frees it */
   return 1;
 }
 
@@ -372,9 +379,9 @@ static int dataset_resample(lua_State *L) {
   if (!(rate_hz > 0) || !isfinite(rate_hz))
     dsl_error(L, fname, "argument #2 (rate in Hz) must be a positive number (got %g)", rate_hz);
   ds_error err;
-  ds_dataset *out = ds_dataset_resample(ds, 1.0 / rate_hz, &err);
-  if (!out) dsl_raise(L, fname, &err);
-  dsl_push_dataset(L, out);
+  l_dataset *u = new_dataset_ud(L);                   /* ... resampled */
+  u->ds = ds_dataset_resample(ds, 1.0 / rate_hz, &err);
+  if (!u->ds) dsl_raise(L, fname, &err);
   return 1;
 }
 
@@ -481,6 +488,8 @@ static int data_new(lua_State *L) {
   const char *fname = "data.new";
   dsl_check_table(L, 1, fname);
   if (!dsl_has_field(L, 1, "t")) dsl_error(L, fname, "field 't' (the sample times) is required");
+  lua_settop(L, 1);
+  l_dataset *u = new_dataset_ud(L);                   /* args ds (empty until made) */
   size_t n = 0;
   double *t = dsl_get_number_array(L, 1, fname, "t", &n, DSL_REQUIRED);
   for (size_t i = 1; i < n; i++)
@@ -489,12 +498,12 @@ static int data_new(lua_State *L) {
       free(t);
       dsl_error(L, fname, "field 't' must increase: t[%zu] = %g is not after t[%zu] = %g", i + 1, b2, i, a);
     }
-  ds_dataset *ds = ds_dataset_new(n);
-  if (!ds) {
+  u->ds = ds_dataset_new(n);
+  if (!u->ds) {
     free(t);
     dsl_error(L, fname, "out of memory");
   }
-  dsl_push_dataset(L, ds);                            /* args ds */
+  ds_dataset *ds = u->ds;
   ds_error err;
   const char *tunit = "s";
   if (ds_dataset_add_copy(ds, "t", tunit, t, &err)) {
