@@ -198,7 +198,7 @@ static void read_options(lua_State *L, int idx, const char *fname, oe_args *a) {
   static const char *const gr[] = { "sensitivities", "finite_difference", NULL };
   a->opt.gradient = dsl_get_option(L, idx, fname, "gradient", gr, 0) ? SID_OE_FINITE_DIFFERENCE
                                                                       : SID_OE_SENSITIVITIES;
-  static const char *const models[] = { "pitch", "tdt_fto", "tdt_fo", "free_flight", "vst", NULL };
+  static const char *const models[] = { "pitch", "tdt_fto", "tdt_fo", "free_flight", "vst", "msbs", NULL };
   if (dsl_has_field(L, idx, "model"))
     snprintf(a->kind, sizeof a->kind, "%s", models[dsl_get_option(L, idx, fname, "model", models, 0)]);
   if (dsl_has_field(L, idx, "tare")) a->tare = dsl_get_boolean(L, idx, fname, "tare", 0);

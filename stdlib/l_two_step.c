@@ -48,7 +48,8 @@ static void get_vector(lua_State *L, int idx, const char *fname, const char *fie
 static const char *get_options(lua_State *L, int idx, const char *fname, sid_two_step_options *o, int need_formula) {
   static const char *const fields[] = { "formula", "angles", "sequence", "positions", "position_is", "gravity_direction",
                                         "wind", "known_moments", "sigma_angle", "sigma_position", "q_rot", "q_trans",
-                                        "samples", "seed", "mass", "inertia", "cg", "diameter", "density", NULL };
+                                        "samples", "seed", "mass", "inertia", "cg", "diameter", "density", "magnetic",
+                                        "core_moment", NULL };
   static const char *const inertia_keys[] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", NULL };
   static const char *const position_kinds[] = { "cg", "nose", NULL };
   sid_two_step_defaults(o);
@@ -62,6 +63,10 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
   get_triple_names(L, idx, fname, "angles", o->angles);
   get_triple_names(L, idx, fname, "positions", o->positions);
   get_triple_names(L, idx, fname, "known_moments", o->known_moments);
+  static const char *const magnetic_kinds[] = { "none", "maps", "truth", NULL };
+  /* (the enum's AUTO is 0, the options' "none" is its NONE = 1) */
+  if (dsl_has_field(L, idx, "magnetic")) o->magnetic = 1 + dsl_get_option(L, idx, fname, "magnetic", magnetic_kinds, 0);
+  o->core_moment_Am2 = dsl_get_number(L, idx, fname, "core_moment", NAN, DSL_POSITIVE | DSL_ALLOW_NAN, NULL);
   o->sequence = (int)dsl_get_integer(L, idx, fname, "sequence", 0, DSL_NONNEGATIVE);
   if (o->sequence && o->sequence != 123 && o->sequence != 321)
     dsl_error(L, fname, "field 'sequence' must be 123 (X-Y-Z, the VST's RX RY RZ) or 321 (phi theta psi) (got %d)", o->sequence);

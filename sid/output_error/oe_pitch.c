@@ -15,6 +15,7 @@
 ** samples, Cma from the oscillation frequency).
 */
 #include "oe_model.h"
+#include "oe_yaw.h"
 #include "output_error.h"
 
 #include <math.h>
@@ -381,10 +382,9 @@ static const char *model_kind(const char *kind, const ds_dataset *ds, ds_error *
   const char *fac = ds_dataset_get_text(ds, "facility");
   if (!kind || !*kind) kind = fac ? fac : "pitch";
   if (strcmp(kind, "pitch") && strcmp(kind, "tdt_fto") && strcmp(kind, "tdt_fo") && strcmp(kind, "free_flight") &&
-      strcmp(kind, "vst")) {
-    ds_fail(err, DS_EINVAL,
-            "no output-error model for '%s' (known: pitch, tdt_fto, tdt_fo, free_flight, vst); the MSBS "
-            "model is not written yet", kind);
+      strcmp(kind, "vst") && strcmp(kind, "msbs")) {
+    ds_fail(err, DS_EINVAL, "no output-error model for '%s' (known: pitch, tdt_fto, tdt_fo, free_flight, vst, msbs)",
+            kind);
     return NULL;
   }
   return kind;
@@ -392,12 +392,17 @@ static const char *model_kind(const char *kind, const ds_dataset *ds, ds_error *
 
 sid_oe_model *sid_oe_model_for_dataset(const char *kind, const ds_dataset *ds, ds_error *err) {
   if (!(kind = model_kind(kind, ds, err))) return NULL;
+  if (strcmp(kind, "msbs") == 0) {   /* the MSBS yaw model, oe_yaw.c: the record alone */
+    sid_oe_model *m = NULL;
+    return sid_oe_yaw_models_for_dataset(ds, 0, &m, err) ? m : NULL;
+  }
   return model_for(kind, ds, 0, NULL, err);
 }
 
 size_t sid_oe_models_for_dataset(const char *kind, const ds_dataset *ds, int tare,
                                  sid_oe_model **models, ds_error *err) {
   if (!(kind = model_kind(kind, ds, err))) return 0;
+  if (strcmp(kind, "msbs") == 0) return sid_oe_yaw_models_for_dataset(ds, tare, models, err);
   int has_tare = ds_dataset_find(ds, "tare_alpha") != NULL && strcmp(kind, "tdt_fo") != 0;
   if (tare > 0 && !has_tare) {
     ds_fail(err, DS_ENOTFOUND, "the data set has no wind-off tare channel 'tare_alpha'");

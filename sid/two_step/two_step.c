@@ -27,6 +27,8 @@ void sid_two_step_defaults(sid_two_step_options *o) {
   o->seed = 1;
   o->mass_kg = o->diameter_m = o->density_kg_m3 = NAN;
   for (int i = 0; i < 6; i++) o->inertia[i] = NAN;
+  o->magnetic = SID_TS_MAGNETIC_AUTO;
+  o->core_moment_Am2 = NAN;
 }
 
 /* ------------------------------------------------------------ inputs */
@@ -180,6 +182,8 @@ typedef struct inputs {
   double *z_rot, *z_trans;        /* n×3 each, SI */
   double *V;                      /* measured airspeed, or NULL */
   double *known[3];               /* known moments, or NULL */
+  double *bmap[3];                /* the rig's field at the core (tunnel axes, T) for the MAPS moment, or NULL */
+  double core_moment;             /* m̂ of the MAPS moment, A m² */
   int sequence, nose;
   double g_dir[3], wind[3], g;
   double m, I[3][3], cg[3], d, S, rho;
@@ -190,7 +194,7 @@ static void inputs_free(inputs *in) {
   free(in->z_rot);
   free(in->z_trans);
   free(in->V);
-  for (int i = 0; i < 3; i++) free(in->known[i]);
+  for (int i = 0; i < 3; i++) free(in->known[i]), free(in->bmap[i]);
 }
 
 static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o, inputs *in, ds_error *err) {
@@ -201,12 +205,15 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
   if (!in->t) return DS_ENOTFOUND;
   if (n < 16) return ds_fail(err, DS_EINVAL, "two-step: %zu samples (at least 16)", n);
   int vst = ds_dataset_find(ds, "RX") != NULL;
+  const char *fac = ds_dataset_get_text(ds, "facility");
+  const int msbs = fac && strcmp(fac, "msbs") == 0;
   const char *ang[3], *pos[3];
   for (int i = 0; i < 3; i++) {
     static const char *const a123[3] = { "RX", "RY", "RZ" }, *const a321[3] = { "phi", "theta", "psi" };
     static const char *const p_vst[3] = { "TX", "TY", "TZ" }, *const p_cg[3] = { "x", "y", "z" };
-    ang[i] = o->angles[i] ? o->angles[i] : vst ? a123[i] : a321[i];
-    pos[i] = o->positions[i] ? o->positions[i] : ds_dataset_find(ds, "TX") ? p_vst[i] : p_cg[i];
+    static const char *const a_cam[3] = { "cam_phi", "cam_theta", "cam_psi" }, *const p_eps[3] = { "eps_x", "eps_y", "eps_z" };
+    ang[i] = o->angles[i] ? o->angles[i] : vst ? a123[i] : msbs ? a_cam[i] : a321[i];
+    pos[i] = o->positions[i] ? o->positions[i] : ds_dataset_find(ds, "TX") ? p_vst[i] : msbs ? p_eps[i] : p_cg[i];
     snprintf(in->angle_name[i], sizeof in->angle_name[i], "%s", ang[i]);
   }
   in->sequence = o->sequence ? o->sequence : (o->angles[0] ? 321 : vst ? 123 : 321);
@@ -234,17 +241,50 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
     if ((st = channel_si(ds, pos[i], "m", "a length (m, ft, inch, mm, cm)", col, err))) goto done;
     for (size_t k = 0; k < n; k++) in->z_trans[3 * k + i] = col[k];
   }
+  /* the magnetic moment: maps (an MSBS record's default), truth, or none */
+  int magnetic = o->magnetic;
+  const char *known_names[3] = { o->known_moments[0], o->known_moments[1], o->known_moments[2] };
+  if (magnetic != SID_TS_MAGNETIC_AUTO && magnetic != SID_TS_MAGNETIC_NONE && known_names[0]) {
+    st = ds_fail(err, DS_EINVAL, "two-step: give either known_moments or magnetic = \"maps\" / \"truth\", not both");
+    goto done;
+  }
+  if (magnetic == SID_TS_MAGNETIC_AUTO) magnetic = msbs && !known_names[0] ? SID_TS_MAGNETIC_MAPS : SID_TS_MAGNETIC_NONE;
+  if (magnetic == SID_TS_MAGNETIC_TRUTH) {
+    known_names[0] = "mag_L", known_names[1] = "mag_M", known_names[2] = "mag_N";
+  } else if (magnetic == SID_TS_MAGNETIC_MAPS) {
+    static const char *const bn[3] = { "map_Bx", "map_By", "map_Bz" };
+    in->core_moment = o->core_moment_Am2;
+    if (isnan(in->core_moment) && !ds_dataset_get_number(ds, "core_moment", &in->core_moment)) in->core_moment = NAN;
+    if (!(in->core_moment > 0)) {
+      st = ds_fail(err, DS_EINVAL, "two-step: the magnetic moment from the maps needs the core's moment (metadata "
+                   "'core_moment' or option core_moment, A m^2, positive)");
+      goto done;
+    }
+    for (int i = 0; i < 3; i++) {
+      if (!(in->bmap[i] = malloc(n * sizeof(double)))) {
+        st = ds_fail(err, DS_ENOMEM, "two-step: out of memory");
+        goto done;
+      }
+      if ((st = channel_si(ds, bn[i], "T", "a magnetic field (T)", in->bmap[i], err))) {
+        ds_error_prefix(err, "two-step: the magnetic moment from the maps (magnetic = \"maps\") needs the rig's field: ");
+        goto done;
+      }
+    }
+  }
   for (int i = 0; i < 3; i++) {
-    if (!o->known_moments[i]) continue;
+    if (!known_names[i]) continue;
     if (!(in->known[i] = malloc(n * sizeof(double)))) {
       st = ds_fail(err, DS_ENOMEM, "two-step: out of memory");
       goto done;
     }
-    if ((st = channel_si(ds, o->known_moments[i], "N m", "a moment (N m)", in->known[i], err))) goto done;
+    if ((st = channel_si(ds, known_names[i], "N m", "a moment (N m)", in->known[i], err))) goto done;
   }
   /* Air: a V channel is the free stream along −X (the VST's upward flow). */
   int have_wind = isfinite(o->wind_m_s[0]) && isfinite(o->wind_m_s[1]) && isfinite(o->wind_m_s[2]);
   for (int i = 0; i < 3; i++) in->wind[i] = have_wind ? o->wind_m_s[i] : 0;
+  /* an MSBS record: the air moves along −x at the measured speed */
+  double vm;
+  if (!have_wind && msbs && ds_dataset_get_number(ds, "velocity_measured", &vm) && isfinite(vm)) in->wind[0] = -vm;
   if (!have_wind && vst && ds_dataset_find(ds, "V")) {
     if (!(in->V = malloc(n * sizeof(double)))) {
       st = ds_fail(err, DS_ENOMEM, "two-step: out of memory");
@@ -412,6 +452,13 @@ static ds_status compose(const inputs *in, const double *xr, const double *xt, d
                     Iwd[2] + w[0] * Iw[1] - w[1] * Iw[0] };
     for (int i = 0; i < 3; i++)
       if (in->known[i]) M[i] -= in->known[i][k];
+    if (in->bmap[0]) {
+      /* the core's torque m̂ x_b × B_b, B_b = C_bT B with this trajectory's attitude */
+      double Bb[3];
+      for (int i = 0; i < 3; i++) Bb[i] = C[i][0] * in->bmap[0][k] + C[i][1] * in->bmap[1][k] + C[i][2] * in->bmap[2][k];
+      M[1] -= -in->core_moment * Bb[2];
+      M[2] -= in->core_moment * Bb[1];
+    }
     double qbar = 0.5 * in->rho * Va * Va, qs = qbar * in->S, half = in->d / (2 * Va);
     ch[C_T][k] = in->t[k];
     for (int i = 0; i < 3; i++) {

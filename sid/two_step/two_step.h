@@ -51,6 +51,9 @@ typedef struct sid_two_step_options {
   double wind_m_s[3];           /* air velocity in the record's frame; NaN: for a VST record (RX RY RZ) −V
                                 ** along X from its V channel (the upward flow), else 0 */
   const char *known_moments[3]; /* channels of non-aerodynamic moments (N m, body axes, about the CG), or NULL */
+  int magnetic;                 /* an MSBS record's magnetic moment (sid_two_step_magnetic); AUTO: MAPS for a
+                                ** record of facility.msbs unless known_moments are given, else NONE */
+  double core_moment_Am2;       /* m̂ for MAPS; NaN: the record's metadata core_moment */
   double sigma_angle_rad, sigma_position_m;   /* NaN: estimated per channel */
   double q_rot, q_trans;        /* jerk densities (rad²/s⁵, m²/s⁵); NaN: maximum likelihood */
   size_t samples;               /* posterior draws for the step-1 bounds (default 40; 0: none) */
@@ -58,6 +61,22 @@ typedef struct sid_two_step_options {
   double mass_kg, inertia[6], cg_m[3], diameter_m, density_kg_m3;   /* NaN: the record's metadata */
 } sid_two_step_options;
 
+/* The magnetic moment of an MSBS record (the core, a dipole m̂ along body
+** x at the CG, in the field B: T = m̂ x_b × B, body axes):
+**   MAPS  — from the measured data: B the rig's maps at the EPS position
+**           with the recorded currents (channels map_Bx map_By map_Bz,
+**           tunnel axes), turned into body axes by the smoothed attitude
+**           (each posterior draw's own), m̂ from the metadata or the option;
+**   TRUTH — the simulator's own magnetic moment (channels mag_L mag_M
+**           mag_N): a diagnostic, free of the map, current, EPS and camera
+**           errors the rig's reduction has;
+**   NONE  — nothing subtracted (or the known_moments channels). */
+enum sid_two_step_magnetic { SID_TS_MAGNETIC_AUTO, SID_TS_MAGNETIC_NONE, SID_TS_MAGNETIC_MAPS, SID_TS_MAGNETIC_TRUTH };
+
+/* An MSBS record (metadata facility = "msbs") also defaults to its
+** measured channels: angles cam_phi cam_theta cam_psi (sequence 321),
+** positions eps_x eps_y eps_z (the CG), the wind −velocity_measured along
+** x, and the MAPS magnetic moment. */
 void sid_two_step_defaults(sid_two_step_options *o);
 
 typedef struct sid_two_step_info {
