@@ -3,7 +3,7 @@
 **   sid.output_error(ds or {ds, ...}, { estimate = {...}, start = {...},
 **       bounds = {...}, fix = {...}, prior = {...}, runs = {...},
 **       global = "crs2" | "multistart" | false, noise_cov = "diagonal" | "full",
-**       model = "pitch" | "tdt_fto" | "tdt_fo", tare = true | false, ... })
+**       model = "pitch" | "tdt_fto" | "tdt_fo" | "free_flight" | "vst" | "msbs", tare = true | false, ... })
 **   → estimate, report
 **   sid.method.output_error{ same options } → a campaign estimator spec.
 ** The engine is sid/output_error/output_error.c; this file only checks the options (through

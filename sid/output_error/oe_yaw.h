@@ -13,7 +13,11 @@
 ** map_By of facility.msbs; the model's inputs). So the controller's effect
 ** on yaw — the drag winding's field tilting as the position loops move the
 ** core sideways, the saddle coils' decoupling errors — is in the measured
-** inputs, not in the aerodynamics. ẏ is the lateral velocity of the core
+** inputs, not in the aerodynamics. (The inputs are the model's own C²
+** cubic splines through the samples, not the engine's linear
+** interpolation, whose kinks at every sample cost CVODES its accuracy.
+** The Wiener-smoothed channels map_Bx_smooth, map_By_smooth are taken when
+** the record has them.) ẏ is the lateral velocity of the core
 ** (input channel eps_y_dot, from a smoothing differentiator of the EPS:
 ** sid.msbs_yaw adds it; absent, zero): the sideslip of a model that moves
 ** sideways at ẏ is not −ψ. States ψ, ψ̇; output the camera's yaw (cam_psi)

@@ -53,11 +53,12 @@ function sid.msbs_yaw(a, b, c)
   for k, v in pairs(opts or {}) do o[k] = v end
   if o.model ~= nil and o.model ~= "msbs" then error(fname .. ": field 'model' is \"msbs\" here", 2) end
   o.model = "msbs"
-  -- the kinked (sampled) inputs make the cost rough below ~1e-7 of the
-  -- integration: Ipopt's default 1e-10 would chase that roughness
-  o.rtol = o.rtol or 1e-7
-  o.atol = o.atol or 1e-10
-  o.tol = o.tol or 1e-7
+  -- at the engine's 1e-7 the integration's error in the cost is larger
+  -- than the last Gauss–Newton steps' change near a good fit, and Ipopt's
+  -- line search fails (measured on a noise-free record: the time limit
+  -- after 3000 simulations; at 1e-9, converged after 16)
+  o.rtol = o.rtol or 1e-9
+  o.atol = o.atol or 1e-12
   local data = prepared(on, fname)
   if off then
     if off.meta.wind ~= 0 then error(fname .. ": argument 2 must be the wind-off release (a record with wind = false)", 2) end

@@ -15,7 +15,7 @@ local ms = facility.msbs { velocity = 30*mps, release_yaw = 4*deg, duration = 1.
 local ds = ms:run { body = capsule, aero = truth, seed = 1 }
 
 local t0 = os.clock()
-local fit, report = sid.msbs_yaw(ds, { restart = false })
+local fit, report = sid.msbs_yaw(ds)
 print(string.format("noise-free joint fit: Cnb %.8f (0.2), Cnr %.7f (-0.5), Cn0 %.2e, core moment %.8f (%.6f), "
   .. "damping %.2e; %.2f s CPU", fit.Cnb.value, fit.Cnr.value, fit.Cn0.value, fit.core_moment.value,
   ds.meta["truth.core_moment"], fit.magnetic_damping.value, os.clock() - t0))
