@@ -1,9 +1,10 @@
 /*
-** sensors.c — anti-alias filter, turbulence gusts and noise magnitudes
+** sensors.c — anti-alias filter and noise magnitudes
 ** (sensors.h).
 */
 #include "sensors.h"
 
+#include <assert.h>
 #include <math.h>
 
 ds_status ds_aa_filter_design(ds_aa_filter *f, int order, double cutoff_hz, double rate_hz,
@@ -42,6 +43,42 @@ double ds_aa_filter_preroll(const ds_aa_filter *f) {
   return 24.0 / (2 * M_PI * f->cutoff_hz * sin(M_PI / (2.0 * order)));
 }
 
+/* The cascade over x with NS sections, NS a constant where it is inlined
+** (the switch below): the coefficients and the states stay in registers
+** instead of being reloaded from the filter and the state arrays for every
+** sample and section. The arithmetic is the same, in the same order. */
+static inline __attribute__((always_inline)) void cascade(const ds_aa_filter *f, const double *x, size_t n,
+                                                          size_t offset, size_t step, size_t nout, double *y,
+                                                          const int NS) {
+  double b0[DS_AA_MAX_SECTIONS], b1[DS_AA_MAX_SECTIONS], b2[DS_AA_MAX_SECTIONS];
+  double a1[DS_AA_MAX_SECTIONS], a2[DS_AA_MAX_SECTIONS];
+  double s1[DS_AA_MAX_SECTIONS], s2[DS_AA_MAX_SECTIONS];
+  /* Transposed direct form II, started in the DC steady state of x[0] (each
+  ** section has unit DC gain): s2 = (b2 − a2) x, s1 = (b1 − a1) x + s2. */
+#pragma GCC unroll 4
+  for (int k = 0; k < NS; k++) {
+    b0[k] = f->b[k][0], b1[k] = f->b[k][1], b2[k] = f->b[k][2];
+    a1[k] = f->a[k][0], a2[k] = f->a[k][1];
+    s2[k] = (b2[k] - a2[k]) * x[0];
+    s1[k] = (b1[k] - a1[k]) * x[0] + s2[k];
+  }
+  size_t next = offset, kout = 0;
+  for (size_t i = 0; i < n && kout < nout; i++) {
+    double v = x[i];
+#pragma GCC unroll 4
+    for (int k = 0; k < NS; k++) {
+      double out = b0[k] * v + s1[k];
+      s1[k] = b1[k] * v - a1[k] * out + s2[k];
+      s2[k] = b2[k] * v - a2[k] * out;
+      v = out;
+    }
+    if (i == next) {
+      y[kout++] = v;
+      next += step;
+    }
+  }
+}
+
 void ds_aa_filter_decimate(const ds_aa_filter *f, const double *x, size_t n, size_t offset,
                            size_t step, size_t nout, double *y) {
   if (f->nsections == 0) {
@@ -57,45 +94,12 @@ void ds_aa_filter_decimate(const ds_aa_filter *f, const double *x, size_t n, siz
     for (size_t k = 0; k < nout; k++) y[k] = x[0];
     return;
   }
-  double s1[DS_AA_MAX_SECTIONS], s2[DS_AA_MAX_SECTIONS];
-  /* Transposed direct form II, started in the DC steady state of x[0] (each
-  ** section has unit DC gain): s2 = (b2 − a2) x, s1 = (b1 − a1) x + s2. */
-  for (int k = 0; k < f->nsections; k++) {
-    s2[k] = (f->b[k][2] - f->a[k][1]) * x[0];
-    s1[k] = (f->b[k][1] - f->a[k][0]) * x[0] + s2[k];
-  }
-  size_t next = offset, kout = 0;
-  for (size_t i = 0; i < n && kout < nout; i++) {
-    double v = x[i];
-    for (int k = 0; k < f->nsections; k++) {
-      double out = f->b[k][0] * v + s1[k];
-      s1[k] = f->b[k][1] * v - f->a[k][0] * out + s2[k];
-      s2[k] = f->b[k][2] * v - f->a[k][1] * out;
-      v = out;
-    }
-    if (i == next) {
-      y[kout++] = v;
-      next += step;
-    }
-  }
-}
-
-void ds_gust_generate(ds_rng *r, double intensity, double velocity, double length_scale_m,
-                      double dt, size_t n, double *u, double *w) {
-  double sigma = intensity * velocity;
-  if (!(sigma > 0) || !(length_scale_m > 0) || n == 0) {
-    for (size_t i = 0; i < n; i++) u[i] = w[i] = 0;
-    return;
-  }
-  /* Exact discretisation of the first-order process: φ = e^(−V dt / L),
-  ** innovation σ √(1 − φ²); started from the stationary distribution. */
-  double phi = exp(-velocity * dt / length_scale_m);
-  double innov = sigma * sqrt(1 - phi * phi);
-  u[0] = sigma * ds_rng_normal(r);
-  w[0] = sigma * ds_rng_normal(r);
-  for (size_t i = 1; i < n; i++) {
-    u[i] = phi * u[i - 1] + innov * ds_rng_normal(r);
-    w[i] = phi * w[i - 1] + innov * ds_rng_normal(r);
+  assert(f->nsections >= 1 && f->nsections <= DS_AA_MAX_SECTIONS);
+  switch (f->nsections) {
+  case 1: cascade(f, x, n, offset, step, nout, y, 1); break;
+  case 2: cascade(f, x, n, offset, step, nout, y, 2); break;
+  case 3: cascade(f, x, n, offset, step, nout, y, 3); break;
+  default: cascade(f, x, n, offset, step, nout, y, 4); break;
   }
 }
 
