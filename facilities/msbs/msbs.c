@@ -41,6 +41,12 @@ static const ds_field msbs_decl[] = {
   { .name = "release_yaw", F(release_yaw), .unit = "deg", .default_value = 8 * M_PI / 180, .min = -M_PI / 6,
     .max = M_PI / 6, .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
     .doc = "yaw angle the model is released from (free to oscillate in yaw)" },
+  { .name = "release_pitch", F(release_pitch), .unit = "deg", .default_value = 0, .min = -M_PI / 18,
+    .max = M_PI / 18, .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
+    .doc = "pitch angle at release (nonzero: the pitch compass needle is released too)" },
+  { .name = "release_roll", F(release_roll), .unit = "deg", .default_value = 0, .min = -M_PI / 18,
+    .max = M_PI / 18, .flags = DS_FIELD_GE_MIN | DS_FIELD_LE_MAX | DS_FIELD_VARY,
+    .doc = "roll angle at release (the core has no roll stiffness: it stays, and tilts the yaw and pitch needles)" },
   { .name = "duration", F(duration), .unit = "sec", .default_value = 5, .min = 0, .flags = POS,
     .doc = "record length" },
   { .name = "sample_rate", F(sample_rate), .unit = "Hz", .default_value = 1000, .min = 0, .flags = POS,
@@ -549,7 +555,7 @@ static ds_status simulate(const ds_msbs *f, const ds_run_request *req, int wind,
   }
   double y[DS_RB_NSTATE], ydot[DS_RB_NSTATE];
   const double zero3[3] = { 0, 0, 0 };
-  ds_rb_state_init(y, zero3, zero3, 0, 0, f->release_yaw, zero3);
+  ds_rb_state_init(y, zero3, zero3, f->release_roll, f->release_pitch, f->release_yaw, zero3);
 
   /* noise streams and tones */
   const double sig_eps = ds_noise_magnitude(noise, "eps", 0), sig_in = ds_noise_magnitude(noise, "amplifier_input", 0),
@@ -791,6 +797,8 @@ static ds_status simulate(const ds_msbs *f, const ds_run_request *req, int wind,
   ds_dataset_set_number(ds, "wind", wind);
   ds_dataset_set_number(ds, "velocity", V);
   ds_dataset_set_number(ds, "release_yaw", f->release_yaw);
+  ds_dataset_set_number(ds, "release_pitch", f->release_pitch);
+  ds_dataset_set_number(ds, "release_roll", f->release_roll);
   ds_dataset_set_number(ds, "density", air.density_kg_m3);
   ds_dataset_set_number(ds, "temperature", air.temperature_K);
   ds_dataset_set_number(ds, "pressure", air.pressure_Pa);

@@ -36,7 +36,7 @@
 typedef struct ds_msbs {
   ds_facility base;
   /* the test */
-  double velocity, release_yaw, duration, sample_rate, substeps;
+  double velocity, release_yaw, release_pitch, release_roll, duration, sample_rate, substeps;
   int wind, tare;
   double temperature, pressure;
   double contraction_ratio, q_calibration, q_full_scale;

@@ -107,6 +107,10 @@ static void fit(ds_dataset *ds, int tare, sid_estimate *e, sid_oe_report *rep) {
   o.rtol = 1e-10;   /* the data's 1e-12: parameters to ~1e-7 */
   o.atol = 1e-13;
   o.restart = 0;
+  /* CVODES: with the engine's default DOP853 at these tolerances the
+  ** joint fit stops at the iteration limit (measured; the model's round
+  ** trip is what this test checks, not the integrator) */
+  o.integrator = SID_OE_CVODES;
   sid_estimate_init(e, "output_error");
   sid_oe_report_init(rep);
   CHECK_OK(sid_output_error(m, dd, nm, &o, e, rep, &err), err);
@@ -163,6 +167,7 @@ static void test_sensitivities(void) {
   sid_oe_options_init(&o);
   o.rtol = 1e-12;
   o.atol = 1e-15;
+  o.integrator = SID_OE_CVODES;
   sid_oe_problem *p = sid_oe_problem_new(m, dd, nm, &o, &err);
   CHECK(p != NULL);
   if (!p) {

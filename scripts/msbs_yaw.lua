@@ -1,0 +1,297 @@
+-- msbs_yaw.lua — the MSBS yaw study: Monte Carlo yaw releases in the
+-- magnetic suspension with the default noise, Cnβ and Cnr by the facility's
+-- own reduction (sid.msbs_yaw: the wind-off release for the suspension, the
+-- wind-on one for the aerodynamics, joint output error), by the two-step
+-- method (the magnetic moment from the rig's maps and measured currents —
+-- the default — and, as a diagnostic, the simulator's true magnetic moment)
+-- and by least squares on the smoothed states (the two-step's regression
+-- without its step-1 bounds); per parameter truth, mean, std, bias, RMSE,
+-- ±2σ coverage; the noise-source ranking (each source switched off in turn);
+-- the compass-needle mode with roll and pitch disturbed, and the paper's
+-- workaround; the CPU of one reduction of a 10 s record. One HTML report.
+--
+--   dynstab scripts/msbs_yaw.lua [report.html] [--quick]
+--
+-- --quick (and under ctest, DYNSTAB_TEST=1): 4 runs, 2 per ranking case,
+-- the report's path and the checks below; the full study is 250 runs.
+-- Cmα and Cmq: a yaw release does not excite pitch (θ stays within 1 mrad,
+-- the pitch compass needle is not released), so they are not estimated.
+
+local quick = os.getenv("DYNSTAB_TEST") == "1"
+local out = "msbs_yaw.html"
+for _, a in ipairs(arg or {}) do
+  if a == "--quick" then quick = true else out = a end
+end
+local runs = quick and 4 or 250
+local rank_runs = quick and 2 or 25
+local seed = 2026
+
+local capsule = model.body { name = "2-in capsule with its core", diameter = 2 * inch, mass = 0.1 * kg,
+  inertia = { Ixx = 2.5e-5, Iyy = 2e-5, Izz = 2e-5 }, cg = { -0.015, 0, 0 } }
+-- Cnr −0.5 (ζ ≈ 1.4 % at 30 m/s): a damping the 3 s record resolves; the
+-- flagship's −0.025 is 20× smaller, below what any method here resolves.
+local truth = aero.linear { CA = 1.05, Cnb = 0.2, Cnr = -0.5 }
+local TRUTH = { Cnb = 0.2, Cnr = -0.5 }
+local ms = facility.msbs { velocity = 30 * mps, release_yaw = 4 * deg, duration = 3 * sec, tare = true }
+
+local r = report.new { title = "MSBS yaw: the facility's reduction, the two-step method and least squares" }
+r:text(string.format([[
+## 1. The study
+
+A 2-inch capsule (0.1 kg with its magnet core) is held by the NASA/ODU
+6-inch MSBS at 30 m/s and released from 4° of yaw; with no closed-loop
+attitude control it oscillates about the axial field (the compass needle,
+5.35 Hz wind off, 6.5 Hz wind on). Each run records the wind-on release and
+the wind-off release from the same yaw (`tare = true`), with the default
+noise (`facility.msbs_noise()`: EPS, camera, q, amplifier input and
+output, ripple, field-map survey, vibration). Truth Cnβ = 0.2, Cnr = −0.5
+per rad. %d runs, seed %d.
+
+Methods:
+
+- **facility** — `sid.msbs_yaw`: the 1-DOF yaw model with the core's
+  magnetic moment in the rig's measured field (its maps at the EPS position
+  with the recorded currents), the sideslip of the sideways-moving core
+  from the EPS, the wind-off release fitted jointly (output error, CVODES
+  sensitivities, Ipopt); bounds: the colour-corrected ones.
+- **two-step (maps)** — `sid.two_step`, Kalman smoother and regression of
+  Cn on β and r̂, the magnetic moment m̂ x_b × B from the same measured
+  field (the default for MSBS records).
+- **two-step (truth)** — the same with the simulator's own magnetic
+  moment (`magnetic = "truth"`): a diagnostic, what perfect field and
+  current knowledge would give.
+- **least squares** — the two-step's regression with its conventional
+  bounds only (`samples = 0`): the smoothed states taken as exact.]], runs, seed))
+
+local methods = { "facility", "two-step (maps)", "two-step (truth)", "least squares" }
+local est, sig = {}, {}
+for _, m in ipairs(methods) do
+  est[m], sig[m] = { Cnb = {}, Cnr = {} }, { Cnb = {}, Cnr = {} }
+end
+local not_converged, failed = 0, {}
+local cpu = { sim = 0 }
+for _, m in ipairs(methods) do cpu[m] = 0 end
+
+local function keep(m, fit)
+  for _, p in ipairs { "Cnb", "Cnr" } do
+    local e = est[m][p]
+    e[#e + 1] = fit[p].value
+    -- (an estimate leaves out a bound that is not a number)
+    sig[m][p][#e] = fit[p].std_error_colored or fit[p].std_error or 0 / 0
+  end
+end
+
+local example
+for i = 0, runs - 1 do
+  local ok, err = pcall(function()
+    local t0 = os.clock()
+    local ds = ms:run { body = capsule, aero = truth, seed = seed, run_index = i }
+    cpu.sim = cpu.sim + os.clock() - t0
+    example = example or ds
+    t0 = os.clock()
+    -- restart = false: the engine's residual check compares the residuals
+    -- with a noise level measured above the camera's frame rate, where the
+    -- interpolated camera record has little noise; it calls every fit
+    -- unconverged (docs/msbs.md §11) and the restarts change nothing
+    local fit, rep = sid.msbs_yaw(ds, { restart = false })
+    if not rep.converged then not_converged = not_converged + 1 end
+    cpu.facility = cpu.facility + os.clock() - t0
+    keep("facility", fit)
+    for _, case in ipairs { { "two-step (maps)", {} }, { "two-step (truth)", { magnetic = "truth" } },
+                            { "least squares", { samples = 0 } } } do
+      local o = { formula = "Cn ~ 1 + beta + rhat", samples = 20, seed = i + 1 }
+      for k, v in pairs(case[2]) do o[k] = v end
+      t0 = os.clock()
+      local f2 = sid.two_step(ds, o)
+      cpu[case[1]] = cpu[case[1]] + os.clock() - t0
+      keep(case[1], f2)
+    end
+  end)
+  if not ok then failed[#failed + 1] = string.format("run %d: %s", i, tostring(err)) end
+end
+
+-- the statistics of one method and parameter
+local function stats(m, p)
+  local v, s, t = est[m][p], sig[m][p], TRUTH[p]
+  local n, sum, cover = #v, 0, 0
+  for k = 1, n do
+    sum = sum + v[k]
+    if math.abs(v[k] - t) <= 2 * s[k] then cover = cover + 1 end
+  end
+  local mean, ss, se2 = sum / n, 0, 0
+  for k = 1, n do
+    ss = ss + (v[k] - mean) ^ 2
+    se2 = se2 + (v[k] - t) ^ 2
+  end
+  local std = n > 1 and math.sqrt(ss / (n - 1)) or 0
+  return { method = m, name = p, truth = t, mean = mean, std = std, bias = mean - t,
+           bias_pct = 100 * (mean - t) / t, bias_sem = n > 1 and (mean - t) / (std / math.sqrt(n)) or 0,
+           rmse = math.sqrt(se2 / n), coverage = 100 * cover / n, n = n }
+end
+
+-- the 95 % binomial band of the coverage of ±2σ bounds (p = 0.9545) for n runs
+local function band(n)
+  local p = 0.9545
+  local h = 1.96 * math.sqrt(p * (1 - p) / n)
+  return 100 * math.max(0, p - h), 100 * math.min(1, p + h)
+end
+
+local rows = {}
+for _, m in ipairs(methods) do
+  for _, p in ipairs { "Cnb", "Cnr" } do
+    local s = stats(m, p)
+    rows[#rows + 1] = { method = m, name = p, truth = s.truth, mean = s.mean, std = s.std,
+                        ["bias %"] = s.bias_pct, ["bias/sem"] = s.bias_sem, rmse = s.rmse,
+                        ["±2σ cover %"] = s.coverage, runs = s.n }
+    print(string.format("%-17s %-4s truth %6.3f mean %9.5f std %8.5f bias %7.3f %% (%5.1f sem) rmse %8.5f cover %5.1f %%",
+      m, p, s.truth, s.mean, s.std, s.bias_pct, s.bias_sem, s.rmse, s.coverage))
+  end
+end
+local lo, hi = band(runs)
+r:text(string.format([[
+## 2. Results
+
+The ±2σ coverage of honest bounds lies in [%.1f %%, %.1f %%] for %d runs
+(95 %% binomial band). CPU: simulation %.2f s per run (both releases);
+facility reduction %.2f s, two-step %.2f s (maps), %.2f s (truth),
+least squares %.2f s per run. Facility fits that the engine marked not
+converged: %d of %d (the residual check, §1: the estimates are Ipopt's
+optimum). Failed runs: %d.]], lo, hi, runs, cpu.sim / runs, cpu.facility / runs, cpu["two-step (maps)"] / runs,
+  cpu["two-step (truth)"] / runs, cpu["least squares"] / runs, not_converged, runs, #failed))
+r:table(rows, { caption = string.format("Cnβ and Cnr, %d runs with the default noise.", runs),
+  columns = { "method", "name", "truth", "mean", "std", "bias %", "bias/sem", "rmse", "±2σ cover %", "runs" } })
+for _, f in ipairs(failed) do print(f) end
+if example then
+  r:figure(plot.time(example, { "cam_psi", "tare_cam_psi" }, { panel2 = { "map_By" }, units = { cam_psi = "deg", tare_cam_psi = "deg" },
+    title = "Run 0: the wind-on and wind-off yaw releases, the rig's transverse field at the core" }),
+    { caption = "The compass needle wind on and wind off; below, the field the reduction's magnetic moment uses." })
+end
+
+-- 3. Noise-source ranking ----------------------------------------------------
+local sources = facility.msbs_noise():sources()
+local rank_rows = {}
+local function facility_rmse(spec)
+  local e2 = { Cnb = 0, Cnr = 0 }
+  local n = 0
+  for i = 0, rank_runs - 1 do
+    local ok, fit = pcall(function()
+      return (sid.msbs_yaw(spec:run { body = capsule, aero = truth, seed = seed + 1, run_index = i }, { restart = false }))
+    end)
+    if ok then
+      n = n + 1
+      for _, p in ipairs { "Cnb", "Cnr" } do e2[p] = e2[p] + (fit[p].value - TRUTH[p]) ^ 2 end
+    end
+  end
+  return math.sqrt(e2.Cnb / math.max(n, 1)), math.sqrt(e2.Cnr / math.max(n, 1)), n
+end
+local all_b, all_r = facility_rmse(ms)
+rank_rows[1] = { case = "all sources", ["Cnb rmse"] = all_b, ["Cnr rmse"] = all_r }
+for _, src in ipairs(sources) do
+  local b, rr, n = facility_rmse(ms:with { noise = facility.msbs_noise():scaled { [src] = 0 } })
+  rank_rows[#rank_rows + 1] = { case = "without " .. src, ["Cnb rmse"] = b, ["Cnr rmse"] = rr,
+    ["Cnb share %"] = 100 * (1 - (b / all_b) ^ 2), ["Cnr share %"] = 100 * (1 - (rr / all_r) ^ 2), runs = n }
+end
+table.sort(rank_rows, function(a, b) return (a["Cnr share %"] or 1e9) > (b["Cnr share %"] or 1e9) end)
+r:text(string.format([[
+## 3. Which noise source drives the error?
+
+The facility reduction over %d runs (the same seeds) with every source,
+then with each source switched off in turn (`facility.msbs_noise():scaled
+{ source = 0 }`); the share is 1 − (RMSE without / RMSE with all)², the
+fraction of the mean squared error that source carries (variance-based,
+one at a time: interactions are not separated).%s]], rank_runs,
+  quick and " **Quick run: two runs per case, the ranking is not significant.**" or ""))
+r:table(rank_rows, { caption = "MSBS noise sources ranked by their share of Cnr's mean squared error.",
+  columns = { "case", "Cnb rmse", "Cnr rmse", "Cnb share %", "Cnr share %", "runs" } })
+
+-- 5 (before the benchmark). The compass-needle mode --------------------------
+local needle_runs = quick and 2 or 25
+local needle = ms:with { release_pitch = 2 * deg, release_roll = 3 * deg }
+local nmethods = { "two-step, mode modelled", "two-step, paper's workaround", "facility (1-DOF yaw)" }
+local nest = {}
+for _, m in ipairs(nmethods) do nest[m] = { Cnb = {}, Cnr = {} } end
+local needle_example
+for i = 0, needle_runs - 1 do
+  local ds = needle:run { body = capsule, aero = truth, seed = seed + 3, run_index = i }
+  needle_example = needle_example or ds
+  local o = { formula = "Cn ~ 1 + beta + rhat", samples = 0 }
+  local f1 = sid.two_step(ds, o)
+  -- the workaround: roll and pitch replaced by their bias angles (the
+  -- record's means), which removes the pitch needle from the kinematics
+  local w = ds:copy()
+  for _, c in ipairs { "cam_phi", "cam_theta" } do
+    local v, sum = w[c], 0
+    for k = 1, #v do sum = sum + v[k] end
+    local flat = {}
+    for k = 1, #v do flat[k] = sum / #v end
+    w:add(c .. "_bias", flat, "rad")
+  end
+  local f2 = sid.two_step(w, { formula = "Cn ~ 1 + beta + rhat", samples = 0,
+    angles = { "cam_phi_bias", "cam_theta_bias", "cam_psi" }, sequence = 321 })
+  local f3 = sid.msbs_yaw(ds, { restart = false })
+  for m, f in pairs { [nmethods[1]] = f1, [nmethods[2]] = f2, [nmethods[3]] = f3 } do
+    for _, p in ipairs { "Cnb", "Cnr" } do table.insert(nest[m][p], f[p].value) end
+  end
+end
+local nrows = {}
+for _, m in ipairs(nmethods) do
+  for _, p in ipairs { "Cnb", "Cnr" } do
+    local v, sum, se2 = nest[m][p], 0, 0
+    for k = 1, #v do sum, se2 = sum + v[k], se2 + (v[k] - TRUTH[p]) ^ 2 end
+    nrows[#nrows + 1] = { method = m, name = p, truth = TRUTH[p], mean = sum / #v, ["bias %"] = 100 * (sum / #v - TRUTH[p]) / TRUTH[p],
+                          rmse = math.sqrt(se2 / #v), runs = #v }
+    print(string.format("compass needle: %-30s %s mean %.5f rmse %.5f", m, p, sum / #v, math.sqrt(se2 / #v)))
+  end
+end
+r:text(string.format([[
+## 5. The compass-needle mode
+
+With no closed-loop attitude control the core's moment seeks the axial
+field in pitch as in yaw — a restoring torque −m̂ Bx sin θ, the same 5.35 Hz
+needle — and feels none in roll (the moment lies along the body axis), so
+a roll angle stays and mixes the two needles in body axes. Here the model
+is released from 4° yaw, 2° pitch and 3° roll (%d runs, default noise).
+*Mode modelled*: the two-step method with the magnetic pitch and yaw
+moments from the maps and the measured attitude (the default). *Paper's
+workaround*: roll and pitch replaced by their bias angles (the record's
+means) before the reduction, which removes the mode from the data.
+*Facility (1-DOF yaw)*: `sid.msbs_yaw`, whose model assumes zero pitch and
+roll.%s]], needle_runs, quick and " **Quick run: two runs.**" or ""))
+r:table(nrows, { caption = "Cnβ and Cnr with the pitch needle released and the model rolled.",
+  columns = { "method", "name", "truth", "mean", "bias %", "rmse", "runs" } })
+if needle_example then
+  r:figure(plot.time(needle_example, { "cam_psi", "cam_theta" }, { units = { cam_psi = "deg", cam_theta = "deg" },
+    title = "Compass needles: yaw and pitch after a release from 4° yaw, 2° pitch, 3° roll" }),
+    { caption = "Both needles oscillate; roll (not shown) stays near its release angle." })
+end
+
+-- 4. Benchmark: one reduction of a 10 s record -------------------------------
+local ms10 = ms:with { duration = 10 * sec }
+local t0 = os.clock()
+local ds10 = ms10:run { body = capsule, aero = truth, seed = seed + 2 }
+local t_sim = os.clock() - t0
+t0 = os.clock()
+local fit10 = sid.msbs_yaw(ds10, { restart = false })
+local t_fit = os.clock() - t0
+t0 = os.clock()
+sid.two_step(ds10, { formula = "Cn ~ 1 + beta + rhat", seed = 1 })
+local t_ts = os.clock() - t0
+print(string.format("10 s record: simulation %.3f s CPU, facility grey-box fit %.3f s, two-step %.3f s (40 draws)",
+  t_sim, t_fit, t_ts))
+r:text(string.format([[
+## 4. Cost of one reduction (a 10 s record at 1 kHz, both releases)
+
+Simulation %.3f s CPU; the facility's grey-box fit (joint wind-on + wind-off
+output error) %.3f s; the two-step method (40 posterior draws) %.3f s.
+(Cnβ %.5f, Cnr %.4f from this record.)]], t_sim, t_fit, t_ts, fit10.Cnb.value, fit10.Cnr.value))
+
+r:stamp { seeds = { runs = seed, ranking = seed + 1, benchmark = seed + 2 }, script = arg and arg[0] }
+r:save(out)
+print("wrote " .. out)
+
+-- Checks (quick and full): every method present for every run, no NaN.
+assert(#failed == 0, "a run failed: " .. (failed[1] or ""))
+for _, row in ipairs(rows) do
+  assert(row.runs == runs, row.method .. " " .. row.name .. ": missing runs")
+  assert(row.mean == row.mean and row.std == row.std, row.method .. " " .. row.name .. ": NaN")
+end
