@@ -12,8 +12,9 @@
 --
 --   dynstab scripts/msbs_yaw.lua [report.html] [--quick]
 --
--- --quick (and under ctest, DYNSTAB_TEST=1): 4 runs, 2 per ranking case,
--- the report's path and the checks below; the full study is 250 runs.
+-- --quick (and under ctest, DYNSTAB_TEST=1): 4 runs, 1 per ranking case, a
+-- 3 s benchmark record, the report's path and the checks below (about 50 s
+-- CPU); the full study is 250 runs and a 10 s benchmark record.
 -- Cmα and Cmq: a yaw release does not excite pitch (θ stays within 1 mrad,
 -- the pitch compass needle is not released), so they are not estimated.
 
@@ -23,7 +24,7 @@ for _, a in ipairs(arg or {}) do
   if a == "--quick" then quick = true else out = a end
 end
 local runs = quick and 4 or 250
-local rank_runs = quick and 2 or 25
+local rank_runs = quick and 1 or 25
 local seed = 2026
 
 local capsule = model.body { name = "2-in capsule with its core", diameter = 2 * inch, mass = 0.1 * kg,
@@ -200,7 +201,7 @@ then with each source switched off in turn (`facility.msbs_noise():scaled
 { source = 0 }`); the share is 1 − (RMSE without / RMSE with all)², the
 fraction of the mean squared error that source carries (variance-based,
 one at a time: interactions are not separated).%s]], rank_runs,
-  quick and " **Quick run: two runs per case, the ranking is not significant.**" or ""))
+  quick and " **Quick run: one run per case, the ranking is not significant.**" or ""))
 r:table(rank_rows, { caption = "MSBS noise sources ranked by their share of Cnr's mean squared error.",
   columns = { "case", "Cnb rmse", "Cnr rmse", "Cnb share %", "Cnr share %", "runs" } })
 
@@ -266,7 +267,8 @@ if needle_example then
 end
 
 -- 4. Benchmark: one reduction of a 10 s record -------------------------------
-local ms10 = ms:with { duration = 10 * sec }
+local bench_s = quick and 3 or 10
+local ms10 = ms:with { duration = bench_s * sec }
 local t0 = os.clock()
 local ds10 = ms10:run { body = capsule, aero = truth, seed = seed + 2 }
 local t_sim = os.clock() - t0
@@ -276,14 +278,14 @@ local t_fit = os.clock() - t0
 t0 = os.clock()
 sid.two_step(ds10, { formula = "Cn ~ 1 + beta + rhat", seed = 1 })
 local t_ts = os.clock() - t0
-print(string.format("10 s record: simulation %.3f s CPU, facility grey-box fit %.3f s, two-step %.3f s (40 draws)",
-  t_sim, t_fit, t_ts))
+print(string.format("%g s record: simulation %.3f s CPU, facility grey-box fit %.3f s, two-step %.3f s (40 draws)",
+  bench_s, t_sim, t_fit, t_ts))
 r:text(string.format([[
-## 4. Cost of one reduction (a 10 s record at 1 kHz, both releases)
+## 4. Cost of one reduction (a %g s record at 1 kHz, both releases)
 
 Simulation %.3f s CPU; the facility's grey-box fit (joint wind-on + wind-off
 output error) %.3f s; the two-step method (40 posterior draws) %.3f s.
-(Cnβ %.5f, Cnr %.4f from this record.)]], t_sim, t_fit, t_ts, fit10.Cnb.value, fit10.Cnr.value))
+(Cnβ %.5f, Cnr %.4f from this record.)]], bench_s, t_sim, t_fit, t_ts, fit10.Cnb.value, fit10.Cnr.value))
 
 r:stamp { seeds = { runs = seed, ranking = seed + 1, benchmark = seed + 2 }, script = arg and arg[0] }
 r:save(out)
