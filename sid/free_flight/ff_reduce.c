@@ -15,6 +15,7 @@
 #include "angles.h"
 #include "ff_kinematics.h"
 #include "record_keys.h"
+#include "units_si.h"
 
 const char *const sid_ff_smoothed_names[SID_FF_NSMOOTH] = { "RX", "RY", "RZ", "TX", "TY", "TZ" };
 
@@ -33,31 +34,21 @@ void sid_ff_defaults(sid_ff_options *o) {
 
 typedef enum quantity { Q_ANGLE, Q_LENGTH, Q_SPEED, Q_PRESSURE } quantity;
 
-static const char *const quantity_name[] = { "an angle (deg or rad)", "a length (ft, inch, mm, cm or m)",
-                                             "a speed (ft/s, fps or m/s)", "a pressure (psf, Pa, kPa or psi)" };
+/* The SI unit each quantity must convert to, and the words of the error. */
+static const char *const quantity_si[] = { "rad", "m", "m/s", "Pa" };
+static const char *const quantity_name[] = { "an angle (deg, rad, ...)", "a length (ft, inch, mm, cm, m, ...)",
+                                             "a speed (ft/s, fps, m/s, knots, ...)",
+                                             "a pressure (psf, Pa, kPa, psi, ...)" };
 
-/* SI value of one `unit` of quantity q, 0 when the label is not one of them. */
-static double unit_scale(quantity q, const char *unit) {
-  static const struct { quantity q; const char *name; double si; } table[] = {
-    { Q_ANGLE, "deg", M_PI / 180.0 }, { Q_ANGLE, "rad", 1.0 },
-    { Q_LENGTH, "ft", 0.3048 },       { Q_LENGTH, "inch", 0.0254 },   { Q_LENGTH, "in", 0.0254 },
-    { Q_LENGTH, "mm", 1e-3 },         { Q_LENGTH, "cm", 1e-2 },       { Q_LENGTH, "m", 1.0 },
-    { Q_SPEED, "ft/s", 0.3048 },      { Q_SPEED, "fps", 0.3048 },     { Q_SPEED, "m/s", 1.0 },
-    /* psf: lbf/ft² = 0.45359237 kg × 9.80665 m/s² / 0.3048² m² */
-    { Q_PRESSURE, "psf", 0.45359237 * 9.80665 / (0.3048 * 0.3048) },
-    { Q_PRESSURE, "lbf/ft^2", 0.45359237 * 9.80665 / (0.3048 * 0.3048) },
-    { Q_PRESSURE, "psi", 0.45359237 * 9.80665 / (0.0254 * 0.0254) },
-    { Q_PRESSURE, "Pa", 1.0 },        { Q_PRESSURE, "kPa", 1e3 },
-  };
-  for (size_t i = 0; i < sizeof table / sizeof table[0]; i++)
-    if (table[i].q == q && strcmp(table[i].name, unit) == 0) return table[i].si;
-  return 0;
-}
-
-/* The values of channel `name` and the factor to SI from its unit label. */
+/* The values of channel `name` and the factor to SI from its unit label,
+** through the project's converter (units_si.h, UDUNITS-2), so every unit
+** the CSV reader accepts is accepted here too. The four quantities are
+** linear (no offset), so the factor is the converted value of 1; that the
+** converted 0 is 0 is checked all the same. A channel without a unit is
+** refused: the reduction cannot tell degrees from radians or feet from
+** metres, and guessing SI would be silently wrong for a raw Table-1 file. */
 ds_status sid_ff_channel(const ds_dataset *in, const char *name, int kind, const double **values, double *scale,
                          ds_error *err) {
-  quantity q = (quantity)kind;
   const ds_channel *c = ds_dataset_find(in, name);
   if (!c) {
     ds_dataset_values(in, name, err);
@@ -65,10 +56,20 @@ ds_status sid_ff_channel(const ds_dataset *in, const char *name, int kind, const
     return DS_ENOTFOUND;
   }
   if (kind < (int)Q_ANGLE || kind > (int)Q_PRESSURE) return ds_fail(err, DS_EINVAL, "unknown quantity %d", kind);
-  *scale = unit_scale(q, c->unit);
-  if (*scale == 0)
-    return ds_fail(err, DS_EINVAL, "channel '%s' has unit '%s'; it must be %s", name, c->unit[0] ? c->unit : "(none)",
+  quantity q = (quantity)kind;
+  if (!c->unit[0])
+    return ds_fail(err, DS_EINVAL, "channel '%s' has no unit; it must be %s", name, quantity_name[q]);
+  double probe[2] = { 1.0, 0.0 };
+  ds_unit_si u;
+  ds_status st = ds_unit_convert_to_si(c->unit, probe, 2, &u, err);
+  if (st != DS_OK) {
+    ds_error_prefix(err, "channel '%s': ", name);
+    return st;
+  }
+  if (strcmp(u.si_unit, quantity_si[q]) != 0 || probe[1] != 0 || !(probe[0] > 0) || !isfinite(probe[0]))
+    return ds_fail(err, DS_EINVAL, "channel '%s' has unit '%s' (SI: %s); it must be %s", name, c->unit, u.si_unit,
                    quantity_name[q]);
+  *scale = probe[0];
   *values = c->values;
   return DS_OK;
 }

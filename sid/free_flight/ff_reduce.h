@@ -83,10 +83,12 @@ typedef struct sid_ff_result {
 ** of VST records (the output-error model). */
 ds_status sid_ff_read_body(const ds_dataset *in, const sid_ff_options *o, sid_ff_result *r, ds_error *err);
 
-/* The values of channel `name` and the factor from its unit label to SI.
-** quantity: 0 angle (deg, rad), 1 length (ft, inch, in, mm, cm, m), 2 speed
-** (ft/s, fps, m/s), 3 pressure (psf, lbf/ft^2, psi, Pa, kPa). Errors name
-** the channel and the units it may have. */
+/* The values of channel `name` and the factor from its unit label to SI,
+** through the project's unit converter (facilities/core/units_si.h).
+** quantity: 0 angle (SI rad: deg, rad, ...), 1 length (m: ft, inch, mm,
+** ...), 2 speed (m/s: ft/s, fps, knots, ...), 3 pressure (Pa: psf, psi,
+** kPa, ...). A channel without a unit, or with a unit of another dimension,
+** is refused; errors name the channel and its unit. */
 ds_status sid_ff_channel(const ds_dataset *in, const char *name, int quantity, const double **values, double *scale,
                          ds_error *err);
 

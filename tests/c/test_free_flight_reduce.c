@@ -9,6 +9,7 @@
 **    equal to the simulator's own in the interior, and regression giving
 **    the truth; bad input paths.
 */
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -442,6 +443,54 @@ static void test_bad_input(void) {
   CHECK(sid_free_flight(bad, NULL, &red, NULL, &err) == DS_EINVAL && red == NULL);
   CHECK(strstr(err.message, "'RX'") && strstr(err.message, "furlong"));
   ds_dataset_free(bad);
+
+  /* units through the project's converter: a length is not an angle, a
+  ** channel without a unit is refused, other spellings of the same
+  ** dimension reduce to the same numbers (knots for ft/s, inch for ft) */
+  bad = ds_dataset_copy(rec);
+  snprintf(bad->channels[1].unit, DS_NAME_MAX, "ft");
+  CHECK(sid_free_flight(bad, NULL, &red, NULL, &err) == DS_EINVAL && red == NULL);
+  CHECK(strstr(err.message, "'RX'") && strstr(err.message, "an angle"));
+  ds_dataset_free(bad);
+  bad = ds_dataset_copy(rec);
+  for (size_t c = 0; c < bad->nchannels; c++)
+    if (strcmp(bad->channels[c].name, "Q") == 0) bad->channels[c].unit[0] = 0;
+  CHECK(sid_free_flight(bad, NULL, &red, NULL, &err) == DS_EINVAL && red == NULL);
+  CHECK(strstr(err.message, "'Q'") && strstr(err.message, "no unit"));
+  ds_dataset_free(bad);
+  {
+    ds_dataset *red_ref = NULL, *red_alt = NULL;
+    ds_dataset *alt = ds_dataset_copy(rec);
+    ds_channel *cv = NULL, *ctx = NULL;
+    for (size_t c = 0; c < alt->nchannels; c++) {
+      if (strcmp(alt->channels[c].name, "V") == 0) cv = &alt->channels[c];
+      if (strcmp(alt->channels[c].name, "TX") == 0) ctx = &alt->channels[c];
+    }
+    assert(cv && ctx);
+    CHECK(strcmp(cv->unit, "ft/s") == 0 && strcmp(ctx->unit, "ft") == 0);
+    for (size_t k = 0; k < alt->nsamples; k++) {
+      cv->values[k] *= 0.3048 / (1852.0 / 3600.0);   /* ft/s -> international knots */
+      ctx->values[k] *= 12;                           /* ft -> inch */
+    }
+    snprintf(cv->unit, DS_NAME_MAX, "knots");
+    snprintf(ctx->unit, DS_NAME_MAX, "inch");
+    CHECK_OK(sid_free_flight(rec, NULL, &red_ref, NULL, &err), err);
+    CHECK_OK(sid_free_flight(alt, NULL, &red_alt, NULL, &err), err);
+    if (red_ref && red_alt) {
+      const double *cm_ref = ds_dataset_find(red_ref, "Cm")->values, *cm_alt = ds_dataset_find(red_alt, "Cm")->values;
+      const double *va = ds_dataset_find(red_ref, "V")->values, *vb = ds_dataset_find(red_alt, "V")->values;
+      double worst = 0, scale = 0;
+      for (size_t k = 0; k < red_ref->nsamples; k++) {
+        worst = fmax(worst, fabs(cm_ref[k] - cm_alt[k]) + fabs(va[k] - vb[k]) / va[k]);
+        scale = fmax(scale, fabs(cm_ref[k]));
+      }
+      /* the two records differ only by rounding of the rescaled values */
+      CHECK(worst < 1e-9 * fmax(scale, 1));
+    }
+    ds_dataset_free(red_ref);
+    ds_dataset_free(red_alt);
+    ds_dataset_free(alt);
+  }
 
   bad = ds_dataset_copy(rec);
   ds_dataset_add(bad, "V", "ft/s", NULL)[5] = 0;
