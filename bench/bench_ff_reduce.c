@@ -13,7 +13,8 @@
 **  - one 6DOF output-error fit (sid/output_error/oe_free_flight.c) on the
 **    same noisy 10 s record: CPU time (target < 0.5 s), and over a few
 **    records the estimates' mean, scatter and 2σ coverage of its bounds.
-** Prints; nothing is asserted.
+** Prints; nothing is asserted. Arguments: --quick (fewer records),
+** --timing (the reduction timings only), --oe N (N output-error fits only).
 */
 #include <math.h>
 #include <stdio.h>
@@ -297,6 +298,10 @@ int main(int argc, char **argv) {
   }
   timing(100, a);
   timing(400, a);
+  if (argc > 1 && strcmp(argv[1], "--timing") == 0) {   /* the two timings alone */
+    ds_aero_free(a);
+    return 0;
+  }
   end_effects(100, a, 0, 0, 1);
   end_effects(400, a, 0, 0, 1);
   end_effects(100, a, 0.1, 0.5, quick ? 5 : 40);

@@ -270,6 +270,7 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
     sid_smooth_defaults(&so);
     so.cutoff_hz = o->cutoff_hz[c] > 0 ? o->cutoff_hz[c] : 0;
     so.end_fit = o->end_fit;
+    so.end_errors = 0;   /* the reduction does not report them; they would be 7 of its 8 smoothing passes */
     st = sid_smooth_run(plan, work, dt, &so, ch[O_SMOOTH + c], ch[O_DOT + c], ch[O_DDOT + c], &res->smooth[c], err);
     if (st) {
       ds_error_prefix(err, "channel '%s': ", sid_ff_smoothed_names[c]);

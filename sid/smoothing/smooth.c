@@ -34,6 +34,7 @@
 void sid_smooth_defaults(sid_smooth_options *o) {
   o->cutoff_hz = 0;
   o->end_fit = 1;
+  o->end_errors = 1;
 }
 
 /* k-th smallest of a (n values; a is reordered): Hoare's selection. */
@@ -417,6 +418,12 @@ ds_status sid_smooth_run(sid_smooth_plan *plan, const double *z, double dt, cons
   if (smooth) memcpy(smooth, est, N * sizeof *est);
   if (dot) memcpy(dot, est + N, N * sizeof *est);
   if (ddot) memcpy(ddot, est + 2 * N, N * sizeof *est);
+  if (!opt->end_errors) {
+    r.sigma_smooth_end = r.sigma_dot_end = r.sigma_ddot_end = NAN;
+    r.end_samples = 0;
+    if (res) *res = r;
+    return DS_OK;
+  }
   /* The end error, by a parametric bootstrap: a pilot (the record smoothed
   ** with twice the cutoff) plus white noise of the estimated level,
   ** smoothed with the cutoff and end treatment used, 2 to BOOT times; the rms

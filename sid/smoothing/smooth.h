@@ -43,6 +43,9 @@
 typedef struct sid_smooth_options {
   double cutoff_hz;   /* > 0: cutoff set by hand (the Wiener roll-off keeps its shape); 0: chosen (default) */
   int end_fit;        /* 1 (default): end values from local quadratic fits; 0: raw end samples */
+  int end_errors;     /* 1 (default): the end-zone error figures (sigma_*_end) by the bootstrap below,
+                      ** which costs 2–8 more smoothing passes; 0: skipped (they are NaN, end_samples
+                      ** 0) for callers that do not report them (the free-flight reduction) */
 } sid_smooth_options;
 
 void sid_smooth_defaults(sid_smooth_options *o);

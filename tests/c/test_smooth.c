@@ -265,6 +265,7 @@ static void test_noise_free_and_pure_noise(void) {
 }
 
 static void test_options_and_errors(void) {
+  ds_error err0;
   sid_smooth_options o;
   sid_smooth_defaults(&o);
   o.cutoff_hz = 6.0;
@@ -287,6 +288,28 @@ static void test_options_and_errors(void) {
   }
   printf("end error of the derivative / promise: raw end points %.2f, end fits %.2f\n", raw, fit);
   CHECK(fit < raw);
+  /* end_errors = 0 skips only the bootstrap: the same smoothed record and
+  ** derivatives to the bit, the same interior figures, the end figures NaN */
+  {
+    size_t n = 1001;
+    double *zz = malloc(n * sizeof *zz), *y1 = malloc(3 * n * sizeof *y1), *y2 = malloc(3 * n * sizeof *y2);
+    if (zz && y1 && y2) {
+      ds_rng rr;
+      ds_rng_init(&rr, 77, n, 12);
+      for (size_t i = 0; i < n; i++) zz[i] = sin(0.03 * (double)i) + 1e-3 * ds_rng_normal(&rr);
+      sid_smooth_result r1, r2;
+      sid_smooth_defaults(&o);
+      CHECK(sid_smooth(zz, n, 0.01, &o, y1, y1 + n, y1 + 2 * n, &r1, &err0) == DS_OK);
+      o.end_errors = 0;
+      CHECK(sid_smooth(zz, n, 0.01, &o, y2, y2 + n, y2 + 2 * n, &r2, &err0) == DS_OK);
+      CHECK(memcmp(y1, y2, 3 * n * sizeof *y1) == 0);
+      CHECK(r1.cutoff_hz == r2.cutoff_hz && r1.sigma_dot == r2.sigma_dot && r1.noise_std == r2.noise_std);
+      CHECK(r1.sigma_dot_end > 0 && isnan(r2.sigma_dot_end) && isnan(r2.sigma_smooth_end) && r2.end_samples == 0);
+    }
+    free(zz);
+    free(y1);
+    free(y2);
+  }
   double z[10] = { 0 }, y[10];
   ds_error err;
   CHECK(sid_smooth(z, 7, 0.1, NULL, y, NULL, NULL, NULL, &err) == DS_EINVAL && strstr(err.message, "at least 8"));
