@@ -189,7 +189,7 @@ r:figure(plot.time(c0, { "Cm" }, { panel2 = { "alpha" }, title = "VST run 0: Cm 
   { caption = string.format("Cm and α reduced by the paper's chain (Wiener cutoffs: RY %.1f Hz, TX %.1f Hz). The spikes at the ends are the Fourier series' end effects, which the paper's chain keeps.",
     info0.cutoff.RY, info0.cutoff.TX) })
 
--- 2. The four reductions ---------------------------------------------------------
+-- 2. The reductions ---------------------------------------------------------
 
 local est = { paper = new_store(), ls = new_store(), ls_common = new_store(), two_step = new_store(), oe = new_store() }
 local q_two_step   -- the two-step's jerk densities: maximum likelihood on run 0, then held
@@ -287,7 +287,7 @@ end
 local header = { "method", "parameter", "truth", "mean", "std", "bias", "bias/|truth|", "bias/SE", "RMSE", "±2σ coverage",
                  "std/rms bound", "runs used" }
 r:text(string.format([[
-## 2. The four reductions
+## 2. The reductions
 
 %d runs (output error: %d). *bias/SE* is the bias in standard errors of the
 mean (beyond ±3 it is real); *std/rms bound* the runs' scatter over the rms
@@ -418,10 +418,10 @@ r:figure(plot.bars(labels, { ["std of Cmq"] = std_cmq }, { xlabel = "case (row o
   title = "Scatter of Cmq by the paper's chain, one source off at a time" }),
   { caption = "Standard deviation of Cmq over the runs for each row of the table above (row 1: everything on)." })
 
--- 5. Why the colour-corrected bounds are optimistic ---------------------------------
+-- 4. Why the colour-corrected bounds are optimistic ---------------------------------
 
 r:text(string.format([[
-## 5. Why the chain's colour-corrected bounds are optimistic
+## 4. Why the chain's colour-corrected bounds are optimistic
 
 The least-squares chain over the first %d runs under three noise settings,
 each record regressed four ways: **A** the reduction as it is (reduced Cm
@@ -492,7 +492,7 @@ r:table_rows({ "noise", "regression", "Cma bias", "Cma std", "Cma std/rms bound"
                "Cmq std/rms bound", "Cmq cover", "failed" }, cov_rows,
   { caption = "Least-squares chain: A as reduced, B true regressors, C true regressand (same runs)." })
 
--- 4. The checks -----------------------------------------------------------------------
+-- 5. The checks -----------------------------------------------------------------------
 
 -- At any run count (so the 12-run ctest version asserts them too): every
 -- cell of both tables computed and finite, every run reduced by the chains,
@@ -538,7 +538,7 @@ local answer = string.format(
   method_label[best], bq.mean, bq.bias_pct, bq.bias / bq.sem, 100 * bq.coverage, ba.mean, ba.bias_pct, ba.bias / ba.sem,
   100 * ba.coverage, pq.mean, pq.bias_pct, pa.mean, pa.bias_pct)
 print("\n" .. answer)
-r:text("## 4. The answer\n\n" .. answer)
+r:text("## 5. The answer\n\n" .. answer)
 print(string.format("total CPU %.1f s", os.clock() - cpu_start))
 
 r:stamp { seeds = { vst = seed }, script = arg and arg[0] or "scripts/vst_free_flight.lua" }
