@@ -159,18 +159,11 @@ end
 
 local paper_opts = { trim = 0, qbar = "measured" }
 
--- The highest of the six Wiener cutoffs, for all six channels. Per
--- channel, the Wiener cutoff of a channel that carries little of the
--- motion (RX, the roll, when the capsule hardly rolls) falls below the
--- pitch–yaw frequency (0.4–0.9 Hz against 1.7 Hz in some runs) and cuts
--- the oscillation that the 1-2-3 angles mix into it; one cutoff high
--- enough for every channel keeps the motion consistent across them.
-local function common_cutoff(ds)
-  local _, info = sid.free_flight(ds, { trim = 0 })
-  local hi = 0
-  for _, f in pairs(info.cutoff) do hi = math.max(hi, f) end
-  return hi
-end
+-- `cutoff = "highest"` smooths all six channels with the highest of their
+-- Wiener cutoffs. Per channel, the Wiener cutoff of a channel that carries
+-- little of the motion (RX, the roll, when the capsule hardly rolls) falls
+-- below the pitch–yaw frequency (0.4–0.9 Hz against 1.7 Hz in some runs)
+-- and cuts the part of the oscillation that the 1-2-3 angles mix into it.
 
 -- 1. One run -------------------------------------------------------------------
 
@@ -203,7 +196,7 @@ for i = 0, runs - 1 do
   end)
   if not ok then mark_failed(est.ls, i + 1, err) end
   if ds_ls then
-    ok, err = pcall(function() chain(est.ls_common, i + 1, ds_ls, { cutoff = common_cutoff(ds_ls) }) end)
+    ok, err = pcall(function() chain(est.ls_common, i + 1, ds_ls, { cutoff = "highest" }) end)
     if not ok then mark_failed(est.ls_common, i + 1, err) end
   end
   if ds_ls then
@@ -243,7 +236,13 @@ for i = 0, oe_runs - 1 do
   if ds then
     ok, err = pcall(function()
       local t0 = os.clock()
-      local fit, rep = sid.output_error(ds, { model = "free_flight", restart = false, max_seconds = 30 })
+      -- All 23 parameters free: with the default free set (Clp and Cl0 held
+      -- at 0) the rolling capsule (Clp = −0.01) cannot be fitted and Ipopt's
+      -- restoration phase fails (measured on a calm run: 48 s, 27
+      -- iterations, not converged; all free: 9 s, 9 iterations, converged).
+      local fit, rep = sid.output_error(ds, { model = "free_flight", restart = false, max_seconds = 60,
+        estimate = { "CA", "CN0", "CNa", "CYb", "Cl0", "Clp", "Cm0", "Cma", "Cmq", "Cnb", "Cnr", "x0", "y0", "z0",
+                     "u0", "v0", "w0", "RX0", "RY0", "RZ0", "p0", "q0", "r0" } })
       est.oe.cpu = est.oe.cpu + os.clock() - t0
       oe_iterations = oe_iterations + (rep.iterations or 0)
       if not fit.converged then error("not converged: " .. tostring(fit.message)) end
@@ -349,7 +348,8 @@ local cases = {
   { "pose algorithm: least-squares pose instead of the paper's", vst_ls, paper_opts },
   { "pose noise: cameras exact (0 px)", vst:with { noise = nz0:scaled { camera = 0 } }, paper_opts },
   { "smoothing: end effects trimmed (one cutoff period at each end)", vst, { trim = "auto", qbar = "measured" } },
-  { "smoothing cutoff: one cutoff for all six channels (the highest Wiener cutoff)", vst, "common" },
+  { "smoothing cutoff: one cutoff for all six channels (the highest Wiener cutoff)", vst,
+    { trim = 0, qbar = "measured", cutoff = "highest" } },
   { "fan tone off in Q", vst:with { noise = nz0:scaled { fan_tone = 0 } }, paper_opts },
   { "q: Q carried to the model's airspeed", vst, { trim = 0, qbar = "scaled" } },
   { "operator: fan held at the release speed", vst:with { ["operator.closed"] = false }, paper_opts },
@@ -367,7 +367,6 @@ for ci, case in ipairs(cases) do
       local ok, err = pcall(function()
         local ds = record(case[2], i)
         local opts = case[3]
-        if opts == "common" then opts = { trim = 0, qbar = "measured", cutoff = common_cutoff(ds) } end
         chain(store, i + 1, ds, opts)
       end)
       if not ok then mark_failed(store, i + 1, err) end
@@ -462,7 +461,7 @@ for ci, case in ipairs(cov_cases) do
       keep(st.B, i + 1, { Cma = fb.alpha_true, Cmq = fb.qhat_true }, { "Cma", "Cmq" })
       local fc = sid.regression(both, "Cm_true ~ 1 + alpha + qhat")
       keep(st.C, i + 1, { Cma = fc.alpha, Cmq = fc.qhat }, { "Cma", "Cmq" })
-      keep(st.D, i + 1, sid.regression(sid.free_flight(ds, { cutoff = common_cutoff(ds) }), "Cm ~ 1 + alpha + qhat"),
+      keep(st.D, i + 1, sid.regression(sid.free_flight(ds, { cutoff = "highest" }), "Cm ~ 1 + alpha + qhat"),
            { "Cma", "Cmq" })
     end)
     if not ok then for _, w in ipairs(ways) do mark_failed(st[w], i + 1, err) end end

@@ -303,9 +303,18 @@ static int sid_method_regression_l(lua_State *L) {
 
 /* ------------------------------------------------ free-flight reduction */
 
-/* opts.cutoff: a frequency for all six channels or { RX = .., TZ = .. }. */
-static void get_cutoffs(lua_State *L, int idx, const char *fname, double cutoff[SID_FF_NSMOOTH]) {
+/* opts.cutoff: a frequency for all six channels, { RX = .., TZ = .. }, or
+** "highest" (every channel at the highest of the six Wiener cutoffs). */
+static void get_cutoffs(lua_State *L, int idx, const char *fname, double cutoff[SID_FF_NSMOOTH], int *highest) {
   int t = dsl_push_field(L, idx, "cutoff");           /* ... c */
+  if (t == LUA_TSTRING) {
+    int is_highest = strcmp(lua_tostring(L, -1), "highest") == 0;
+    lua_pop(L, 1);                                    /* ... */
+    if (!is_highest)
+      dsl_error(L, fname, "field 'cutoff' must be a frequency, a table { RX = 5*Hz, ..., TZ = 3*Hz } or \"highest\"");
+    *highest = 1;
+    return;
+  }
   lua_pop(L, 1);                                      /* ... */
   if (t == LUA_TNIL) return;
   if (t == LUA_TNUMBER) {
@@ -314,7 +323,7 @@ static void get_cutoffs(lua_State *L, int idx, const char *fname, double cutoff[
     return;
   }
   if (t != LUA_TTABLE)
-    dsl_error(L, fname, "field 'cutoff' must be a frequency or a table { RX = 5*Hz, ..., TZ = 3*Hz }");
+    dsl_error(L, fname, "field 'cutoff' must be a frequency, a table { RX = 5*Hz, ..., TZ = 3*Hz } or \"highest\"");
   const char *known[SID_FF_NSMOOTH + 1];
   for (int i = 0; i < SID_FF_NSMOOTH; i++) known[i] = sid_ff_smoothed_names[i];
   known[SID_FF_NSMOOTH] = NULL;
@@ -337,7 +346,7 @@ static void get_ff_options(lua_State *L, int idx, const char *fname, sid_ff_opti
   if (lua_isnoneornil(L, idx)) return;
   dsl_check_table(L, idx, fname);
   dsl_check_known_fields(L, idx, fname, fields);
-  get_cutoffs(L, idx, fname, o->cutoff_hz);
+  get_cutoffs(L, idx, fname, o->cutoff_hz, &o->cutoff_highest);
   o->end_fit = dsl_get_boolean(L, idx, fname, "end_fit", 1);
   o->qbar = (sid_ff_qbar)dsl_get_option(L, idx, fname, "qbar", qbar_modes, 0);
   if (dsl_push_field(L, idx, "trim") == LUA_TSTRING) {  /* ... trim */

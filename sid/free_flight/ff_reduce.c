@@ -263,18 +263,28 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
     st = work ? (err ? err->status : DS_ENOMEM) : ds_fail(err, DS_ENOMEM, "out of memory");
     goto done;
   }
-  for (int c = 0; c < SID_FF_NSMOOTH; c++) {
-    for (size_t k = 0; k < N; k++) work[k] = raw[c][k] * scale[c];
-    if (c < 3) unwrap(work, N);
-    sid_smooth_options so;
-    sid_smooth_defaults(&so);
-    so.cutoff_hz = o->cutoff_hz[c] > 0 ? o->cutoff_hz[c] : 0;
-    so.end_fit = o->end_fit;
-    so.end_errors = 0;   /* the reduction does not report them; they would be 7 of its 8 smoothing passes */
-    st = sid_smooth_run(plan, work, dt, &so, ch[O_SMOOTH + c], ch[O_DOT + c], ch[O_DDOT + c], &res->smooth[c], err);
-    if (st) {
-      ds_error_prefix(err, "channel '%s': ", sid_ff_smoothed_names[c]);
-      goto done;
+  /* With cutoff_highest, a first pass finds the six Wiener cutoffs and the
+  ** second smooths every channel with the highest: a channel that carries
+  ** little of the motion (the roll of a capsule that hardly rolls) gets a
+  ** Wiener cutoff below the pitch–yaw frequency, which the 1-2-3 angles mix
+  ** into it, and would lose that part of the motion (docs/free_flight.md,
+  ** "The VST study"). */
+  double highest = 0;
+  for (int pass = o->cutoff_highest ? 0 : 1; pass < 2; pass++) {
+    for (int c = 0; c < SID_FF_NSMOOTH; c++) {
+      for (size_t k = 0; k < N; k++) work[k] = raw[c][k] * scale[c];
+      if (c < 3) unwrap(work, N);
+      sid_smooth_options so;
+      sid_smooth_defaults(&so);
+      so.cutoff_hz = o->cutoff_highest ? (pass == 1 ? highest : 0) : (o->cutoff_hz[c] > 0 ? o->cutoff_hz[c] : 0);
+      so.end_fit = o->end_fit;
+      so.end_errors = 0;   /* the reduction does not report them; they would be 7 of its 8 smoothing passes */
+      st = sid_smooth_run(plan, work, dt, &so, ch[O_SMOOTH + c], ch[O_DOT + c], ch[O_DDOT + c], &res->smooth[c], err);
+      if (st) {
+        ds_error_prefix(err, "channel '%s': ", sid_ff_smoothed_names[c]);
+        goto done;
+      }
+      if (res->smooth[c].cutoff_hz > highest) highest = res->smooth[c].cutoff_hz;
     }
   }
 

@@ -54,6 +54,8 @@ typedef enum sid_ff_qbar {
 
 typedef struct sid_ff_options {
   double cutoff_hz[SID_FF_NSMOOTH]; /* > 0: set by hand; 0 (default): the Wiener cutoff */
+  int cutoff_highest;               /* 1: every channel at the highest of the six Wiener cutoffs
+                                    ** (cutoff_hz ignored); 0 (default): each its own */
   int end_fit;                      /* smoothing's end fits (default 1, smooth.h) */
   sid_ff_qbar qbar;
   double trim_s;                    /* output leaves out the first and last trim_s; < 0 (default):

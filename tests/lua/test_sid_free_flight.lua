@@ -66,6 +66,21 @@ check.eq(sid.free_flight(rec, { trim = "auto" }).t[1], auto.t[1], "trim = 'auto'
 for _, c in ipairs { "RX", "RY", "RZ", "TX", "TY", "TZ" } do
   check.ok(info.cutoff[c] > 20, "Wiener cutoff of " .. c .. " reported: " .. info.cutoff[c])
 end
+-- cutoff = "highest": every channel at the highest of the six Wiener
+-- cutoffs, which equals giving that frequency by hand
+local highest = 0
+for _, f in pairs(info.cutoff) do highest = math.max(highest, f) end
+local hi, hinfo = sid.free_flight(rec, { trim = 0, cutoff = "highest" })
+local byhand = sid.free_flight(rec, { trim = 0, cutoff = highest })
+for _, c in ipairs { "RX", "RY", "RZ", "TX", "TY", "TZ" } do
+  check.eq(hinfo.cutoff[c], highest, "cutoff 'highest' for " .. c)
+end
+for _, c in ipairs { "Cm", "q", "alpha" } do
+  local same = true
+  for k = 1, #hi do same = same and hi[c][k] == byhand[c][k] end
+  check.ok(same, "cutoff 'highest' is the highest Wiener cutoff given by hand: " .. c)
+end
+check.ok(highest > lowest, "the six cutoffs differ, so 'highest' changes something")
 check.eq(coeffs:unit("q_dot"), "rad/s^2")
 check.eq(coeffs:unit("RX_ddot"), "rad/s^2")
 check.eq(coeffs:unit("M"), "N m")
@@ -153,6 +168,7 @@ check.raises(function() sid.output_error(short, { model = "msbs" }) end, "sid.ou
 -- errors
 check.raises(function() sid.free_flight(rec, { cutof = 1 }) end, "sid.free_flight", "cutoff")
 check.raises(function() sid.free_flight(rec, { qbar = "wrong" }) end, "sid.free_flight", "qbar")
+check.raises(function() sid.free_flight(rec, { cutoff = "lowest" }) end, "sid.free_flight", "highest")
 check.raises(function() sid.free_flight(rec, { cg = { 1, 2 } }) end, "sid.free_flight", "cg")
 check.raises(function() sid.free_flight(rec, { trim = 3*sec }) end, "sid.free_flight", "trim")
 check.raises(function() sid.free_flight(rec, { trim = "some" }) end, "sid.free_flight", "auto")
