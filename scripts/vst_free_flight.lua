@@ -78,16 +78,18 @@ reduced by:
 - **two-step**: extended Kalman filter and smoother on the least-squares
   pose, then regression; bounds from posterior draws (`sid.two_step`);
 - **output error**: the 6DOF fitted to the measured angles and positions
-  (`sid.output_error{ model = "free_flight" }`), on the first %d runs
-  *with the turbulence switched off*: its model has no process noise, and
-  on the default (turbulent) records it does not converge; the
-  least-squares chain on those same calm records is shown beside it.
+  (`sid.output_error{ model = "free_flight" }`, all 23 parameters free),
+  %s: its model has no process noise, and on the default (turbulent)
+  records it does not converge; the least-squares chain on those same calm
+  records is shown beside it.
 
 Bounds: the regressions' colour-corrected standard errors (conventional
 where the correction is not positive), the two-step's combined bound, the
 output error's Cramér–Rao bound. *Coverage* is the fraction of runs whose
 ±2σ interval holds the truth (95 %% when the bounds are honest; the
-binomial band at %d runs is ±%.1f %%).]], runs, seed, oe_runs, runs,
+binomial band at %d runs is ±%.1f %%).]], runs, seed,
+  oe_runs >= 2 and string.format("on the first %d runs *with the turbulence switched off*", oe_runs)
+    or "not run in this report (quick variant, or VST_OE_RUNS below 2)", runs,
   300 * math.sqrt(0.9545 * 0.0455 / runs)))
 
 -- Helpers ----------------------------------------------------------------------
@@ -172,7 +174,7 @@ r:text [[
 
 Run 0 with the default noise and the paper's pose: the recovered attitude,
 the probe's dynamic pressure with the fan tone, and the pitching moment the
-paper's chain reduces from them against the simulator's own.]]
+paper's chain reduces from them.]]
 local ds0 = record(vst, 0)
 local c0, info0 = sid.free_flight(ds0, paper_opts)
 print(ds0)
@@ -236,8 +238,8 @@ for i = 0, oe_runs - 1 do
   if ds then
     ok, err = pcall(function()
       local t0 = os.clock()
-      -- All 23 parameters free: with the default free set (Clp and Cl0 held
-      -- at 0) the rolling capsule (Clp = −0.01) cannot be fitted and Ipopt's
+      -- All 23 parameters free: with the default free set (Clp and Cl0 held,
+      -- not estimated) the rolling capsule (Clp = −0.01) cannot be fitted and Ipopt's
       -- restoration phase fails (measured on a calm run: 48 s, 27
       -- iterations, not converged; all free: 9 s, 9 iterations, converged).
       local fit, rep = sid.output_error(ds, { model = "free_flight", restart = false, max_seconds = 60,
@@ -288,7 +290,7 @@ local header = { "method", "parameter", "truth", "mean", "std", "bias", "bias/|t
 r:text(string.format([[
 ## 2. The reductions
 
-%d runs (output error: %d). *bias/SE* is the bias in standard errors of the
+%d runs (output error and the calm chain: %d). *bias/SE* is the bias in standard errors of the
 mean (beyond ±3 it is real); *std/rms bound* the runs' scatter over the rms
 of the bounds the method reported (1 when the bounds are honest).]], runs, oe_runs))
 r:table_rows(header, rows, { caption = "Per method and parameter: truth, mean, standard deviation, bias, RMSE and ±2σ coverage." })
