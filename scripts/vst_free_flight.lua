@@ -29,7 +29,7 @@ local cov_runs = quick and 12 or 100     -- section 5 (three noise settings, fou
 -- Output error is expensive on these records (tens of seconds of CPU per
 -- fit; docs/free_flight.md): a few runs in the full study, none in the
 -- quick one (the model and its fit are tested by tests/c/test_oe_free_flight.c).
-local oe_runs = quick and 0 or tonumber(os.getenv("VST_OE_RUNS") or 6)
+local oe_runs = tonumber(os.getenv("VST_OE_RUNS") or (quick and 0 or 6))
 local seed = 2026
 local cpu_start = os.clock()
 
