@@ -3,7 +3,7 @@
 **   sid.output_error(ds or {ds, ...}, { estimate = {...}, start = {...},
 **       bounds = {...}, fix = {...}, prior = {...}, runs = {...},
 **       global = "crs2" | "multistart" | false, noise_cov = "diagonal" | "full",
-**       model = "pitch" | "tdt_fto" | "tdt_fo", tare = true | false, ... })
+**       model = "pitch" | "tdt_fto" | "tdt_fo" | "free_flight" | "vst" | "msbs", tare = true | false, ... })
 **   → estimate, report
 **   sid.method.output_error{ same options } → a campaign estimator spec.
 ** The engine is sid/output_error/output_error.c; this file only checks the options (through
@@ -202,7 +202,7 @@ static void read_options(lua_State *L, int idx, const char *fname, oe_args *a) {
   static const char *const integ[] = { "dop853", "cvodes", NULL };
   a->opt.integrator = dsl_get_option(L, idx, fname, "integrator", integ, 0) ? SID_OE_CVODES
                                                                              : SID_OE_DOP853;
-  static const char *const models[] = { "pitch", "tdt_fto", "tdt_fo", "free_flight", "vst", NULL };
+  static const char *const models[] = { "pitch", "tdt_fto", "tdt_fo", "free_flight", "vst", "msbs", NULL };
   if (dsl_has_field(L, idx, "model"))
     snprintf(a->kind, sizeof a->kind, "%s", models[dsl_get_option(L, idx, fname, "model", models, 0)]);
   if (dsl_has_field(L, idx, "tare")) a->tare = dsl_get_boolean(L, idx, fname, "tare", 0);
