@@ -74,6 +74,17 @@ static int run_report(lua_State *L, const char *script) {
 
 int main(int argc, char **argv) {
   const char *prog = "dynstab";
+  /* OpenBLAS, loaded on first use under LAPACKE and under Ipopt's MUMPS,
+  ** starts a pool of worker threads when it loads; dynstab's matrices are
+  ** tiny and campaigns parallelise across runs, so the BLAS belongs on the
+  ** calling thread. The openblas_set_num_threads(1) that lazy_library.c
+  ** makes after loading does not reach every copy (Debian's libblas.so.3,
+  ** liblapack.so.3 and libopenblas.so.0 are each a whole OpenBLAS): after an
+  ** output-error fit the pool's worker still cost a 10 s free flight 9–10 ms
+  ** of CPU instead of 5.5 ms (issue 20). The variable, read by every copy
+  ** as it loads, starts them all single-threaded. Set here, before any
+  ** thread exists (setenv is not thread-safe); a value the user gave wins. */
+  setenv("OPENBLAS_NUM_THREADS", "1", 0);
   int interactive = 0, script = 0, has_chunk = 0, report = 0;
   int i;
   for (i = 1; i < argc; i++) {

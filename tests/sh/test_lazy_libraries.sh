@@ -5,7 +5,11 @@
 #  - a plain start does not load them (the loader's own list of objects);
 #  - the first regression loads LAPACKE and gives the right answer;
 #  - a missing library is one clear error, exit 1, no crash, for LAPACKE and
-#    for Ipopt (DYNSTAB_*_LIBRARY pointing at a file that does not exist).
+#    for Ipopt (DYNSTAB_*_LIBRARY pointing at a file that does not exist);
+#  - the BLAS runs on the calling thread: after a regression and an
+#    output-error fit the process still has one thread (OpenBLAS's worker
+#    pool would add one per core and, left spinning, count as dynstab's CPU),
+#    unless the user set OPENBLAS_NUM_THREADS (interp/main.c).
 set -euo pipefail
 bin="$DYNSTAB_BINARY_DIR/dynstab"
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -57,4 +61,27 @@ expect_missing DYNSTAB_IPOPT_LIBRARY Ipopt '
   local ds = data.new{ t = t, alpha = a, units = { t = "s", alpha = "rad" },
     meta = { facility = "pitch", velocity = 60, qbar = 2160, diameter = 0.2032, area = 0.0324, pivot_inertia = 2.2e-3 } }
   print(sid.output_error(ds, { estimate = { "Cma", "Cmq" }, start = { Cma = -0.2, Cmq = 0 }, fix = { Cm0 = 0 } }))'
+# the BLAS on the calling thread (Linux: /proc/<pid>/task lists the threads)
+if [ -d /proc/self/task ]; then
+  threads_chunk='
+    local t, a = {}, {}
+    for i = 1, 200 do t[i] = (i - 1) / 100; a[i] = 0.2 * math.exp(-0.3 * t[i]) * math.cos(9 * t[i]) end
+    local ds = data.new{ t = t, alpha = a, units = { t = "s", alpha = "rad" },
+      meta = { facility = "pitch", velocity = 60, qbar = 2160, diameter = 0.2032, area = 0.0324, pivot_inertia = 2.2e-3 } }
+    local fit = sid.output_error(ds, { estimate = { "Cma", "Cmq" }, start = { Cma = -0.2, Cmq = 0 }, fix = { Cm0 = 0 } })
+    local d = data.new{ t = {0, 1, 2, 3, 4}, x = {0, 1, 2, 3, 4}, y = {1, 3, 5, 7, 9} }
+    sid.regression(d, "y ~ 1 + x")
+    local pid = io.open("/proc/self/stat"):read("l"):match("^(%d+)")
+    local n = 0
+    for _ in io.popen("ls /proc/" .. pid .. "/task"):lines() do n = n + 1 end
+    print("threads " .. n)'
+  got=$(env -u OPENBLAS_NUM_THREADS "$bin" -e "$threads_chunk")
+  echo "after output error and a regression: $got"
+  [ "$got" = "threads 1" ] || fail "the BLAS left worker threads: $got (want threads 1)"
+  if [ "$(nproc)" -gt 1 ]; then
+    got=$(OPENBLAS_NUM_THREADS=2 "$bin" -e "$threads_chunk")
+    echo "with OPENBLAS_NUM_THREADS=2: $got"
+    [ "$got" != "threads 1" ] || fail "OPENBLAS_NUM_THREADS=2 given by the user was not kept: $got"
+  fi
+fi
 echo "ok"
