@@ -295,9 +295,13 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
       for (int i = 0; i < 3; i++)
         if (ch[CH_UG + i]) ch[CH_UG + i][k] = kin->wind_earth[i];
     if (!need_air) continue;
-    if (s->use_atmosphere &&
-        (st = ds_air_standard_flow(f->aero.altitude0_m - kin->pos_m[2], &rho, &sound, err)) != DS_OK)
+    if (la && V > 0) {
+      /* the aerodynamic provider has just evaluated the gas at this sample */
+      rho = f->aero.last_density_kg_m3, sound = f->aero.last_speed_of_sound_m_s;
+    } else if (s->use_atmosphere &&
+               (st = ds_air_standard_flow(f->aero.altitude0_m - kin->pos_m[2], &rho, &sound, err)) != DS_OK) {
       goto done;
+    }
     const double qbar = 0.5 * rho * V * V;
     if (ch[CH_QBAR]) ch[CH_QBAR][k] = qbar;
     if (ch[CH_MACH]) ch[CH_MACH][k] = V / sound;

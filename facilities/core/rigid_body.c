@@ -287,7 +287,7 @@ ds_status ds_rb_aero_coeffs(const ds_rb_aero *a, const ds_rb_kin *k, ds_aero_sta
 }
 
 ds_status ds_rb_aero_provider(void *ctx, const ds_rb_kin *k, ds_rb_loads *out, ds_error *err) {
-  const ds_rb_aero *a = ctx;
+  ds_rb_aero *a = ctx;
   double V = k->airspeed;
   if (!(V > 0)) return DS_OK;
   double rho = a->air.density_kg_m3, sound = a->air.speed_of_sound_m_s;
@@ -297,6 +297,7 @@ ds_status ds_rb_aero_provider(void *ctx, const ds_rb_kin *k, ds_rb_loads *out, d
     ds_status st = ds_air_standard_flow(a->altitude0_m - k->pos_m[2], &rho, &sound, err);
     if (st != DS_OK) return st;
   }
+  a->last_density_kg_m3 = rho, a->last_speed_of_sound_m_s = sound;
   const double cbar = k->body->diameter_m;
   ds_aero_state s;
   /* α and β as the kinematics computed them (one arctangent each per

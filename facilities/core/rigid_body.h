@@ -142,6 +142,10 @@ typedef struct ds_rb_aero {
   ds_air air;
   int use_atmosphere;
   double altitude0_m;
+  /* Written by every evaluation with V > 0: the density and speed of sound
+  ** it used, so output code that evaluated the provider at a sample need
+  ** not evaluate the standard atmosphere there again. */
+  double last_density_kg_m3, last_speed_of_sound_m_s;
 } ds_rb_aero;
 ds_status ds_rb_aero_provider(void *ctx, const ds_rb_kin *k, ds_rb_loads *out, ds_error *err);
 /* Gas at the body's position for this provider (the standard atmosphere when
