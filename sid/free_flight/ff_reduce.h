@@ -54,6 +54,8 @@ typedef enum sid_ff_qbar {
 
 typedef struct sid_ff_options {
   double cutoff_hz[SID_FF_NSMOOTH]; /* > 0: set by hand; 0 (default): the Wiener cutoff */
+  int cutoff_highest;               /* 1: every channel at the highest of the six Wiener cutoffs
+                                    ** (cutoff_hz ignored); 0 (default): each its own */
   int end_fit;                      /* smoothing's end fits (default 1, smooth.h) */
   sid_ff_qbar qbar;
   double trim_s;                    /* output leaves out the first and last trim_s; < 0 (default):
@@ -83,10 +85,12 @@ typedef struct sid_ff_result {
 ** of VST records (the output-error model). */
 ds_status sid_ff_read_body(const ds_dataset *in, const sid_ff_options *o, sid_ff_result *r, ds_error *err);
 
-/* The values of channel `name` and the factor from its unit label to SI.
-** quantity: 0 angle (deg, rad), 1 length (ft, inch, in, mm, cm, m), 2 speed
-** (ft/s, fps, m/s), 3 pressure (psf, lbf/ft^2, psi, Pa, kPa). Errors name
-** the channel and the units it may have. */
+/* The values of channel `name` and the factor from its unit label to SI,
+** through the project's unit converter (facilities/core/units_si.h).
+** quantity: 0 angle (SI rad: deg, rad, ...), 1 length (m: ft, inch, mm,
+** ...), 2 speed (m/s: ft/s, fps, knots, ...), 3 pressure (Pa: psf, psi,
+** kPa, ...). A channel without a unit, or with a unit of another dimension,
+** is refused; errors name the channel and its unit. */
 ds_status sid_ff_channel(const ds_dataset *in, const char *name, int quantity, const double **values, double *scale,
                          ds_error *err);
 
