@@ -78,7 +78,21 @@ expect_absent() { # expect_absent DESCRIPTION TEXT (checked after a short settle
   fi
 }
 
-type_line() { $T send-keys -t repl:0 -l "$1"; $T send-keys -t repl:0 Enter; }
+# ready: the last non-blank line is an empty prompt (top level or
+# continuation). Keys typed before it is drawn are echoed by the terminal
+# ahead of the prompt and a late prompt then splits what the screen shows,
+# so every line is typed as a person would: once the prompt is there. On a
+# time-out the keys go anyway and the expectation after them reports it.
+ready() {
+  local i n=$((timeout_s * 10))
+  for ((i = 0; i < n; i++)); do
+    screen | grep -v '^[[:space:]]*$' | tail -n 1 |
+      grep -qE '^(dynstab>|[[:space:]]*>>)[[:space:]]*$' && return 0
+    sleep 0.1
+  done
+  return 1
+}
+type_line() { ready; $T send-keys -t repl:0 -l "$1"; $T send-keys -t repl:0 Enter; }
 type_text() { $T send-keys -t repl:0 -l "$1"; }
 key() { $T send-keys -t repl:0 "$@"; }
 
@@ -110,7 +124,7 @@ type_line "end"
 type_line "twice(50)"
 expect "a multi-line function definition works" line "100"
 
-type_text "uni"
+ready; type_text "uni"
 key Tab
 type_text "to"
 key Tab
@@ -130,7 +144,7 @@ expect "and the prompt is back after the pager" prompt_waiting "dynstab>"
 # ("d.aldynstab> pha" on a loaded machine): wait for the empty prompt first
 type_line 'd = data.new{ t = { 0, 1 }, alpha = { 0, 0.5 }, beta = { 1, 2 } }'
 expect "the data set is made" prompt_waiting "dynstab>"
-type_text "d.al"
+ready; type_text "d.al"
 key Tab
 expect "completion of a data set's channel after '.'" text "dynstab> d.alpha"
 key Enter
@@ -138,7 +152,7 @@ expect "the completed channel reads" line "channel alpha (2 samples): 0 0.5"
 
 type_line "fo = facility.tdt_fo{}"
 expect "the facility is made" prompt_waiting "dynstab>"
-type_text "fo.mod"
+ready; type_text "fo.mod"
 key Tab
 expect "completion of a facility's field after '.'" text "dynstab> fo.mode"
 key Enter
@@ -160,7 +174,7 @@ expect "and gives a prompt" prompt_waiting "dynstab>"
 type_line "kept * 11"
 expect "the session survives the interrupt" line "77"
 
-type_text "abc"
+ready; type_text "abc"
 expect "typed text shows" text "dynstab> abc"
 key C-c
 expect "Ctrl-C at the prompt cancels the line" text "dynstab> abc^C"
