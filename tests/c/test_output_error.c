@@ -166,6 +166,45 @@ static void test_sensitivities(void) {
   test_sensitivities_with(SID_OE_CVODES);
 }
 
+/* A stiff model (a sharp Coulomb sign: ε = 1e-5 rad/s with 0.05 N m, an
+** eigenvalue of ~2e6 /s near α̇ = 0) makes DOP853 reach its step limit; the
+** simulation is then CVODES's, and equals the one made with CVODES alone to
+** the bit (a DOP853 result would differ at the tolerance: equality shows
+** that the fallback ran). */
+static void test_stiff_fallback(void) {
+  sid_oe_pitch_conditions c = cond;
+  ds_dataset *ds = fix_decay(&c, fix_Cma, fix_Cmq, 10 * FIX_DEG, 0, 1, 100, NULL);
+  ds_dataset_set_number(ds, "friction_coulomb", 0.05);
+  ds_dataset_set_number(ds, "friction_epsilon", 1e-5);
+  ds_error err;
+  double y[2][101];
+  for (int k = 0; k < 2; k++) {
+    sid_oe_options o;
+    sid_oe_options_init(&o);
+    o.integrator = k == 0 ? SID_OE_DOP853 : SID_OE_CVODES;
+    fix_estimate(&o, (const char *[]){ "Cma", "Cmq", NULL });
+    sid_oe_model *m = sid_oe_model_for_dataset(NULL, ds, &err);
+    const ds_dataset *dd[1] = { ds };
+    sid_oe_problem *p = m ? sid_oe_problem_new(&m, dd, 1, &o, &err) : NULL;
+    CHECK(p != NULL);
+    if (!p) {
+      fprintf(stderr, "%s\n", err.message);
+      sid_oe_model_free(m);
+      break;
+    }
+    double th[2] = { fix_Cma, fix_Cmq };
+    CHECK(sid_oe_problem_noutputs(p) == 101);
+    CHECK_OK(sid_oe_problem_outputs(p, th, y[k], NULL, &err), err);
+    sid_oe_problem_free(p);
+    sid_oe_model_free(m);
+  }
+  double d = 0;
+  for (int i = 0; i < 101; i++) d = fmax(d, fabs(y[0][i] - y[1][i]));
+  printf("stiff model: DOP853 (falling back to CVODES) against CVODES alone: max difference %.3g rad\n", d);
+  CHECK(d == 0);
+  ds_dataset_free(ds);
+}
+
 #ifndef POOR_CMA
 #define POOR_CMA -0.01   /* a third of the true frequency */
 #endif
@@ -428,6 +467,7 @@ int main(void) {
   test_noise_free();
   test_rhs_jac();
   test_sensitivities();
+  test_stiff_fallback();
   test_global_start();
   test_bounds();
   test_prior();
