@@ -51,6 +51,9 @@ fi
 rm -rf "$gen"
 
 export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1"
+# the one leak inside a library (udunits2's lexer on a unit string with a
+# syntax error) is suppressed by name; every other leak still fails
+export LSAN_OPTIONS="suppressions=$src/tests/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 echo "fuzzing the readers for $seconds s"
 ./fuzz_readers -max_total_time="$seconds" -max_len=4096 -timeout=10 -rss_limit_mb=2048 \
