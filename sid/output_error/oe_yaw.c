@@ -13,36 +13,16 @@
 enum { P_CN0, P_CNB, P_CNR, P_PSI0, P_PSIDOT0, P_BIAS, P_KM, P_CM, P_COUNT };
 enum { U_BX, U_BY, U_VY };
 
-/* A wind-on record alone: the suspension stays at the rig's nominal (its
-** stiffness and Cnβ, its damping and Cnr, are not separable from one
-** release). */
-static const sid_oe_param_info on_params[P_COUNT] = {
+/* The parameters as the joint fit (wind-on with its wind-off release)
+** frees them. A wind-on record alone keeps the suspension at the rig's
+** nominal (its stiffness and Cnβ, its damping and Cnr, are not separable
+** from one release); a wind-off record alone has no aerodynamics to
+** estimate. yaw_model_create copies this table and clears those flags. */
+static const sid_oe_param_info yaw_params[P_COUNT] = {
   /* name                   unit          per_run free scale  search box */
   { "Cn0",                  "",           0, 1, 0.01,  -0.5, 0.5 },
   { "Cnb",                  "1/rad",      0, 1, 0.1,   -2.0, 3.0 },
   { "Cnr",                  "1/rad",      0, 1, 0.05,  -5.0, 5.0 },
-  { "psi0",                 "rad",        1, 1, 0.01,  -0.1, 0.1 },
-  { "psi_dot0",             "rad/s",      1, 1, 0.1,   -2.0, 2.0 },
-  { "psi_bias",             "rad",        1, 0, 0.01,  -0.05, 0.05 },
-  { "core_moment",          "A m^2",      0, 0, 1.0,   0.5, 20.0 },
-  { "magnetic_damping",     "N m s/rad",  0, 0, 1e-5,  -1e-4, 1e-4 },
-};
-/* With the wind-off release in the fit (joint), or a wind-off record
-** alone (off: no aerodynamics to estimate). */
-static const sid_oe_param_info joint_params[P_COUNT] = {
-  { "Cn0",                  "",           0, 1, 0.01,  -0.5, 0.5 },
-  { "Cnb",                  "1/rad",      0, 1, 0.1,   -2.0, 3.0 },
-  { "Cnr",                  "1/rad",      0, 1, 0.05,  -5.0, 5.0 },
-  { "psi0",                 "rad",        1, 1, 0.01,  -0.1, 0.1 },
-  { "psi_dot0",             "rad/s",      1, 1, 0.1,   -2.0, 2.0 },
-  { "psi_bias",             "rad",        1, 0, 0.01,  -0.05, 0.05 },
-  { "core_moment",          "A m^2",      0, 1, 1.0,   0.5, 20.0 },
-  { "magnetic_damping",     "N m s/rad",  0, 1, 1e-5,  -1e-4, 1e-4 },
-};
-static const sid_oe_param_info off_params[P_COUNT] = {
-  { "Cn0",                  "",           0, 0, 0.01,  -0.5, 0.5 },
-  { "Cnb",                  "1/rad",      0, 0, 0.1,   -2.0, 3.0 },
-  { "Cnr",                  "1/rad",      0, 0, 0.05,  -5.0, 5.0 },
   { "psi0",                 "rad",        1, 1, 0.01,  -0.1, 0.1 },
   { "psi_dot0",             "rad/s",      1, 1, 0.1,   -2.0, 2.0 },
   { "psi_bias",             "rad",        1, 0, 0.01,  -0.05, 0.05 },
@@ -51,6 +31,7 @@ static const sid_oe_param_info off_params[P_COUNT] = {
 };
 typedef struct yaw_model {
   sid_oe_model base;
+  sid_oe_param_info param[P_COUNT];  /* yaw_params with this case's free flags */
   sid_oe_yaw_conditions c;
   double K;       /* q̄ S d, N m */
   double k;       /* d/(2V), s */
@@ -372,7 +353,13 @@ sid_oe_model *sid_oe_yaw_new(const sid_oe_yaw_conditions *c, const ds_dataset *d
     return NULL;
   }
   b->ny = 1;
-  b->param = m->K == 0 ? off_params : joint ? joint_params : on_params;
+  memcpy(m->param, yaw_params, sizeof m->param);
+  if (m->K == 0) {
+    m->param[P_CN0].default_free = m->param[P_CNB].default_free = m->param[P_CNR].default_free = 0;
+  } else if (!joint) {
+    m->param[P_KM].default_free = m->param[P_CM].default_free = 0;
+  }
+  b->param = m->param;
   b->theta[P_CNB] = 0.1;
   b->theta[P_KM] = c->core_moment_Am2;
   snprintf(b->output[0], DS_NAME_MAX, "%s", c->psi_channel);
