@@ -172,7 +172,7 @@ local fto_base = facility.tdt_fto { velocity = 60 * mps, release_alpha = 12 * de
   noise = facility.tdt_fto_noise():with { turbulence = noise.dryden { intensity = tdt_turbulence } } }
 local vst_base = facility.vst { pose = "paper", duration = 8 * sec, sample_rate = 100 * Hz }
 local msbs_base = facility.msbs and facility.msbs { velocity = 20 * mps, release_yaw = 8 * deg, duration = 3 * sec,
-  wind = true, sample_rate = 1000 * Hz }
+  wind = true, tare = true, sample_rate = 1000 * Hz }   -- tare: the wind-off release sid.msbs_yaw fits with it
 
 local function tdt_scaled(f, scale)
   return scale == 1 and f or f:with { noise = scaled_noise(f.noise, scale) }
@@ -206,35 +206,54 @@ local error_sources = {
   { "MSBS", "frame vibration", "2 µm at 29.5 Hz", "*assumed* (docs/msbs.md)" },
 }
 
--- Estimators that are Lua functions of one VST/MSBS record: each returns
--- { param = { value, sigma } } (sigma: the colour-corrected bound where the
--- method gives one).
+-- Estimators that are Lua functions of one VST/MSBS record: each is called
+-- as fn(ds, i, state) and returns { param = { value, sigma } } (sigma: the
+-- colour-corrected bound where the method gives one). `state` is the
+-- estimator's own table for one loop (technique, truth, error scale), kept
+-- in the loop's store file: the two-step's jerk densities are tuned by
+-- maximum likelihood on the first run reduced and then held (as
+-- scripts/vst_free_flight.lua does), and a resumed loop holds the same ones.
 local function vs(e)
   return { e.value, e.std_error_colored == e.std_error_colored and e.std_error_colored or e.std_error }
 end
-local vst_q, ms_q = nil, nil   -- the two-step's jerk densities, tuned on the first run (then fixed)
-local function vst_chain(ds)
-  local coeffs = sid.free_flight(ds)
+local function coeffs_fits(coeffs)
   local m = sid.regression(coeffs, "Cm ~ 1 + alpha + qhat")
   local n = sid.regression(coeffs, "Cn ~ 1 + beta + rhat")
   return { Cma = vs(m.Cma), Cmq = vs(m.Cmq), Cnb = vs(n.Cnb), Cnr = vs(n.Cnr) }
 end
-local function vst_two_step(ds, i)
+-- The facility's own chain as the paper ran it: paper pose, untrimmed
+-- Fourier end effects, measured dynamic pressure (issue 17's "paper chain").
+local function vst_paper_chain(ds) return coeffs_fits(sid.free_flight(ds, { trim = 0, qbar = "measured" })) end
+-- dynstab's smallest-RMSE VST reduction (docs/free_flight.md, "The VST
+-- study"): least-squares pose, every channel smoothed at the highest of its
+-- Wiener cutoffs (a low per-channel cutoff clips the pitch–yaw motion mixed
+-- into the roll channel), default trim and q̄.
+local function vst_ls_highest(ds) return coeffs_fits(sid.free_flight(ds, { cutoff = "highest" })) end
+local function vst_two_step(ds, i, state)
   local opts = { formula = "Cm ~ 1 + alpha + qhat", samples = 20, seed = i + 1 }
-  if vst_q then opts.q_rot, opts.q_trans = vst_q[1], vst_q[2] end
+  if state.q_rot then opts.q_rot, opts.q_trans = state.q_rot, state.q_trans end
   local fm, states, info = sid.two_step(ds, opts)
-  vst_q = vst_q or { info.q_rot, info.q_trans }
+  if not state.q_rot then state.q_rot, state.q_trans = info.q_rot, info.q_trans end
   local n = sid.regression(states, "Cn ~ 1 + beta + rhat")
   return { Cma = vs(fm.Cma), Cmq = vs(fm.Cmq), Cnb = vs(n.Cnb), Cnr = vs(n.Cnr) }
 end
-local function msbs_two_step(ds, i)
-  local opts = { formula = "Cn ~ 1 + beta + rhat", angles = { "cam_phi", "cam_theta", "cam_psi" }, sequence = 321,
-                 positions = { "eps_x", "eps_y", "eps_z" }, position_is = "cg",
-                 wind = { -ds.meta.velocity, 0, 0 }, known_moments = { "mag_L", "mag_M", "mag_N" },
-                 samples = 20, seed = i + 1 }
-  if ms_q then opts.q_rot, opts.q_trans = ms_q[1], ms_q[2] end
+-- The MSBS facility's own reduction: the grey-box 1-DOF yaw model fitted
+-- jointly to the wind-on release and its wind-off tare (sid.msbs_yaw,
+-- sid/output_error/oe_yaw.c). restart = false: the engine's residual check
+-- calls every noisy MSBS fit unconverged and its restarts change nothing
+-- (docs/msbs.md §11), so they would only cost time.
+local function msbs_facility(ds)
+  local fit = sid.msbs_yaw(ds, { restart = false })
+  return { Cnb = vs(fit.Cnb), Cnr = vs(fit.Cnr) }
+end
+-- The two-step method on the MSBS record as a facility has it: the
+-- magnetic moment from the recorded currents through the rig's field maps
+-- (`magnetic = "maps"`, the default for MSBS records), cameras and EPS.
+local function msbs_two_step(ds, i, state)
+  local opts = { formula = "Cn ~ 1 + beta + rhat", samples = 20, seed = i + 1 }
+  if state.q_rot then opts.q_rot, opts.q_trans = state.q_rot, state.q_trans end
   local fit, _, info = sid.two_step(ds, opts)
-  ms_q = ms_q or { info.q_rot, info.q_trans }
+  if not state.q_rot then state.q_rot, state.q_trans = info.q_rot, info.q_trans end
   return { Cnb = vs(fit.Cnb), Cnr = vs(fit.Cnr) }
 end
 
@@ -291,6 +310,12 @@ local techniques = {
     runs = { N.fto, N.scaled_fto },
     estimators = { { key = "decay_envelope", label = "decay envelope", method = sid.method.decay_envelope(),
                      params = { "Cma", "Cmq" } },
+                   -- the bearing's Coulomb friction modelled: the half-cycle amplitude
+                   -- recurrence, whose residuals are the turbulence's new forcing in each
+                   -- half cycle (independent), instead of ln|peak| against t, whose
+                   -- residuals accumulate it (docs/flagship.md §4)
+                   { key = "decay_envelope_coulomb", label = "decay envelope (Coulomb)",
+                     method = sid.method.decay_envelope { coulomb = true }, params = { "Cma", "Cmq" } },
                    { key = "output_error", label = "output error", method = sid.method.output_error { global = false, restart = false, max_iterations = 30 },
                      params = { "Cma", "Cmq" } } },
     reference = function(fac, p, scale) return p == "Cmq" and fto_reference(fac, scale) or truth_value[p] end },
@@ -307,15 +332,16 @@ techniques[#techniques + 1] = {
   name = "VST free flight", kind = "loop", body = capsule, seed = seed + 5, occupancy_s = 180,
   make = function(scale) return vst_base:with { noise = scaled_noise(vst_base.noise, scale) } end,
   estimators = {
-    { label = "paper chain (paper pose)", params = { "Cma", "Cmq", "Cnb", "Cnr" }, fn = vst_chain, pose = "paper" },
-    { label = "paper chain (least-squares pose)", params = { "Cma", "Cmq", "Cnb", "Cnr" }, fn = vst_chain,
+    { label = "paper chain (paper pose)", params = { "Cma", "Cmq", "Cnb", "Cnr" }, fn = vst_paper_chain, pose = "paper" },
+    { label = "chain (least-squares pose, one cutoff)", params = { "Cma", "Cmq", "Cnb", "Cnr" }, fn = vst_ls_highest,
       pose = "least_squares" },
     { label = "two-step", params = { "Cma", "Cmq", "Cnb", "Cnr" }, fn = vst_two_step, pose = "least_squares" } } }
 if msbs_base then
   techniques[#techniques + 1] = {
     name = "MSBS", kind = "loop", body = capsule_ms, seed = seed + 6, occupancy_s = 60,
     make = function(scale) return msbs_base:with { noise = scaled_noise(msbs_base.noise, scale) } end,
-    estimators = { { label = "two-step (known magnetic moment)", params = { "Cnb", "Cnr" }, fn = msbs_two_step } } }
+    estimators = { { label = "facility (grey-box yaw)", params = { "Cnb", "Cnr" }, fn = msbs_facility },
+                   { label = "two-step (field maps)", params = { "Cnb", "Cnr" }, fn = msbs_two_step } } }
 end
 
 -- Running a technique: one call per (technique, truth, error scale), cached
@@ -328,14 +354,23 @@ local function merit(values, sigmas, refs)
   local m, mr = 0, 0
   for i = 1, n do m = m + values[i]; mr = mr + refs[i] end
   m, mr = m / n, mr / n
-  local s2, e2, covered = 0, 0, 0
+  local s2, e2, covered, sig2 = 0, 0, 0, 0
   for i = 1, n do
     s2 = s2 + (values[i] - m) ^ 2
     e2 = e2 + (values[i] - refs[i]) ^ 2
+    sig2 = sig2 + sigmas[i] ^ 2
     if math.abs(values[i] - refs[i]) <= 2 * sigmas[i] then covered = covered + 1 end
   end
-  return { mean = m, reference = mr, std = n > 1 and math.sqrt(s2 / (n - 1)) or 0 / 0,
-           bias_pct = 100 * (m - mr) / math.abs(mr), rmse = math.sqrt(e2 / n), coverage = covered / n, n = n }
+  local std = n > 1 and math.sqrt(s2 / (n - 1)) or 0 / 0
+  -- the bounds judged: coverage below 95 % by more than 3 binomial standard
+  -- deviations for n runs is a shortfall (the reported σ is too small); a
+  -- scatter under half the rms reported σ makes the bounds merely wide
+  local coverage = covered / n
+  local band = 3 * math.sqrt(0.95 * 0.05 / n)
+  local sigma_ratio = std / math.sqrt(sig2 / n)
+  local bounds = coverage < 0.95 - band and "short" or (sigma_ratio < 0.5 and "wide" or "ok")
+  return { mean = m, reference = mr, std = std, bias_pct = 100 * (m - mr) / math.abs(mr), rmse = math.sqrt(e2 / n),
+           coverage = coverage, n = n, sigma_ratio = sigma_ratio, bounds = bounds, band = band }
 end
 
 local results = {}   -- results[tech][truth][scale] = { rows = {...}, raw = ... }
@@ -404,27 +439,39 @@ local function run_loop(tech, truth, scale, nruns)
   cache.runs = cache.runs or {}
   note("%s, %s truth, errors x%g: %d runs%s", tech.name, truth.key, scale, nruns,
        cache_file and string.format(" (%d kept in %s)", #cache.runs, cache_file) or "")
+  cache.state = cache.state or {}
   local example
+  -- A run is kept per estimator: an estimator added to the study (or one
+  -- whose reduction failed to run at all) is computed on the kept runs
+  -- without redoing the others.
   for i = 0, nruns - 1 do
-    if not cache.runs[i + 1] then
-      local run = { est = {}, cpu = {}, failed = {} }
-      local ds_by_fac = {}
-      for _, e in ipairs(tech.estimators) do
+    local run = cache.runs[i + 1] or { est = {}, cpu = {}, failed = {}, sim_cpu = {} }
+    run.sim_cpu = run.sim_cpu or {}
+    local ds_by_fac, changed = {}, false
+    for _, e in ipairs(tech.estimators) do
+      if run.est[e.label] == nil and run.failed[e.label] == nil then
+        changed = true
+        cache.state[e.label] = cache.state[e.label] or {}
         local t0 = os.clock()
         local ok, err = pcall(function()
           local f = facs[e]
           local ds = ds_by_fac[f]
           if not ds then
+            local ts = os.clock()
             ds = f:run { body = tech.body, aero = truth.aero, seed = tech.seed, run_index = i }
             ds_by_fac[f] = ds
+            run.sim_cpu[e.pose or "record"] = os.clock() - ts
             if i == 0 then example = example or ds end
             run.ref = run.ref or record_reference(ds, tech.body.diameter)
           end
-          run.est[e.label] = e.fn(ds, i)
+          t0 = os.clock()
+          run.est[e.label] = e.fn(ds, i, cache.state[e.label])
         end)
         run.cpu[e.label] = os.clock() - t0
         if not ok then run.failed[e.label] = tostring(err) end
       end
+    end
+    if changed then
       cache.runs[i + 1] = run
       save_cache(cache_file, cache)
       if progress and (i + 1) % math.max(1, nruns // 10) == 0 then
@@ -432,11 +479,16 @@ local function run_loop(tech, truth, scale, nruns)
       end
     end
   end
+  -- a resumed loop still shows run 0 (the record is cheap to simulate again)
+  if not example then
+    example = facs[tech.estimators[1]]:run { body = tech.body, aero = truth.aero, seed = tech.seed, run_index = 0 }
+  end
   local out_rows, failures = {}, {}
   for _, e in ipairs(tech.estimators) do
     local cpu, nfail = 0, 0
     for i = 1, nruns do
-      cpu = cpu + (cache.runs[i].cpu[e.label] or 0)
+      -- the answer's cost: its reduction and the simulation of its record
+      cpu = cpu + (cache.runs[i].cpu[e.label] or 0) + (cache.runs[i].sim_cpu[e.pose or "record"] or 0)
       if cache.runs[i].failed[e.label] then
         nfail = nfail + 1
         failures[#failures + 1] = string.format("run %d, %s: %s", i - 1, e.label, cache.runs[i].failed[e.label])
@@ -533,11 +585,11 @@ local function section_rows(tech_name, truth_key)
   local rows = {}
   for _, c in ipairs(results[tech_name][truth_key][1].rows) do
     rows[#rows + 1] = { method = c.method, name = c.name, reference = c.reference, mean = c.mean, std = c.std,
-      ["bias %"] = c.bias_pct, rmse = c.rmse, ["±2σ cover"] = c.coverage, n = c.n }
+      ["bias %"] = c.bias_pct, rmse = c.rmse, ["±2σ cover"] = c.coverage, ["std/σ"] = c.sigma_ratio, bounds = c.bounds, n = c.n }
   end
   return rows
 end
-local cols = { "method", "name", "reference", "mean", "std", "bias %", "rmse", "±2σ cover", "n" }
+local cols = { "method", "name", "reference", "mean", "std", "bias %", "rmse", "±2σ cover", "std/σ", "bounds", "n" }
 
 r:text [[
 ## 3. The techniques with the linear truth
@@ -651,7 +703,8 @@ local table_rows = {}
 for _, c in ipairs(comparison) do
   table_rows[#table_rows + 1] = { truth = c.truth_model, technique = c.technique, method = c.method, name = c.name,
     reference = f3(c.reference), mean = f3(c.mean), std = f3(c.std), ["bias %"] = pct(c.bias_pct), rmse = f3(c.rmse),
-    ["±2σ cover"] = cov(c.coverage), runs = string.format("%d", c.runs), ["tunnel min"] = string.format("%.0f", c.occupancy_min),
+    ["±2σ cover"] = cov(c.coverage), ["std/σ"] = string.format("%.2f", c.sigma_ratio),
+    bounds = c.bounds == "short" and "short ✗" or c.bounds, runs = string.format("%d", c.runs), ["tunnel min"] = string.format("%.0f", c.occupancy_min),
     ["CPU s"] = string.format("%.1f", c.cpu_s), paper = c.truth_model == "linear" and paper[c.technique .. "/" .. c.name] or "" }
 end
 r:text [[
@@ -664,14 +717,33 @@ run's reference and the fraction of runs whose ±2σ bound holds it, with the
 cost of the answer — runs, tunnel occupancy (*assumed* per run: forced
 oscillation and free-to-oscillate 2 min with their wind-off runs, a VST drop
 3 min, an MSBS release 1 min) and the simulation's CPU time — and, where it
-reports one, the source paper's mean.]]
+reports one, the source paper's mean. `std/σ` is the scatter over the rms
+reported standard error (1 when the bounds are honest); `bounds` is
+**short ✗** when the coverage falls below 95 % by more than three binomial
+standard deviations for the run count (the reported σ is too small: such a
+row's ±2σ interval must not be quoted as a 95 % interval), *wide* when the
+scatter is under half the reported σ, *ok* otherwise.]]
 r:table(table_rows, { caption = "One capsule, two truths, every technique (per-rad derivatives).",
-  columns = { "truth", "technique", "method", "name", "reference", "mean", "std", "bias %", "rmse", "±2σ cover", "runs",
+  columns = { "truth", "technique", "method", "name", "reference", "mean", "std", "bias %", "rmse", "±2σ cover", "std/σ", "bounds", "runs",
               "tunnel min", "CPU s", "paper" } })
+
+-- The shortfalls, listed (not only marked in the table).
+do
+  local short = {}
+  for _, c in ipairs(comparison) do
+    if c.bounds == "short" then
+      short[#short + 1] = string.format("%s %s (%s, %s truth): coverage %s, std/σ %.2f", c.technique, c.name, c.method,
+        c.truth_model, cov(c.coverage), c.sigma_ratio)
+    end
+  end
+  r:text(#short == 0 and "No row's bounds fall short of their coverage." or string.format(
+    "**Coverage shortfalls** (%d of %d rows; docs/flagship.md §4 explains the free-to-oscillate ones): %s.",
+    #short, #comparison, table.concat(short, "; ")))
+end
 
 -- The recommendation, from the table: per truth and derivative, the
 -- technique and method with the smallest RMSE among those whose bounds are
--- honest (coverage within 3σ of 95 % for its run count).
+-- not short (coverage no lower than 3σ below 95 % for its run count).
 local function recommend(rows)
   local rec = {}
   for _, truth in ipairs(truths) do
@@ -680,8 +752,7 @@ local function recommend(rows)
       local best, best_any
       for _, c in ipairs(rows) do
         if c.truth_model == truth.key and c.name == p and c.rmse == c.rmse then
-          local band = 3 * math.sqrt(0.95 * 0.05 / c.n)
-          local honest = math.abs(c.coverage - 0.95) <= band
+          local honest = c.bounds ~= "short"
           if honest and (not best or c.rmse < best.rmse) then best = c end
           if not best_any or c.rmse < best_any.rmse then best_any = c end
         end
@@ -709,7 +780,7 @@ for _, truth in ipairs(truths) do
     end
   end
 end
-r:text("**The answer, computed from the table above** (smallest RMSE among the estimators whose ±2σ coverage lies within 3σ of 95 % for its run count):\n\n" ..
+r:text("**The answer, computed from the table above** (smallest RMSE among the estimators whose bounds are not short: ±2σ coverage no more than three binomial standard deviations below 95 % for its run count):\n\n" ..
   table.concat(lines, "\n"))
 for _, l in ipairs(lines) do print(l) end
 
@@ -907,7 +978,7 @@ for _, tech in ipairs(techniques) do
         for attempt = 0, 2 do   -- a failed release is retried with the next noise draw
           ok, v = pcall(function()
             local ds = f:run { body = tech.body, aero = linear, seed = tech.seed, run_index = attempt }
-            return e.fn(ds, 0)[p][2]
+            return e.fn(ds, 0, {})[p][2]
           end)
           if ok and v == v then break end
           why = v
