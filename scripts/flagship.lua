@@ -39,10 +39,21 @@ local seed = 2026
 -- halved and doubled error magnitudes, and the noise-ranking designs.
 -- (free-to-oscillate by output error costs ~10 s a run with turbulence on,
 -- so its campaign is smaller.)
-local N = quick and { tdt = 16, fto = 3, free = 6, scaled_tdt = 8, scaled_fto = 2, scaled_free = 3, sweep = 6,
-                      sobol = 4, sobol_free = 2, bootstrap = 200 }
-  or { tdt = 200, fto = 40, free = 100, scaled_tdt = 60, scaled_fto = 16, scaled_free = 30, sweep = 30,
-       sobol = 32, sobol_free = 8, bootstrap = 1000 }
+local N_quick = { tdt = 16, fto = 3, free = 6, scaled_tdt = 8, scaled_fto = 2, scaled_free = 3, sweep = 6,
+                  sobol = 4, sobol_free = 2, bootstrap = 200 }
+local N_full = { tdt = 200, fto = 40, free = 100, scaled_tdt = 60, scaled_fto = 16, scaled_free = 30, sweep = 30,
+                 sobol = 32, sobol_free = 8, bootstrap = 1000 }
+local N = quick and N_quick or N_full
+
+-- The cost ledger: what each part of the study computed (runs, process CPU
+-- seconds, whether it ran in the campaign's worker threads) and how many
+-- runs the full study does of it, so that the quick variant can state what
+-- the full run costs (per-run CPU × full-run count) and the full run what it
+-- cost. Runs taken from the store are not counted.
+local ledger = {}
+local function account(what, runs, cpu_s, parallel, full_runs)
+  ledger[#ledger + 1] = { what = what, runs = runs, cpu_s = cpu_s, parallel = parallel, full_runs = full_runs }
+end
 local store_dir = out:gsub("%.html$", "") .. "_store"
 if use_store then os.execute("mkdir -p '" .. store_dir .. "'") end
 local wall0, cpu0_all = os.time(), os.clock()
@@ -161,8 +172,14 @@ end
 
 -- The facilities -----------------------------------------------------------------
 
-local has_axis = false
-for _, f in ipairs(facility.declaration("tdt_fo")) do has_axis = has_axis or f.name == "axis" end
+local function declares(rig, field)
+  for _, f in ipairs(facility.declaration(rig)) do if f.name == field then return true end end
+  return false
+end
+local has_axis = declares("tdt_fo", "axis")
+-- the free-to-oscillate rig rolled for yaw (engineer fto's `axis`, when this
+-- build has it)
+local has_fto_axis = declares("tdt_fto", "axis")
 
 local fo_base = facility.tdt_fo { mode = "motion", velocity = 60 * mps, mean_alpha = 4 * deg, amplitude = 10 * deg,
   frequency = 2 * Hz, cycles = 8, sample_rate = 1000 * Hz,
@@ -275,11 +292,12 @@ end
 -- damping (the rig's own angle; the bearing only changes how the amplitude
 -- decays, not which Cmq(αT) the flow gives at each angle).
 local fto_reference_cache = {}
-local function fto_reference(fac, scale)
-  local key = tostring(scale)
+local function fto_reference(fac, scale, yaw)
+  local key = tostring(scale) .. (yaw and "yaw" or "")
   if fto_reference_cache[key] then return fto_reference_cache[key] end
   local ds = fac:with { noise = noise.none() }:run { body = capsule, aero = nonlinear, seed = seed }
-  local a, t = ds.alpha, ds.t
+  -- the rolled rig swings the model in sideslip: β is the rig's angle
+  local a, t = yaw and ds.beta or ds.alpha, ds.t
   local aT, rate = {}, {}
   for i = 2, #a - 1 do
     aT[#aT + 1] = math.abs(a[i])
@@ -307,7 +325,7 @@ local techniques = {
     estimators = { { key = "regression", label = "regression", method = regression_pitch, params = { "Cma", "Cmq" } } },
     reference = function(fac, p) return p == "Cmq" and cmq_planar(fac.mean_alpha, fac.amplitude) or truth_value[p] end },
   { name = "TDT FTO", kind = "campaign", base = fto_base, scale_fn = fto_scaled, seed = seed, occupancy_s = 120,
-    runs = { N.fto, N.scaled_fto },
+    runs = function(counts) return { counts.fto, counts.scaled_fto } end,
     estimators = { { key = "decay_envelope", label = "decay envelope", method = sid.method.decay_envelope(),
                      params = { "Cma", "Cmq" } },
                    -- the bearing's Coulomb friction modelled: the half-cycle amplitude
@@ -327,6 +345,16 @@ if has_axis then
     seed = seed + 10, occupancy_s = 120,
     estimators = { { key = "regression", label = "regression", method = regression_yaw, params = { "Cnb", "Cnr" } } },
     reference = function(fac, p) return p == "Cnr" and cmq_planar(fac.mean_alpha, fac.amplitude) or truth_value[p] end }
+end
+if has_fto_axis then
+  techniques[#techniques + 1] = {
+    name = "TDT FTO, yaw", kind = "campaign", base = fto_base:with { axis = "yaw" }, scale_fn = fto_scaled, seed = seed + 11,
+    occupancy_s = 120, runs = function(counts) return { counts.fto, counts.scaled_fto } end,
+    estimators = { { key = "decay_envelope", label = "decay envelope", method = sid.method.decay_envelope(),
+                     params = { "Cnb", "Cnr" } },
+                   { key = "decay_envelope_coulomb", label = "decay envelope (Coulomb)",
+                     method = sid.method.decay_envelope { coulomb = true }, params = { "Cnb", "Cnr" } } },
+    reference = function(fac, p, scale) return p == "Cnr" and fto_reference(fac, scale, true) or truth_value[p] end }
 end
 techniques[#techniques + 1] = {
   name = "VST free flight", kind = "loop", body = capsule, seed = seed + 5, occupancy_s = 180,
@@ -375,6 +403,15 @@ end
 
 local results = {}   -- results[tech][truth][scale] = { rows = {...}, raw = ... }
 
+-- Runs per campaign or loop for a technique at an error scale, with the
+-- counts of the quick (N_quick) or the full (N_full) study.
+local function run_count(tech, scale, counts)
+  local c = tech.kind == "campaign" and { counts.tdt, counts.scaled_tdt } or { counts.free, counts.scaled_free }
+  if tech.runs then c = tech.runs(counts) end
+  return scale == 1 and c[1] or c[2]
+end
+local function full_count(tech, scale) return run_count(tech, scale, N_full) end
+
 local function run_campaign(tech, truth, scale, nruns)
   local fac = tech.scale_fn(tech.base, scale)
   local est, keys = {}, {}
@@ -394,6 +431,8 @@ local function run_campaign(tech, truth, scale, nruns)
   -- CPU per run, kept with the store so a resumed campaign still reports
   -- what its runs cost when they were computed.
   local per_run = res.computed > 0 and cpu / res.computed or nil
+  account(string.format("%s, %s truth, x%g", tech.name, truth.key, scale), res.computed, cpu, true,
+          res.computed * full_count(tech, scale) / nruns)
   if cpu_file then
     local c = load_cache(cpu_file)
     if per_run then c.per_run = per_run; save_cache(cpu_file, c) else per_run = c.per_run end
@@ -441,6 +480,7 @@ local function run_loop(tech, truth, scale, nruns)
        cache_file and string.format(" (%d kept in %s)", #cache.runs, cache_file) or "")
   cache.state = cache.state or {}
   local example
+  local loop_cpu0, computed = os.clock(), 0
   -- A run is kept per estimator: an estimator added to the study (or one
   -- whose reduction failed to run at all) is computed on the kept runs
   -- without redoing the others.
@@ -472,6 +512,7 @@ local function run_loop(tech, truth, scale, nruns)
       end
     end
     if changed then
+      computed = computed + 1
       cache.runs[i + 1] = run
       save_cache(cache_file, cache)
       if progress and (i + 1) % math.max(1, nruns // 10) == 0 then
@@ -479,6 +520,8 @@ local function run_loop(tech, truth, scale, nruns)
       end
     end
   end
+  account(string.format("%s, %s truth, x%g", tech.name, truth.key, scale), computed, os.clock() - loop_cpu0, false,
+          computed * full_count(tech, scale) / nruns)
   -- a resumed loop still shows run 0 (the record is cheap to simulate again)
   if not example then
     example = facs[tech.estimators[1]]:run { body = tech.body, aero = truth.aero, seed = tech.seed, run_index = 0 }
@@ -523,8 +566,7 @@ local function run_technique(tech, truth, scale)
   results[tech.name][truth.key] = results[tech.name][truth.key] or {}
   local slot = results[tech.name][truth.key]
   if slot[scale] then return slot[scale] end
-  local counts = tech.runs or (tech.kind == "campaign" and { N.tdt, N.scaled_tdt } or { N.free, N.scaled_free })
-  local nruns = scale == 1 and counts[1] or counts[2]
+  local nruns = run_count(tech, scale, N)
   slot[scale] = tech.kind == "campaign" and run_campaign(tech, truth, scale, nruns) or run_loop(tech, truth, scale, nruns)
   return slot[scale]
 end
@@ -642,7 +684,9 @@ local set2 = campaign.monte_carlo { facility = fo_base, body = capsule, aero = l
            frequency = dist.normal(2 * Hz, 0.2 * Hz) },
   estimators = { regression = regression_pitch, integration = sid.method.integration(),
                  specific_point = sid.method.specific_point() } }
+local set2_cpu0 = os.clock()
 local set2_res = set2:run { progress = progress, store = use_store and string.format("%s/%s.sqlite", store_dir, fnv(set2.spec)) or nil }
+account("TDT FO motion, data set 2", set2_res.computed, os.clock() - set2_cpu0, true, set2_res.computed * N_full.tdt / N.tdt)
 local s2 = set2_res:summary()
 print(s2)
 r:table(s2, { caption = string.format("Data set 2 (conditions varied), %d runs, linear truth.", N.tdt) })
@@ -706,6 +750,14 @@ for _, c in ipairs(comparison) do
     ["±2σ cover"] = cov(c.coverage), ["std/σ"] = string.format("%.2f", c.sigma_ratio),
     bounds = c.bounds == "short" and "short ✗" or c.bounds, runs = string.format("%d", c.runs), ["tunnel min"] = string.format("%.0f", c.occupancy_min),
     ["CPU s"] = string.format("%.1f", c.cpu_s), paper = c.truth_model == "linear" and paper[c.technique .. "/" .. c.name] or "" }
+end
+if not has_fto_axis then
+  -- the row the study cannot fill, shown rather than dropped
+  local row = { truth = "both", technique = "TDT FTO, yaw", method = "not available: FTO rig has no yaw axis", name = "Cnb, Cnr" }
+  for _, k in ipairs { "reference", "mean", "std", "bias %", "rmse", "±2σ cover", "std/σ", "bounds", "runs", "tunnel min", "CPU s", "paper" } do
+    row[k] = "—"
+  end
+  table_rows[#table_rows + 1] = row
 end
 r:text [[
 ## 5. Which facility should I book?
@@ -885,9 +937,12 @@ local function sweep(facility_spec, method, params_)
   for _, src in ipairs(sources) do
     for _, p in ipairs(params_) do spread[p][src] = {} end
     for li, k in ipairs(levels) do
+      local sweep_cpu0 = os.clock()
       local res = campaign.monte_carlo { facility = facility_spec, body = capsule, aero = linear,
         runs = N.sweep, seed = seed + 7, vary = { ["noise." .. src] = k },
         estimator = method }:run { progress = false }
+      account("TDT FO motion, one-at-a-time sweep", res.computed, os.clock() - sweep_cpu0, true,
+              res.computed * N_full.sweep / N.sweep)
       for _, p in ipairs(params_) do
         spread[p][src][li] = std_of(res:values(p))
       end
@@ -956,7 +1011,14 @@ for _, tech in ipairs(techniques) do
       sobol = { n = N.sobol, bootstrap = N.bootstrap }, facility = tech.base, body = capsule, aero = linear,
       estimator = e.method, seed = seed + 20 }
     local store = use_store and string.format("%s/%s.sqlite", store_dir, fnv(study.campaign.spec)) or nil
+    local sobol_cpu0 = os.clock()
     local res = study:run { progress = progress, store = store }
+    -- the study's size: the one-at-a-time part (2 levels x 2 replicates per
+    -- source) and the Saltelli design, n (k + 2)
+    local k = #sources
+    local done = res.result.computed
+    account(tech.name .. ", Sobol design", done, os.clock() - sobol_cpu0, true,
+            done / res.result.runs * (4 * k + N_full.sobol * (k + 2)))
     idx = res.sobol[p]
   else
     local base = tech.make(1)
@@ -969,8 +1031,10 @@ for _, tech in ipairs(techniques) do
       fnv(table.concat({ "sobol", tech.name, tostring(base), tostring(N.sobol_free), e.label }, "|")))
     local cache = cache_file and load_cache(cache_file) or {}
     note("Sobol ranking: %s, %d runs", tech.name, #sample.points)
+    local sobol_cpu0, computed = os.clock(), 0
     for i, x in ipairs(sample.points) do
       if not cache[i] then
+        computed = computed + 1
         local k = {}
         for _, src in ipairs(sources) do k[src] = x[src] end
         local f = base:with { noise = base.noise:scaled(k) }
@@ -988,6 +1052,7 @@ for _, tech in ipairs(techniques) do
         save_cache(cache_file, cache)
       end
     end
+    account(tech.name .. ", Sobol design", computed, os.clock() - sobol_cpu0, false, computed * N_full.sobol_free / N.sobol_free)
     idx = sensitivity.indices(sample, cache, { bootstrap = N.bootstrap })
   end
   local rows, best, best_st = {}, nil, -math.huge
@@ -1006,17 +1071,75 @@ r:text("**The one change per technique that most reduces the damping uncertainty
   table.concat(changes, "\n"))
 for _, l in ipairs(changes) do print(l) end
 
-r:text [[
-## 10. What is not in this study yet
+do
+  local missing = {}
+  if not has_fto_axis then
+    missing[#missing + 1] = "- **The free-to-oscillate rig rolled for yaw: not available: FTO rig has no yaw axis** " ..
+      "(this build's `facility.tdt_fto` has no `axis` field), so the TDT's Cnβ and Cnr come from the forced-oscillation rig only."
+  end
+  missing[#missing + 1] = "- Honest Cmα bounds from the decay envelope: its damped frequency is a straight line through the extrema " ..
+    "times, whose residuals accumulate the gusts' phase changes (docs/flagship.md §4); the fix belongs in the reduction, not here."
+  missing[#missing + 1] = "- Honest bounds from the MSBS facility fit: the recorded-current noise enters its field input (errors " ..
+    "in variables, docs/msbs.md §11), so its ±2σ bounds fall short; the two-step's posterior-draw bounds are wide instead."
+  missing[#missing + 1] = "- The output error on turbulent records has no process noise in its model: the gust response counts " ..
+    "as measurement error and its bounds are optimistic."
+  r:text("## 10. What is not in this study yet\n\n" .. table.concat(missing, "\n"))
+end
 
-The free-to-oscillate rig rolled for yaw (the FO rig has `axis = "yaw"`,
-the FTO rig not yet), and the MSBS's own wind-off/wind-on grey-box
-reduction (its rows use the simulator's magnetic moment, so the field-map
-and current errors do not reach them: their Sobol indices are near zero by
-construction).]]
+-- 11. What this report cost, and what the full study costs ---------------------
 
 local cpu_total = os.clock() - cpu0_all
-r:text(string.format("Process CPU time of this report: %.0f s (all threads); wall time %d s.", cpu_total, os.time() - wall0))
+do
+  local rows, sum, par, ser, full_par, full_ser = {}, 0, 0, 0, 0, 0
+  -- one line per part (the sweep's campaigns are one part)
+  local merged, by_what = {}, {}
+  for _, l in ipairs(ledger) do
+    local m = by_what[l.what]
+    if not m then
+      m = { what = l.what, runs = 0, cpu_s = 0, parallel = l.parallel, full_runs = 0 }
+      by_what[l.what] = m
+      merged[#merged + 1] = m
+    end
+    m.runs, m.cpu_s, m.full_runs = m.runs + l.runs, m.cpu_s + l.cpu_s, m.full_runs + l.full_runs
+  end
+  for _, l in ipairs(merged) do
+    local per = l.runs > 0 and l.cpu_s / l.runs or 0
+    local full = per * l.full_runs
+    sum = sum + l.cpu_s
+    if l.parallel then par, full_par = par + l.cpu_s, full_par + full else ser, full_ser = ser + l.cpu_s, full_ser + full end
+    if l.runs > 0 then
+      rows[#rows + 1] = { part = l.what, threads = l.parallel and "campaign" or "one", runs = string.format("%d", l.runs),
+        ["CPU s"] = string.format("%.1f", l.cpu_s), ["CPU s / run"] = string.format("%.3f", per),
+        ["full-run runs"] = string.format("%.0f", l.full_runs), ["full-run CPU s"] = string.format("%.0f", full) }
+    end
+  end
+  -- the rest (single runs, the FTO references, bootstraps, plots) does not
+  -- grow with the run counts: counted once, in one thread
+  local rest = math.max(0, cpu_total - sum)
+  local full_cpu = full_par + full_ser + rest
+  -- on two dedicated cores the campaigns' worker threads share both, the
+  -- free-flight loops and the rest run in one
+  local wall2 = full_par / 2 + full_ser + rest
+  r:text(string.format([[
+## 11. Cost
+
+What this run computed (runs taken from the store are not counted), its
+process CPU time per part, and the same per-run cost multiplied by the full
+study's run counts. On two dedicated cores the campaigns' worker threads use
+both cores and the free-flight loops one, so the full study's wall time is
+about (campaign CPU)/2 + (loop CPU) + the rest.
+
+This run: **%.0f s CPU** (campaigns %.0f s, loops %.0f s, rest %.0f s), wall %d s.
+%s: **%.0f s CPU**, about **%.1f min** wall on two dedicated cores.]],
+    cpu_total, par, ser, rest, os.time() - wall0,
+    quick and "The full study, extrapolated from this quick run's per-run costs" or "The full study, from this run's per-run costs",
+    full_cpu, wall2 / 60))
+  if #rows > 0 then
+    r:table(rows, { caption = "CPU time per part of the study (process CPU, all threads).",
+      columns = { "part", "threads", "runs", "CPU s", "CPU s / run", "full-run runs", "full-run CPU s" } })
+  end
+  note("cost: this run %.0f s CPU; the full study %.0f s CPU, ~%.1f min on two dedicated cores", cpu_total, full_cpu, wall2 / 60)
+end
 r:stamp { seeds = { single_run = seed, fo = seed, fo_set2 = seed + 1, fto = seed, torque = seed + 3, fo_yaw = seed + 10,
                     vst = seed + 5, msbs = seed + 6, sweeps = seed + 7 },
           script = arg and arg[0] or "scripts/flagship.lua" }
