@@ -20,6 +20,7 @@
 #include "angles.h"
 #include "free_flight.h"
 #include "quaternion.h"
+#include "record_keys.h"
 #include "rigid_body.h"
 
 static double cpu_seconds(void) {
@@ -166,8 +167,8 @@ int main(void) {
       last[m] = ds;
     });
     complete_ms[m] = 1e3 * c;
-    ds_dataset_get_number(last[m], "steps", &steps);
-    ds_dataset_get_number(last[m], "rhs_evals", &nfe);
+    ds_dataset_get_number(last[m], DS_KEY_STEPS, &steps);
+    ds_dataset_get_number(last[m], DS_KEY_RHS_EVALS, &nfe);
     printf("  %-12s %-34s: %5.0f steps, %6.0f rhs, %7.3f ms -> %6.0fx real time\n", mname[m],
            "complete data set (34 channels)", steps, nfe, 1e3 * c, 10.0 / c);
   }

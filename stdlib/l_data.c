@@ -14,6 +14,7 @@
 
 #include "argcheck.h"
 #include "dataset_csv.h"
+#include "record_keys.h"
 #include "vst_table1.h"
 
 typedef struct l_dataset {
@@ -131,7 +132,7 @@ static int dataset_index(lua_State *L) {
     if (lua_getfield(L, -1, key) != LUA_TNIL) return 1; /* methods fn */
     lua_pop(L, 2);
     if (strcmp(key, "truth") == 0) {
-      push_meta_table(L, ds, "truth.");
+      push_meta_table(L, ds, DS_KEY_TRUTH_PREFIX);
       return 1;
     }
     if (strcmp(key, "meta") == 0) {
@@ -193,7 +194,7 @@ static int dataset_tostring(lua_State *L) {
   ds_dataset *ds = u->ds;
   luaL_Buffer b;
   luaL_buffinit(L, &b);
-  const char *facility = ds_dataset_get_text(ds, "facility");
+  const char *facility = ds_dataset_get_text(ds, DS_KEY_FACILITY);
   lua_pushfstring(L, "data set%s%s: %d samples", facility ? " from " : "", facility ? facility : "",
                   (int)ds->nsamples);
   luaL_addvalue(&b);

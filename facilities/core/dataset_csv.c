@@ -27,6 +27,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "record_keys.h"
 #include "units_si.h"
 
 void ds_csv_defaults(ds_csv_options *o) {
@@ -446,7 +447,7 @@ static ds_status mend_missing(cursor *c, const ds_csv_options *opt, const header
       return ds_fail(c->err, DS_EPARSE, "%s: every row has a missing value: nothing left after missing = \"drop\"",
                      c->name);
     *nrows = kept;
-    return ds_dataset_set_number(meta, "load.dropped_rows", (double)(n - kept))
+    return ds_dataset_set_number(meta, DS_KEY_LOAD_DROPPED_ROWS, (double)(n - kept))
              ? ds_fail(c->err, DS_ENOMEM, "out of memory") : DS_OK;
   }
   size_t touched = 0;
@@ -475,7 +476,7 @@ static ds_status mend_missing(cursor *c, const ds_csv_options *opt, const header
       i = next - 1;
     }
   }
-  return ds_dataset_set_number(meta, "load.interpolated_samples", (double)touched)
+  return ds_dataset_set_number(meta, DS_KEY_LOAD_INTERPOLATED_SAMPLES, (double)touched)
            ? ds_fail(c->err, DS_ENOMEM, "out of memory") : DS_OK;
 }
 

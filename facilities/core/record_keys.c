@@ -29,6 +29,24 @@ void ds_record_body(ds_record *r, const ds_body *b) {
   ds_record_number(r, DS_KEY_CG_Z, b->cg_m[2]);
 }
 
+void ds_record_free_body(ds_record *r, const ds_body *b) {
+  ds_record_number(r, DS_KEY_MASS, b->mass_kg);
+  ds_record_number(r, DS_KEY_DIAMETER, b->diameter_m);
+  ds_record_number(r, DS_KEY_AREA, b->area_m2);
+}
+
+void ds_record_inertia_cg(ds_record *r, const ds_body *b) {
+  ds_record_number(r, DS_KEY_IXX, b->inertia[0][0]);
+  ds_record_number(r, DS_KEY_IYY, b->inertia[1][1]);
+  ds_record_number(r, DS_KEY_IZZ, b->inertia[2][2]);
+  ds_record_number(r, DS_KEY_IXY, b->inertia[0][1]);
+  ds_record_number(r, DS_KEY_IXZ, b->inertia[0][2]);
+  ds_record_number(r, DS_KEY_IYZ, b->inertia[1][2]);
+  ds_record_number(r, DS_KEY_CG_X, b->cg_m[0]);
+  ds_record_number(r, DS_KEY_CG_Y, b->cg_m[1]);
+  ds_record_number(r, DS_KEY_CG_Z, b->cg_m[2]);
+}
+
 void ds_record_truth(ds_record *r, const ds_aero *aero) {
   if (!aero) return;
   char key[DS_NAME_MAX];

@@ -76,12 +76,50 @@
 #define DS_KEY_RHS_EVALS "rhs_evals"
 #define DS_KEY_EVENT "event"                  /* text: why the run stopped early */
 #define DS_KEY_EVENT_TIME "event_time"        /* s */
+/* the VST (facilities/vst/vst_run.c) */
+#define DS_KEY_POSE "pose"                    /* text: the pose method, "least_squares" or "paper" */
+#define DS_KEY_DEWPOINT "dewpoint"            /* K */
+#define DS_KEY_RELEASE_SPEED "release_speed"  /* m/s */
+#define DS_KEY_RELEASE_RX "release.RX"        /* rad, the release attitude (123 angles) */
+#define DS_KEY_RELEASE_RY "release.RY"
+#define DS_KEY_RELEASE_RZ "release.RZ"
+#define DS_KEY_CAMERAS "cameras"              /* how many cameras */
+#define DS_KEY_DOTS "dots"                    /* how many dots on the model */
+/* the MSBS (facilities/msbs/msbs.c; read by sid/two_step and sid/output_error/oe_yaw) */
+#define DS_KEY_WIND "wind"                    /* 1 wind on, 0 a wind-off release */
+#define DS_KEY_RELEASE_YAW "release_yaw"      /* rad */
+#define DS_KEY_RELEASE_PITCH "release_pitch"  /* rad */
+#define DS_KEY_RELEASE_ROLL "release_roll"    /* rad */
+#define DS_KEY_CONTRACTION_RATIO "contraction_ratio"
+#define DS_KEY_Q_CALIBRATION "q_calibration"  /* the q transducer's factor */
+#define DS_KEY_CORE_MOMENT "core_moment"      /* A m^2, the magnetised core's moment */
+#define DS_KEY_CAMERA_FRAME_RATE "camera_frame_rate"   /* Hz */
+#define DS_KEY_CAMERA_FRAMES "camera_frames"
+#define DS_KEY_CAMERA_POSE "camera_pose"      /* text: the pose method */
+#define DS_KEY_BX "bx"                        /* T, the axial field as set */
+#define DS_KEY_MAP_PREFIX "map."              /* + quantity "." circuit: the rig's field maps, T/A or T/(A m) */
+#define DS_KEY_TARE "tare"                    /* 1 when the record carries a wind-off release (tare_<channel>) */
+/* a derived record (sid/two_step): the filter's tuning and consistency */
+#define DS_KEY_TWO_STEP_Q_ROT "two_step.q_rot"
+#define DS_KEY_TWO_STEP_Q_TRANS "two_step.q_trans"
+#define DS_KEY_TWO_STEP_NIS_ROT "two_step.nis_rot"
+#define DS_KEY_TWO_STEP_NIS_TRANS "two_step.nis_trans"
+/* a derived record (sid/free_flight/ff_reduce.c) */
+#define DS_KEY_TRIM "trim"                    /* s trimmed at each end */
+#define DS_KEY_QBAR_FROM "qbar_from"          /* text: "measured" or "scaled" */
+/* a loaded file (dataset_csv.c) */
+#define DS_KEY_LOAD_DROPPED_ROWS "load.dropped_rows"
+#define DS_KEY_LOAD_INTERPOLATED_SAMPLES "load.interpolated_samples"
 /* truth: "truth." + a parameter name (ds_record_truth; read back by
 ** sid_estimate_set_truth and ds.truth in scripts) */
 #define DS_KEY_TRUTH_PREFIX "truth."
 #define DS_KEY_TRUTH_FRICTION_VISCOUS DS_KEY_TRUTH_PREFIX "friction.viscous"   /* N m s/rad */
 #define DS_KEY_TRUTH_FRICTION_COULOMB DS_KEY_TRUTH_PREFIX "friction.coulomb"   /* N m */
 #define DS_KEY_TRUTH_SPRING DS_KEY_TRUTH_PREFIX "spring"                       /* N m/rad */
+#define DS_KEY_TRUTH_BX DS_KEY_TRUTH_PREFIX "Bx"                 /* T, the plant's axial field at the centre (MSBS) */
+#define DS_KEY_TRUTH_K_M DS_KEY_TRUTH_PREFIX "k_m"               /* N m/rad, the magnetic spring moment * Bx (MSBS) */
+#define DS_KEY_TRUTH_CORE_MOMENT DS_KEY_TRUTH_PREFIX "core_moment"   /* A m^2 (MSBS) */
+#define DS_KEY_TARE_TRUTH_K_M "tare." DS_KEY_TRUTH_K_M          /* the wind-off release's truth.k_m */
 
 /* The balance channels of a TDT record, wind on and wind off (tare), in
 ** balance component order FX FY FZ MX MY MZ (balance.h). */
@@ -100,6 +138,10 @@ void ds_record_number(ds_record *r, const char *key, double value);
 void ds_record_text(ds_record *r, const char *key, const char *text);
 /* reference_length, reference_area, mass, Iyy, cg_x/y/z of the body. */
 void ds_record_body(ds_record *r, const ds_body *b);
+/* mass, diameter, area: the body as free flight names it. */
+void ds_record_free_body(ds_record *r, const ds_body *b);
+/* Ixx, Iyy, Izz, Ixy, Ixz, Iyz about the CG, then cg_x, cg_y, cg_z. */
+void ds_record_inertia_cg(ds_record *r, const ds_body *b);
 /* "truth.<name>" for every parameter of the truth model; a parameter the
 ** model cannot give as one number is left out (never written as 0). */
 void ds_record_truth(ds_record *r, const ds_aero *aero);

@@ -20,6 +20,7 @@
 #include "magnet.h"
 #include "pose.h"
 #include "quaternion.h"
+#include "record_keys.h"
 #include "rigid_body.h"
 #include "rng.h"
 #include "sensors.h"
@@ -783,75 +784,62 @@ static ds_status simulate(const ds_msbs *f, const ds_run_request *req, int wind,
       a[k] = k1 <= nticks ? a[k0] + (a[k1] - a[k0]) * (double)(k - k0) / (double)cam_every : a[k0];
     }
   }
+  /* metadata: the measured flow, the test, the conditions, the body, the
+  ** rig's maps, the truth (one status for the block) */
+  ds_record rec = { ds, DS_OK };
   {
     /* the measured q̄ as an analyst has it: the record's mean, and V from it */
     double mean = 0;
     for (size_t k = 0; k <= nticks; k++) mean += ch[CH_QM][k];
     mean /= (double)(nticks + 1);
-    ds_dataset_set_number(ds, "qbar_measured", mean);
-    ds_dataset_set_number(ds, "velocity_measured", mean > 0 ? sqrt(2 * mean / air.density_kg_m3) : 0);
+    ds_record_number(&rec, DS_KEY_QBAR_MEASURED, mean);
+    ds_record_number(&rec, DS_KEY_VELOCITY_MEASURED, mean > 0 ? sqrt(2 * mean / air.density_kg_m3) : 0);
   }
-
-  /* metadata: the test, the conditions, the body, the rig's maps, the truth */
-  ds_dataset_set_text(ds, "facility", "msbs");
-  ds_dataset_set_number(ds, "wind", wind);
-  ds_dataset_set_number(ds, "velocity", V);
-  ds_dataset_set_number(ds, "release_yaw", f->release_yaw);
-  ds_dataset_set_number(ds, "release_pitch", f->release_pitch);
-  ds_dataset_set_number(ds, "release_roll", f->release_roll);
-  ds_dataset_set_number(ds, "density", air.density_kg_m3);
-  ds_dataset_set_number(ds, "temperature", air.temperature_K);
-  ds_dataset_set_number(ds, "pressure", air.pressure_Pa);
-  ds_dataset_set_number(ds, "speed_of_sound", air.speed_of_sound_m_s);
-  ds_dataset_set_number(ds, "mach", V / air.speed_of_sound_m_s);
-  ds_dataset_set_number(ds, "qbar", q_true);
-  ds_dataset_set_number(ds, "contraction_ratio", f->contraction_ratio);
-  ds_dataset_set_number(ds, "q_calibration", q_factor);
-  ds_dataset_set_number(ds, "gravity", 9.80665);
-  ds_dataset_set_number(ds, "mass", body->mass_kg);
-  ds_dataset_set_number(ds, "diameter", body->diameter_m);
-  ds_dataset_set_number(ds, "area", body->area_m2);
-  ds_dataset_set_number(ds, "reference_length", body->diameter_m);
-  ds_dataset_set_number(ds, "reference_area", body->area_m2);
-  const char *in[6] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz" };
-  const int ii[6][2] = { { 0, 0 }, { 1, 1 }, { 2, 2 }, { 0, 1 }, { 0, 2 }, { 1, 2 } };
-  for (int i = 0; i < 6; i++) ds_dataset_set_number(ds, in[i], body->inertia[ii[i][0]][ii[i][1]]);
-  ds_dataset_set_number(ds, "cg_x", body->cg_m[0]);
-  ds_dataset_set_number(ds, "cg_y", body->cg_m[1]);
-  ds_dataset_set_number(ds, "cg_z", body->cg_m[2]);
-  ds_dataset_set_number(ds, "sample_rate", f->sample_rate);
-  ds_dataset_set_number(ds, "seed", (double)req->seed);
-  ds_dataset_set_number(ds, "run_index", (double)req->run_index);
-  ds_dataset_set_number(ds, "core_moment", s->moment);
-  ds_dataset_set_number(ds, "camera_frame_rate", f->sample_rate / (double)cam_every);
-  ds_dataset_set_number(ds, "camera_frames", (double)cam_frames);
-  ds_dataset_set_text(ds, "camera_pose", ds_pose_method_names[f->camera_pose]);
-  ds_dataset_set_number(ds, "bx", f->bx);
+  ds_record_text(&rec, DS_KEY_FACILITY, "msbs");
+  ds_record_number(&rec, DS_KEY_WIND, wind);
+  ds_record_number(&rec, DS_KEY_VELOCITY, V);
+  ds_record_number(&rec, DS_KEY_RELEASE_YAW, f->release_yaw);
+  ds_record_number(&rec, DS_KEY_RELEASE_PITCH, f->release_pitch);
+  ds_record_number(&rec, DS_KEY_RELEASE_ROLL, f->release_roll);
+  ds_record_number(&rec, DS_KEY_DENSITY, air.density_kg_m3);
+  ds_record_number(&rec, DS_KEY_TEMPERATURE, air.temperature_K);
+  ds_record_number(&rec, DS_KEY_PRESSURE, air.pressure_Pa);
+  ds_record_number(&rec, DS_KEY_SPEED_OF_SOUND, air.speed_of_sound_m_s);
+  ds_record_number(&rec, DS_KEY_MACH, V / air.speed_of_sound_m_s);
+  ds_record_number(&rec, DS_KEY_QBAR, q_true);
+  ds_record_number(&rec, DS_KEY_CONTRACTION_RATIO, f->contraction_ratio);
+  ds_record_number(&rec, DS_KEY_Q_CALIBRATION, q_factor);
+  ds_record_number(&rec, DS_KEY_GRAVITY, 9.80665);
+  ds_record_free_body(&rec, body);
+  ds_record_number(&rec, DS_KEY_REFERENCE_LENGTH, body->diameter_m);
+  ds_record_number(&rec, DS_KEY_REFERENCE_AREA, body->area_m2);
+  ds_record_inertia_cg(&rec, body);
+  ds_record_number(&rec, DS_KEY_SAMPLE_RATE, f->sample_rate);
+  ds_record_number(&rec, DS_KEY_SEED, (double)req->seed);
+  ds_record_number(&rec, DS_KEY_RUN_INDEX, (double)req->run_index);
+  ds_record_number(&rec, DS_KEY_CORE_MOMENT, s->moment);
+  ds_record_number(&rec, DS_KEY_CAMERA_FRAME_RATE, f->sample_rate / (double)cam_every);
+  ds_record_number(&rec, DS_KEY_CAMERA_FRAMES, (double)cam_frames);
+  ds_record_text(&rec, DS_KEY_CAMERA_POSE, ds_pose_method_names[f->camera_pose]);
+  ds_record_number(&rec, DS_KEY_BX, f->bx);
   for (int j = 0; j < DS_MSBS_NQ; j++)
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) {
       char key[DS_NAME_MAX];
-      snprintf(key, sizeof key, "map.%s.%s", quantity_names[j], ds_msbs_circuit_names[c]);
-      ds_dataset_set_number(ds, key, Gm[j][c]);
+      snprintf(key, sizeof key, DS_KEY_MAP_PREFIX "%s.%s", quantity_names[j], ds_msbs_circuit_names[c]);
+      ds_record_number(&rec, key, Gm[j][c]);
     }
-  if (req->aero)
-    for (size_t i = 0; i < ds_aero_param_count(req->aero); i++) {
-      char key[DS_NAME_MAX];
-      double v = 0;
-      const char *name = ds_aero_param_name(req->aero, i);
-      ds_aero_get(req->aero, name, &v);
-      snprintf(key, sizeof key, "truth.%s", name);
-      ds_dataset_set_number(ds, key, v);
-    }
+  ds_record_truth(&rec, req->aero);   /* a parameter the model cannot give is left out, as every facility does */
   {
     /* the plant's axial field at the centre with the holding currents:
     ** the magnetic spring of the compass needle */
     double I0[DS_MSBS_NCIRCUITS], bx_true = 0;
     ds_msbs_currents_for(&ctl, demand, 0, I0);
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) bx_true += Gt[0][c] * I0[c];
-    ds_dataset_set_number(ds, "truth.Bx", bx_true);
-    ds_dataset_set_number(ds, "truth.k_m", s->moment * bx_true);
-    ds_dataset_set_number(ds, "truth.core_moment", s->moment);
+    ds_record_number(&rec, DS_KEY_TRUTH_BX, bx_true);
+    ds_record_number(&rec, DS_KEY_TRUTH_K_M, s->moment * bx_true);
+    ds_record_number(&rec, DS_KEY_TRUTH_CORE_MOMENT, s->moment);
   }
+  if ((st = ds_record_done(&rec, "msbs", err)) != DS_OK) goto done;
   *out = ds;
   ds = NULL;
   st = DS_OK;
@@ -895,8 +883,10 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
                                     : ds_fail(err, DS_EINVAL, "msbs: channel name '%s' too long", name);
   }
   double v;
-  if (st == DS_OK && ds_dataset_get_number(off, "truth.k_m", &v)) ds_dataset_set_number(ds, "tare.truth.k_m", v);
-  ds_dataset_set_number(ds, "tare", 1);
+  ds_record rec = { ds, DS_OK };
+  if (st == DS_OK && ds_dataset_get_number(off, DS_KEY_TRUTH_K_M, &v)) ds_record_number(&rec, DS_KEY_TARE_TRUTH_K_M, v);
+  ds_record_number(&rec, DS_KEY_TARE, 1);
+  if (st == DS_OK) st = ds_record_done(&rec, "msbs", err);
   ds_dataset_free(off);
   if (st != DS_OK) {
     ds_dataset_free(ds);

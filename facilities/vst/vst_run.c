@@ -19,6 +19,7 @@
 #include "ds_limits.h"
 #include "pose.h"
 #include "quaternion.h"
+#include "record_keys.h"
 #include "vst_internal.h"
 #include "vst_table1.h"
 
@@ -252,52 +253,42 @@ ds_status ds_vst_run_timed(const ds_vst *f, const ds_run_request *req, ds_datase
     ds_dataset_remove(ds, "Tdew");
   }
 
-  /* metadata (names as sim.free_flight writes them) */
-  ds_dataset_set_text(ds, "facility", "vst");
-  ds_dataset_set_text(ds, "pose", ds_pose_method_names[f->pose]);
-  for (size_t i = 0; i < ds_aero_param_count(req->aero); i++) {
-    char key[DS_NAME_MAX];
-    double v = 0;
-    const char *name = ds_aero_param_name(req->aero, i);
-    ds_aero_get(req->aero, name, &v);
-    snprintf(key, sizeof key, "truth.%s", name);
-    ds_dataset_set_number(ds, key, v);
-  }
+  /* metadata (names as sim.free_flight writes them; one status for the block) */
+  ds_record rec = { ds, DS_OK };
+  ds_record_text(&rec, DS_KEY_FACILITY, "vst");
+  ds_record_text(&rec, DS_KEY_POSE, ds_pose_method_names[f->pose]);
+  ds_record_truth(&rec, req->aero);   /* a parameter the model cannot give is left out, as every facility does */
   const ds_body *b = req->body;
-  ds_dataset_set_text(ds, "gas", "air");
-  ds_dataset_set_number(ds, "density", air.density_kg_m3);
-  ds_dataset_set_number(ds, "temperature", air.temperature_K);
-  ds_dataset_set_number(ds, "pressure", air.pressure_Pa);
-  ds_dataset_set_number(ds, "dewpoint", air.dewpoint_K);
-  ds_dataset_set_number(ds, "speed_of_sound", air.speed_of_sound_m_s);
-  ds_dataset_set_number(ds, "viscosity", air.viscosity_Pa_s);
-  ds_dataset_set_number(ds, "gravity", DS_VST_GRAVITY);
-  ds_dataset_set_number(ds, "mass", b->mass_kg);
-  ds_dataset_set_number(ds, "diameter", b->diameter_m);
-  ds_dataset_set_number(ds, "area", b->area_m2);
-  ds_dataset_set_number(ds, "Ixx", b->inertia[0][0]);
-  ds_dataset_set_number(ds, "Iyy", b->inertia[1][1]);
-  ds_dataset_set_number(ds, "Izz", b->inertia[2][2]);
-  ds_dataset_set_number(ds, "Ixy", b->inertia[0][1]);
-  ds_dataset_set_number(ds, "Ixz", b->inertia[0][2]);
-  ds_dataset_set_number(ds, "Iyz", b->inertia[1][2]);
-  ds_dataset_set_number(ds, "cg_x", b->cg_m[0]);
-  ds_dataset_set_number(ds, "cg_y", b->cg_m[1]);
-  ds_dataset_set_number(ds, "cg_z", b->cg_m[2]);
-  ds_dataset_set_number(ds, "sample_rate", f->sample_rate);
-  ds_dataset_set_number(ds, "release_speed", v_release);
-  ds_dataset_set_number(ds, "release.RX", ang[0]);
-  ds_dataset_set_number(ds, "release.RY", ang[1]);
-  ds_dataset_set_number(ds, "release.RZ", ang[2]);
-  ds_dataset_set_number(ds, "seed", (double)req->seed);
-  ds_dataset_set_number(ds, "run_index", (double)req->run_index);
-  ds_dataset_set_number(ds, "steps", (double)steps);
-  ds_dataset_set_number(ds, "cameras", (double)ncams);
-  ds_dataset_set_number(ds, "dots", (double)pat.n);
+  ds_record_text(&rec, DS_KEY_GAS, "air");
+  ds_record_number(&rec, DS_KEY_DENSITY, air.density_kg_m3);
+  ds_record_number(&rec, DS_KEY_TEMPERATURE, air.temperature_K);
+  ds_record_number(&rec, DS_KEY_PRESSURE, air.pressure_Pa);
+  ds_record_number(&rec, DS_KEY_DEWPOINT, air.dewpoint_K);
+  ds_record_number(&rec, DS_KEY_SPEED_OF_SOUND, air.speed_of_sound_m_s);
+  ds_record_number(&rec, DS_KEY_VISCOSITY, air.viscosity_Pa_s);
+  ds_record_number(&rec, DS_KEY_GRAVITY, DS_VST_GRAVITY);
+  ds_record_free_body(&rec, b);
+  ds_record_inertia_cg(&rec, b);
+  ds_record_number(&rec, DS_KEY_SAMPLE_RATE, f->sample_rate);
+  ds_record_number(&rec, DS_KEY_RELEASE_SPEED, v_release);
+  ds_record_number(&rec, DS_KEY_RELEASE_RX, ang[0]);
+  ds_record_number(&rec, DS_KEY_RELEASE_RY, ang[1]);
+  ds_record_number(&rec, DS_KEY_RELEASE_RZ, ang[2]);
+  ds_record_number(&rec, DS_KEY_SEED, (double)req->seed);
+  ds_record_number(&rec, DS_KEY_RUN_INDEX, (double)req->run_index);
+  ds_record_number(&rec, DS_KEY_STEPS, (double)steps);
+  ds_record_number(&rec, DS_KEY_CAMERAS, (double)ncams);
+  ds_record_number(&rec, DS_KEY_DOTS, (double)pat.n);
+  if (tracked < n) {
+    ds_record_text(&rec, DS_KEY_EVENT, lost);
+    ds_record_number(&rec, DS_KEY_EVENT_TIME, (double)tracked * dt);
+  } else if (root >= 0) {
+    ds_record_text(&rec, DS_KEY_EVENT, vst_tunnel_event(root));
+    ds_record_number(&rec, DS_KEY_EVENT_TIME, t_event);
+  }
+  if ((st = ds_record_done(&rec, "vst", err)) != DS_OK) goto done;
   if (timing) timing->flight_s = c1 - c0, timing->projection_s = t_proj, timing->pose_s = t_pose;
   if (tracked < n) {
-    ds_dataset_set_text(ds, "event", lost);
-    ds_dataset_set_number(ds, "event_time", (double)tracked * dt);
     ds_dataset *cut = ds_dataset_slice(ds, 0, ((double)tracked - 0.5) * dt, err);
     if (!cut) {
       st = err ? err->status : DS_ENOMEM;
@@ -305,9 +296,6 @@ ds_status ds_vst_run_timed(const ds_vst *f, const ds_run_request *req, ds_datase
     }
     ds_dataset_free(ds);
     ds = cut;
-  } else if (root >= 0) {
-    ds_dataset_set_text(ds, "event", vst_tunnel_event(root));
-    ds_dataset_set_number(ds, "event_time", t_event);
   }
   *out = ds;
   ds = NULL;

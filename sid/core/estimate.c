@@ -61,17 +61,18 @@ sid_param *sid_estimate_find(sid_estimate *e, const char *name) {
   return NULL;
 }
 
-void sid_estimate_set_truth(sid_estimate *e, const ds_dataset *ds) {
+int sid_param_truth(const ds_dataset *ds, const char *name, double *value) {
   char key[DS_NAME_MAX + 8];
+  snprintf(key, sizeof key, DS_KEY_TRUTH_PREFIX "%s", name);
+  if (ds_dataset_get_number(ds, key, value)) return 1;
+  for (size_t k = 0; k < NRENAMED; k++)
+    if (strcmp(renamed[k].name, name) == 0 && ds_dataset_get_number(ds, renamed[k].truth_key, value)) return 1;
+  return 0;
+}
+
+void sid_estimate_set_truth(sid_estimate *e, const ds_dataset *ds) {
   for (size_t i = 0; i < e->nparams; i++) {
-    snprintf(key, sizeof key, "truth.%s", e->param[i].name);
     double v;
-    if (ds_dataset_get_number(ds, key, &v)) {
-      e->param[i].truth = v;
-      continue;
-    }
-    for (size_t k = 0; k < NRENAMED; k++)
-      if (strcmp(renamed[k].name, e->param[i].name) == 0 && ds_dataset_get_number(ds, renamed[k].truth_key, &v))
-        e->param[i].truth = v;
+    if (sid_param_truth(ds, e->param[i].name, &v)) e->param[i].truth = v;
   }
 }

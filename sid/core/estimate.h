@@ -50,6 +50,9 @@ sid_param *sid_estimate_find(sid_estimate *e, const char *name);
 /* Fills each parameter's truth from the data set's "truth.<name>" metadata
 ** (for the mechanism, the facility's key: truth.friction.viscous). */
 void sid_estimate_set_truth(sid_estimate *e, const ds_dataset *ds);
+/* The truth of one parameter, as sid_estimate_set_truth finds it; 0 when
+** the data set has none. */
+int sid_param_truth(const ds_dataset *ds, const char *name, double *value);
 
 /* One spelling per parameter across estimators, a Lua identifier so that
 ** fit.friction_viscous works: friction_viscous, friction_coulomb (output

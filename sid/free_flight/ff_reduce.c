@@ -379,8 +379,8 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
     for (int c = 0; c < SID_FF_NSMOOTH; c++) trim = fmax(trim, 1.0 / res->smooth[c].cutoff_hz);
   }
   res->trim_s = trim;
-  ds_record_number(&rec, "trim", trim);
-  ds_record_text(&rec, "qbar_from", o->qbar == SID_FF_QBAR_SCALED ? "scaled" : "measured");
+  ds_record_number(&rec, DS_KEY_TRIM, trim);
+  ds_record_text(&rec, DS_KEY_QBAR_FROM, o->qbar == SID_FF_QBAR_SCALED ? "scaled" : "measured");
   if ((st = ds_record_done(&rec, "free-flight reduction", err))) goto done;
 
   res->first = 0;

@@ -17,6 +17,7 @@
 #include "oe_model.h"
 #include "oe_yaw.h"
 #include "output_error.h"
+#include "record_keys.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -94,16 +95,17 @@ ds_status sid_oe_pitch_conditions_from_dataset(sid_oe_pitch_conditions *c, const
                                                ds_error *err) {
   /* measured first (what an analyst has: the mean of the q transducer's
   ** record), then the set values */
-  static const char *const k_qbar[] = { "qbar_measured", "qbar", "conditions.qbar",
+  /* the facilities' keys (record_keys.h) first, then other files' spellings */
+  static const char *const k_qbar[] = { DS_KEY_QBAR_MEASURED, DS_KEY_QBAR, "conditions.qbar",
                                         "dynamic_pressure", NULL };
-  static const char *const k_vel[] = { "velocity_measured", "velocity", "conditions.velocity",
+  static const char *const k_vel[] = { DS_KEY_VELOCITY_MEASURED, DS_KEY_VELOCITY, "conditions.velocity",
                                        "V", NULL };
-  static const char *const k_rho[] = { "density", "conditions.density", "rho", NULL };
-  static const char *const k_diam[] = { "diameter", "reference_length", "body.diameter", "cbar", NULL };
-  static const char *const k_area[] = { "area", "body.area", "reference_area", NULL };
+  static const char *const k_rho[] = { DS_KEY_DENSITY, "conditions.density", "rho", NULL };
+  static const char *const k_diam[] = { DS_KEY_DIAMETER, DS_KEY_REFERENCE_LENGTH, "body.diameter", "cbar", NULL };
+  static const char *const k_area[] = { DS_KEY_AREA, "body.area", DS_KEY_REFERENCE_AREA, NULL };
   /* about the pivot first: the CG's Iyy is only right for a pivot at the CG */
-  static const char *const k_inertia[] = { "pivot_inertia", "inertia_pivot", "Iyy_pivot",
-                                           "inertia", "Iyy", "body.Iyy", NULL };
+  static const char *const k_inertia[] = { DS_KEY_PIVOT_INERTIA, "inertia_pivot", "Iyy_pivot",
+                                           "inertia", DS_KEY_IYY, "body.Iyy", NULL };
   static const char *const k_cv[] = { "friction_viscous", "friction.viscous", NULL };
   static const char *const k_cc[] = { "friction_coulomb", "friction.coulomb", NULL };
   static const char *const k_eps[] = { "friction_epsilon", "friction.epsilon", NULL };
@@ -127,10 +129,10 @@ ds_status sid_oe_pitch_conditions_from_dataset(sid_oe_pitch_conditions *c, const
   if (meta_number(ds, k_gc, &v)) c->gravity_cos_nm = v;
   if (meta_number(ds, k_ks, &v)) c->spring_nm_per_rad = v;
   if (meta_number(ds, k_as, &v)) c->spring_alpha_rad = v;
-  const char *missing = !(c->velocity_mps > 0)   ? "velocity"
-                        : !(c->qbar_pa > 0)      ? "qbar (or density)"
-                        : !(c->diameter_m > 0)   ? "diameter"
-                        : !(c->inertia_kgm2 > 0) ? "inertia_pivot (or Iyy)"
+  const char *missing = !(c->velocity_mps > 0)   ? DS_KEY_VELOCITY
+                        : !(c->qbar_pa > 0)      ? DS_KEY_QBAR " (or " DS_KEY_DENSITY ")"
+                        : !(c->diameter_m > 0)   ? DS_KEY_DIAMETER
+                        : !(c->inertia_kgm2 > 0) ? "inertia_pivot (or " DS_KEY_IYY ")"
                                                  : NULL;
   if (missing)
     return ds_fail(err, DS_EINVAL,
@@ -384,7 +386,7 @@ static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_
   sid_oe_pitch_conditions c;
   sid_oe_pitch_conditions_init(&c);
   if (strcmp(kind, "tdt_fo") == 0) {
-    const char *mode = ds_dataset_get_text(ds, "mode");
+    const char *mode = ds_dataset_get_text(ds, DS_KEY_MODE);
     if (mode && strcmp(mode, "torque") != 0) {
       ds_fail(err, DS_EINVAL,
               "output error on a forced-oscillation run needs the torque mode (the motion "
@@ -412,7 +414,7 @@ static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_
 }
 
 static const char *model_kind(const char *kind, const ds_dataset *ds, ds_error *err) {
-  const char *fac = ds_dataset_get_text(ds, "facility");
+  const char *fac = ds_dataset_get_text(ds, DS_KEY_FACILITY);
   if (!kind || !*kind) kind = fac ? fac : "pitch";
   if (strcmp(kind, "pitch") && strcmp(kind, "tdt_fto") && strcmp(kind, "tdt_fo") && strcmp(kind, "free_flight") &&
       strcmp(kind, "vst") && strcmp(kind, "msbs")) {
@@ -478,7 +480,7 @@ void sid_oe_pitch_add_condition_variance(const ds_dataset *ds, sid_estimate *e) 
   double qm;
   size_t n = ds->nsamples;
   const double *q = ds_dataset_find(ds, "qbar") ? ds_dataset_values(ds, "qbar", NULL) : NULL;
-  if (!q || n < 2 || !ds_dataset_get_number(ds, "qbar_measured", &qm) || !(qm > 0)) return;
+  if (!q || n < 2 || !ds_dataset_get_number(ds, DS_KEY_QBAR_MEASURED, &qm) || !(qm > 0)) return;
   double mean = 0, ss = 0;
   size_t cnt = 0;
   for (size_t k = 0; k < n; k++)

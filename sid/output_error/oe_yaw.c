@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "record_keys.h"
+
 enum { P_CN0, P_CNB, P_CNR, P_PSI0, P_PSIDOT0, P_BIAS, P_KM, P_CM, P_COUNT };
 enum { U_BX, U_BY, U_VY };
 
@@ -190,26 +192,26 @@ ds_status sid_oe_yaw_conditions_from_dataset(sid_oe_yaw_conditions *c, const ds_
   channel_name(c->vy_channel, "eps_y_dot", wind_off);
   if (!ds_dataset_find(ds, c->vy_channel)) c->vy_channel[0] = '\0';
   double wind = 1;
-  ds_dataset_get_number(ds, "wind", &wind);
+  ds_dataset_get_number(ds, DS_KEY_WIND, &wind);
   /* the measured q̄ of a wind-off record is the mean of the transducer's
   ** noise, not a dynamic pressure */
   if (!wind_off && wind != 0) {
     c->qbar_pa = c->velocity_mps = NAN;
-    ds_dataset_get_number(ds, "qbar_measured", &c->qbar_pa);
-    ds_dataset_get_number(ds, "velocity_measured", &c->velocity_mps);
+    ds_dataset_get_number(ds, DS_KEY_QBAR_MEASURED, &c->qbar_pa);
+    ds_dataset_get_number(ds, DS_KEY_VELOCITY_MEASURED, &c->velocity_mps);
   }
   double d = NAN, izz = NAN, km = NAN;
-  ds_dataset_get_number(ds, "diameter", &d);
-  ds_dataset_get_number(ds, "Izz", &izz);
-  ds_dataset_get_number(ds, "core_moment", &km);
+  ds_dataset_get_number(ds, DS_KEY_DIAMETER, &d);
+  ds_dataset_get_number(ds, DS_KEY_IZZ, &izz);
+  ds_dataset_get_number(ds, DS_KEY_CORE_MOMENT, &km);
   c->diameter_m = d, c->inertia_kgm2 = izz, c->core_moment_Am2 = km;
-  if (!ds_dataset_get_number(ds, "area", &c->area_m2)) c->area_m2 = M_PI * d * d / 4;
+  if (!ds_dataset_get_number(ds, DS_KEY_AREA, &c->area_m2)) c->area_m2 = M_PI * d * d / 4;
   const int on = !wind_off && wind != 0;
-  const char *bad = !(d > 0)                           ? "diameter"
-                    : !(izz > 0)                       ? "Izz"
-                    : !(km > 0)                        ? "core_moment"
-                    : on && !(c->qbar_pa > 0)          ? "qbar_measured"
-                    : on && !(c->velocity_mps > 0)     ? "velocity_measured"
+  const char *bad = !(d > 0)                           ? DS_KEY_DIAMETER
+                    : !(izz > 0)                       ? DS_KEY_IZZ
+                    : !(km > 0)                        ? DS_KEY_CORE_MOMENT
+                    : on && !(c->qbar_pa > 0)          ? DS_KEY_QBAR_MEASURED
+                    : on && !(c->velocity_mps > 0)     ? DS_KEY_VELOCITY_MEASURED
                                                        : NULL;
   if (bad)
     return ds_fail(err, DS_EINVAL,

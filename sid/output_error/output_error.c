@@ -2640,17 +2640,10 @@ ds_status sid_oe_problem_solve(sid_oe_problem *p, sid_estimate *e, sid_oe_report
     sp->std_error = sp->crb;
     double vc = CovC[i * n + i];
     sp->std_error_colored = vc > 0 && !singular ? sqrt(vc) : sp->crb;
-    char key[DS_NAME_MAX + 8];
     const ds_dataset *ds = p->runs[f->run < 0 ? 0 : f->run].ds;
-    snprintf(key, sizeof key, "truth.%s", p->runs[0].model->param[f->pidx].name);
     double tv;
-    if (ds_dataset_get_number(ds, key, &tv)) sp->truth = tv;
-    else {
-      /* facilities name the mechanism's truth with dots: truth.friction.viscous */
-      for (char *c = key + 6; *c; c++)
-        if (*c == '_') *c = '.';
-      if (ds_dataset_get_number(ds, key, &tv)) sp->truth = tv;
-    }
+    /* truth.<name>, or the facility's key of a renamed parameter (truth.friction.viscous) */
+    if (sid_param_truth(ds, p->runs[0].model->param[f->pidx].name, &tv)) sp->truth = tv;
   }
   if (e->correlation)
     for (size_t i = 0; i < n; i++)

@@ -13,6 +13,7 @@
 
 #include "ff_kinematics.h"
 #include "kalman.h"
+#include "record_keys.h"
 #include "regression.h"
 #include "rng.h"
 #include "smooth.h"
@@ -205,7 +206,7 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
   if (!in->t) return DS_ENOTFOUND;
   if (n < 16) return ds_fail(err, DS_EINVAL, "two-step: %zu samples (at least 16)", n);
   int vst = ds_dataset_find(ds, "RX") != NULL;
-  const char *fac = ds_dataset_get_text(ds, "facility");
+  const char *fac = ds_dataset_get_text(ds, DS_KEY_FACILITY);
   const int msbs = fac && strcmp(fac, "msbs") == 0;
   const char *ang[3], *pos[3];
   for (int i = 0; i < 3; i++) {
@@ -254,10 +255,10 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
   } else if (magnetic == SID_TS_MAGNETIC_MAPS) {
     static const char *const bn[3] = { "map_Bx", "map_By", "map_Bz" };
     in->core_moment = o->core_moment_Am2;
-    if (isnan(in->core_moment) && !ds_dataset_get_number(ds, "core_moment", &in->core_moment)) in->core_moment = NAN;
+    if (isnan(in->core_moment) && !ds_dataset_get_number(ds, DS_KEY_CORE_MOMENT, &in->core_moment)) in->core_moment = NAN;
     if (!(in->core_moment > 0)) {
       st = ds_fail(err, DS_EINVAL, "two-step: the magnetic moment from the maps needs the core's moment (metadata "
-                   "'core_moment' or option core_moment, A m^2, positive)");
+                   "'" DS_KEY_CORE_MOMENT "' or option core_moment, A m^2, positive)");
       goto done;
     }
     for (int i = 0; i < 3; i++) {
@@ -284,7 +285,7 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
   for (int i = 0; i < 3; i++) in->wind[i] = have_wind ? o->wind_m_s[i] : 0;
   /* an MSBS record: the air moves along −x at the measured speed */
   double vm;
-  if (!have_wind && msbs && ds_dataset_get_number(ds, "velocity_measured", &vm) && isfinite(vm)) in->wind[0] = -vm;
+  if (!have_wind && msbs && ds_dataset_get_number(ds, DS_KEY_VELOCITY_MEASURED, &vm) && isfinite(vm)) in->wind[0] = -vm;
   if (!have_wind && vst && ds_dataset_find(ds, "V")) {
     if (!(in->V = malloc(n * sizeof(double)))) {
       st = ds_fail(err, DS_ENOMEM, "two-step: out of memory");
@@ -300,17 +301,17 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
     goto done;
   }
   for (int i = 0; i < 3; i++) in->g_dir[i] /= gn;
-  if (!ds_dataset_get_number(ds, "gravity", &in->g)) in->g = 9.80665;
-  static const char *const ikeys[6] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz" };
-  static const char *const cgkeys[3] = { "cg_x", "cg_y", "cg_z" };
+  if (!ds_dataset_get_number(ds, DS_KEY_GRAVITY, &in->g)) in->g = 9.80665;
+  static const char *const ikeys[6] = { DS_KEY_IXX, DS_KEY_IYY, DS_KEY_IZZ, DS_KEY_IXY, DS_KEY_IXZ, DS_KEY_IYZ };
+  static const char *const cgkeys[3] = { DS_KEY_CG_X, DS_KEY_CG_Y, DS_KEY_CG_Z };
   double Iv[6];
-  if ((st = meta_or(ds, o->mass_kg, "mass", &in->m, err)) || (st = meta_or(ds, o->diameter_m, "diameter", &in->d, err)))
+  if ((st = meta_or(ds, o->mass_kg, DS_KEY_MASS, &in->m, err)) || (st = meta_or(ds, o->diameter_m, DS_KEY_DIAMETER, &in->d, err)))
     goto done;
   for (int i = 0; i < 6; i++)
     if ((st = meta_or(ds, o->inertia[i], ikeys[i], &Iv[i], err))) goto done;
   for (int i = 0; i < 3; i++)
     if ((st = meta_or(ds, o->cg_m[i], cgkeys[i], &in->cg[i], err))) goto done;
-  if ((st = meta_or(ds, o->density_kg_m3, "density", &in->rho, err))) goto done;
+  if ((st = meta_or(ds, o->density_kg_m3, DS_KEY_DENSITY, &in->rho, err))) goto done;
   double I[3][3] = { { Iv[0], Iv[3], Iv[4] }, { Iv[3], Iv[1], Iv[5] }, { Iv[4], Iv[5], Iv[2] } };
   memcpy(in->I, I, sizeof I);
   in->S = M_PI * in->d * in->d / 4;
@@ -573,7 +574,10 @@ static ds_status states_dataset(const ds_dataset *src, const step1 *s, const dou
       goto fail;
     }
   }
-  ds_dataset_set_text(ds, "reduction", "two_step");
+  if ((st = ds_dataset_set_text(ds, DS_KEY_REDUCTION, "two_step"))) {
+    ds_fail(err, st, "two-step: out of memory writing the record's metadata");
+    goto fail;
+  }
   *out = ds;
   return DS_OK;
 fail:
@@ -589,10 +593,15 @@ ds_status sid_two_step_states(const ds_dataset *in, const sid_two_step_options *
   st = states_dataset(in, &s, s.rot.x_smoothed, s.trans.x_smoothed, 1, states, err);
   if (st == DS_OK && info) *info = s.info;
   if (st == DS_OK) {
-    ds_dataset_set_number(*states, "two_step.q_rot", s.info.q_rot);
-    ds_dataset_set_number(*states, "two_step.q_trans", s.info.q_trans);
-    ds_dataset_set_number(*states, "two_step.nis_rot", s.info.nis_rot);
-    ds_dataset_set_number(*states, "two_step.nis_trans", s.info.nis_trans);
+    ds_record rec = { *states, DS_OK };
+    ds_record_number(&rec, DS_KEY_TWO_STEP_Q_ROT, s.info.q_rot);
+    ds_record_number(&rec, DS_KEY_TWO_STEP_Q_TRANS, s.info.q_trans);
+    ds_record_number(&rec, DS_KEY_TWO_STEP_NIS_ROT, s.info.nis_rot);
+    ds_record_number(&rec, DS_KEY_TWO_STEP_NIS_TRANS, s.info.nis_trans);
+    if ((st = ds_record_done(&rec, "two-step", err))) {
+      ds_dataset_free(*states);
+      *states = NULL;
+    }
   }
   step1_free(&s);
   return st;
