@@ -3,6 +3,8 @@
 */
 #include "rng.h"
 
+#include "angles.h"
+
 #include <math.h>
 #include <Random123/philox.h>
 
@@ -54,8 +56,9 @@ double ds_rng_normal(ds_rng *r) {
     return r->spare;
   }
   double u1 = ds_rng_uniform(r), u2 = ds_rng_uniform(r);
-  double rad = sqrt(-2.0 * log(u1));
-  r->spare = rad * sin(2.0 * M_PI * u2);
+  double rad = sqrt(-2.0 * log(u1)), s, c;
+  ds_sincos_turn(u2, &s, &c);   /* the angle 2π·u2, in turns: exact reduction, no libm range reduction */
+  r->spare = rad * s;
   r->has_spare = 1;
-  return rad * cos(2.0 * M_PI * u2);
+  return rad * c;
 }

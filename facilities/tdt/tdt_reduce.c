@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "angles.h"
 #include "record_keys.h"
 #include "tdt_rig.h"
 
@@ -47,13 +48,15 @@ ds_status ds_small_solve(double *A, double *b, int n, ds_error *err) {
 ** known length: each sum is still added sample by sample in the same order
 ** (the results are those of the plain loop to the bit), at a third of the
 ** instructions. Harmonics by the recurrence of sin/cos multiples to avoid
-** 2H trig calls per sample. */
+** 2H trig calls per sample, the fundamental's phase in turns (angles.h). */
 static inline __attribute__((always_inline)) void harmonic_sums(const double *t, const double *x, size_t n,
                                                                 double omega, const int H, double *A, double *b) {
   const int m = 2 * H + 1;
   double phi[15];
+  const double turns_per_s = omega / (2 * M_PI);
   for (size_t k = 0; k < n; k++) {
-    double s1 = sin(omega * t[k]), c1 = cos(omega * t[k]);
+    double s1, c1;
+    ds_sincos_turn(turns_per_s * t[k], &s1, &c1);
     double s = s1, c = c1;
     phi[0] = 1;
 #pragma GCC unroll 8
@@ -99,7 +102,8 @@ ds_status ds_harmonic_fit(const double *t, const double *x, size_t n, double ome
 
 void ds_harmonic_eval(const double *coef, int H, double omega, double t, double d[3]) {
   d[0] = coef[0], d[1] = 0, d[2] = 0;
-  const double s1 = sin(omega * t), c1 = cos(omega * t);
+  double s1, c1;
+  ds_sincos_turn(omega / (2 * M_PI) * t, &s1, &c1);
   double s = s1, c = c1;
   for (int h = 1; h <= H; h++) {
     double w = h * omega;

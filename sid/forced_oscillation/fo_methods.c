@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "angles.h"
 #include "record_keys.h"
 #include "regression.h"
 #include "smooth.h"
@@ -144,10 +145,8 @@ ds_status sid_fo_integration(const ds_dataset *ds, const sid_fo_opts *o, sid_est
   size_t nt = w.n < ds->nsamples ? w.n + 1 : w.n;
   double *tab = malloc(2 * nt * sizeof *tab);
   if (!tab) return ds_fail(err, DS_ENOMEM, "out of memory");
-  for (size_t i = 0; i < nt; i++) {
-    double ph = w.omega * w.t[i] + w.phi;
-    tab[i] = sin(ph), tab[nt + i] = cos(ph);
-  }
+  const double turns_per_s = w.omega / (2 * M_PI), phase_turns = w.phi / (2 * M_PI);
+  for (size_t i = 0; i < nt; i++) ds_sincos_turn(turns_per_s * w.t[i] + phase_turns, &tab[i], &tab[nt + i]);
   phase_tab pt = { tab, tab + nt, 0 };
   double cm0 = integrate(&w, ds->nsamples, g_cm, NULL) / NT;
   pt.mean = cm0;

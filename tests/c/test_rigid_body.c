@@ -7,6 +7,7 @@
 ** error paths and output modes.
 */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -207,6 +208,44 @@ static void test_atan2(void) {
     double r = ds_atan2(edge[e][0], edge[e][1]), w = atan2(edge[e][0], edge[e][1]);
     CHECK(r == w && signbit(r) == signbit(w));
   }
+}
+
+/* ds_sincos_turn against sin/cos of 2πu in long double (64-bit mantissa,
+** with the whole turns removed exactly first, so the reference is ~500×
+** finer than a double's rounding) over a grid of
+** turns through every quadrant, the quadrant boundaries, random fractions
+** and large turn counts: within 3e-16 absolute, the bound its header
+** derives (0.5 ulp of |x| <= π/4 from rounding 2π·r, plus the Horner sum's
+** roundings, a little over 1 ulp of 1). Exactly 0 and ±1 at the quadrant
+** points, where the reduction leaves x = 0. */
+static void test_sincos_turn(void) {
+  const long double two_pi = 6.283185307179586476925286766559005768L;
+  double worst = 0;
+  uint64_t state = 0x9e3779b97f4a7c15u;
+  for (int k = -40000; k <= 40000; k++) {
+    double u;
+    if (k % 2 == 0) u = k / 8192.0 + 1e-9 * (k % 7);   /* grid with small offsets off the boundaries */
+    else {                                          /* random turns, up to 1e6 of them */
+      state = state * 6364136223846793005u + 1442695040888963407u;
+      u = (double)(state >> 11) * 0x1p-53 * (k % 3 == 0 ? 1e6 : 1.0);
+    }
+    double s, c;
+    ds_sincos_turn(u, &s, &c);
+    long double a = two_pi * ((long double)u - nearbyintl((long double)u));   /* exact fraction first */
+    worst = fmax(worst, fmax(fabs(s - (double)sinl(a)), fabs(c - (double)cosl(a))));
+  }
+  printf("ds_sincos_turn vs long-double sin/cos of 2*pi*u: max difference %.3g\n", worst);
+  CHECK(worst <= 3e-16);
+  const double quarter[] = { 0, 0.25, 0.5, 0.75, 1, -0.25, 12.5 };
+  const double want_s[] = { 0, 1, 0, -1, 0, -1, 0 }, want_c[] = { 1, 0, -1, 0, 1, 0, -1 };
+  for (int i = 0; i < 7; i++) {
+    double s, c;
+    ds_sincos_turn(quarter[i], &s, &c);
+    CHECK(s == want_s[i] && c == want_c[i]);
+  }
+  double s, c;   /* past 2^50 turns there is no fraction: libm's answer for 2π·u */
+  ds_sincos_turn(0x1p52, &s, &c);
+  CHECK(s == sin(2 * M_PI * 0x1p52) && c == cos(2 * M_PI * 0x1p52));
 }
 
 static void test_quaternion(void) {
@@ -525,6 +564,7 @@ int main(void) {
   ds_integrator *it = NULL;
   CHECK_OK(ds_integrator_new(13, 0, &it, &err), err);
   test_atan2();
+  test_sincos_turn();
   test_quaternion();
   /* the external and conservation checks hold for both non-stiff methods */
   test_nesc_brick(it, DS_ODE_ADAMS);
