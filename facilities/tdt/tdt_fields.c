@@ -7,6 +7,7 @@
 #include "air.h"
 
 const char *const ds_tdt_gases[] = { "air", "r134a", NULL };
+const char *const ds_tdt_axes[] = { "pitch", "yaw", NULL };
 
 ds_status ds_tdt_check_filter_order(double order, ds_error *err) {
   if ((int)order % 2 != 0)

@@ -13,8 +13,17 @@
 #include <stddef.h>
 
 #include "facility.h"
+#include "tdt_rig.h"
 
 extern const char *const ds_tdt_gases[];   /* "air", "r134a": ds_gas order */
+extern const char *const ds_tdt_axes[];    /* "pitch", "yaw": ds_tdt_axis order (tdt_rig.h) */
+
+/* Which way the model sits on the sting (tdt_rig.h, "The yaw axis"). */
+#define DS_TDT_AXIS_FIELD(T)                                                                                      \
+  { .name = "axis", .type = DS_FIELD_OPTION, .offset = offsetof(T, axis), .default_value = DS_TDT_AXIS_PITCH,     \
+    .options = ds_tdt_axes,                                                                                       \
+    .doc = "\"pitch\": the model upright; \"yaw\": rolled 90° on the sting, so the rig's pitch motion is a yaw " \
+           "of the model (β = θ, r = −θ̇; the angle fields then set β)" }
 
 /* Internal rate twice the sample rate by default: room for the anti-alias
 ** filter's roll-off above its fs/4 cut-off, at half the cost of 4×. */

@@ -54,7 +54,6 @@ void ds_tdt_fo_default_noise(ds_noise_set *ns) {
 ** come from it (facility.h). Defaults marked "assumed" have no published
 ** value behind them (docs/tdt.md). */
 static const char *const fo_modes[] = { "motion", "torque", NULL };
-static const char *const fo_axes[] = { "pitch", "yaw", NULL };
 
 #define FO(member) .offset = offsetof(ds_tdt_fo, member)
 #define POSITIVE (DS_FIELD_GT_MIN | DS_FIELD_VARY)
@@ -65,8 +64,7 @@ static const char *const fo_axes[] = { "pitch", "yaw", NULL };
 static const ds_field fo_decl[] = {
   { .name = "mode", .type = DS_FIELD_OPTION, FO(mode), .default_value = DS_FO_MOTION, .options = fo_modes,
     .doc = "\"motion\": α = α0 + A sin ωt prescribed; \"torque\": drive torque prescribed" },
-  { .name = "axis", .type = DS_FIELD_OPTION, FO(axis), .default_value = DS_FO_AXIS_PITCH, .options = fo_axes,
-    .doc = "\"pitch\": the model upright; \"yaw\": rolled 90° on the sting, the drive oscillates it in yaw (β = θ, r = −θ̇; the angle fields then set β)" },
+  DS_TDT_AXIS_FIELD(ds_tdt_fo),
   { .name = "velocity", FO(velocity), .unit = "mps", .default_value = 60, .flags = POSITIVE, .doc = "free-stream speed" },
   { .name = "mean_alpha", FO(mean_alpha), .unit = "deg", .default_value = 4 * M_PI / 180, .min = -M_PI / 2,
     .max = M_PI / 2, .flags = DS_FIELD_GT_MIN | DS_FIELD_LT_MAX | DS_FIELD_VARY,
@@ -179,7 +177,7 @@ static void gust_at(const torque_ctx *c, double t, double *u, double *w) {
 /* Aerodynamic + gravity pitch moment about the pivot at (θ, q, gusts). */
 static ds_status pivot_moment(const fo_setup *s, double theta, double q, double gu, double gw,
                               double *M, ds_error *err) {
-  ds_tdt_flow flow = { s->rho, s->f->velocity, s->a, gu, gw, s->f->axis == DS_FO_AXIS_YAW };
+  ds_tdt_flow flow = { s->rho, s->f->velocity, s->a, gu, gw, s->f->axis == DS_TDT_AXIS_YAW };
   double F[3], Mc[3];
   ds_status st = ds_tdt_aero_loads(s->aero, s->b, &flow, theta, q, F, Mc, err);
   if (st != DS_OK) return st;
@@ -414,7 +412,7 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   memset(&s, 0, sizeof s);
   s.f = f, s.b = req->body, s.aero = req->aero;
   ds_body rolled_body;   /* the yaw axis: the body as the rig frame sees it */
-  if (f->axis == DS_FO_AXIS_YAW) {
+  if (f->axis == DS_TDT_AXIS_YAW) {
     ds_tdt_roll_body(req->body, &rolled_body);
     s.b = &rolled_body;
   }
@@ -499,7 +497,7 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
 
   /* Balance loads, wind on (aero + gravity + inertia) and wind off (the
   ** same motion, no flow: gravity + inertia). */
-  const int rolled = f->axis == DS_FO_AXIS_YAW;
+  const int rolled = f->axis == DS_TDT_AXIS_YAW;
   ds_tdt_flow on = { s.rho, f->velocity, s.a, 0, 0, rolled };
   for (size_t i = 0; i < nint; i++) {
     double F[3], Mc[3], L6on[6], L6off[6];
@@ -595,7 +593,7 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   ds_record_text(&rec, DS_KEY_FACILITY, "tdt_fo");
   ds_record_text(&rec, DS_KEY_MODE, f->mode == DS_FO_TORQUE ? "torque" : "motion");
   ds_record_text(&rec, DS_KEY_GAS, f->gas == DS_GAS_R134A ? "r134a" : "air");
-  ds_record_text(&rec, DS_KEY_AXIS, f->axis == DS_FO_AXIS_YAW ? "yaw" : "pitch");
+  ds_record_text(&rec, DS_KEY_AXIS, f->axis == DS_TDT_AXIS_YAW ? "yaw" : "pitch");
   ds_record_number(&rec, DS_KEY_VELOCITY, f->velocity);
   ds_record_number(&rec, DS_KEY_MEAN_ALPHA, f->mean_alpha);
   ds_record_number(&rec, DS_KEY_AMPLITUDE, f->amplitude);

@@ -31,14 +31,11 @@
 #include "tdt_rig.h"
 
 typedef enum ds_fo_mode { DS_FO_MOTION = 0, DS_FO_TORQUE = 1 } ds_fo_mode;
-/* pitch: the model upright on the sting; yaw: rolled 90° (tdt_rig.h), the
-** drive's oscillation is a yaw oscillation of the model. */
-typedef enum ds_fo_axis { DS_FO_AXIS_PITCH = 0, DS_FO_AXIS_YAW = 1 } ds_fo_axis;
 
 typedef struct ds_tdt_fo {
   ds_facility base;
   int mode;                    /* ds_fo_mode */
-  int axis;                    /* ds_fo_axis */
+  int axis;                    /* ds_tdt_axis: pitch, or yaw (rolled 90°, tdt_rig.h) */
   int gas;                     /* ds_gas: air or R-134a (air.h) */
   double velocity;             /* m/s */
   double mean_alpha, amplitude;/* rad */

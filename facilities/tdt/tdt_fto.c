@@ -44,6 +44,7 @@ void ds_tdt_fto_default_noise(ds_noise_set *ns) {
 #define NONNEGATIVE (DS_FIELD_GE_MIN | DS_FIELD_VARY)
 #define AUTO_POSITIVE (DS_FIELD_AUTO | DS_FIELD_GT_MIN | DS_FIELD_VARY)
 static const ds_field fto_decl[] = {
+  DS_TDT_AXIS_FIELD(ds_tdt_fto),
   { .name = "velocity", FTO(velocity), .unit = "mps", .default_value = 60, .flags = POSITIVE, .doc = "free-stream speed" },
   { .name = "release_alpha", FTO(release_alpha), .unit = "deg", .default_value = 12 * M_PI / 180,
     .flags = DS_FIELD_VARY, .doc = "angle the model is released from (between the stops)" },
@@ -197,6 +198,12 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   fto_ctx c;
   memset(&c, 0, sizeof c);
   c.f = f, c.b = req->body, c.aero = req->aero;
+  ds_body rolled_body;   /* the yaw axis: the body as the rig frame sees it */
+  const int rolled = f->axis == DS_TDT_AXIS_YAW;
+  if (rolled) {
+    ds_tdt_roll_body(req->body, &rolled_body);
+    c.b = &rolled_body;
+  }
   ds_air gas;
   if ((st = ds_air_tunnel(&gas, f->gas, f->temperature, f->pressure, f->dewpoint, err)) != DS_OK) {
     ds_error_prefix(err, "tdt_fto gas: ");
@@ -233,7 +240,7 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
     c.gu = gu, c.gw = gw;
   }
   c.t0 = 0, c.dt = dti, c.n = nint;
-  c.flow = (ds_tdt_flow){ rho, f->velocity, a, 0, 0, 0 };
+  c.flow = (ds_tdt_flow){ rho, f->velocity, a, 0, 0, rolled };
   if ((st = release(&c, ti, nint, th_on, err)) != DS_OK) goto fail;
   c.flow.velocity = 0;
   c.gu = c.gw = NULL;
@@ -292,6 +299,7 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
 
   ds_record rec = { ds, DS_OK };
   ds_record_text(&rec, DS_KEY_FACILITY, "tdt_fto");
+  ds_record_text(&rec, DS_KEY_AXIS, rolled ? "yaw" : "pitch");
   ds_record_text(&rec, DS_KEY_GAS, f->gas == DS_GAS_R134A ? "r134a" : "air");
   ds_record_number(&rec, DS_KEY_VELOCITY, f->velocity);
   ds_record_number(&rec, DS_KEY_RELEASE_ALPHA, f->release_alpha);
@@ -303,7 +311,7 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   ds_record_number(&rec, DS_KEY_QBAR, qbar);
   ds_record_number(&rec, DS_KEY_QBAR_MEASURED, qm);
   ds_record_number(&rec, DS_KEY_VELOCITY_MEASURED, sqrt(2 * qm / rho));
-  ds_record_body(&rec, c.b);
+  ds_record_body(&rec, req->body);   /* in body axes, as the model was given */
   ds_record_number(&rec, DS_KEY_PIVOT, c.geo.pivot_x);
   ds_record_number(&rec, DS_KEY_PIVOT_INERTIA, c.IP);
   ds_record_number(&rec, DS_KEY_FILTER_CUTOFF, flt.nsections ? cutoff : 0);

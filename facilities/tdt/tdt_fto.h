@@ -21,6 +21,12 @@
 **   over root-finding events because an impact with a restitution law would
 **   need a model for the restitution coefficient anyway; the contact
 **   stiffness gives it implicitly).
+** Yaw: with axis = "yaw" the model is rolled 90° on the sting (tdt_rig.h,
+** "The yaw axis"): the pivot's θ is the model's sideslip β, θ̇ = −r, the
+** aerodynamic moment about the pivot is −q̄Sc̄ Cn and the inertia is the
+** rolled body's (I_zz about the pivot). The recorded channels alpha and
+** tare_alpha are the sting's angle θ (= β) and the metadata says
+** axis = "yaw"; the reductions then report Cnb, Cnr (and Cn0).
 ** Noise sources: encoder (white, rad), q (white, fraction of FS),
 ** turbulence (gusts). The balance is not modelled here: the bearing passes no
 ** pitch moment, so the balance's pitch component carries no damping data.
@@ -33,6 +39,7 @@
 
 typedef struct ds_tdt_fto {
   ds_facility base;
+  int axis;                    /* ds_tdt_axis: pitch, or yaw (rolled 90°, tdt_rig.h) */
   int gas;                     /* ds_gas: air or R-134a (air.h) */
   double velocity, release_alpha, duration, sample_rate, oversample;
   double filter_order, filter_cutoff;

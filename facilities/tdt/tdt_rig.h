@@ -59,6 +59,7 @@ typedef struct ds_tdt_flow {
 ** (ds_tdt_aero_loads with flow->rolled); what the balance records is
 ** rotated back to body axes (ds_tdt_rig_to_body), so the reduction and the
 ** data set are in body axes as for a pitch run. */
+typedef enum ds_tdt_axis { DS_TDT_AXIS_PITCH = 0, DS_TDT_AXIS_YAW = 1 } ds_tdt_axis;
 void ds_tdt_roll_body(const ds_body *b, ds_body *rolled);
 /* v_body from v_rig for a rolled model: (x, y, z)_body = (x, z, −y)_rig. */
 void ds_tdt_rig_to_body(const double rig[3], double body[3]);

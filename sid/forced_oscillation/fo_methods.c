@@ -422,6 +422,17 @@ static ds_status fto_conditions(const ds_dataset *ds, double *IP, double *qbar, 
   return DS_OK;
 }
 
+/* A free-to-oscillate record of a model rolled 90° on the sting (metadata
+** axis = "yaw", tdt_rig.h): the pivot's θ is β and θ̇ = −r, and the
+** aerodynamic moment about the pivot is −q̄Sc̄ Cn. With Cn = Cn0 + Cnβ β +
+** Cnr r̂ the pivot sees −Cn0 − Cnβ θ + Cnr θ̇c̄/(2V) where a pitch record
+** sees Cm0 + Cmα θ + Cmq θ̇c̄/(2V): the same reduction with
+** (Cn0, Cnb, Cnr) = (−Cm0, −Cma, Cmq). */
+static int yaw_record(const ds_dataset *ds) {
+  const char *axis = ds_dataset_get_text(ds, DS_KEY_AXIS);
+  return axis && strcmp(axis, "yaw") == 0;
+}
+
 ds_status sid_fto_decay(const ds_dataset *ds, const sid_fo_opts *o, sid_estimate *e, ds_error *err) {
   double IP, qbar, V, cbar, S;
   ds_status st;
@@ -460,8 +471,9 @@ ds_status sid_fto_decay(const ds_dataset *ds, const sid_fo_opts *o, sid_estimate
   double se_k = IP * hypot(2 * on.omega_d * on.omega_se, 2 * off.omega_d * off.omega_se);
   snprintf(e->model, sizeof e->model, "decay envelope: sigma_on %.5g 1/s, sigma_off %.5g 1/s, %d + %d extrema",
            on.sigma, off.sigma, on.nextrema, off.nextrema);
-  put(e, "Cma", cma, se_k / qSc);
-  put(e, "Cmq", cmq, se_c * 2 * V / (qSc * cbar));
+  const int yaw = yaw_record(ds);
+  put(e, yaw ? "Cnb" : "Cma", yaw ? -cma : cma, se_k / qSc);
+  put(e, yaw ? "Cnr" : "Cmq", cmq, se_c * 2 * V / (qSc * cbar));
   /* The mechanism as the tare saw it (truth.friction.* / truth.spring are
   ** in a simulated data set's metadata for comparison). */
   double c_mech = 2 * IP * off.sigma;
@@ -553,25 +565,31 @@ ds_status sid_fto_regression(const ds_dataset *ds, const sid_fo_opts *o, sid_est
       goto done;
     }
   }
-  /* Aerodynamic moment coefficient: what the mechanism does not explain. */
+  /* Aerodynamic moment coefficient: what the mechanism does not explain.
+  ** On a yaw record (yaw_record) the pivot moment is −q̄Sc̄ Cn, β = θ and
+  ** r̂ = −θ̇c̄/(2V). */
+  const int yaw = yaw_record(ds);
+  const double sign = yaw ? -1 : 1;
   double qSc = qbar * S * cbar;
   for (size_t k = 0; k < m; k++) {
     size_t i = i0 + k;
     double Mm = mech[0] + mech[1] * as[i] + mech[2] * ad[i] + (pm == 4 ? mech[3] * tanh(ad[i] / eps) : 0);
-    y[k] = (IP * add[i] - Mm) / qSc;
-    X[k] = 1, X[m + k] = as[i], X[2 * m + k] = ad[i] * cbar / (2 * V);
+    y[k] = sign * (IP * add[i] - Mm) / qSc;
+    X[k] = 1, X[m + k] = as[i], X[2 * m + k] = sign * ad[i] * cbar / (2 * V);
   }
-  static const char *const lab[] = { "1", "alpha", "qhat" };
-  static const char *const names[] = { "Cm0", "Cma", "Cmq" };
+  static const char *const lab[] = { "1", "alpha", "qhat" }, *const lab_yaw[] = { "1", "beta", "rhat" };
+  static const char *const names[] = { "Cm0", "Cma", "Cmq" }, *const names_yaw[] = { "Cn0", "Cnb", "Cnr" };
   double th[3];
-  if ((st = ls(X, y, m, 3, lab, th, e, names, err)) != DS_OK) goto done;
+  if ((st = ls(X, y, m, 3, yaw ? lab_yaw : lab, th, e, yaw ? names_yaw : names, err)) != DS_OK) goto done;
   if (ta) {
     sid_param *q;
     if ((q = sid_estimate_add(e, "spring"))) q->value = -mech[1];
     if ((q = sid_estimate_add(e, "friction_viscous"))) q->value = -mech[2];
     if (pm == 4 && (q = sid_estimate_add(e, "friction_coulomb"))) q->value = -mech[3];
   }
-  snprintf(e->model, sizeof e->model, "I_P alpha_ddot - M_mech = qbar S c (Cm0 + Cma alpha + Cmq qhat); smoothing cutoff %.3g Hz",
+  snprintf(e->model, sizeof e->model, "%s; smoothing cutoff %.3g Hz",
+           yaw ? "I_P beta_ddot - M_mech = -qbar S c (Cn0 + Cnb beta + Cnr rhat)"
+               : "I_P alpha_ddot - M_mech = qbar S c (Cm0 + Cma alpha + Cmq qhat)",
            sr.cutoff_hz);
   if (!ta) snprintf(e->message, sizeof e->message, "no wind-off tare used: mechanical damping not removed");
   sid_estimate_set_truth(e, ds);

@@ -46,6 +46,10 @@
 **   c_aero = 2 I_P (σ_on − σ_off),   k_aero = I_P (ω_on² + σ_on² − ω_off² − σ_off²)
 **   Cmq = −c_aero · 2V / (q̄ S c̄²),   Cma = −k_aero / (q̄ S c̄).
 ** (the pivot at the CG; otherwise these are the derivatives about the pivot.)
+** A yaw record (metadata axis = "yaw": the model rolled 90° on the sting,
+** tdt_rig.h) gives Cnb = k_aero/(q̄Sc̄) and Cnr = −c_aero · 2V/(q̄Sc̄²)
+** instead (the pivot moment is −q̄Sc̄ Cn, β = θ, r = −θ̇); so does the FTO
+** regression (Cn0, Cnb, Cnr on 1, β, r̂).
 ** Coulomb option (coulomb = 1): bearing friction T_c makes the envelope
 ** lose a constant d = 2T_c/k per half cycle on top of the viscous ratio,
 ** so a plain exponential fit reads it as extra damping — more so wind-off,

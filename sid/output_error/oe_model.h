@@ -103,6 +103,8 @@ int sid_oe_model_param_index(const sid_oe_model *m, const char *name);
 ** torque input (forced oscillation in torque mode). States α, α̇; output the
 ** measured α plus a bias. Parameters: Cm0, Cma, Cmq, alpha0, alpha_dot0,
 ** alpha_bias, friction_viscous, friction_coulomb, spring, spring_alpha.
+** A yaw record (conditions.yaw) names the first six Cn0, Cnb, Cnr, beta0,
+** beta_dot0, beta_bias (oe_pitch.c).
 ** q̄ = V = 0 is a wind-off record (the tare run): mechanism only. */
 typedef struct sid_oe_pitch_conditions {
   double qbar_pa;             /* dynamic pressure q̄ */
@@ -119,6 +121,9 @@ typedef struct sid_oe_pitch_conditions {
   double spring_alpha_rad;    /* α_s */
   char alpha_channel[DS_NAME_MAX];   /* measured α; "alpha" by default */
   char torque_channel[DS_NAME_MAX];  /* drive torque input; "" for none */
+  int yaw;                    /* 1: the model rolled 90° on the sting (a record with axis = "yaw"):
+                                 the parameters are Cn0, Cnb, Cnr, beta0, beta_dot0, beta_bias
+                                 and the aerodynamic moment −K (Cn0 + Cnb β − Cnr k β̇) */
 } sid_oe_pitch_conditions;
 
 /* Conditions with everything zero, channel "alpha", ε = 0.02 rad/s. */

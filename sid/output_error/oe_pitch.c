@@ -58,6 +58,38 @@ static const sid_oe_param_info fto_params[P_COUNT] = {
   { "spring_alpha",     "rad",       0, 0, 0.01,  -0.1, 0.1 },
 };
 
+/* A model rolled 90° on the sting (a record with axis = "yaw", tdt_rig.h):
+** the pivot's θ is the sideslip β, θ̇ = −r, and the aerodynamic moment
+** about the pivot is −q̄Sc̄ Cn with Cn = Cn0 + Cnβ β + Cnr r̂, i.e.
+**   I β̈ = K [−Cn0 − Cnβ β + Cnr k β̇] + (mechanism, as above):
+** the pitch equation with (Cm0, Cma, Cmq) → (−Cn0, −Cnb, Cnr), so the same
+** code with the signs aero_sign[] and these names (states β, β̇; the
+** recorded channel is still the sting's encoder angle "alpha"). */
+static const sid_oe_param_info yaw_params[P_COUNT] = {
+  { "Cn0",              "",          0, 0, 0.01,  -0.5, 0.5 },
+  { "Cnb",              "1/rad",     0, 1, 0.1,   0.0, 3.0 },
+  { "Cnr",              "1/rad",     0, 1, 0.05,  -5.0, 5.0 },
+  { "beta0",            "rad",       1, 1, 0.1,   -0.1, 0.1 },
+  { "beta_dot0",        "rad/s",     1, 1, 1.0,   -2.0, 2.0 },
+  { "beta_bias",        "rad",       1, 0, 0.01,  -0.05, 0.05 },
+  { "friction_viscous", "N m s/rad", 0, 0, 1e-4,  0.0, 1e-2 },
+  { "friction_coulomb", "N m",       0, 0, 1e-4,  0.0, 1e-2 },
+  { "spring",           "N m/rad",   0, 0, 0.1,   0.0, 5.0 },
+  { "spring_alpha",     "rad",       0, 0, 0.01,  -0.1, 0.1 },
+};
+static const sid_oe_param_info fto_yaw_params[P_COUNT] = {
+  { "Cn0",              "",          0, 0, 0.01,  -0.5, 0.5 },
+  { "Cnb",              "1/rad",     0, 1, 0.1,   0.0, 3.0 },
+  { "Cnr",              "1/rad",     0, 1, 0.05,  -5.0, 5.0 },
+  { "beta0",            "rad",       1, 1, 0.1,   -0.1, 0.1 },
+  { "beta_dot0",        "rad/s",     1, 1, 1.0,   -2.0, 2.0 },
+  { "beta_bias",        "rad",       1, 0, 0.01,  -0.05, 0.05 },
+  { "friction_viscous", "N m s/rad", 0, 1, 1e-4,  0.0, 1e-2 },
+  { "friction_coulomb", "N m",       0, 1, 1e-4,  0.0, 1e-2 },
+  { "spring",           "N m/rad",   0, 1, 0.1,   0.0, 5.0 },
+  { "spring_alpha",     "rad",       0, 0, 0.01,  -0.1, 0.1 },
+};
+
 typedef struct pitch_model {
   sid_oe_model base;
   sid_oe_pitch_conditions c;
@@ -65,6 +97,7 @@ typedef struct pitch_model {
   double k;       /* c̄ / (2V) */
   double inv_I;
   int has_torque;
+  double aero_sign[3];   /* of Cm0, Cma, Cmq: 1, 1, 1; yaw: −1, −1, 1 (Cn0, Cnb, Cnr) */
 } pitch_model;
 
 int sid_oe_model_param_index(const sid_oe_model *m, const char *name) {
@@ -153,7 +186,8 @@ static int pitch_rhs(const sid_oe_model *mm, double t, const double *x, const do
   if (fabs(a) > PITCH_ALPHA_MAX_RAD) return -1;
   if (!isfinite(a) || !isfinite(ad)) return 1;
   double eps = m->c.coulomb_epsilon;
-  double moment = m->K * (th[P_CM0] + th[P_CMA] * a + th[P_CMQ] * m->k * ad) +
+  const double *sg = m->aero_sign;   /* ±1: exact, so a pitch model's sums are unchanged */
+  double moment = m->K * (sg[0] * th[P_CM0] + sg[1] * th[P_CMA] * a + sg[2] * th[P_CMQ] * m->k * ad) +
                   m->c.gravity_sin_nm * sin(a) + m->c.gravity_cos_nm * cos(a) -
                   th[P_KS] * (a - th[P_AS]) - th[P_CV] * ad - th[P_CC] * tanh(ad / eps) +
                   (m->has_torque ? u[0] : 0.0);
@@ -172,16 +206,17 @@ static int pitch_jac(const sid_oe_model *mm, double t, const double *x, const do
   double iI = m->inv_I;
   A[0] = 0;
   A[1] = 1;
-  A[2] = (m->K * th[P_CMA] + m->c.gravity_sin_nm * cos(a) - m->c.gravity_cos_nm * sin(a) -
+  const double *sg = m->aero_sign;
+  A[2] = (m->K * (sg[1] * th[P_CMA]) + m->c.gravity_sin_nm * cos(a) - m->c.gravity_cos_nm * sin(a) -
           th[P_KS]) * iI;
-  A[3] = (m->K * th[P_CMQ] * m->k - th[P_CV] - th[P_CC] * sech2 / eps) * iI;
+  A[3] = (m->K * (sg[2] * th[P_CMQ]) * m->k - th[P_CV] - th[P_CC] * sech2 / eps) * iI;
   if (B) {
     double *b0 = B, *b1 = B + P_COUNT;
     memset(B, 0, 2 * P_COUNT * sizeof *B);
     (void)b0;
-    b1[P_CM0] = m->K * iI;
-    b1[P_CMA] = m->K * a * iI;
-    b1[P_CMQ] = m->K * m->k * ad * iI;
+    b1[P_CM0] = sg[0] * m->K * iI;
+    b1[P_CMA] = sg[1] * m->K * a * iI;
+    b1[P_CMQ] = sg[2] * m->K * m->k * ad * iI;
     b1[P_CV] = -ad * iI;
     b1[P_CC] = -th_ * iI;
     b1[P_KS] = -(a - th[P_AS]) * iI;
@@ -200,7 +235,8 @@ static int pitch_rhs_jac(const sid_oe_model *mm, double t, const double *x, cons
   double eps = m->c.coulomb_epsilon, iI = m->inv_I;
   double sa = sin(a), ca = cos(a), th_ = tanh(ad / eps);
   double sech2 = 1.0 - th_ * th_;
-  double moment = m->K * (th[P_CM0] + th[P_CMA] * a + th[P_CMQ] * m->k * ad) +
+  const double *sg = m->aero_sign;
+  double moment = m->K * (sg[0] * th[P_CM0] + sg[1] * th[P_CMA] * a + sg[2] * th[P_CMQ] * m->k * ad) +
                   m->c.gravity_sin_nm * sa + m->c.gravity_cos_nm * ca -
                   th[P_KS] * (a - th[P_AS]) - th[P_CV] * ad - th[P_CC] * th_ +
                   (m->has_torque ? u[0] : 0.0);
@@ -208,13 +244,13 @@ static int pitch_rhs_jac(const sid_oe_model *mm, double t, const double *x, cons
   f[1] = moment * iI;
   A[0] = 0;
   A[1] = 1;
-  A[2] = (m->K * th[P_CMA] + m->c.gravity_sin_nm * ca - m->c.gravity_cos_nm * sa - th[P_KS]) * iI;
-  A[3] = (m->K * th[P_CMQ] * m->k - th[P_CV] - th[P_CC] * sech2 / eps) * iI;
+  A[2] = (m->K * (sg[1] * th[P_CMA]) + m->c.gravity_sin_nm * ca - m->c.gravity_cos_nm * sa - th[P_KS]) * iI;
+  A[3] = (m->K * (sg[2] * th[P_CMQ]) * m->k - th[P_CV] - th[P_CC] * sech2 / eps) * iI;
   double *b1 = B + P_COUNT;
   memset(B, 0, 2 * P_COUNT * sizeof *B);
-  b1[P_CM0] = m->K * iI;
-  b1[P_CMA] = m->K * a * iI;
-  b1[P_CMQ] = m->K * m->k * ad * iI;
+  b1[P_CM0] = sg[0] * m->K * iI;
+  b1[P_CMA] = sg[1] * m->K * a * iI;
+  b1[P_CMQ] = sg[2] * m->K * m->k * ad * iI;
   b1[P_CV] = -ad * iI;
   b1[P_CC] = -th_ * iI;
   b1[P_KS] = -(a - th[P_AS]) * iI;
@@ -327,7 +363,7 @@ static void guess_from_data(pitch_model *m, const ds_dataset *ds) {
     double w = 2 * M_PI * (ups - 1) / (t_last - t_first);
       double dmg = m->c.gravity_sin_nm * cos(mean) - m->c.gravity_cos_nm * sin(mean) -
                  m->base.theta[P_KS];
-    if (m->K > 0) m->base.theta[P_CMA] = -(w * w / m->inv_I + dmg) / m->K;
+    if (m->K > 0) m->base.theta[P_CMA] = -m->aero_sign[1] * (w * w / m->inv_I + dmg) / m->K;
     else if (m->base.theta[P_KS] == 0) m->base.theta[P_KS] = w * w / m->inv_I;
   }
 }
@@ -355,15 +391,18 @@ sid_oe_model *sid_oe_pitch_new(const sid_oe_pitch_conditions *c, const ds_datase
   m->k = c->velocity_mps > 0 ? c->diameter_m / (2 * c->velocity_mps) : 0.0;
   m->inv_I = 1.0 / c->inertia_kgm2;
   m->has_torque = c->torque_channel[0] != '\0';
+  m->aero_sign[0] = c->yaw ? -1 : 1;
+  m->aero_sign[1] = c->yaw ? -1 : 1;
+  m->aero_sign[2] = 1;
   sid_oe_model *b = &m->base;
   b->ops = &pitch_ops;
   b->nx = 2;
   b->np = P_COUNT;
   b->nu = m->has_torque ? 1 : 0;
   b->ny = 1;
-  b->param = pitch_params;
+  b->param = c->yaw ? yaw_params : pitch_params;
   b->theta[P_CM0] = 0;
-  b->theta[P_CMA] = -0.1;
+  b->theta[P_CMA] = -0.1 * m->aero_sign[1];
   b->theta[P_CMQ] = 0;
   b->theta[P_CV] = c->friction_viscous;
   b->theta[P_CC] = c->friction_coulomb;
@@ -372,7 +411,7 @@ sid_oe_model *sid_oe_pitch_new(const sid_oe_pitch_conditions *c, const ds_datase
   snprintf(b->output[0], DS_NAME_MAX, "%s", c->alpha_channel);
   if (m->has_torque) snprintf(b->input[0], DS_NAME_MAX, "%s", c->torque_channel);
   snprintf(b->description, sizeof b->description,
-           "1-DOF pitch: qbar %.6g Pa, V %.6g m/s, d %.6g m, I %.6g kg m^2%s", c->qbar_pa,
+           "1-DOF %s: qbar %.6g Pa, V %.6g m/s, d %.6g m, I %.6g kg m^2%s", c->yaw ? "yaw" : "pitch", c->qbar_pa,
            c->velocity_mps, c->diameter_m, c->inertia_kgm2, m->has_torque ? ", drive torque" : "");
   if (ds) guess_from_data(m, ds);
   return b;
@@ -395,6 +434,8 @@ static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_
     snprintf(c.torque_channel, sizeof c.torque_channel, "drive_torque");
   }
   if (sid_oe_pitch_conditions_from_dataset(&c, ds, err)) return NULL;
+  const char *axis = ds_dataset_get_text(ds, "axis");
+  c.yaw = axis && strcmp(axis, "yaw") == 0;
   if (wind_off) {
     c.qbar_pa = 0;
     c.velocity_mps = 0;
@@ -406,7 +447,7 @@ static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_
   sid_oe_model *m = sid_oe_pitch_new(&c, ds, err);
   if (!m) return NULL;
   /* the mechanism is free by default only when its tare is in the fit */
-  if (strcmp(kind, "tdt_fto") == 0 && (wind_off || on)) m->param = fto_params;
+  if (strcmp(kind, "tdt_fto") == 0 && (wind_off || on)) m->param = c.yaw ? fto_yaw_params : fto_params;
   if (wind_off) snprintf(m->label, sizeof m->label, "tare");
   return m;
 }
@@ -492,9 +533,9 @@ void sid_oe_pitch_add_condition_variance(const ds_dataset *ds, sid_estimate *e) 
   for (size_t i = 0; i < e->nparams; i++) {
     sid_param *p = &e->param[i];
     /* Cm0, Cma ∝ 1/q̄; Cmq ∝ V/q̄ ∝ q̄^(-1/2) with V from q̄ */
-    double f = !strcmp(p->name, "Cm0") || !strcmp(p->name, "Cma") ? 1.0
-               : !strcmp(p->name, "Cmq")                          ? 0.5
-                                                                  : 0.0;
+    double f = !strcmp(p->name, "Cm0") || !strcmp(p->name, "Cma") || !strcmp(p->name, "Cn0") || !strcmp(p->name, "Cnb") ? 1.0
+               : !strcmp(p->name, "Cmq") || !strcmp(p->name, "Cnr")                                                  ? 0.5
+                                                                                                                     : 0.0;
     if (f == 0) continue;
     double add = f * f * p->value * p->value * rel2;
     if (isfinite(p->std_error)) p->std_error = sqrt(p->std_error * p->std_error + add);

@@ -8,6 +8,8 @@
 ** the first run's model, so the tare got the wind-on sensitivities and the
 ** joint fit could not converge). Also: the tare is part of the default fit,
 ** and a fit with a tare gets the tighter default tolerances.
+** The yaw axis (test_yaw): the truth from a noise-free yaw record, and the
+** yaw fit equal to the mirrored pitch fit.
 ** The 250-run bias check is tests/lua/test_oe_fto_bias.lua.
 */
 #include <math.h>
@@ -155,7 +157,141 @@ static void test_tolerances(const ds_dataset *ds) {
   sid_oe_model_free(m[1]);
 }
 
+/* One record of the rolled (axis = "yaw") or upright rig: body b, truth a. */
+static ds_dataset *rig_record(ds_tdt_fto *f, const ds_body *b, const ds_aero *a, int yaw) {
+  ds_error err = { 0 };
+  ds_dataset *ds = NULL;
+  ds_run_request rq = { b, a, 2026, 5 };
+  CHECK_OK(ds_facility_set(&f->base, "axis", yaw ? DS_TDT_AXIS_YAW : DS_TDT_AXIS_PITCH, 0, &err), err);
+  CHECK_OK(ds_facility_run(&f->base, &rq, &ds, &err), err);
+  return ds;
+}
+
+static ds_status fit_record(const ds_dataset *ds, const sid_oe_options *o, sid_estimate *e, ds_error *err) {
+  sid_oe_model *m[2] = { NULL, NULL };
+  size_t nm = sid_oe_models_for_dataset(NULL, ds, -1, m, err);
+  if (nm != 2) return err->status;
+  const ds_dataset *dd[2] = { ds, ds };
+  sid_estimate_init(e, "output_error");
+  ds_status st = sid_output_error(m, dd, 2, o, e, NULL, err);
+  sid_oe_model_free(m[0]);
+  sid_oe_model_free(m[1]);
+  return st;
+}
+
+static double value(sid_estimate *e, const char *name) {
+  sid_param *p = sid_estimate_find(e, name);
+  CHECK(p != NULL);
+  return p ? p->value : NAN;
+}
+
+/* The yaw axis (the model rolled 90° on the sting, facilities/tdt/tdt_rig.h).
+** (1) A noise-free yaw record of the facility whose mechanism is the
+** model's (Coulomb friction off, no anti-alias filter: the record is the
+** sampled solution of the model's own equation) gives back the truth Cnb,
+** Cnr, spring and viscous friction to the integrators' precision (both at
+** rtol ≤ 1e-9: ~1e-7 relative asked). (2) With default noise and
+** turbulence, the yaw fit of the rolled body equals the pitch fit of the
+** upright body with the same inertia about the pivot and the pitch-valued
+** truth (Cnb = −Cma, Cnr = Cmq): the records are the same numbers
+** (test_tdt_fto.c), and the yaw model only flips signs, which is exact.
+** Catches a wrong sign, name or start of the yaw model. */
+static void test_yaw(void) {
+  ds_error err = { 0 };
+  ds_body by = capsule(), bp = capsule();
+  by.inertia[2][2] = 2.6e-3;
+  bp.inertia[1][1] = 2.6e-3, bp.inertia[2][2] = 2.2e-3;
+  ds_aero *pitch = ds_aero_linear_new(), *yaw = ds_aero_linear_new();
+  ds_aero_set(pitch, "CA", 1.05, NULL);
+  ds_aero_set(pitch, "Cma", -0.17, NULL);
+  ds_aero_set(pitch, "Cmq", -0.025, NULL);
+  ds_aero_set(yaw, "CA", 1.05, NULL);
+  ds_aero_set(yaw, "Cnb", 0.17, NULL);
+  ds_aero_set(yaw, "Cnr", -0.025, NULL);
+  ds_tdt_fto *f = ds_tdt_fto_new();
+  f->duration = 3;
+  memset(&f->base.noise, 0, sizeof f->base.noise);
+  CHECK_OK(ds_facility_set(&f->base, "friction.coulomb", 0, 0, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "filter_order", 0, 0, &err), err);
+  ds_dataset *Y = rig_record(f, &by, yaw, 1);
+  if (Y) {
+    sid_oe_options o;
+    sid_oe_options_init(&o);
+    o.rtol = 1e-11, o.atol = 1e-14;
+    /* the default free set without the Coulomb friction (off in this record) */
+    static const char *const free_set[] = { "Cnb", "Cnr", "beta0", "beta_dot0", "beta0_tare", "beta_dot0_tare",
+                                            "friction_viscous", "spring" };
+    for (size_t i = 0; i < sizeof free_set / sizeof free_set[0]; i++)
+      CHECK_OK(sid_oe_options_estimate(&o, free_set[i], &err), err);
+    sid_estimate e;
+    ds_status st = fit_record(Y, &o, &e, &err);
+    CHECK_OK(st, err);
+    if (st == DS_OK) {
+      printf("yaw, noise-free: Cnb %.12g Cnr %.12g spring %.12g viscous %.12g; %s\n", value(&e, "Cnb"), value(&e, "Cnr"),
+             value(&e, "spring"), value(&e, "friction_viscous"), e.message);
+      CHECK(e.converged);
+      CHECK(sid_estimate_find(&e, "Cma") == NULL && sid_estimate_find(&e, "alpha0") == NULL);
+      CHECK_NEAR(value(&e, "Cnb"), 0.17, 1e-7, 0);
+      CHECK_NEAR(value(&e, "Cnr"), -0.025, 1e-6, 0);
+      CHECK_NEAR(value(&e, "spring"), f->spring, 1e-7, 0);
+      CHECK_NEAR(value(&e, "friction_viscous"), f->viscous, 1e-5, 0);
+      CHECK_NEAR(value(&e, "beta0"), f->release_alpha, 1e-7, 0);
+      CHECK(sid_estimate_find(&e, "Cnr")->truth == -0.025);
+    }
+    sid_estimate_clear(&e);
+    ds_dataset_free(Y);
+  }
+  /* default mechanism and noise, with turbulence */
+  ds_facility_destroy(&f->base);
+  f = ds_tdt_fto_new();
+  f->duration = 3;
+  ds_noise_source turb;
+  memset(&turb, 0, sizeof turb);
+  snprintf(turb.name, sizeof turb.name, "turbulence");
+  turb.kind = DS_NOISE_DRYDEN, turb.scale = 1, turb.intensity = 0.007;
+  CHECK_OK(ds_noise_put(&f->base.noise, &turb, &err), err);
+  ds_dataset *P = rig_record(f, &bp, pitch, 0);
+  Y = rig_record(f, &by, yaw, 1);
+  if (P && Y) {
+    sid_oe_options o;
+    sid_oe_options_init(&o);
+    sid_estimate ep, ey;
+    CHECK_OK(fit_record(P, &o, &ep, &err), err);
+    CHECK_OK(fit_record(Y, &o, &ey, &err), err);
+    sid_param *cma = sid_estimate_find(&ep, "Cma"), *cmq = sid_estimate_find(&ep, "Cmq");
+    sid_param *cnb = sid_estimate_find(&ey, "Cnb"), *cnr = sid_estimate_find(&ey, "Cnr");
+    CHECK(cma && cmq && cnb && cnr);
+    if (cma && cmq && cnb && cnr) {
+      printf("yaw vs pitch, default noise + turbulence: Cnb %.12g (-Cma %.12g), Cnr %.12g (Cmq %.12g), "
+             "std errors %.6g %.6g (%.6g %.6g)\n", cnb->value, -cma->value, cnr->value, cmq->value, cnb->std_error,
+             cnr->std_error, cma->std_error, cmq->std_error);
+      CHECK(ey.converged == ep.converged);
+      /* Same records, mirrored arithmetic — but not the same rounding (the
+      ** barrier of Cnb's box [0, 3] against Cma's [−3, 0]), so the two
+      ** iterations stop at different points of the stopping rule's region:
+      ** each ends where the remaining Gauss–Newton step is below 1e-2 σ
+      ** (output_error.c, gn_step_negligible), so they agree within 2e-2 σ. */
+      CHECK_NEAR(cnb->value, -cma->value, 0, 2e-2 * cma->std_error);
+      CHECK_NEAR(cnr->value, cmq->value, 0, 2e-2 * cmq->std_error);
+      CHECK_NEAR(cnr->std_error, cmq->std_error, 1e-4, 0);
+      sid_param *b0 = sid_estimate_find(&ey, "beta0"), *a0 = sid_estimate_find(&ep, "alpha0");
+      CHECK(b0 && a0);
+      if (b0 && a0) CHECK_NEAR(b0->value, a0->value, 0, 2e-2 * a0->std_error);
+      printf("  differences in standard errors: Cnb %.2e, Cnr %.2e\n", fabs(cnb->value + cma->value) / cma->std_error,
+             fabs(cnr->value - cmq->value) / cmq->std_error);
+    }
+    sid_estimate_clear(&ep);
+    sid_estimate_clear(&ey);
+  }
+  ds_dataset_free(P);
+  ds_dataset_free(Y);
+  ds_facility_destroy(&f->base);
+  ds_aero_free(pitch);
+  ds_aero_free(yaw);
+}
+
 int main(void) {
+  test_yaw();
   ds_dataset *ds = fto_record();
   if (ds) {
     test_tolerances(ds);

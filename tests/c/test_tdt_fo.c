@@ -240,7 +240,7 @@ int main(void) {
     memset(&f->base.noise, 0, sizeof f->base.noise);
     f->mode = DS_FO_MOTION;
     ds_dataset *P = run(f, &b2, a, 3, 0);
-    CHECK_OK(ds_facility_set(&f->base, "axis", DS_FO_AXIS_YAW, 0, &err), err);
+    CHECK_OK(ds_facility_set(&f->base, "axis", DS_TDT_AXIS_YAW, 0, &err), err);
     ds_dataset *Y = run(f, &b2, yaw, 3, 0);
     CHECK(strcmp(ds_dataset_get_text(Y, "axis"), "yaw") == 0);
     const double *al = ds_dataset_values(P, "alpha", &err), *qh = ds_dataset_values(P, "qhat", &err);
@@ -295,7 +295,7 @@ int main(void) {
     sid_estimate_clear(&ey);
     ds_dataset_free(T);
     f->mode = DS_FO_MOTION;
-    CHECK_OK(ds_facility_set(&f->base, "axis", DS_FO_AXIS_PITCH, 0, &err), err);
+    CHECK_OK(ds_facility_set(&f->base, "axis", DS_TDT_AXIS_PITCH, 0, &err), err);
     ds_dataset_free(P);
     ds_dataset_free(Y);
     ds_aero_free(yaw);

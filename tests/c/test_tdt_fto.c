@@ -3,7 +3,9 @@
 ** envelope: noise-free viscous decay returns the truth; the wind-off tare
 ** removes the mechanism's damping; Coulomb friction biases the viscous
 ** envelope and the Coulomb-aware fit removes the bias; the stops hold the
-** model; default noise keeps the mean Cmq within 5 % of the truth.
+** model; default noise keeps the mean Cmq within 5 % of the truth; the yaw
+** axis (model rolled on the sting) records the pitch run's numbers and the
+** reductions give Cnb, Cnr.
 */
 #include <math.h>
 #include <stdio.h>
@@ -41,7 +43,115 @@ static double decay_cmq(ds_tdt_fto *f, const ds_body *b, const ds_aero *a, uint6
   return v;
 }
 
+/* The yaw axis: the model rolled 90° on the sting. The yaw run of a model
+** whose yaw derivatives carry the pitch model's values (Cnβ = −Cmα,
+** Cnr = Cmq, CYβ = −CNα) and no pitch derivatives, on a body whose Izz is
+** the pitch body's Iyy, must record the pitch run's numbers: the same
+** pivot moment (−q̄Sc̄ Cn = q̄Sc̄ Cm), the same inertia about the pivot and the
+** same force through the pivot offset — with every noise source on (the same
+** seeds draw the same gusts and encoder noise). Then the decay envelope and
+** the FTO regression give Cnb = −Cma and Cnr = Cmq of the pitch run. A body
+** with Izz ≠ Iyy so that the rolled inertia is exercised; the pivot 5 mm aft
+** of the CG so that the side force and gravity reach the pivot moment.
+** Catches a wrong sign or axis in the aerodynamic state, the loads, the
+** body's rotation, or the reductions' yaw names and signs. */
+static void test_yaw_axis(void) {
+  ds_error err = { 0 };
+  ds_body by = capsule(), bp = capsule();
+  by.inertia[2][2] = 2.6e-3;                           /* yawed: Izz ≠ Iyy */
+  bp.inertia[1][1] = 2.6e-3, bp.inertia[2][2] = 2.2e-3; /* pitched: its Iyy is by's Izz */
+  ds_aero *pitch = ds_aero_linear_new(), *yaw = ds_aero_linear_new();
+  ds_aero_set(pitch, "CA", 1.05, NULL);
+  ds_aero_set(pitch, "CNa", -0.1, NULL);
+  ds_aero_set(pitch, "Cma", -0.17, NULL);
+  ds_aero_set(pitch, "Cmq", -0.025, NULL);
+  ds_aero_set(yaw, "CA", 1.05, NULL);
+  ds_aero_set(yaw, "CYb", 0.1, NULL);   /* CY = CZ of the pitch model: CZ = −CN */
+  ds_aero_set(yaw, "Cnb", 0.17, NULL);
+  ds_aero_set(yaw, "Cnr", -0.025, NULL);
+  ds_tdt_fto *f = ds_tdt_fto_new();
+  ds_tdt_fto_default_noise(&f->base.noise);
+  ds_noise_source turb;
+  memset(&turb, 0, sizeof turb);
+  snprintf(turb.name, sizeof turb.name, "turbulence");
+  turb.kind = DS_NOISE_DRYDEN, turb.scale = 1, turb.intensity = 0.007;
+  CHECK_OK(ds_noise_put(&f->base.noise, &turb, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "pivot", capsule().cg_m[0] - 0.005, 0, &err), err);
+  ds_run_request rp = { &bp, pitch, 31, 2 }, ry = { &by, yaw, 31, 2 };
+  ds_dataset *P = NULL, *Y = NULL;
+  CHECK_OK(ds_facility_run(&f->base, &rp, &P, &err), err);
+  CHECK_OK(ds_facility_set(&f->base, "axis", DS_TDT_AXIS_YAW, 0, &err), err);
+  CHECK_OK(ds_facility_run(&f->base, &ry, &Y, &err), err);
+  if (!P || !Y) goto done;
+  CHECK(strcmp(ds_dataset_get_text(Y, "axis"), "yaw") == 0 && strcmp(ds_dataset_get_text(P, "axis"), "pitch") == 0);
+  double IPp = 0, IPy = 0;
+  CHECK(ds_dataset_get_number(P, "pivot_inertia", &IPp) && ds_dataset_get_number(Y, "pivot_inertia", &IPy));
+  CHECK(IPp == IPy);
+  static const char *const ch[] = { "alpha", "tare_alpha", "qbar" };
+  for (int c = 0; c < 3; c++) {
+    const double *p = ds_dataset_values(P, ch[c], &err), *y = ds_dataset_values(Y, ch[c], &err);
+    double worst = 0, scale = 0;
+    for (size_t k = 0; k < P->nsamples; k++) worst = fmax(worst, fabs(p[k] - y[k])), scale = fmax(scale, fabs(p[k]));
+    printf("yaw axis: %-10s max |yaw - pitch| %.3g (of %.3g)\n", ch[c], worst, scale);
+    /* the same arithmetic up to the sign of the moment and the order of the
+    ** rotations' sums: rounding, amplified by the integrator's error control */
+    CHECK(worst <= 1e-10 * scale);
+  }
+  sid_fo_opts o;
+  sid_fo_opts_default(&o);
+  for (int coulomb = 0; coulomb < 2; coulomb++) {
+    o.coulomb = coulomb;
+    sid_estimate ep, ey;
+    sid_estimate_init(&ep, "decay_envelope");
+    sid_estimate_init(&ey, "decay_envelope");
+    CHECK_OK(sid_fto_decay(P, &o, &ep, &err), err);
+    CHECK_OK(sid_fto_decay(Y, &o, &ey, &err), err);
+    sid_param *cma = sid_estimate_find(&ep, "Cma"), *cmq = sid_estimate_find(&ep, "Cmq");
+    sid_param *cnb = sid_estimate_find(&ey, "Cnb"), *cnr = sid_estimate_find(&ey, "Cnr");
+    CHECK(cma && cmq && cnb && cnr && !sid_estimate_find(&ey, "Cma") && !sid_estimate_find(&ey, "Cmq"));
+    if (cma && cmq && cnb && cnr) {
+      printf("yaw axis, decay envelope (coulomb %d): Cnb %.10g (Cma %.10g), Cnr %.10g (Cmq %.10g)\n", coulomb, cnb->value,
+             cma->value, cnr->value, cmq->value);
+      CHECK_NEAR(cnb->value, -cma->value, 1e-9, 0);
+      CHECK_NEAR(cnr->value, cmq->value, 1e-9, 0);
+      CHECK_NEAR(cnb->std_error, cma->std_error, 1e-6, 0);
+      CHECK(cnb->truth == 0.17 && cnr->truth == -0.025);   /* the record's truth, by the yaw names */
+    }
+    sid_estimate_clear(&ep);
+    sid_estimate_clear(&ey);
+  }
+  {
+    sid_estimate ep, ey;
+    sid_estimate_init(&ep, "fto_regression");
+    sid_estimate_init(&ey, "fto_regression");
+    o.coulomb = 0;
+    CHECK_OK(sid_fto_regression(P, &o, &ep, &err), err);
+    CHECK_OK(sid_fto_regression(Y, &o, &ey, &err), err);
+    sid_param *cma = sid_estimate_find(&ep, "Cma"), *cmq = sid_estimate_find(&ep, "Cmq");
+    sid_param *cnb = sid_estimate_find(&ey, "Cnb"), *cnr = sid_estimate_find(&ey, "Cnr");
+    sid_param *cm0 = sid_estimate_find(&ep, "Cm0"), *cn0 = sid_estimate_find(&ey, "Cn0");
+    CHECK(cma && cmq && cnb && cnr && cm0 && cn0);
+    if (cma && cmq && cnb && cnr && cm0 && cn0) {
+      printf("yaw axis, FTO regression: Cnb %.10g (Cma %.10g), Cnr %.10g (Cmq %.10g), Cn0 %.3g (Cm0 %.3g)\n", cnb->value,
+             cma->value, cnr->value, cmq->value, cn0->value, cm0->value);
+      CHECK_NEAR(cnb->value, -cma->value, 1e-9, 0);
+      CHECK_NEAR(cnr->value, cmq->value, 1e-9, 0);
+      CHECK_NEAR(cn0->value, -cm0->value, 0, 1e-12);
+      CHECK(strcmp(cnr->regressor, "rhat") == 0);
+    }
+    sid_estimate_clear(&ep);
+    sid_estimate_clear(&ey);
+  }
+done:
+  ds_dataset_free(P);
+  ds_dataset_free(Y);
+  ds_facility_destroy(&f->base);
+  ds_aero_free(pitch);
+  ds_aero_free(yaw);
+}
+
 int main(void) {
+  test_yaw_axis();
   ds_body b = capsule();
   ds_aero *a = ds_aero_linear_new();
   ds_aero_set(a, "CA", 1.05, NULL);
