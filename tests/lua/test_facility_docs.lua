@@ -69,7 +69,7 @@ check.near(by.mean_alpha.max, 90 * deg, 0, 0, "max in SI")
 check.eq(by.filter_cutoff.default, nil, "auto default is nil")
 check.ok(by.filter_cutoff.auto and by.velocity.vary and not by.mode.vary, "flags")
 check.eq(by.gas.options[2], "r134a")
-check.eq(facility.declaration("facility.tdt_fto")[1].name, "velocity", "by dotted name")
+check.eq(facility.declaration("facility.tdt_fto")[1].name, "axis", "by dotted name")
 check.raises(function() facility.declaration("tdt_foo") end, "no facility 'tdt_foo' is declared")
 check.raises(function() facility.field_table(42) end, "must name a facility")
 
