@@ -436,7 +436,7 @@ static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_
     snprintf(c.torque_channel, sizeof c.torque_channel, "drive_torque");
   }
   if (sid_oe_pitch_conditions_from_dataset(&c, ds, err)) return NULL;
-  const char *axis = ds_dataset_get_text(ds, "axis");
+  const char *axis = ds_dataset_get_text(ds, DS_KEY_AXIS);
   c.yaw = axis && strcmp(axis, "yaw") == 0;
   if (wind_off) {
     c.qbar_pa = 0;
