@@ -293,11 +293,12 @@ end
 -- decays, not which Cmq(αT) the flow gives at each angle).
 local fto_reference_cache = {}
 local function fto_reference(fac, scale, yaw)
-  local key = tostring(scale) .. (yaw and "yaw" or "")
+  local key = tostring(scale) .. (yaw and " yaw" or "")
   if fto_reference_cache[key] then return fto_reference_cache[key] end
   local ds = fac:with { noise = noise.none() }:run { body = capsule, aero = nonlinear, seed = seed }
-  -- the rolled rig swings the model in sideslip: β is the rig's angle
-  local a, t = yaw and ds.beta or ds.alpha, ds.t
+  -- the rolled rig swings the model in sideslip: its angle channel (alpha,
+  -- the rig's θ) is then β
+  local a, t = ds.alpha, ds.t
   local aT, rate = {}, {}
   for i = 2, #a - 1 do
     aT[#aT + 1] = math.abs(a[i])
@@ -878,6 +879,14 @@ axes (Cn, CY with β and r̂), so the same regression `Cn ~ 1 + beta + rhat`
 gives Cnβ and Cnr; `tests/c/test_tdt_fo.c` checks that a rolled run of a
 model whose yaw derivatives carry the pitch values gives the pitch run's
 numbers on the yaw channels.]]
+  r:text(has_fto_axis and [[
+The free-to-oscillate rig is rolled the same way (`facility.tdt_fto{ axis =
+"yaw" }`): the model swings free in yaw on the pivot, the angle channel is
+β, and the decay envelope reports Cnβ and Cnr from the decay's frequency and
+rate (both variants, as in pitch). The output error is not run on the yaw
+decays: it is the pitch fit on the rolled record, with the same optimistic
+bounds under turbulence, and it would be the study's largest single cost.]]
+    or "The free-to-oscillate rig is **not available** rolled: this build's `facility.tdt_fto` has no `axis` field (FTO rig has no yaw axis).")
 else
   r:text "## 6. Yaw from the TDT rigs\n\nThis build's `facility.tdt_fo` has no `axis` field: the TDT gives no yaw rows."
 end
