@@ -26,7 +26,7 @@ void dsl_push_air(lua_State *L, const dsl_air *a) {
   luaL_setmetatable(L, DSL_AIR);
 }
 
-static int air_tunnel(lua_State *L) {
+static int l_air_tunnel(lua_State *L) {
   static const char *fname = "air.tunnel";
   static const char *const known[] = { "temperature", "pressure", "dewpoint", "gas", NULL };
   static const char *const gases[] = { "air", "r134a", NULL };
@@ -45,7 +45,7 @@ static int air_tunnel(lua_State *L) {
   return 1;
 }
 
-static int air_standard(lua_State *L) {
+static int l_air_standard(lua_State *L) {
   static const char *fname = "air.standard";
   double h = lua_isnoneornil(L, 1) ? 0 : dsl_check_number_arg(L, 1, fname, "altitude (m)");
   dsl_air a;
@@ -58,13 +58,13 @@ static int air_standard(lua_State *L) {
   return 1;
 }
 
-static int air_mach(lua_State *L) {
+static int l_air_mach(lua_State *L) {
   const dsl_air *a = dsl_check_air(L, 1, "air:mach", NULL);
   lua_pushnumber(L, ds_air_mach(&a->air, dsl_check_number_arg(L, 2, "air:mach", "speed (m/s)")));
   return 1;
 }
 
-static int air_reynolds(lua_State *L) {
+static int l_air_reynolds(lua_State *L) {
   const dsl_air *a = dsl_check_air(L, 1, "air:reynolds", NULL);
   double V = dsl_check_number_arg(L, 2, "air:reynolds", "speed (m/s)");
   double len = dsl_check_number_arg(L, 3, "air:reynolds", "length (m)");
@@ -72,13 +72,13 @@ static int air_reynolds(lua_State *L) {
   return 1;
 }
 
-static int air_qbar(lua_State *L) {
+static int l_air_qbar(lua_State *L) {
   const dsl_air *a = dsl_check_air(L, 1, "air:qbar", NULL);
   lua_pushnumber(L, ds_air_dynamic_pressure(&a->air, dsl_check_number_arg(L, 2, "air:qbar", "speed (m/s)")));
   return 1;
 }
 
-static int air_index(lua_State *L) {
+static int l_air_index(lua_State *L) {
   const dsl_air *u = dsl_check_air(L, 1, "air", NULL);
   const ds_air *a = &u->air;
   if (lua_type(L, 2) != LUA_TSTRING) return 0;
@@ -113,7 +113,7 @@ static int air_index(lua_State *L) {
   return 0;
 }
 
-static int air_tostring(lua_State *L) {
+static int l_air_tostring(lua_State *L) {
   const dsl_air *u = dsl_check_air(L, 1, "air", NULL);
   const ds_air *a = &u->air;
   char buf[384], where[64] = "";
@@ -129,16 +129,16 @@ static int air_tostring(lua_State *L) {
 
 int dsl_open_air(lua_State *L) {
   static const luaL_Reg methods[] = {
-    { "mach", air_mach }, { "reynolds", air_reynolds }, { "qbar", air_qbar }, { NULL, NULL },
+    { "mach", l_air_mach }, { "reynolds", l_air_reynolds }, { "qbar", l_air_qbar }, { NULL, NULL },
   };
   static const luaL_Reg meta[] = {
-    { "__index", air_index }, { "__tostring", air_tostring }, { NULL, NULL },
+    { "__index", l_air_index }, { "__tostring", l_air_tostring }, { NULL, NULL },
   };
   dsl_new_class(L, DSL_AIR, methods, meta);
   dsl_push_module(L, "air");                          /* air */
-  lua_pushcfunction(L, air_tunnel);                   /* air fn */
+  lua_pushcfunction(L, l_air_tunnel);                   /* air fn */
   lua_setfield(L, -2, "tunnel");                      /* air */
-  lua_pushcfunction(L, air_standard);                 /* air fn */
+  lua_pushcfunction(L, l_air_standard);                 /* air fn */
   lua_setfield(L, -2, "standard");                    /* air */
   lua_pop(L, 1);                                      /* (empty) */
   return 0;

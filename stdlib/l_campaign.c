@@ -44,7 +44,7 @@ typedef struct l_campaign {
   char *extra;
 } l_campaign;   /* user value 1: { facility, body, aero, estimators... } */
 
-static int campaign_gc(lua_State *L) {
+static int l_campaign_gc(lua_State *L) {
   l_campaign *c = luaL_checkudata(L, 1, DSL_CAMPAIGN);
   free(c->vary);
   free(c->est);
@@ -244,7 +244,7 @@ static const char *const campaign_fields[] = {
 };
 
 /* campaign.monte_carlo{...} */
-static int campaign_monte_carlo(lua_State *L) {
+static int l_campaign_monte_carlo(lua_State *L) {
   const char *fname = "campaign.monte_carlo";
   dsl_check_table(L, 1, fname);
   dsl_check_known_fields(L, 1, fname, campaign_fields);
@@ -322,7 +322,7 @@ static int campaign_monte_carlo(lua_State *L) {
   return 1;
 }
 
-static int campaign_tostring(lua_State *L) {
+static int l_campaign_tostring(lua_State *L) {
   l_campaign *c = luaL_checkudata(L, 1, DSL_CAMPAIGN);
   if (!c->spec.facility) return lua_pushliteral(L, "campaign (closed)"), 1;
   luaL_Buffer b;
@@ -374,7 +374,7 @@ static void note_failures(const dsl_campaign_result *r) {
 }
 
 /* mc:run{ threads = N, store = "file.sqlite", progress = true, mpi = true } */
-static int campaign_run(lua_State *L) {
+static int l_campaign_run(lua_State *L) {
   const char *fname = "mc:run";
   l_campaign *c = check_campaign(L, 1, fname);
   dsl_campaign_options o;
@@ -415,7 +415,7 @@ static int campaign_run(lua_State *L) {
   return 1;
 }
 
-static int campaign_index(lua_State *L) {
+static int l_campaign_index(lua_State *L) {
   l_campaign *c = check_campaign(L, 1, "campaign");
   const char *k = dsl_index_key(L, 2);
   if (!k) return 0;                                   /* nil */
@@ -462,7 +462,7 @@ const dsl_campaign_result *dsl_check_campaign_result(lua_State *L, int idx, cons
   return check_result(L, idx, fname)->r;
 }
 
-static int result_gc(lua_State *L) {
+static int l_campaign_result_gc(lua_State *L) {
   l_result *u = luaL_checkudata(L, 1, DSL_CAMPAIGN_RESULT);
   if (u->owner) dsl_campaign_result_free(u->r);
   u->r = NULL;
@@ -542,7 +542,7 @@ static void push_param_list(lua_State *L, const dsl_campaign_result *r, size_t e
 }
 
 /* res:values("Cmq") — the finite estimates of the successful runs. */
-static int result_values(lua_State *L) {
+static int l_campaign_result_values(lua_State *L) {
   const char *fname = "res:values";
   l_result *u = check_result(L, 1, fname);
   const char *name = dsl_check_string_arg(L, 2, fname, "parameter name");
@@ -558,7 +558,7 @@ static int result_values(lua_State *L) {
 
 /* The inputs table: res.inputs.mean_alpha is the array of drawn values;
 ** calling it, res:inputs(), gives one row per run. */
-static int inputs_call(lua_State *L) {
+static int l_inputs_call(lua_State *L) {
   /* inputs_tbl res */
   l_result *u = check_result(L, 2, "res:inputs");
   const dsl_campaign_result *r = u->r;
@@ -589,7 +589,7 @@ static void push_inputs(lua_State *L, const dsl_campaign_result *r) {
     lua_setfield(L, -2, r->input_name[i]);                 /* t */
   }
   lua_newtable(L);                                         /* t mt */
-  lua_pushcfunction(L, inputs_call);
+  lua_pushcfunction(L, l_inputs_call);
   lua_setfield(L, -2, "__call");
   lua_setmetatable(L, -2);                                 /* t */
 }
@@ -618,7 +618,7 @@ static void push_failures(lua_State *L, const l_result *u) {
 
 /* res:estimates(i [, estimator]) — run i's estimate object, or nil and
 ** the reason when the run failed. */
-static int result_estimates(lua_State *L) {
+static int l_campaign_result_estimates(lua_State *L) {
   const char *fname = "res:estimates";
   l_result *u = check_result(L, 1, fname);
   lua_Integer i = dsl_check_integer_arg(L, 2, fname, "run");
@@ -691,7 +691,7 @@ static void push_summary(lua_State *L, const l_result *u) {
   luaL_setmetatable(L, DSL_CAMPAIGN_SUMMARY);
 }
 
-static int result_summary(lua_State *L) {
+static int l_campaign_result_summary(lua_State *L) {
   l_result *u = check_result(L, 1, "res:summary");
   push_summary(L, u);
   return 1;
@@ -783,7 +783,7 @@ static void text_pad(text *t, size_t n) {
   for (size_t k = 0; k < n; k++) text_add(t, " ", 1);
 }
 
-static int summary_tostring(lua_State *L) {
+static int l_summary_tostring(lua_State *L) {
   dsl_check_table(L, 1, "summary");
   lua_settop(L, 1);
   int shown[NCOLS];
@@ -829,7 +829,7 @@ static int summary_tostring(lua_State *L) {
 }
 
 /* __report_table: header and rows of cells for report r:table(res:summary()). */
-static int summary_report_table(lua_State *L) {
+static int l_summary_report_table(lua_State *L) {
   dsl_check_table(L, 1, "summary");
   lua_settop(L, 1);
   int shown[NCOLS];
@@ -871,7 +871,7 @@ static int summary_report_table(lua_State *L) {
 
 /* ------------------------------------------------------ result object */
 
-static int result_index(lua_State *L) {
+static int l_campaign_result_index(lua_State *L) {
   l_result *u = check_result(L, 1, "campaign result");
   const dsl_campaign_result *r = u->r;
   if (lua_type(L, 2) != LUA_TSTRING) return 0;
@@ -919,13 +919,13 @@ static int result_index(lua_State *L) {
             "finished, failed, estimators, seconds)", k, list);
 }
 
-static int result_len(lua_State *L) {
+static int l_campaign_result_len(lua_State *L) {
   l_result *u = check_result(L, 1, "#res");
   lua_pushinteger(L, (lua_Integer)u->r->runs);
   return 1;
 }
 
-static int result_tostring(lua_State *L) {
+static int l_campaign_result_tostring(lua_State *L) {
   l_result *u = luaL_checkudata(L, 1, DSL_CAMPAIGN_RESULT);
   if (!u->r) return lua_pushliteral(L, "campaign result (closed)"), 1;
   const dsl_campaign_result *r = u->r;
@@ -945,7 +945,7 @@ static int result_tostring(lua_State *L) {
   }
   luaL_addchar(&b, '\n');
   push_summary(L, u);                                      /* res b? summary */
-  lua_pushcfunction(L, summary_tostring);
+  lua_pushcfunction(L, l_summary_tostring);
   lua_insert(L, -2);
   lua_call(L, 1, 1);                                       /* ... text */
   luaL_addvalue(&b);
@@ -954,7 +954,7 @@ static int result_tostring(lua_State *L) {
 }
 
 /* campaign.open("fo.sqlite") — a stored campaign's result, without rerunning. */
-static int campaign_open(lua_State *L) {
+static int l_campaign_open(lua_State *L) {
   const char *fname = "campaign.open";
   const char *path = dsl_check_string_arg(L, 1, fname, "store file name");
   dsl_campaign_result *r = NULL;
@@ -977,28 +977,28 @@ int dsl_open_campaign(lua_State *L) {
     }
   }
 #endif
-  static const luaL_Reg c_methods[] = { { "run", campaign_run }, { NULL, NULL } };
+  static const luaL_Reg c_methods[] = { { "run", l_campaign_run }, { NULL, NULL } };
   static const luaL_Reg c_meta[] = {
-    { "__index", campaign_index }, { "__tostring", campaign_tostring }, { "__gc", campaign_gc }, { NULL, NULL },
+    { "__index", l_campaign_index }, { "__tostring", l_campaign_tostring }, { "__gc", l_campaign_gc }, { NULL, NULL },
   };
   dsl_new_class(L, DSL_CAMPAIGN, c_methods, c_meta);
   static const luaL_Reg r_methods[] = {
-    { "summary", result_summary }, { "values", result_values }, { "estimates", result_estimates }, { NULL, NULL },
+    { "summary", l_campaign_result_summary }, { "values", l_campaign_result_values }, { "estimates", l_campaign_result_estimates }, { NULL, NULL },
   };
   static const luaL_Reg r_meta[] = {
-    { "__index", result_index }, { "__len", result_len }, { "__tostring", result_tostring },
-    { "__gc", result_gc },       { NULL, NULL },
+    { "__index", l_campaign_result_index }, { "__len", l_campaign_result_len }, { "__tostring", l_campaign_result_tostring },
+    { "__gc", l_campaign_result_gc },       { NULL, NULL },
   };
   dsl_new_class(L, DSL_CAMPAIGN_RESULT, r_methods, r_meta);
   luaL_newmetatable(L, DSL_CAMPAIGN_SUMMARY);              /* mt */
-  lua_pushcfunction(L, summary_tostring);
+  lua_pushcfunction(L, l_summary_tostring);
   lua_setfield(L, -2, "__tostring");
-  lua_pushcfunction(L, summary_report_table);
+  lua_pushcfunction(L, l_summary_report_table);
   lua_setfield(L, -2, "__report_table");
   lua_pushliteral(L, DSL_CAMPAIGN_SUMMARY);
   lua_setfield(L, -2, "__name");
   lua_pop(L, 1);                                           /* (empty) */
-  static const luaL_Reg funcs[] = { { "monte_carlo", campaign_monte_carlo }, { "open", campaign_open }, { NULL, NULL } };
+  static const luaL_Reg funcs[] = { { "monte_carlo", l_campaign_monte_carlo }, { "open", l_campaign_open }, { NULL, NULL } };
   dsl_push_module(L, "campaign");                          /* campaign */
   luaL_setfuncs(L, funcs, 0);
   /* which MPI rank this process is (0 without mpirun): scripts that write

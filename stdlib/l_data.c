@@ -53,7 +53,7 @@ ds_dataset *dsl_check_dataset(lua_State *L, int idx, const char *fname) {
   return u->ds;
 }
 
-static int dataset_gc(lua_State *L) {
+static int l_dataset_gc(lua_State *L) {
   l_dataset *u = luaL_checkudata(L, 1, DSL_DATASET);
   ds_dataset_free(u->ds);
   u->ds = NULL;
@@ -108,7 +108,7 @@ static void push_meta_table(lua_State *L, const ds_dataset *ds, const char *pref
 
 /* __complete: the names ds.<name> reads, for the REPL's completion
 ** (interp/repl_complete.c): the channels, then truth, meta and n. */
-static int dataset_complete(lua_State *L) {
+static int l_dataset_complete(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "data set");
   static const char *const extra[] = { "truth", "meta", "n" };
   lua_createtable(L, (int)ds->nchannels + 3, 0);     /* ds names */
@@ -123,7 +123,7 @@ static int dataset_complete(lua_State *L) {
   return 1;
 }
 
-static int dataset_index(lua_State *L) {
+static int l_dataset_index(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "data set");
   if (lua_type(L, 2) == LUA_TSTRING) {
     const char *key = lua_tostring(L, 2);
@@ -147,7 +147,7 @@ static int dataset_index(lua_State *L) {
   return 0;                                           /* nil: no such channel */
 }
 
-static int dataset_channel(lua_State *L) {
+static int l_dataset_channel(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "ds:channel");
   const char *name = dsl_check_string_arg(L, 2, "ds:channel", "channel name");
   if (push_named_channel(L, 1, name)) return 1;
@@ -156,7 +156,7 @@ static int dataset_channel(lua_State *L) {
   dsl_raise(L, "ds:channel", &err);
 }
 
-static int dataset_channels(lua_State *L) {
+static int l_dataset_channels(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "ds:channels");
   lua_createtable(L, (int)ds->nchannels, 0);          /* names */
   for (size_t i = 0; i < ds->nchannels; i++) {
@@ -166,7 +166,7 @@ static int dataset_channels(lua_State *L) {
   return 1;
 }
 
-static int dataset_unit(lua_State *L) {
+static int l_dataset_unit(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "ds:unit");
   const char *name = dsl_check_string_arg(L, 2, "ds:unit", "channel name");
   const ds_channel *c = ds_dataset_find(ds, name);
@@ -179,13 +179,13 @@ static int dataset_unit(lua_State *L) {
   return 1;
 }
 
-static int dataset_len(lua_State *L) {
+static int l_dataset_len(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "#ds");
   lua_pushinteger(L, (lua_Integer)ds->nsamples);
   return 1;
 }
 
-static int dataset_tostring(lua_State *L) {
+static int l_dataset_tostring(lua_State *L) {
   l_dataset *u = luaL_checkudata(L, 1, DSL_DATASET);
   if (!u->ds) {
     lua_pushliteral(L, "data set (closed)");
@@ -221,7 +221,7 @@ static int dataset_tostring(lua_State *L) {
   return 1;
 }
 
-static int dataset_slice(lua_State *L) {
+static int l_dataset_slice(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "ds:slice");
   double t0 = dsl_check_number_arg(L, 2, "ds:slice", "start time");
   double t1 = dsl_check_number_arg(L, 3, "ds:slice", "end time");
@@ -233,7 +233,7 @@ static int dataset_slice(lua_State *L) {
 }
 
 /* ds:add(name, values [, unit]): adds or replaces a channel. */
-static int dataset_add(lua_State *L) {
+static int l_dataset_add(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "ds:add");
   const char *name = dsl_check_string_arg(L, 2, "ds:add", "channel name");
   const char *unit = dsl_opt_string_arg(L, 4, "ds:add", "unit", "");
@@ -256,7 +256,7 @@ static int dataset_add(lua_State *L) {
 }
 
 /* ds:set_meta(key, value) */
-static int dataset_set_meta(lua_State *L) {
+static int l_dataset_set_meta(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "ds:set_meta");
   const char *key = dsl_check_string_arg(L, 2, "ds:set_meta", "key");
   if (lua_type(L, 3) != LUA_TNUMBER && lua_type(L, 3) != LUA_TSTRING)
@@ -268,7 +268,7 @@ static int dataset_set_meta(lua_State *L) {
   return 1;
 }
 
-static int dataset_copy(lua_State *L) {
+static int l_dataset_copy(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "ds:copy");
   l_dataset *u = new_dataset_ud(L);                   /* ... copy */
   u->ds = ds_dataset_copy(ds);
@@ -339,7 +339,7 @@ static const file_format *get_csv_options(lua_State *L, int idx, const char *fna
 }
 
 /* ds:save(path [, { format = "csv" | "tsv" | "vst", delimiter = "," | ";" | "tab" }]) */
-static int dataset_save(lua_State *L) {
+static int l_dataset_save(lua_State *L) {
   const char *fname = "ds:save";
   ds_dataset *ds = dsl_check_dataset(L, 1, fname);
   const char *path = dsl_check_path_arg(L, 2, fname);
@@ -357,7 +357,7 @@ static int dataset_save(lua_State *L) {
 
 /* data.load(path [, { format, delimiter, time = true | false | "name",
 ** convert = true, missing = "error" | "drop" | "interpolate" }]) */
-static int data_load(lua_State *L) {
+static int l_data_load(lua_State *L) {
   const char *fname = "data.load";
   const char *path = dsl_check_path_arg(L, 1, fname);
   ds_csv_options o;
@@ -373,7 +373,7 @@ static int data_load(lua_State *L) {
 /* ds:resample(rate_hz): a new data set on the uniform grid t0, t0 + 1/rate,
 ** ... up to the last sample, every channel interpolated linearly: for a
 ** record with real gaps that a smoother (which needs uniform times) refuses. */
-static int dataset_resample(lua_State *L) {
+static int l_dataset_resample(lua_State *L) {
   const char *fname = "ds:resample";
   ds_dataset *ds = dsl_check_dataset(L, 1, fname);
   double rate_hz = dsl_check_number_arg(L, 2, fname, "rate in Hz");
@@ -388,7 +388,7 @@ static int dataset_resample(lua_State *L) {
 
 /* ----------------------------------------------------------- channel views */
 
-static int channel_index(lua_State *L) {
+static int l_channel_index(lua_State *L) {
   const ds_dataset *ds;
   const ds_channel *c = check_channel(L, 1, &ds);
   int isint = 0;
@@ -411,7 +411,7 @@ static int channel_index(lua_State *L) {
   return 0;
 }
 
-static int channel_newindex(lua_State *L) {
+static int l_channel_newindex(lua_State *L) {
   const ds_dataset *ds;
   const ds_channel *c = check_channel(L, 1, &ds);
   lua_Integer i = dsl_check_integer_arg(L, 2, "channel", "index");
@@ -422,14 +422,14 @@ static int channel_newindex(lua_State *L) {
   return 0;
 }
 
-static int channel_len(lua_State *L) {
+static int l_channel_len(lua_State *L) {
   const ds_dataset *ds;
   check_channel(L, 1, &ds);
   lua_pushinteger(L, (lua_Integer)ds->nsamples);
   return 1;
 }
 
-static int channel_totable(lua_State *L) {
+static int l_channel_totable(lua_State *L) {
   const ds_dataset *ds;
   const ds_channel *c = check_channel(L, 1, &ds);
   lua_createtable(L, (int)ds->nsamples, 0);           /* t */
@@ -440,7 +440,7 @@ static int channel_totable(lua_State *L) {
   return 1;
 }
 
-static int channel_stats(lua_State *L) {
+static int l_channel_stats(lua_State *L) {
   const ds_dataset *ds;
   const ds_channel *c = check_channel(L, 1, &ds);
   double mn = HUGE_VAL, mx = -HUGE_VAL, sum = 0;
@@ -460,7 +460,7 @@ static int channel_stats(lua_State *L) {
   return 1;
 }
 
-static int channel_tostring(lua_State *L) {
+static int l_channel_tostring(lua_State *L) {
   const ds_dataset *ds;
   const ds_channel *c = check_channel(L, 1, &ds);
   luaL_Buffer b;
@@ -485,7 +485,7 @@ static int channel_tostring(lua_State *L) {
 /* ------------------------------------------------------------- data.new */
 
 /* data.new{ t = {...}, alpha = {...}, units = { alpha = "rad" }, meta = {...} } */
-static int data_new(lua_State *L) {
+static int l_data_new(lua_State *L) {
   const char *fname = "data.new";
   dsl_check_table(L, 1, fname);
   if (!dsl_has_field(L, 1, "t")) dsl_error(L, fname, "field 't' (the sample times) is required");
@@ -571,25 +571,25 @@ static int data_new(lua_State *L) {
 
 int dsl_open_data(lua_State *L) {
   static const luaL_Reg dataset_methods[] = {
-    { "channel", dataset_channel }, { "channels", dataset_channels }, { "unit", dataset_unit },
-    { "slice", dataset_slice },     { "add", dataset_add },           { "set_meta", dataset_set_meta },
-    { "copy", dataset_copy },       { "save", dataset_save },         { "resample", dataset_resample },
+    { "channel", l_dataset_channel }, { "channels", l_dataset_channels }, { "unit", l_dataset_unit },
+    { "slice", l_dataset_slice },     { "add", l_dataset_add },           { "set_meta", l_dataset_set_meta },
+    { "copy", l_dataset_copy },       { "save", l_dataset_save },         { "resample", l_dataset_resample },
     { NULL, NULL },
   };
   static const luaL_Reg dataset_meta[] = {
-    { "__index", dataset_index }, { "__len", dataset_len }, { "__tostring", dataset_tostring },
-    { "__gc", dataset_gc },       { "__complete", dataset_complete }, { NULL, NULL },
+    { "__index", l_dataset_index }, { "__len", l_dataset_len }, { "__tostring", l_dataset_tostring },
+    { "__gc", l_dataset_gc },       { "__complete", l_dataset_complete }, { NULL, NULL },
   };
   static const luaL_Reg channel_methods[] = {
-    { "totable", channel_totable }, { "stats", channel_stats }, { NULL, NULL },
+    { "totable", l_channel_totable }, { "stats", l_channel_stats }, { NULL, NULL },
   };
   static const luaL_Reg channel_meta[] = {
-    { "__index", channel_index }, { "__newindex", channel_newindex }, { "__len", channel_len },
-    { "__tostring", channel_tostring }, { NULL, NULL },
+    { "__index", l_channel_index }, { "__newindex", l_channel_newindex }, { "__len", l_channel_len },
+    { "__tostring", l_channel_tostring }, { NULL, NULL },
   };
   dsl_new_class(L, DSL_DATASET, dataset_methods, dataset_meta);
   dsl_new_class(L, DSL_CHANNEL, channel_methods, channel_meta);
-  static const luaL_Reg funcs[] = { { "new", data_new }, { "load", data_load }, { NULL, NULL } };
+  static const luaL_Reg funcs[] = { { "new", l_data_new }, { "load", l_data_load }, { NULL, NULL } };
   luaL_newlib(L, funcs);                              /* data */
   lua_setglobal(L, "data");                           /* (empty) */
   return 0;

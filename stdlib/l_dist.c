@@ -39,29 +39,29 @@ static double num_arg(lua_State *L, int arg, const char *fname, const char *what
   return v;
 }
 
-static int dist_normal(lua_State *L) {
+static int l_dist_normal(lua_State *L) {
   const char *f = "dist.normal";
   return push_dist(L, f, DSL_DIST_NORMAL, num_arg(L, 1, f, "mean", 0), num_arg(L, 2, f, "std", 0), 0, 0);
 }
-static int dist_uniform(lua_State *L) {
+static int l_dist_uniform(lua_State *L) {
   const char *f = "dist.uniform";
   return push_dist(L, f, DSL_DIST_UNIFORM, num_arg(L, 1, f, "lo", 0), num_arg(L, 2, f, "hi", 0), 0, 0);
 }
-static int dist_truncated_normal(lua_State *L) {
+static int l_dist_truncated_normal(lua_State *L) {
   const char *f = "dist.truncated_normal";
   return push_dist(L, f, DSL_DIST_TRUNCATED_NORMAL, num_arg(L, 1, f, "mean", 0), num_arg(L, 2, f, "std", 0),
                    num_arg(L, 3, f, "lo", 1), num_arg(L, 4, f, "hi", 1));
 }
-static int dist_lognormal(lua_State *L) {
+static int l_dist_lognormal(lua_State *L) {
   const char *f = "dist.lognormal";
   return push_dist(L, f, DSL_DIST_LOGNORMAL, num_arg(L, 1, f, "mu", 0), num_arg(L, 2, f, "sigma", 0), 0, 0);
 }
-static int dist_fixed(lua_State *L) {
+static int l_dist_fixed(lua_State *L) {
   const char *f = "dist.fixed";
   return push_dist(L, f, DSL_DIST_FIXED, num_arg(L, 1, f, "value", 0), 0, 0, 0);
 }
 
-static int d_tostring(lua_State *L) {
+static int l_dist_tostring(lua_State *L) {
   const dsl_dist *d = luaL_checkudata(L, 1, DSL_DIST);
   char buf[256];
   dsl_dist_describe(d, 0, buf, sizeof buf);
@@ -72,7 +72,7 @@ static int d_tostring(lua_State *L) {
 /* d:sample(n [, seed [, run]]) — n draws of one stream, as a Lua array. The
 ** campaign itself takes one draw per run from stream (seed, run,
 ** "vary.<field>"); this uses (seed, run, "dist.sample"). */
-static int d_sample(lua_State *L) {
+static int l_dist_sample(lua_State *L) {
   const char *fname = "d:sample";
   const dsl_dist *d = dsl_check_object(L, 1, DSL_DIST, fname, "a distribution");
   lua_Integer n = dsl_check_integer_arg(L, 2, fname, "sample size");
@@ -89,7 +89,7 @@ static int d_sample(lua_State *L) {
 }
 
 /* d:quantile(p) */
-static int d_quantile(lua_State *L) {
+static int l_dist_quantile(lua_State *L) {
   const char *fname = "d:quantile";
   const dsl_dist *d = dsl_check_object(L, 1, DSL_DIST, fname, "a distribution");
   double p = dsl_check_number_arg(L, 2, fname, "probability");
@@ -98,7 +98,7 @@ static int d_quantile(lua_State *L) {
   return 1;
 }
 
-static int d_index(lua_State *L) {
+static int l_dist_index(lua_State *L) {
   const dsl_dist *d = luaL_checkudata(L, 1, DSL_DIST);
   const char *k = dsl_index_key(L, 2);
   if (!k) return 0;                                         /* nil */
@@ -121,19 +121,19 @@ static int d_index(lua_State *L) {
   return 1;
 }
 
-static int d_eq(lua_State *L) {
+static int l_dist_eq(lua_State *L) {
   const dsl_dist *a = luaL_testudata(L, 1, DSL_DIST), *b = luaL_testudata(L, 2, DSL_DIST);
   lua_pushboolean(L, a && b && a->kind == b->kind && a->a == b->a && a->b == b->b && a->c == b->c && a->d == b->d);
   return 1;
 }
 
 int dsl_open_dist(lua_State *L) {
-  static const luaL_Reg methods[] = { { "sample", d_sample }, { "quantile", d_quantile }, { NULL, NULL } };
-  static const luaL_Reg meta[] = { { "__index", d_index }, { "__tostring", d_tostring }, { "__eq", d_eq }, { NULL, NULL } };
+  static const luaL_Reg methods[] = { { "sample", l_dist_sample }, { "quantile", l_dist_quantile }, { NULL, NULL } };
+  static const luaL_Reg meta[] = { { "__index", l_dist_index }, { "__tostring", l_dist_tostring }, { "__eq", l_dist_eq }, { NULL, NULL } };
   dsl_new_class(L, DSL_DIST, methods, meta);
   static const luaL_Reg funcs[] = {
-    { "normal", dist_normal },   { "uniform", dist_uniform }, { "truncated_normal", dist_truncated_normal },
-    { "lognormal", dist_lognormal }, { "fixed", dist_fixed },   { NULL, NULL },
+    { "normal", l_dist_normal },   { "uniform", l_dist_uniform }, { "truncated_normal", l_dist_truncated_normal },
+    { "lognormal", l_dist_lognormal }, { "fixed", l_dist_fixed },   { NULL, NULL },
   };
   dsl_push_module(L, "dist");                               /* dist */
   luaL_setfuncs(L, funcs, 0);

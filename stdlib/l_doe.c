@@ -246,7 +246,7 @@ static int finish_ctor(lua_State *L, l_design *u, ds_status st, doe_design *d, c
 
 /* ------------------------------------------------------------ generators */
 
-static int l_full_factorial(lua_State *L) {
+static int l_doe_full_factorial(lua_State *L) {
   const char *fname = "doe.full_factorial";
   static const char *const known[] = { KNOWN_COMMON, NULL };
   dsl_check_table(L, 1, fname);
@@ -262,7 +262,7 @@ static int l_full_factorial(lua_State *L) {
   return finish_ctor(L, u, st, d, &err, fname);
 }
 
-static int l_fractional_factorial(lua_State *L) {
+static int l_doe_fractional_factorial(lua_State *L) {
   const char *fname = "doe.fractional_factorial";
   static const char *const known[] = { KNOWN_COMMON, "generators", "runs", "resolution", NULL };
   dsl_check_table(L, 1, fname);
@@ -284,7 +284,7 @@ static int l_fractional_factorial(lua_State *L) {
   return finish_ctor(L, u, st, d, &err, fname);
 }
 
-static int l_plackett_burman(lua_State *L) {
+static int l_doe_plackett_burman(lua_State *L) {
   const char *fname = "doe.plackett_burman";
   static const char *const known[] = { KNOWN_COMMON, "runs", NULL };
   dsl_check_table(L, 1, fname);
@@ -301,7 +301,7 @@ static int l_plackett_burman(lua_State *L) {
   return finish_ctor(L, u, st, d, &err, fname);
 }
 
-static int l_central_composite(lua_State *L) {
+static int l_doe_central_composite(lua_State *L) {
   const char *fname = "doe.central_composite";
   static const char *const known[] = { KNOWN_COMMON, "alpha", "inscribed", "generators", "resolution", "axial_center", NULL };
   dsl_check_table(L, 1, fname);
@@ -334,7 +334,7 @@ static int l_central_composite(lua_State *L) {
   return finish_ctor(L, u, st, d, &err, fname);
 }
 
-static int l_box_behnken(lua_State *L) {
+static int l_doe_box_behnken(lua_State *L) {
   const char *fname = "doe.box_behnken";
   static const char *const known[] = { KNOWN_COMMON, NULL };
   dsl_check_table(L, 1, fname);
@@ -350,7 +350,7 @@ static int l_box_behnken(lua_State *L) {
   return finish_ctor(L, u, st, d, &err, fname);
 }
 
-static int l_latin_hypercube(lua_State *L) {
+static int l_doe_latin_hypercube(lua_State *L) {
   const char *fname = "doe.latin_hypercube";
   static const char *const known[] = { "factors", "seed", "randomize", "runs", "starts", "iterations", "centered", NULL };
   dsl_check_table(L, 1, fname);
@@ -372,7 +372,7 @@ static int l_latin_hypercube(lua_State *L) {
 
 static const char *const model_opts[] = { "linear", "interactions", "quadratic", NULL };
 
-static int l_d_optimal(lua_State *L) {
+static int l_doe_d_optimal(lua_State *L) {
   const char *fname = "doe.d_optimal";
   static const char *const known[] = { "factors", "seed", "randomize", "runs", "model", "candidates", "levels", "tries", NULL };
   dsl_check_table(L, 1, fname);
@@ -424,7 +424,7 @@ static int l_d_optimal(lua_State *L) {
   return finish_ctor(L, u, st, d, &err, fname);
 }
 
-static int l_load(lua_State *L) {
+static int l_doe_load(lua_State *L) {
   const char *fname = "doe.load";
   const char *path = dsl_check_path_arg(L, 1, fname);
   const char *resp[64];
@@ -494,14 +494,14 @@ static int l_load(lua_State *L) {
 
 /* ------------------------------------------------------------- the design */
 
-static int design_gc(lua_State *L) {
+static int l_design_gc(lua_State *L) {
   l_design *u = luaL_checkudata(L, 1, DSL_DESIGN);
   doe_free(u->d);
   u->d = NULL;
   return 0;
 }
 
-static int design_len(lua_State *L) {
+static int l_design_len(lua_State *L) {
   doe_design *d = dsl_check_design(L, 1, "#design");
   lua_pushinteger(L, (lua_Integer)d->n);
   return 1;
@@ -543,13 +543,13 @@ static size_t check_run(lua_State *L, const doe_design *d, int arg, const char *
   return (size_t)(i - 1);
 }
 
-static int design_coded(lua_State *L) {
+static int l_design_coded(lua_State *L) {
   doe_design *d = dsl_check_design(L, 1, "design:coded");
   push_coded_table(L, d, check_run(L, d, 2, "design:coded"));
   return 1;
 }
 
-static int design_column(lua_State *L) {
+static int l_design_column(lua_State *L) {
   const char *fname = "design:column";
   doe_design *d = dsl_check_design(L, 1, fname);
   const char *name = dsl_check_string_arg(L, 2, fname, "column name");
@@ -566,7 +566,7 @@ static int design_column(lua_State *L) {
   return 1;
 }
 
-static int design_add_response(lua_State *L) {
+static int l_design_add_response(lua_State *L) {
   const char *fname = "design:add_response";
   doe_design *d = dsl_check_design(L, 1, fname);
   const char *name = dsl_check_string_arg(L, 2, fname, "response name");
@@ -588,7 +588,7 @@ static int design_add_response(lua_State *L) {
 }
 
 /* design:save(path [, { format = "dynstab" | "minitab" | "jmp" }]) */
-static int design_save(lua_State *L) {
+static int l_design_save(lua_State *L) {
   const char *fname = "design:save";
   doe_design *d = dsl_check_design(L, 1, fname);
   const char *path = dsl_check_path_arg(L, 2, fname);
@@ -606,7 +606,7 @@ static int design_save(lua_State *L) {
   return 1;
 }
 
-static int design_d_efficiency(lua_State *L) {
+static int l_design_d_efficiency(lua_State *L) {
   const char *fname = "design:d_efficiency";
   doe_design *d = dsl_check_design(L, 1, fname);
   int m = DOE_MODEL_LINEAR;
@@ -622,7 +622,7 @@ static int design_d_efficiency(lua_State *L) {
   return 2;
 }
 
-static int design_min_distance(lua_State *L) {
+static int l_design_min_distance(lua_State *L) {
   doe_design *d = dsl_check_design(L, 1, "design:min_distance");
   lua_pushnumber(L, d->n > 1 ? doe_min_distance(d) : NAN);
   return 1;
@@ -632,7 +632,7 @@ static int design_min_distance(lua_State *L) {
 ** defining relation, word length pattern, resolution, and for each main
 ** effect and two-factor interaction the effects it is aliased with (up to
 ** three factors), e.g. "A = BD = CE". */
-static int design_aliases(lua_State *L) {
+static int l_design_aliases(lua_State *L) {
   const char *fname = "design:aliases";
   doe_design *d = dsl_check_design(L, 1, fname);
   doe_word g[24];
@@ -696,7 +696,7 @@ static int design_aliases(lua_State *L) {
 
 /* design:replicate(r): every run repeated r times, in the layout of a
 ** campaign's runs (doe_expand_replicates). */
-static int design_replicate(lua_State *L) {
+static int l_design_replicate(lua_State *L) {
   const char *fname = "design:replicate";
   doe_design *d = dsl_check_design(L, 1, fname);
   int isint = 0;
@@ -709,7 +709,7 @@ static int design_replicate(lua_State *L) {
 }
 
 /* design:serialize(): the CSV and sidecar text design:save would write. */
-static int design_serialize(lua_State *L) {
+static int l_design_serialize(lua_State *L) {
   const char *fname = "design:serialize";
   doe_design *d = dsl_check_design(L, 1, fname);
   char *csv = NULL, *json = NULL;
@@ -726,7 +726,7 @@ static int design_serialize(lua_State *L) {
   return 2;
 }
 
-static int design_factor(lua_State *L) {
+static int l_design_factor(lua_State *L) {
   const char *fname = "design:factor";
   doe_design *d = dsl_check_design(L, 1, fname);
   const char *name = dsl_check_string_arg(L, 2, fname, "factor name");
@@ -750,7 +750,7 @@ static int design_factor(lua_State *L) {
   return 1;
 }
 
-static int design_index(lua_State *L) {
+static int l_design_index(lua_State *L) {
   doe_design *d = dsl_check_design(L, 1, "design");
   int isint = 0;
   lua_Integer i = lua_tointegerx(L, 2, &isint);
@@ -792,7 +792,7 @@ static int design_index(lua_State *L) {
   return 0;
 }
 
-static int design_tostring(lua_State *L) {
+static int l_design_tostring(lua_State *L) {
   doe_design *d = dsl_check_design(L, 1, "design");
   /* column headers carry the display unit: "frequency [Hz]"; the scratch
   ** buffers go on the stack before the luaL_Buffer, which must stay on top */
@@ -849,7 +849,7 @@ static l_fit *check_fit(lua_State *L, int idx, const char *fname) {
   return u;
 }
 
-static int fit_gc(lua_State *L) {
+static int l_fit_gc(lua_State *L) {
   l_fit *u = luaL_checkudata(L, 1, DSL_DOE_FIT);
   if (u->valid) sid_rs_fit_free(&u->fit);
   doe_free(u->d);
@@ -890,7 +890,7 @@ static doe_model_kind default_model(const doe_design *d) {
   }
 }
 
-static int l_analyze(lua_State *L) {
+static int l_doe_analyze(lua_State *L) {
   const char *fname = "doe.analyze";
   doe_design *d = dsl_check_design(L, 1, fname);
   doe_model_kind model = default_model(d);
@@ -936,7 +936,7 @@ static int l_analyze(lua_State *L) {
   return 1;
 }
 
-static int fit_anova(lua_State *L) {
+static int l_fit_anova(lua_State *L) {
   l_fit *u = check_fit(L, 1, "fit:anova");
   const sid_rs_fit *f = &u->fit;
   lua_createtable(L, (int)f->nanova, 0);
@@ -957,7 +957,7 @@ static int fit_anova(lua_State *L) {
   return 1;
 }
 
-static int fit_pareto(lua_State *L) {
+static int l_fit_pareto(lua_State *L) {
   l_fit *u = check_fit(L, 1, "fit:pareto");
   const sid_rs_fit *f = &u->fit;
   lua_createtable(L, (int)f->npareto, 3);            /* t */
@@ -978,7 +978,7 @@ static int fit_pareto(lua_State *L) {
   return 1;
 }
 
-static int fit_predict(lua_State *L) {
+static int l_fit_predict(lua_State *L) {
   const char *fname = "fit:predict";
   l_fit *u = check_fit(L, 1, fname);
   dsl_check_table(L, 2, fname);
@@ -994,7 +994,7 @@ static int fit_predict(lua_State *L) {
   return 1;
 }
 
-static int fit_index(lua_State *L) {
+static int l_fit_index(lua_State *L) {
   l_fit *u = check_fit(L, 1, "fit");
   const sid_rs_fit *f = &u->fit;
   int isint = 0;
@@ -1045,7 +1045,7 @@ static int fit_index(lua_State *L) {
     return 1;
   }
   if (strcmp(key, "anova") == 0) {
-    lua_pushcfunction(L, fit_anova);
+    lua_pushcfunction(L, l_fit_anova);
     lua_pushvalue(L, 1);
     lua_call(L, 1, 1);
     return 1;
@@ -1059,7 +1059,7 @@ static int fit_index(lua_State *L) {
   return 0;
 }
 
-static int fit_len(lua_State *L) {
+static int l_fit_len(lua_State *L) {
   lua_pushinteger(L, (lua_Integer)check_fit(L, 1, "#fit")->fit.p);
   return 1;
 }
@@ -1071,7 +1071,7 @@ static void add_g(luaL_Buffer *b, const char *fmt, double v, int width) {
   luaL_addstring(b, s);
 }
 
-static int fit_tostring(lua_State *L) {
+static int l_fit_tostring(lua_State *L) {
   l_fit *u = check_fit(L, 1, "fit");
   const sid_rs_fit *f = &u->fit;
   luaL_Buffer b;
@@ -1122,7 +1122,7 @@ static int fit_tostring(lua_State *L) {
 
 /* ------------------------------------------------------------------ Sobol */
 
-static int sobol_tostring(lua_State *L) {
+static int l_sobol_tostring(lua_State *L) {
   /* argument 1: the result table of sensitivity.sobol; one line per factor */
   lua_getfield(L, 1, "factors");                     /* names */
   lua_Integer n = lua_istable(L, -1) ? luaL_len(L, -1) : 0;
@@ -1207,7 +1207,7 @@ static void push_sobol(lua_State *L, const char *fname, const char (*names)[DOE_
   lua_pushnumber(L, mean), lua_setfield(L, -2, "mean");
   lua_pushnumber(L, var), lua_setfield(L, -2, "variance");
   lua_createtable(L, 0, 2);                           /* vals t mt */
-  lua_pushcfunction(L, sobol_tostring);
+  lua_pushcfunction(L, l_sobol_tostring);
   lua_setfield(L, -2, "__tostring");
   lua_pushstring(L, "dynstab.sobol");
   lua_setfield(L, -2, "__name");
@@ -1245,7 +1245,7 @@ static void push_point(lua_State *L, const doe_factor *fac, size_t k, const doub
   }
 }
 
-static int l_sobol(lua_State *L) {
+static int l_doe_sobol(lua_State *L) {
   const char *fname = "sensitivity.sobol";
   static const char *const known[] = { "f", "factors", "n", "seed", "bootstrap", "confidence", NULL };
   dsl_check_table(L, 1, fname);
@@ -1349,48 +1349,48 @@ static int l_sobol_indices(lua_State *L) {
 
 int dsl_open_doe(lua_State *L) {
   static const luaL_Reg funcs[] = {
-    { "full_factorial", l_full_factorial },
-    { "fractional_factorial", l_fractional_factorial },
-    { "plackett_burman", l_plackett_burman },
-    { "central_composite", l_central_composite },
-    { "box_behnken", l_box_behnken },
-    { "latin_hypercube", l_latin_hypercube },
-    { "d_optimal", l_d_optimal },
-    { "load", l_load },
-    { "analyze", l_analyze },
+    { "full_factorial", l_doe_full_factorial },
+    { "fractional_factorial", l_doe_fractional_factorial },
+    { "plackett_burman", l_doe_plackett_burman },
+    { "central_composite", l_doe_central_composite },
+    { "box_behnken", l_doe_box_behnken },
+    { "latin_hypercube", l_doe_latin_hypercube },
+    { "d_optimal", l_doe_d_optimal },
+    { "load", l_doe_load },
+    { "analyze", l_doe_analyze },
     { NULL, NULL },
   };
   static const luaL_Reg design_methods[] = {
-    { "coded", design_coded },
-    { "column", design_column },
-    { "add_response", design_add_response },
-    { "save", design_save },
-    { "factor", design_factor },
-    { "aliases", design_aliases },
-    { "d_efficiency", design_d_efficiency },
-    { "min_distance", design_min_distance },
-    { "replicate", design_replicate },
-    { "serialize", design_serialize },
+    { "coded", l_design_coded },
+    { "column", l_design_column },
+    { "add_response", l_design_add_response },
+    { "save", l_design_save },
+    { "factor", l_design_factor },
+    { "aliases", l_design_aliases },
+    { "d_efficiency", l_design_d_efficiency },
+    { "min_distance", l_design_min_distance },
+    { "replicate", l_design_replicate },
+    { "serialize", l_design_serialize },
     { NULL, NULL },
   };
   static const luaL_Reg design_meta[] = {
-    { "__index", design_index },
-    { "__len", design_len },
-    { "__tostring", design_tostring },
-    { "__gc", design_gc },
+    { "__index", l_design_index },
+    { "__len", l_design_len },
+    { "__tostring", l_design_tostring },
+    { "__gc", l_design_gc },
     { NULL, NULL },
   };
   static const luaL_Reg fit_methods[] = {
-    { "anova", fit_anova },
-    { "pareto", fit_pareto },
-    { "predict", fit_predict },
+    { "anova", l_fit_anova },
+    { "pareto", l_fit_pareto },
+    { "predict", l_fit_predict },
     { NULL, NULL },
   };
   static const luaL_Reg fit_meta[] = {
-    { "__index", fit_index },
-    { "__len", fit_len },
-    { "__tostring", fit_tostring },
-    { "__gc", fit_gc },
+    { "__index", l_fit_index },
+    { "__len", l_fit_len },
+    { "__tostring", l_fit_tostring },
+    { "__gc", l_fit_gc },
     { NULL, NULL },
   };
   dsl_new_class(L, DSL_DESIGN, design_methods, design_meta);
@@ -1398,7 +1398,7 @@ int dsl_open_doe(lua_State *L) {
   luaL_newlib(L, funcs);                              /* doe */
   lua_setglobal(L, "doe");                            /* (empty) */
   static const luaL_Reg sens[] = {
-    { "sobol", l_sobol }, { "sample", l_sobol_sample }, { "indices", l_sobol_indices }, { NULL, NULL },
+    { "sobol", l_doe_sobol }, { "sample", l_sobol_sample }, { "indices", l_sobol_indices }, { NULL, NULL },
   };
   luaL_newlib(L, sens);                               /* sensitivity */
   lua_setglobal(L, "sensitivity");                    /* (empty) */

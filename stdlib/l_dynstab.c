@@ -35,12 +35,12 @@
 #include <unistd.h>
 
 /* dynstab.warnings(): the warnings given so far (dsl_warning), oldest first. */
-static int dynstab_warnings(lua_State *L) {
+static int l_dynstab_warnings(lua_State *L) {
   dsl_push_warnings(L);                            /* list */
   return 1;
 }
 
-static int dynstab_reference(lua_State *L) {
+static int l_dynstab_reference(lua_State *L) {
   if (lua_isnoneornil(L, 1)) {
     lua_newtable(L);                               /* names */
     lua_Integer n = 0;
@@ -82,7 +82,7 @@ static size_t screen_rows(const char *text, size_t len, size_t cols) {
 ** test), the text fits the screen, or the pager could not be run (exit
 ** 127: not found). Ctrl-C and a pager quitting early (SIGPIPE) belong to
 ** the pager while it runs; the REPL's handlers are back afterwards. */
-static int dynstab_page(lua_State *L) {
+static int l_dynstab_page(lua_State *L) {
   size_t len;
   dsl_check_string_arg(L, 1, "dynstab.page", "text");
   const char *text = lua_tolstring(L, 1, &len);
@@ -125,7 +125,7 @@ static int dynstab_page(lua_State *L) {
 
 /* dynstab.limits{ ... } sets any of the limits and returns them all;
 ** dynstab.limits() only returns them. */
-static int dynstab_limits(lua_State *L) {
+static int l_dynstab_limits(lua_State *L) {
   static const char *fname = "dynstab.limits";
   static const char *const known[] = { "max_samples", "max_bytes", "max_runs", NULL };
   if (!lua_isnoneornil(L, 1)) {
@@ -164,7 +164,7 @@ static void versions_fill(lua_State *L, int t) {
   lua_setmetatable(L, t);                          /* ... (now a plain table) */
 }
 
-static int versions_index(lua_State *L) {          /* versions key */
+static int l_versions_index(lua_State *L) {          /* versions key */
   versions_fill(L, 1);
   lua_rawget(L, 1);                                /* versions value */
   return 1;
@@ -177,7 +177,7 @@ static int versions_next(lua_State *L) {           /* versions key */
   return 1;
 }
 
-static int versions_pairs(lua_State *L) {          /* versions */
+static int l_versions_pairs(lua_State *L) {          /* versions */
   versions_fill(L, 1);
   lua_pushcfunction(L, versions_next);             /* versions next */
   lua_pushvalue(L, 1);                             /* versions next versions */
@@ -200,15 +200,15 @@ int dsl_open_dynstab(lua_State *L) {
   lua_setfield(L, -2, "git");                      /* dynstab */
   lua_createtable(L, 0, DSL_NVERSIONS);            /* dynstab versions */
   lua_createtable(L, 0, 2);                        /* dynstab versions mt */
-  lua_pushcfunction(L, versions_index);            /* dynstab versions mt f */
+  lua_pushcfunction(L, l_versions_index);            /* dynstab versions mt f */
   lua_setfield(L, -2, "__index");                  /* dynstab versions mt */
-  lua_pushcfunction(L, versions_pairs);            /* dynstab versions mt f */
+  lua_pushcfunction(L, l_versions_pairs);            /* dynstab versions mt f */
   lua_setfield(L, -2, "__pairs");                  /* dynstab versions mt */
   lua_setmetatable(L, -2);                         /* dynstab versions */
   lua_setfield(L, -2, "versions");                 /* dynstab */
   lua_pushboolean(L, DYNSTAB_HAVE_MPI);            /* dynstab mpi */
   lua_setfield(L, -2, "mpi");                      /* dynstab */
-  lua_pushcfunction(L, dynstab_reference);         /* dynstab fn */
+  lua_pushcfunction(L, l_dynstab_reference);         /* dynstab fn */
   lua_setfield(L, -2, "reference");                /* dynstab */
   /* A file-size limit (ulimit -f) must give a write error that the store
   ** and the report writers turn into a message, not kill the process with
@@ -217,11 +217,11 @@ int dsl_open_dynstab(lua_State *L) {
   /* a limit set in the environment but unusable is said once, at start */
   const char *problem = ds_limits_env_problem();
   if (problem) fprintf(stderr, "warning: %s\n", problem);
-  lua_pushcfunction(L, dynstab_warnings);          /* dynstab fn */
+  lua_pushcfunction(L, l_dynstab_warnings);          /* dynstab fn */
   lua_setfield(L, -2, "warnings");                 /* dynstab */
-  lua_pushcfunction(L, dynstab_limits);            /* dynstab fn */
+  lua_pushcfunction(L, l_dynstab_limits);            /* dynstab fn */
   lua_setfield(L, -2, "limits");                   /* dynstab */
-  lua_pushcfunction(L, dynstab_page);              /* dynstab fn */
+  lua_pushcfunction(L, l_dynstab_page);              /* dynstab fn */
   lua_setfield(L, -2, "page");                     /* dynstab */
   lua_pop(L, 1);                                   /* (empty) */
   return 0;

@@ -42,7 +42,7 @@ const sid_estimate *dsl_check_estimate(lua_State *L, int idx, const char *fname)
   return &check_ud(L, idx, fname)->e;
 }
 
-static int estimate_gc(lua_State *L) {
+static int l_estimate_gc(lua_State *L) {
   l_estimate *u = luaL_checkudata(L, 1, DSL_ESTIMATE);
   if (u->valid) sid_estimate_clear(&u->e);
   u->valid = 0;
@@ -83,7 +83,7 @@ static const sid_param *find_param(const sid_estimate *e, const char *key) {
   return NULL;
 }
 
-static int estimate_index(lua_State *L) {
+static int l_estimate_index(lua_State *L) {
   l_estimate *u = check_ud(L, 1, "estimate");
   const sid_estimate *e = &u->e;
   int isint = 0;
@@ -132,12 +132,12 @@ static int estimate_index(lua_State *L) {
   return 0;
 }
 
-static int estimate_len(lua_State *L) {
+static int l_estimate_len(lua_State *L) {
   lua_pushinteger(L, (lua_Integer)check_ud(L, 1, "#estimate")->e.nparams);
   return 1;
 }
 
-static int estimate_params(lua_State *L) {
+static int l_estimate_params(lua_State *L) {
   const sid_estimate *e = &check_ud(L, 1, "fit:params")->e;
   lua_createtable(L, (int)e->nparams, 0);             /* names */
   for (size_t i = 0; i < e->nparams; i++) {
@@ -149,7 +149,7 @@ static int estimate_params(lua_State *L) {
 
 /* fit:correlation() → matrix as nested arrays, with .names; nil when the
 ** estimator computed none. */
-static int estimate_correlation(lua_State *L) {
+static int l_estimate_correlation(lua_State *L) {
   const sid_estimate *e = &check_ud(L, 1, "fit:correlation")->e;
   if (!e->correlation) return 0;
   size_t p = e->nparams;
@@ -162,14 +162,14 @@ static int estimate_correlation(lua_State *L) {
     }
     lua_rawseti(L, -2, (lua_Integer)a + 1);           /* m */
   }
-  estimate_params(L);                                 /* m names */
+  l_estimate_params(L);                                 /* m names */
   lua_setfield(L, -2, "names");                       /* m */
   return 1;
 }
 
 /* fit:totable() → array of parameter tables plus the statistics: the plain
 ** form that reports and stores take. */
-static int estimate_totable(lua_State *L) {
+static int l_estimate_totable(lua_State *L) {
   const sid_estimate *e = &check_ud(L, 1, "fit:totable")->e;
   lua_createtable(L, (int)e->nparams, 8);             /* t */
   for (size_t i = 0; i < e->nparams; i++) {
@@ -199,7 +199,7 @@ static void add_cell(luaL_Buffer *b, double v, int width) {
   luaL_addstring(b, cell);
 }
 
-static int estimate_tostring(lua_State *L) {
+static int l_estimate_tostring(lua_State *L) {
   l_estimate *u = luaL_checkudata(L, 1, DSL_ESTIMATE);
   const sid_estimate *e = &u->e;
   luaL_Buffer b;
@@ -277,16 +277,16 @@ static int estimate_tostring(lua_State *L) {
 
 int dsl_open_estimate(lua_State *L) {
   static const luaL_Reg methods[] = {
-    { "params", estimate_params },
-    { "correlation", estimate_correlation },
-    { "totable", estimate_totable },
+    { "params", l_estimate_params },
+    { "correlation", l_estimate_correlation },
+    { "totable", l_estimate_totable },
     { NULL, NULL },
   };
   static const luaL_Reg meta[] = {
-    { "__index", estimate_index },
-    { "__len", estimate_len },
-    { "__tostring", estimate_tostring },
-    { "__gc", estimate_gc },
+    { "__index", l_estimate_index },
+    { "__len", l_estimate_len },
+    { "__tostring", l_estimate_tostring },
+    { "__gc", l_estimate_gc },
     { NULL, NULL },
   };
   dsl_new_class(L, DSL_ESTIMATE, methods, meta);

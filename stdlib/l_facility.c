@@ -142,7 +142,7 @@ const ds_facility *dsl_check_facility(lua_State *L, int idx, const char *fname, 
   return u->f;
 }
 
-static int facility_gc(lua_State *L) {
+static int l_facility_gc(lua_State *L) {
   l_facility *u = luaL_checkudata(L, 1, DSL_FACILITY);
   ds_facility_destroy(u->f);
   u->f = NULL;
@@ -170,7 +170,7 @@ void dsl_body_warn(lua_State *L, const ds_body *b, const char *fname) {
 }
 
 /* f:run{ body = capsule, aero = truth, seed = 1, run_index = 0 } */
-static int facility_run(lua_State *L) {
+static int l_facility_run(lua_State *L) {
   const char *fname = "facility:run";
   l_facility *u = check_ud(L, 1, fname);
   static const char *const known[] = { "body", "aero", "seed", "run_index", NULL };
@@ -195,7 +195,7 @@ static int facility_run(lua_State *L) {
   return 1;
 }
 
-static int facility_fields(lua_State *L) {
+static int l_facility_fields(lua_State *L) {
   l_facility *u = check_ud(L, 1, "facility:fields");
   lua_newtable(L);                                    /* names */
   int i = 0;
@@ -256,7 +256,7 @@ static void apply_fields(lua_State *L, ds_facility *f, int idx, const char *fnam
 }
 
 /* f:with{ frequency = 3*Hz, noise = noise.none() }: a modified copy. */
-static int facility_with(lua_State *L) {
+static int l_facility_with(lua_State *L) {
   const char *fname = "facility:with";
   l_facility *u = check_ud(L, 1, fname);
   dsl_check_table(L, 2, fname);
@@ -269,7 +269,7 @@ static int facility_with(lua_State *L) {
   return 1;
 }
 
-static int facility_index(lua_State *L) {
+static int l_facility_index(lua_State *L) {
   l_facility *u = check_ud(L, 1, "facility");
   const char *key = dsl_index_key(L, 2);
   if (!key) return 0;                                 /* nil */
@@ -306,7 +306,7 @@ static int facility_index(lua_State *L) {
 /* __complete: the names f.<name> reads, for the REPL's completion
 ** (interp/repl_complete.c): name, noise and the undotted declared fields
 ** (a dotted one, balance.station, is read as f["balance.station"]). */
-static int facility_complete(lua_State *L) {
+static int l_facility_complete(lua_State *L) {
   l_facility *u = check_ud(L, 1, "facility");
   const ds_facility_ops *ops = u->f->ops;
   lua_newtable(L);                                    /* f names */
@@ -322,7 +322,7 @@ static int facility_complete(lua_State *L) {
   return 1;
 }
 
-static int facility_tostring(lua_State *L) {
+static int l_facility_tostring(lua_State *L) {
   l_facility *u = check_ud(L, 1, "facility");
   const ds_facility_ops *ops = u->f->ops;
   luaL_Buffer b;
@@ -404,7 +404,7 @@ static const ds_facility_ops *check_ops(lua_State *L, int idx, const char *fname
 static int compare_names(const void *a, const void *b) { return strcmp(*(const char *const *)a, *(const char *const *)b); }
 
 /* facility.list(): the names of the declared techniques, sorted. */
-static int facility_list(lua_State *L) {
+static int l_facility_list(lua_State *L) {
   luaL_getsubtable(L, LUA_REGISTRYINDEX, FACILITY_REGISTRY);   /* reg */
   const char *names[64];   /* the strings are the registry's keys, alive while reg is on the stack */
   size_t n = 0;
@@ -432,7 +432,7 @@ static const char *type_name(ds_field_type t) {
 /* facility.declaration(x): one record per field, in declaration order:
 ** { name, type, unit, default (SI; nil when auto), auto, min, max, range,
 ** vary, options, doc }. */
-static int facility_declaration(lua_State *L) {
+static int l_facility_declaration(lua_State *L) {
   const ds_facility_ops *ops = check_ops(L, 1, "facility.declaration");
   lua_createtable(L, (int)ops->ndecl, 0);             /* decl */
   for (size_t i = 0; i < ops->ndecl; i++) {
@@ -478,7 +478,7 @@ static void add_cell(luaL_Buffer *b, const char *s) {
 /* facility.field_table(x): the Markdown field table of docs/reference,
 ** generated from the declaration (help() shows it, a test compares the
 ** docs with it, tools/facility_docs.lua writes it). */
-static int facility_field_table(lua_State *L) {
+static int l_facility_field_table(lua_State *L) {
   const ds_facility_ops *ops = check_ops(L, 1, "facility.field_table");
   luaL_Buffer b;
   luaL_buffinit(L, &b);
@@ -514,15 +514,15 @@ static int facility_field_table(lua_State *L) {
 
 int dsl_open_facility(lua_State *L) {
   static const luaL_Reg methods[] = {
-    { "run", facility_run }, { "with", facility_with }, { "fields", facility_fields }, { NULL, NULL }
+    { "run", l_facility_run }, { "with", l_facility_with }, { "fields", l_facility_fields }, { NULL, NULL }
   };
   static const luaL_Reg meta[] = {
-    { "__index", facility_index }, { "__tostring", facility_tostring }, { "__gc", facility_gc },
-    { "__complete", facility_complete }, { NULL, NULL }
+    { "__index", l_facility_index }, { "__tostring", l_facility_tostring }, { "__gc", l_facility_gc },
+    { "__complete", l_facility_complete }, { NULL, NULL }
   };
   dsl_new_class(L, DSL_FACILITY, methods, meta);
   static const luaL_Reg funcs[] = {
-    { "list", facility_list }, { "declaration", facility_declaration }, { "field_table", facility_field_table },
+    { "list", l_facility_list }, { "declaration", l_facility_declaration }, { "field_table", l_facility_field_table },
     { NULL, NULL }
   };
   dsl_push_module(L, "facility");                     /* facility */

@@ -51,18 +51,18 @@ static int run_method(lua_State *L, const char *fname, const char *method, fo_fn
   return 1;
 }
 
-static int l_integration(lua_State *L) {
+static int l_sid_integration_method(lua_State *L) {
   return run_method(L, "sid.integration_method", "integration", sid_fo_integration);
 }
-static int l_specific_point(lua_State *L) {
+static int l_sid_specific_point(lua_State *L) {
   return run_method(L, "sid.specific_point", "specific_point", sid_fo_specific_point);
 }
-static int l_decay(lua_State *L) { return run_method(L, "sid.decay_envelope", "decay_envelope", sid_fto_decay); }
-static int l_fto_regression(lua_State *L) {
+static int l_sid_decay_envelope(lua_State *L) { return run_method(L, "sid.decay_envelope", "decay_envelope", sid_fto_decay); }
+static int l_sid_fto_regression(lua_State *L) {
   return run_method(L, "sid.fto_regression", "fto_regression", sid_fto_regression);
 }
 
-static int l_tdt_reduce(lua_State *L) {
+static int l_sid_tdt_reduce(lua_State *L) {
   ds_dataset *ds = dsl_check_dataset(L, 1, "sid.tdt_reduce");
   ds_error err;
   ds_error_clear(&err);
@@ -82,23 +82,23 @@ static int push_spec(lua_State *L, const char *fname, int which) {
   return 1;
 }
 
-static int m_integration(lua_State *L) { return push_spec(L, "sid.method.integration", SID_FO_INTEGRATION); }
-static int m_specific_point(lua_State *L) { return push_spec(L, "sid.method.specific_point", SID_FO_SPECIFIC_POINT); }
-static int m_decay(lua_State *L) { return push_spec(L, "sid.method.decay_envelope", SID_FO_DECAY); }
-static int m_fto_regression(lua_State *L) { return push_spec(L, "sid.method.fto_regression", SID_FTO_REGRESSION); }
+static int l_sid_method_integration(lua_State *L) { return push_spec(L, "sid.method.integration", SID_FO_INTEGRATION); }
+static int l_sid_method_specific_point(lua_State *L) { return push_spec(L, "sid.method.specific_point", SID_FO_SPECIFIC_POINT); }
+static int l_sid_method_decay_envelope(lua_State *L) { return push_spec(L, "sid.method.decay_envelope", SID_FO_DECAY); }
+static int l_sid_method_fto_regression(lua_State *L) { return push_spec(L, "sid.method.fto_regression", SID_FTO_REGRESSION); }
 
 int dsl_open_fo(lua_State *L) {
   static const luaL_Reg funcs[] = {
-    { "integration_method", l_integration }, { "specific_point", l_specific_point },
-    { "decay_envelope", l_decay }, { "fto_regression", l_fto_regression }, { "tdt_reduce", l_tdt_reduce },
+    { "integration_method", l_sid_integration_method }, { "specific_point", l_sid_specific_point },
+    { "decay_envelope", l_sid_decay_envelope }, { "fto_regression", l_sid_fto_regression }, { "tdt_reduce", l_sid_tdt_reduce },
     { NULL, NULL },
   };
   dsl_push_module(L, "sid");                          /* sid */
   luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);
   static const luaL_Reg specs[] = {
-    { "integration", m_integration }, { "specific_point", m_specific_point }, { "decay_envelope", m_decay },
-    { "fto_regression", m_fto_regression },
+    { "integration", l_sid_method_integration }, { "specific_point", l_sid_method_specific_point }, { "decay_envelope", l_sid_method_decay_envelope },
+    { "fto_regression", l_sid_method_fto_regression },
     { NULL, NULL },
   };
   dsl_push_module(L, "sid.method");                   /* sid.method */

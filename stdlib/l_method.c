@@ -19,7 +19,7 @@ typedef struct l_method {
   sid_method *m;
 } l_method;
 
-static int method_gc(lua_State *L) {
+static int l_method_gc(lua_State *L) {
   l_method *u = luaL_checkudata(L, 1, DSL_METHOD);
   sid_method_destroy(u->m);
   u->m = NULL;
@@ -38,7 +38,7 @@ static void describe(const sid_method *m, char *buf, size_t size) {
   if (!buf[0]) snprintf(buf, size, "%s", m->ops->name);
 }
 
-static int method_tostring(lua_State *L) {
+static int l_method_tostring(lua_State *L) {
   l_method *u = luaL_checkudata(L, 1, DSL_METHOD);
   if (!u->m) {
     lua_pushliteral(L, "estimator (closed)");
@@ -51,7 +51,7 @@ static int method_tostring(lua_State *L) {
 }
 
 /* m:describe() — the one-line description campaigns store with their spec. */
-static int method_describe(lua_State *L) {
+static int l_method_describe(lua_State *L) {
   const sid_method *m = check_open(L, 1, "m:describe");
   char buf[512];
   describe(m, buf, sizeof buf);
@@ -60,7 +60,7 @@ static int method_describe(lua_State *L) {
 }
 
 /* m:apply(ds) — estimates from one data set; returns an estimate object. */
-static int method_apply(lua_State *L) {
+static int l_method_apply(lua_State *L) {
   const char *fname = "m:apply";
   const sid_method *m = check_open(L, 1, fname);
   const ds_dataset *ds = dsl_check_dataset(L, 2, fname);
@@ -79,7 +79,7 @@ static int method_apply(lua_State *L) {
   return 1;
 }
 
-static int method_index(lua_State *L) {
+static int l_method_index(lua_State *L) {
   const sid_method *m = check_open(L, 1, "estimator");
   const char *key = dsl_index_key(L, 2);
   if (!key) return 0;                                 /* nil */
@@ -99,10 +99,10 @@ static void ensure_class(lua_State *L) {
   }
   lua_pop(L, 1);                                          /* (empty) */
   static const luaL_Reg methods[] = {
-    { "apply", method_apply }, { "describe", method_describe }, { NULL, NULL },
+    { "apply", l_method_apply }, { "describe", l_method_describe }, { NULL, NULL },
   };
   static const luaL_Reg meta[] = {
-    { "__index", method_index }, { "__tostring", method_tostring }, { "__gc", method_gc }, { NULL, NULL },
+    { "__index", l_method_index }, { "__tostring", l_method_tostring }, { "__gc", l_method_gc }, { NULL, NULL },
   };
   dsl_new_class(L, DSL_METHOD, methods, meta);
 }

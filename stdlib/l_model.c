@@ -40,7 +40,7 @@ void dsl_push_body(lua_State *L, const ds_body *b) {
   luaL_setmetatable(L, DSL_BODY);
 }
 
-static int model_body(lua_State *L) {
+static int l_model_body(lua_State *L) {
   static const char *fname = "model.body";
   static const char *const known[] = { "name", "diameter", "mass", "inertia", "cg", "area", NULL };
   static const char *const known_inertia[] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", NULL };
@@ -88,7 +88,7 @@ static void push_vec3(lua_State *L, const double v[3]) {
   }
 }
 
-static int body_index(lua_State *L) {
+static int l_body_index(lua_State *L) {
   const ds_body *b = dsl_check_body(L, 1, "body", NULL);
   const char *k = dsl_index_key(L, 2);
   if (!k) return 0;                                   /* nil */
@@ -110,7 +110,7 @@ static int body_index(lua_State *L) {
   return 1;
 }
 
-static int body_tostring(lua_State *L) {
+static int l_body_tostring(lua_State *L) {
   const ds_body *b = dsl_check_body(L, 1, "body", NULL);
   char buf[512];
   snprintf(buf, sizeof buf,
@@ -148,7 +148,7 @@ void dsl_push_aero(lua_State *L, ds_aero *a) {
   u->a = a;
 }
 
-static int aero_gc(lua_State *L) {
+static int l_aero_gc(lua_State *L) {
   l_aero *u = luaL_checkudata(L, 1, DSL_AERO);
   ds_aero_free(u->a);
   u->a = NULL;
@@ -173,7 +173,7 @@ static void read_damping(lua_State *L, ds_aero *a, const char *fname) {
             dsl_get_number(L, 1, fname, "damping.alpha_z", 0, DSL_REQUIRED | DSL_POSITIVE, "deg"));
 }
 
-static int aero_linear(lua_State *L) {
+static int l_aero_linear(lua_State *L) {
   static const char *fname = "aero.linear";
   static const char *const known[] = { "CA",  "CN0", "CNa", "CNadot", "CY0", "CYb", "CYbdot", "Cl0",
                                        "Clp", "Cm0", "Cma", "Cmq",    "Cmadot", "Cn0", "Cnb",
@@ -218,7 +218,7 @@ static double *get_column(lua_State *L, const char *fname, const char *field, si
   return buf;
 }
 
-static int aero_table(lua_State *L) {
+static int l_aero_table(lua_State *L) {
   static const char *fname = "aero.table";
   static const char *const known[] = { "alpha", "alpha_unit", "CA",  "CN",      "Cm",     "Cmq",
                                        "Cl0",   "Clp",        "Cmadot", "damping", "extrapolate", NULL };
@@ -250,7 +250,7 @@ static int aero_table(lua_State *L) {
   return 1;
 }
 
-static int aero_get(lua_State *L) {
+static int l_aero_get(lua_State *L) {
   const ds_aero *a = dsl_check_aero(L, 1, "aero:get", NULL);
   const char *name = dsl_check_string_arg(L, 2, "aero:get", "parameter name");
   double v;
@@ -266,7 +266,7 @@ static int aero_get(lua_State *L) {
 }
 
 /* a:with{ Cmq = -0.03, ... }: a modified copy; the original is unchanged. */
-static int aero_with(lua_State *L) {
+static int l_aero_with(lua_State *L) {
   static const char *fname = "aero:with";
   const ds_aero *a = dsl_check_aero(L, 1, fname, NULL);
   dsl_check_table(L, 2, fname);
@@ -287,7 +287,7 @@ static int aero_with(lua_State *L) {
 }
 
 /* a:params(): { name = value, ... } and, second, the names in order. */
-static int aero_params(lua_State *L) {
+static int l_aero_params(lua_State *L) {
   const ds_aero *a = dsl_check_aero(L, 1, "aero:params", NULL);
   size_t n = ds_aero_param_count(a);
   lua_createtable(L, 0, (int)n);                      /* t */
@@ -304,7 +304,7 @@ static int aero_params(lua_State *L) {
   return 2;
 }
 
-static int aero_index(lua_State *L) {
+static int l_aero_index(lua_State *L) {
   const ds_aero *a = dsl_check_aero(L, 1, "aero", NULL);
   if (lua_type(L, 2) != LUA_TSTRING) return 0;
   const char *k = lua_tostring(L, 2);
@@ -333,7 +333,7 @@ static int aero_index(lua_State *L) {
   return 0;
 }
 
-static int aero_tostring(lua_State *L) {
+static int l_aero_tostring(lua_State *L) {
   const ds_aero *a = dsl_check_aero(L, 1, "aero", NULL);
   char buf[1024];
   ds_aero_describe(a, buf, sizeof buf);
@@ -342,23 +342,23 @@ static int aero_tostring(lua_State *L) {
 }
 
 int dsl_open_model(lua_State *L) {
-  static const luaL_Reg body_meta[] = { { "__index", body_index }, { "__tostring", body_tostring }, { NULL, NULL } };
+  static const luaL_Reg body_meta[] = { { "__index", l_body_index }, { "__tostring", l_body_tostring }, { NULL, NULL } };
   static const luaL_Reg aero_methods[] = {
-    { "get", aero_get }, { "with", aero_with }, { "params", aero_params }, { NULL, NULL },
+    { "get", l_aero_get }, { "with", l_aero_with }, { "params", l_aero_params }, { NULL, NULL },
   };
   static const luaL_Reg aero_meta[] = {
-    { "__index", aero_index }, { "__tostring", aero_tostring }, { "__gc", aero_gc }, { NULL, NULL },
+    { "__index", l_aero_index }, { "__tostring", l_aero_tostring }, { "__gc", l_aero_gc }, { NULL, NULL },
   };
   dsl_new_class(L, DSL_BODY, NULL, body_meta);
   dsl_new_class(L, DSL_AERO, aero_methods, aero_meta);
   dsl_push_module(L, "model");                        /* model */
-  lua_pushcfunction(L, model_body);                   /* model fn */
+  lua_pushcfunction(L, l_model_body);                   /* model fn */
   lua_setfield(L, -2, "body");                        /* model */
   lua_pop(L, 1);                                      /* (empty) */
   dsl_push_module(L, "aero");                         /* aero */
-  lua_pushcfunction(L, aero_linear);                  /* aero fn */
+  lua_pushcfunction(L, l_aero_linear);                  /* aero fn */
   lua_setfield(L, -2, "linear");                      /* aero */
-  lua_pushcfunction(L, aero_table);                   /* aero fn */
+  lua_pushcfunction(L, l_aero_table);                   /* aero fn */
   lua_setfield(L, -2, "table");                       /* aero */
   lua_pop(L, 1);                                      /* (empty) */
   return 0;

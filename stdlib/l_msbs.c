@@ -13,7 +13,7 @@
 #include "msbs.h"
 
 /* facility.msbs{ velocity = 20*mps, release_yaw = 8*deg, duration = 5*sec, wind = true, ... } */
-static int msbs_new(lua_State *L) {
+static int l_facility_msbs(lua_State *L) {
   const char *fname = "facility.msbs";
   ds_facility *f = dsl_facility_construct(L, &ds_msbs_ops, fname, NULL, NULL);   /* fac */
   ds_error err;
@@ -23,7 +23,7 @@ static int msbs_new(lua_State *L) {
 }
 
 /* facility.msbs_noise(): the default noise set, to start from. */
-static int msbs_noise(lua_State *L) {
+static int l_facility_msbs_noise(lua_State *L) {
   ds_noise_set ns;
   ds_msbs_default_noise(&ns);
   dsl_push_noise_set(L, &ns);                         /* set */
@@ -31,7 +31,7 @@ static int msbs_noise(lua_State *L) {
 }
 
 int dsl_open_msbs(lua_State *L) {
-  static const luaL_Reg funcs[] = { { "msbs", msbs_new }, { "msbs_noise", msbs_noise }, { NULL, NULL } };
+  static const luaL_Reg funcs[] = { { "msbs", l_facility_msbs }, { "msbs_noise", l_facility_msbs_noise }, { NULL, NULL } };
   dsl_push_module(L, "facility");                     /* facility */
   luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);

@@ -58,11 +58,11 @@ static int noise_white_kind(lua_State *L, const char *fname, ds_noise_kind kind)
   return 1;
 }
 
-static int noise_white(lua_State *L) { return noise_white_kind(L, "noise.white", DS_NOISE_WHITE); }
-static int noise_bias(lua_State *L) { return noise_white_kind(L, "noise.bias", DS_NOISE_BIAS); }
-static int noise_drift(lua_State *L) { return noise_white_kind(L, "noise.drift", DS_NOISE_DRIFT); }
+static int l_noise_white(lua_State *L) { return noise_white_kind(L, "noise.white", DS_NOISE_WHITE); }
+static int l_noise_bias(lua_State *L) { return noise_white_kind(L, "noise.bias", DS_NOISE_BIAS); }
+static int l_noise_drift(lua_State *L) { return noise_white_kind(L, "noise.drift", DS_NOISE_DRIFT); }
 
-static int noise_dryden(lua_State *L) {
+static int l_noise_dryden(lua_State *L) {
   const char *fname = "noise.dryden";
   static const char *const known[] = { "intensity", "length_scale", "scale", NULL };
   dsl_check_table(L, 1, fname);
@@ -77,7 +77,7 @@ static int noise_dryden(lua_State *L) {
 
 /* noise.tone{ amplitude = a, frequency = f } or { amplitude = a, blades = n
 ** [, rpm = r] }: without rpm the facility's fan speed drives the tone. */
-static int noise_tone(lua_State *L) {
+static int l_noise_tone(lua_State *L) {
   const char *fname = "noise.tone";
   static const char *const known[] = { "amplitude", "blades", "rpm", "frequency", "scale", NULL };
   dsl_check_table(L, 1, fname);
@@ -115,7 +115,7 @@ static void put_sources(lua_State *L, int idx, ds_noise_set *set, const char *fn
 }
 
 /* noise.set{ balance = noise.white{...}, q = ..., ... } */
-static int noise_set(lua_State *L) {
+static int l_noise_set(lua_State *L) {
   const char *fname = "noise.set";
   dsl_check_table(L, 1, fname);
   ds_noise_set set;
@@ -125,7 +125,7 @@ static int noise_set(lua_State *L) {
   return 1;
 }
 
-static int noise_none(lua_State *L) {
+static int l_noise_none(lua_State *L) {
   ds_noise_set set;
   memset(&set, 0, sizeof set);
   dsl_push_noise_set(L, &set);
@@ -134,7 +134,7 @@ static int noise_none(lua_State *L) {
 
 /* set:scaled{ balance = 2, q = 0 }: a copy with those sources' scales
 ** multiplied. */
-static int set_scaled(lua_State *L) {
+static int l_noise_set_scaled(lua_State *L) {
   const char *fname = "noise_set:scaled";
   const ds_noise_set *set = dsl_check_noise_set(L, 1, fname, NULL);
   dsl_check_table(L, 2, fname);
@@ -161,7 +161,7 @@ static int set_scaled(lua_State *L) {
 
 /* set:with{ turbulence = noise.dryden{ intensity = 0.007 } }: a copy with
 ** those sources added, or replaced when the set holds them already. */
-static int set_with(lua_State *L) {
+static int l_noise_set_with(lua_State *L) {
   const char *fname = "noise_set:with";
   const ds_noise_set *set = dsl_check_noise_set(L, 1, fname, NULL);
   dsl_check_table(L, 2, fname);
@@ -171,7 +171,7 @@ static int set_with(lua_State *L) {
   return 1;
 }
 
-static int set_sources(lua_State *L) {
+static int l_noise_set_sources(lua_State *L) {
   const ds_noise_set *set = dsl_check_noise_set(L, 1, "noise_set:sources", NULL);
   lua_createtable(L, (int)set->count, 0);            /* names */
   for (size_t i = 0; i < set->count; i++) {
@@ -204,7 +204,7 @@ static void describe_source(const ds_noise_source *s, char *buf, size_t size) {
   if (u < size) snprintf(buf + u, size - u, " }");
 }
 
-static int set_tostring(lua_State *L) {
+static int l_noise_set_tostring(lua_State *L) {
   const ds_noise_set *set = dsl_check_noise_set(L, 1, "noise set", NULL);
   luaL_Buffer b;
   luaL_buffinit(L, &b);
@@ -224,12 +224,12 @@ static int set_tostring(lua_State *L) {
   return 1;
 }
 
-static int set_len(lua_State *L) {
+static int l_noise_set_len(lua_State *L) {
   lua_pushinteger(L, (lua_Integer)dsl_check_noise_set(L, 1, "noise set", NULL)->count);
   return 1;
 }
 
-static int set_index(lua_State *L) {
+static int l_noise_set_index(lua_State *L) {
   const ds_noise_set *set = dsl_check_noise_set(L, 1, "noise set", NULL);
   const char *key = dsl_index_key(L, 2);
   if (!key) return 0;                                 /* nil */
@@ -243,7 +243,7 @@ static int set_index(lua_State *L) {
   return 1;
 }
 
-static int source_index(lua_State *L) {
+static int l_noise_source_index(lua_State *L) {
   ds_noise_source *s = check_source(L, 1, "noise source");
   const char *key = dsl_index_key(L, 2);
   if (!key) return 0;                                 /* nil */
@@ -261,7 +261,7 @@ static int source_index(lua_State *L) {
   return 1;
 }
 
-static int source_tostring(lua_State *L) {
+static int l_noise_source_tostring(lua_State *L) {
   char buf[256];
   describe_source(check_source(L, 1, "noise source"), buf, sizeof buf);
   lua_pushstring(L, buf);
@@ -270,16 +270,16 @@ static int source_tostring(lua_State *L) {
 
 
 int dsl_open_noise(lua_State *L) {
-  static const luaL_Reg set_methods[] = { { "scaled", set_scaled }, { "with", set_with }, { "sources", set_sources }, { NULL, NULL } };
+  static const luaL_Reg set_methods[] = { { "scaled", l_noise_set_scaled }, { "with", l_noise_set_with }, { "sources", l_noise_set_sources }, { NULL, NULL } };
   static const luaL_Reg set_meta[] = {
-    { "__index", set_index }, { "__tostring", set_tostring }, { "__len", set_len }, { NULL, NULL }
+    { "__index", l_noise_set_index }, { "__tostring", l_noise_set_tostring }, { "__len", l_noise_set_len }, { NULL, NULL }
   };
   dsl_new_class(L, DSL_NOISESET, set_methods, set_meta);
-  static const luaL_Reg src_meta[] = { { "__index", source_index }, { "__tostring", source_tostring }, { NULL, NULL } };
+  static const luaL_Reg src_meta[] = { { "__index", l_noise_source_index }, { "__tostring", l_noise_source_tostring }, { NULL, NULL } };
   dsl_new_class(L, DSL_NOISE, NULL, src_meta);
   static const luaL_Reg funcs[] = {
-    { "white", noise_white }, { "dryden", noise_dryden }, { "tone", noise_tone }, { "bias", noise_bias },
-    { "drift", noise_drift }, { "set", noise_set }, { "none", noise_none }, { NULL, NULL },
+    { "white", l_noise_white }, { "dryden", l_noise_dryden }, { "tone", l_noise_tone }, { "bias", l_noise_bias },
+    { "drift", l_noise_drift }, { "set", l_noise_set }, { "none", l_noise_none }, { NULL, NULL },
   };
   dsl_push_module(L, "noise");                        /* noise */
   luaL_setfuncs(L, funcs, 0);

@@ -305,7 +305,7 @@ static void push_report(lua_State *L, const sid_oe_report *r, const sid_estimate
 }
 
 /* sid.output_error(ds or {ds, ...}, opts) → estimate, report */
-static int sid_output_error_l(lua_State *L) {
+static int l_sid_output_error(lua_State *L) {
   const char *fname = "sid.output_error";
   oe_args a;
   read_options(L, 2, fname, &a);
@@ -355,7 +355,7 @@ static int sid_output_error_l(lua_State *L) {
 }
 
 /* sid.method.output_error{ opts } → a spec campaigns apply to each run */
-static int sid_method_output_error_l(lua_State *L) {
+static int l_sid_method_output_error(lua_State *L) {
   const char *fname = "sid.method.output_error";
   if (lua_istable(L, 1) && dsl_has_field(L, 1, "runs"))
     dsl_error(L, fname, "field 'runs' has no meaning in a campaign spec (each run is fitted on its own)");
@@ -370,14 +370,14 @@ static int sid_method_output_error_l(lua_State *L) {
 
 int dsl_open_output_error(lua_State *L) {
   static const luaL_Reg funcs[] = {
-    { "output_error", sid_output_error_l },
+    { "output_error", l_sid_output_error },
     { NULL, NULL },
   };
   dsl_push_module(L, "sid");                          /* sid */
   luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);                                      /* (empty) */
   static const luaL_Reg methods[] = {
-    { "output_error", sid_method_output_error_l },
+    { "output_error", l_sid_method_output_error },
     { NULL, NULL },
   };
   dsl_push_module(L, "sid.method");                   /* sid.method */

@@ -49,14 +49,14 @@ static plot_figure *push_figure(lua_State *L, const char *fname, const char *tit
   return u->f;
 }
 
-static int figure_gc(lua_State *L) {
+static int l_figure_gc(lua_State *L) {
   l_figure *u = luaL_checkudata(L, 1, DSL_FIGURE);
   plot_free(u->f);
   u->f = NULL;
   return 0;
 }
 
-static int figure_tostring(lua_State *L) {
+static int l_figure_tostring(lua_State *L) {
   l_figure *u = luaL_checkudata(L, 1, DSL_FIGURE);
   if (!u->f) {
     lua_pushliteral(L, "figure (closed)");
@@ -312,7 +312,7 @@ static void read_channels(lua_State *L, int obj, int opts, int units, const char
 }
 
 /* plot.time(ds, {"alpha", "Cm"}, { panel2 = {"q"}, units = { alpha = "deg" } }) */
-static int l_time(lua_State *L) {
+static int l_plot_time(lua_State *L) {
   const char *fname = "plot.time";
   static const char *const known[] = { "title", "width", "height", "x", "xlabel", "ylabel", "ylabel2", "panel2",
                                        "units", NULL };
@@ -358,7 +358,7 @@ static int l_time(lua_State *L) {
 
 /* plot.smoothing(t, measured, smoothed, opts) or
 ** plot.smoothing(raw_ds, smooth_ds, "alpha", opts) */
-static int l_smoothing(lua_State *L) {
+static int l_plot_smoothing(lua_State *L) {
   const char *fname = "plot.smoothing";
   static const char *const known[] = { "title", "width", "height", "name", "unit", "x", "xlabel", NULL };
   int opts = opt_index(L, 4);
@@ -409,7 +409,7 @@ static int has_field(lua_State *L, int idx, const char *k) {
 
 /* plot.spectrum(freq, power, { cutoff = 12*Hz }) or plot.spectrum(spec, opts)
 ** with spec.freq (or .f / .frequency), spec.power (or .psd), spec.cutoff */
-static int l_spectrum(lua_State *L) {
+static int l_plot_spectrum(lua_State *L) {
   const char *fname = "plot.spectrum";
   static const char *const known[] = { "title", "width", "height", "cutoff", "xlabel", "ylabel", NULL };
   size_t n, np;
@@ -447,7 +447,7 @@ static int l_spectrum(lua_State *L) {
 }
 
 /* plot.histogram(values, { truth = -0.025, xlabel = "Cmq", bins = 20, normal_fit = true }) */
-static int l_histogram(lua_State *L) {
+static int l_plot_histogram(lua_State *L) {
   const char *fname = "plot.histogram";
   static const char *const known[] = { "title", "width", "height", "truth", "bins", "normal_fit", "density",
                                        "xlabel", "ylabel", "unit", NULL };
@@ -481,7 +481,7 @@ static int l_histogram(lua_State *L) {
 }
 
 /* plot.scatter(x, y, { ref = -0.025, fit = true, xlabel = ..., ylabel = ... }) */
-static int l_scatter(lua_State *L) {
+static int l_plot_scatter(lua_State *L) {
   const char *fname = "plot.scatter";
   static const char *const known[] = { "title", "width", "height", "label", "ref", "ref_label", "fit",
                                        "xlabel", "ylabel", "xunit", "yunit", NULL };
@@ -590,7 +590,7 @@ static const char **push_names(lua_State *L, int idx, const char *fname, const c
 
 /* plot.bars(names, values, opts) | plot.bars(names, { Cma = {...}, Cmq = {...} }, opts) |
 ** plot.bars({ balance = 0.1, q = 0.4 }, opts) */
-static int l_bars(lua_State *L) {
+static int l_plot_bars(lua_State *L) {
   const char *fname = "plot.bars";
   static const char *const known[] = { "title", "width", "height", "xlabel", "ylabel", "series", "err", NULL };
   size_t ncat, nser = 1;
@@ -677,7 +677,7 @@ static int l_bars(lua_State *L) {
 }
 
 /* plot.pareto(names, effects, { significance = 0.9 }) | plot.pareto({ A = 0.8, B = -2.4 }, opts) */
-static int l_pareto(lua_State *L) {
+static int l_plot_pareto(lua_State *L) {
   const char *fname = "plot.pareto";
   static const char *const known[] = { "title", "width", "height", "ylabel", "xlabel", "significance", "cumulative", NULL };
   size_t n;
@@ -734,7 +734,7 @@ static void get_range(lua_State *L, int opts, const char *fname, const char *fie
 
 /* plot.surface(fn, { x = {lo, hi}, y = {lo, hi}, n = 41, points = ... }) |
 ** plot.surface({ x = {...}, y = {...}, z = { row1, row2, ... } }, opts) */
-static int l_surface(lua_State *L) {
+static int l_plot_surface(lua_State *L) {
   const char *fname = "plot.surface";
   static const char *const known[] = { "title", "width", "height", "x", "y", "n", "points", "factors", "xlabel",
                                        "ylabel", "zlabel", "contours", "xunit", "yunit", NULL };
@@ -865,7 +865,7 @@ static int l_surface(lua_State *L) {
 }
 
 /* plot.new{ title =, width =, height =, panels = 2, xlabel =, ylabel = } */
-static int l_new(lua_State *L) {
+static int l_plot_new(lua_State *L) {
   const char *fname = "plot.new";
   static const char *const known[] = { "title", "width", "height", "panels", "xlabel", "ylabel", "share_x", NULL };
   int opts = opt_index(L, 1);
@@ -882,7 +882,7 @@ static int l_new(lua_State *L) {
 
 /* -------------------------------------------------------------- methods */
 
-static int fig_svg(lua_State *L) {
+static int l_figure_svg(lua_State *L) {
   plot_figure *f = check_figure(L, 1, "fig:svg");
   ds_buf b;
   ds_buf_init(&b);
@@ -897,7 +897,7 @@ static int fig_svg(lua_State *L) {
   return 1;
 }
 
-static int fig_save(lua_State *L) {
+static int l_figure_save(lua_State *L) {
   plot_figure *f = check_figure(L, 1, "fig:save");
   const char *path = dsl_check_string_arg(L, 2, "fig:save", "file name");
   ds_error err = { 0 };
@@ -963,8 +963,8 @@ static int fig_xy(lua_State *L, int points) {
   return 1;
 }
 
-static int fig_line(lua_State *L) { return fig_xy(L, 0); }
-static int fig_points(lua_State *L) { return fig_xy(L, 1); }
+static int l_figure_line(lua_State *L) { return fig_xy(L, 0); }
+static int l_figure_points(lua_State *L) { return fig_xy(L, 1); }
 
 static int fig_refline(lua_State *L, int vertical) {
   const char *fname = vertical ? "fig:vline" : "fig:hline";
@@ -982,11 +982,11 @@ static int fig_refline(lua_State *L, int vertical) {
   return 1;
 }
 
-static int fig_hline(lua_State *L) { return fig_refline(L, 0); }
-static int fig_vline(lua_State *L) { return fig_refline(L, 1); }
+static int l_figure_hline(lua_State *L) { return fig_refline(L, 0); }
+static int l_figure_vline(lua_State *L) { return fig_refline(L, 1); }
 
 /* fig:set{ title =, xlabel =, ylabel =, y2label =, xlim = {lo, hi}, ylim =, ylog =, legend =, panel = } */
-static int fig_set(lua_State *L) {
+static int l_figure_set(lua_State *L) {
   const char *fname = "fig:set";
   static const char *const known[] = { "title", "xlabel", "ylabel", "y2label", "xlim", "ylim", "y2lim", "ylog",
                                        "legend", "panel", NULL };
@@ -1019,14 +1019,14 @@ static int fig_set(lua_State *L) {
 }
 
 int dsl_open_plot(lua_State *L) {
-  static const luaL_Reg methods[] = { { "svg", fig_svg },     { "save", fig_save },   { "line", fig_line },
-                                      { "points", fig_points }, { "hline", fig_hline }, { "vline", fig_vline },
-                                      { "set", fig_set },     { NULL, NULL } };
-  static const luaL_Reg meta[] = { { "__gc", figure_gc }, { "__tostring", figure_tostring }, { NULL, NULL } };
+  static const luaL_Reg methods[] = { { "svg", l_figure_svg },     { "save", l_figure_save },   { "line", l_figure_line },
+                                      { "points", l_figure_points }, { "hline", l_figure_hline }, { "vline", l_figure_vline },
+                                      { "set", l_figure_set },     { NULL, NULL } };
+  static const luaL_Reg meta[] = { { "__gc", l_figure_gc }, { "__tostring", l_figure_tostring }, { NULL, NULL } };
   dsl_new_class(L, DSL_FIGURE, methods, meta);
-  static const luaL_Reg funcs[] = { { "time", l_time },         { "smoothing", l_smoothing }, { "spectrum", l_spectrum },
-                                    { "histogram", l_histogram }, { "scatter", l_scatter },     { "bars", l_bars },
-                                    { "pareto", l_pareto },     { "surface", l_surface },     { "new", l_new },
+  static const luaL_Reg funcs[] = { { "time", l_plot_time },         { "smoothing", l_plot_smoothing }, { "spectrum", l_plot_spectrum },
+                                    { "histogram", l_plot_histogram }, { "scatter", l_plot_scatter },     { "bars", l_plot_bars },
+                                    { "pareto", l_plot_pareto },     { "surface", l_plot_surface },     { "new", l_plot_new },
                                     { NULL, NULL } };
   luaL_newlib(L, funcs);                                        /* plot */
   lua_setglobal(L, "plot");                                     /* (empty) */

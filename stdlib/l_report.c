@@ -34,7 +34,7 @@ static void raise_if(lua_State *L, const char *fname, ds_status st, const ds_err
 }
 
 /* report.new{ title = "..." } */
-static int l_new(lua_State *L) {
+static int l_report_new(lua_State *L) {
   const char *fname = "report.new";
   static const char *const known[] = { "title", NULL };
   const char *title = NULL;
@@ -51,14 +51,14 @@ static int l_new(lua_State *L) {
   return 1;
 }
 
-static int r_gc(lua_State *L) {
+static int l_report_gc(lua_State *L) {
   l_report *u = luaL_checkudata(L, 1, DSL_REPORT);
   rpt_free(u->r);
   u->r = NULL;
   return 0;
 }
 
-static int r_tostring(lua_State *L) {
+static int l_report_tostring(lua_State *L) {
   l_report *u = luaL_checkudata(L, 1, DSL_REPORT);
   if (!u->r) {
     lua_pushliteral(L, "report (closed)");
@@ -80,12 +80,12 @@ static int add_string_block(lua_State *L, const char *fname,
   return 1;
 }
 
-static int r_text(lua_State *L) { return add_string_block(L, "r:text", rpt_text); }
-static int r_output(lua_State *L) { return add_string_block(L, "r:output", rpt_output); }
-static int r_error(lua_State *L) { return add_string_block(L, "r:error", rpt_error); }
+static int l_report_text(lua_State *L) { return add_string_block(L, "r:text", rpt_text); }
+static int l_report_output(lua_State *L) { return add_string_block(L, "r:output", rpt_output); }
+static int l_report_error(lua_State *L) { return add_string_block(L, "r:error", rpt_error); }
 
 /* r:code(text [, lang [, { not_run = true }]]) */
-static int r_code(lua_State *L) {
+static int l_report_code(lua_State *L) {
   const char *fname = "r:code";
   rpt_report *r = check_report(L, 1, fname);
   const char *s = dsl_check_string_arg(L, 2, fname, "code");
@@ -104,7 +104,7 @@ static int r_code(lua_State *L) {
 }
 
 /* r:figure(fig_or_svg, { caption = "..." }) */
-static int r_figure(lua_State *L) {
+static int l_report_figure(lua_State *L) {
   const char *fname = "r:figure";
   rpt_report *r = check_report(L, 1, fname);
   const char *caption = NULL;
@@ -181,7 +181,7 @@ static rpt_cell to_cell(lua_State *L, int idx) {
 
 /* r:table_rows(header, rows, { caption = "..." }): header an array of
 ** column names, rows an array of arrays of cells. */
-static int r_table_rows(lua_State *L) {
+static int l_report_table_rows(lua_State *L) {
   const char *fname = "r:table_rows";
   rpt_report *r = check_report(L, 1, fname);
   if (!lua_istable(L, 2)) dsl_error(L, fname, "argument #2 (header) must be an array of column names (got %s)", luaL_typename(L, 2));
@@ -279,7 +279,7 @@ static void stamp_pairs(lua_State *L, rpt_report *r, int idx, const char *fname,
 }
 
 /* r:stamp{ seeds = { campaign = 2026 }, script = "study.lua", notes = { runs = 250 } } */
-static int r_stamp(lua_State *L) {
+static int l_report_stamp(lua_State *L) {
   const char *fname = "r:stamp";
   static const char *const known[] = { "seeds", "seed", "script", "notes", NULL };
   rpt_report *r = check_report(L, 1, fname);
@@ -305,7 +305,7 @@ static int r_stamp(lua_State *L) {
 }
 
 /* r:stamp_text(name, text): records the hash of a script already read. */
-static int r_stamp_text(lua_State *L) {
+static int l_report_stamp_text(lua_State *L) {
   const char *fname = "r:stamp_text";
   rpt_report *r = check_report(L, 1, fname);
   const char *name = dsl_check_string_arg(L, 2, fname, "script name");
@@ -318,7 +318,7 @@ static int r_stamp_text(lua_State *L) {
   return 1;
 }
 
-static int r_html(lua_State *L) {
+static int l_report_html(lua_State *L) {
   rpt_report *r = check_report(L, 1, "r:html");
   ds_buf b;
   ds_buf_init(&b);
@@ -333,7 +333,7 @@ static int r_html(lua_State *L) {
   return 1;
 }
 
-static int r_save(lua_State *L) {
+static int l_report_save(lua_State *L) {
   rpt_report *r = check_report(L, 1, "r:save");
   const char *path = dsl_check_string_arg(L, 2, "r:save", "file name");
   ds_error err = { 0 };
@@ -342,7 +342,7 @@ static int r_save(lua_State *L) {
   return 1;
 }
 
-static int r_title(lua_State *L) {
+static int l_report_title(lua_State *L) {
   rpt_report *r = check_report(L, 1, "r:title");
   if (!lua_isnoneornil(L, 2)) rpt_set_title(r, dsl_check_string_arg(L, 2, "r:title", "title"));
   lua_pushstring(L, rpt_title(r));
@@ -369,7 +369,7 @@ static void literate_hook(lua_State *L, lua_Debug *ar) {
   lua_pop(L, 2);                                       /* (empty) */
 }
 
-static int lit_hook(lua_State *L) {
+static int l_literate_hook(lua_State *L) {
   if (lua_type(L, 1) != LUA_TFUNCTION)
     dsl_error(L, "report literate hook", "argument #1 must be a function (got %s)", luaL_typename(L, 1));
   lua_pushvalue(L, 1);
@@ -380,14 +380,14 @@ static int lit_hook(lua_State *L) {
   return 0;
 }
 
-static int lit_unhook(lua_State *L) {
+static int l_literate_unhook(lua_State *L) {
   lua_sethook(L, NULL, 0, 0);
   lua_pushnil(L);
   lua_rawsetp(L, LUA_REGISTRYINDEX, &MAIN_KEY);
   return 0;
 }
 
-static int lit_line(lua_State *L) {
+static int l_literate_line(lua_State *L) {
   lua_rawgetp(L, LUA_REGISTRYINDEX, &LINE_KEY);
   if (lua_isnil(L, -1)) {
     lua_pop(L, 1);
@@ -397,16 +397,16 @@ static int lit_line(lua_State *L) {
 }
 
 int dsl_open_report(lua_State *L) {
-  static const luaL_Reg methods[] = { { "text", r_text },     { "table_rows", r_table_rows }, { "figure", r_figure },
-                                      { "code", r_code },     { "output", r_output },         { "error", r_error },
-                                      { "stamp", r_stamp },   { "stamp_text", r_stamp_text }, { "html", r_html },
-                                      { "save", r_save },     { "title", r_title },           { NULL, NULL } };
-  static const luaL_Reg meta[] = { { "__gc", r_gc }, { "__tostring", r_tostring }, { NULL, NULL } };
+  static const luaL_Reg methods[] = { { "text", l_report_text },     { "table_rows", l_report_table_rows }, { "figure", l_report_figure },
+                                      { "code", l_report_code },     { "output", l_report_output },         { "error", l_report_error },
+                                      { "stamp", l_report_stamp },   { "stamp_text", l_report_stamp_text }, { "html", l_report_html },
+                                      { "save", l_report_save },     { "title", l_report_title },           { NULL, NULL } };
+  static const luaL_Reg meta[] = { { "__gc", l_report_gc }, { "__tostring", l_report_tostring }, { NULL, NULL } };
   dsl_new_class(L, DSL_REPORT, methods, meta);
-  static const luaL_Reg funcs[] = { { "new", l_new }, { NULL, NULL } };
+  static const luaL_Reg funcs[] = { { "new", l_report_new }, { NULL, NULL } };
   luaL_newlib(L, funcs);                               /* report */
   lua_setglobal(L, "report");                          /* (empty) */
-  static const luaL_Reg lit[] = { { "hook", lit_hook }, { "unhook", lit_unhook }, { "line", lit_line }, { NULL, NULL } };
+  static const luaL_Reg lit[] = { { "hook", l_literate_hook }, { "unhook", l_literate_unhook }, { "line", l_literate_line }, { NULL, NULL } };
   luaL_newlib(L, lit);                                 /* lit */
   lua_setfield(L, LUA_REGISTRYINDEX, "dynstab.literate"); /* (empty) */
   return 0;

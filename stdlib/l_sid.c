@@ -94,7 +94,7 @@ static void set_number(lua_State *L, const char *key, double v) {
 
 /* sid.smooth(ds, "alpha" | { "alpha", ... } [, { cutoff = 5*Hz, end_fit = true }])
 ** adds <name>_smooth, _dot, _ddot; returns ds and { alpha = { cutoff_hz, ... } }. */
-static int sid_smooth_l(lua_State *L) {
+static int l_sid_smooth(lua_State *L) {
   const char *fname = "sid.smooth";
   ds_dataset *ds = dsl_check_dataset(L, 1, fname);
   sid_smooth_options o;
@@ -149,7 +149,7 @@ static int sid_smooth_l(lua_State *L) {
 
 /* sid.savgol(ds, channels, { window = 21, order = 3 }) adds <name>_sg,
 ** <name>_sg_dot and (order >= 2) <name>_sg_ddot; returns ds. */
-static int sid_savgol_l(lua_State *L) {
+static int l_sid_savgol(lua_State *L) {
   const char *fname = "sid.savgol";
   ds_dataset *ds = dsl_check_dataset(L, 1, fname);
   static const char *const fields[] = { "window", "order", NULL };
@@ -219,7 +219,7 @@ static void get_regression_options(lua_State *L, int idx, const char *fname, sid
 }
 
 /* sid.regression(ds | {ds...}, formula [, { colored, solver, rcond }]) */
-static int sid_regression_l(lua_State *L) {
+static int l_sid_regression(lua_State *L) {
   const char *fname = "sid.regression";
   const char *formula = dsl_check_string_arg(L, 2, fname, "formula");
   sid_regression_options o;
@@ -242,7 +242,7 @@ static int sid_regression_l(lua_State *L) {
 /* sid.stepwise(ds | {ds...}, formula [, { f_in, f_out, quiet, colored, solver, rcond }])
 ** prints the trace (unless quiet) and returns the fit of the selected model
 ** and the trace text. */
-static int sid_stepwise_l(lua_State *L) {
+static int l_sid_stepwise(lua_State *L) {
   const char *fname = "sid.stepwise";
   const char *formula = dsl_check_string_arg(L, 2, fname, "formula");
   sid_stepwise_options o;
@@ -289,7 +289,7 @@ static int sid_stepwise_l(lua_State *L) {
 
 /* sid.method.regression(formula [, opts]) — the spec a campaign applies to
 ** each run; the formula is checked now, so a typo fails before the runs. */
-static int sid_method_regression_l(lua_State *L) {
+static int l_sid_method_regression(lua_State *L) {
   const char *fname = "sid.method.regression";
   const char *formula = dsl_check_string_arg(L, 1, fname, "formula");
   sid_regression_options o;
@@ -391,7 +391,7 @@ static void get_ff_options(lua_State *L, int idx, const char *fname, sid_ff_opti
 
 /* sid.free_flight(ds [, { cutoff, end_fit, qbar, trim, mass, inertia, cg,
 ** diameter, area, gravity }]) → reduced data set, info */
-static int sid_free_flight_l(lua_State *L) {
+static int l_sid_free_flight(lua_State *L) {
   const char *fname = "sid.free_flight";
   ds_dataset *in = dsl_check_dataset(L, 1, fname);
   sid_ff_options o;
@@ -431,18 +431,18 @@ static int sid_free_flight_l(lua_State *L) {
 
 int dsl_open_sid(lua_State *L) {
   static const luaL_Reg funcs[] = {
-    { "regression", sid_regression_l },
-    { "free_flight", sid_free_flight_l },
-    { "smooth", sid_smooth_l },
-    { "savgol", sid_savgol_l },
-    { "stepwise", sid_stepwise_l },
+    { "regression", l_sid_regression },
+    { "free_flight", l_sid_free_flight },
+    { "smooth", l_sid_smooth },
+    { "savgol", l_sid_savgol },
+    { "stepwise", l_sid_stepwise },
     { NULL, NULL },
   };
   dsl_push_module(L, "sid");                          /* sid */
   luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);                                      /* (empty) */
   static const luaL_Reg methods[] = {
-    { "regression", sid_method_regression_l },
+    { "regression", l_sid_method_regression },
     { NULL, NULL },
   };
   dsl_push_module(L, "sid.method");                   /* sid.method */

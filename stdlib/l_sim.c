@@ -76,7 +76,7 @@ static void get_channels(lua_State *L, const char *fname, int turbulence, uint64
   lua_pop(L, 1);                                     /* (empty) */
 }
 
-static int sim_free_flight(lua_State *L) {
+static int l_sim_free_flight(lua_State *L) {
   static const char *fname = "sim.free_flight";
   static const char *const known[] = { "body", "aero", "air", "altitude", "gravity", "gravity_direction", "wind", "initial", "duration",
                                        "sample_rate", "rtol", "atol", "method", "max_step", "turbulence",
@@ -213,7 +213,7 @@ static int sim_free_flight(lua_State *L) {
 
 int dsl_open_sim(lua_State *L) {
   dsl_push_module(L, "sim");                         /* sim */
-  lua_pushcfunction(L, sim_free_flight);             /* sim fn */
+  lua_pushcfunction(L, l_sim_free_flight);             /* sim fn */
   lua_setfield(L, -2, "free_flight");                /* sim */
   lua_pop(L, 1);                                     /* (empty) */
   return 0;

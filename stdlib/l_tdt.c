@@ -15,26 +15,26 @@
 #include "tdt_fo.h"
 #include "tdt_fto.h"
 
-static int tdt_fo(lua_State *L) {
+static int l_facility_tdt_fo(lua_State *L) {
   dsl_facility_construct(L, &ds_tdt_fo_ops, "facility.tdt_fo", NULL, NULL);   /* args fac */
   return 1;
 }
 
-static int tdt_fto(lua_State *L) {
+static int l_facility_tdt_fto(lua_State *L) {
   dsl_facility_construct(L, &ds_tdt_fto_ops, "facility.tdt_fto", NULL, NULL); /* args fac */
   return 1;
 }
 
 /* The default noise sets, for scripts that start from them:
 ** facility.tdt_fo_noise() */
-static int tdt_fo_noise(lua_State *L) {
+static int l_facility_tdt_fo_noise(lua_State *L) {
   ds_noise_set ns;
   ds_tdt_fo_default_noise(&ns);
   dsl_push_noise_set(L, &ns);                         /* set */
   return 1;
 }
 
-static int tdt_fto_noise(lua_State *L) {
+static int l_facility_tdt_fto_noise(lua_State *L) {
   ds_noise_set ns;
   ds_tdt_fto_default_noise(&ns);
   dsl_push_noise_set(L, &ns);                         /* set */
@@ -43,7 +43,7 @@ static int tdt_fto_noise(lua_State *L) {
 
 int dsl_open_tdt(lua_State *L) {
   static const luaL_Reg funcs[] = {
-    { "tdt_fo", tdt_fo }, { "tdt_fto", tdt_fto }, { "tdt_fo_noise", tdt_fo_noise }, { "tdt_fto_noise", tdt_fto_noise },
+    { "tdt_fo", l_facility_tdt_fo }, { "tdt_fto", l_facility_tdt_fto }, { "tdt_fo_noise", l_facility_tdt_fo_noise }, { "tdt_fto_noise", l_facility_tdt_fto_noise },
     { NULL, NULL },
   };
   dsl_push_module(L, "facility");                     /* facility */

@@ -119,7 +119,7 @@ static void push_info(lua_State *L, const sid_two_step_info *info) {
 }
 
 /* sid.two_step(ds, { formula = ..., ... }) → estimate, states, info */
-static int two_step_l(lua_State *L) {
+static int l_sid_two_step(lua_State *L) {
   const char *fname = "sid.two_step";
   ds_dataset *in = dsl_check_dataset(L, 1, fname);
   sid_two_step_options o;
@@ -137,7 +137,7 @@ static int two_step_l(lua_State *L) {
 }
 
 /* sid.two_step_states(ds [, {...}]) → states, info: step 1 alone. */
-static int two_step_states_l(lua_State *L) {
+static int l_sid_two_step_states(lua_State *L) {
   const char *fname = "sid.two_step_states";
   ds_dataset *in = dsl_check_dataset(L, 1, fname);
   sid_two_step_options o;
@@ -153,7 +153,7 @@ static int two_step_states_l(lua_State *L) {
 }
 
 int dsl_open_two_step(lua_State *L) {
-  static const luaL_Reg funcs[] = { { "two_step", two_step_l }, { "two_step_states", two_step_states_l }, { NULL, NULL } };
+  static const luaL_Reg funcs[] = { { "two_step", l_sid_two_step }, { "two_step_states", l_sid_two_step_states }, { NULL, NULL } };
   dsl_push_module(L, "sid");                           /* sid */
   luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);                                       /* */

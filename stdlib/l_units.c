@@ -8,7 +8,7 @@
 #include "argcheck.h"
 #include "units.h"
 
-static int units_to(lua_State *L) {
+static int l_units_to(lua_State *L) {
   double v = dsl_check_number_arg(L, 1, "units.to", "value");
   const char *unit = dsl_check_string_arg(L, 2, "units.to", "unit name");
   double out;
@@ -17,7 +17,7 @@ static int units_to(lua_State *L) {
   return 1;
 }
 
-static int units_si(lua_State *L) {
+static int l_units_si(lua_State *L) {
   const char *unit = dsl_check_string_arg(L, 1, "units.si", "unit name");
   double si = dsl_unit_si(unit);
   if (si == 0.0) dsl_error(L, "units.si", "unknown unit '%s'", unit);
@@ -38,7 +38,7 @@ static int deg_c(lua_State *L) {
 }
 
 int dsl_open_units(lua_State *L) {
-  static const luaL_Reg funcs[] = { { "to", units_to }, { "si", units_si }, { NULL, NULL } };
+  static const luaL_Reg funcs[] = { { "to", l_units_to }, { "si", l_units_si }, { NULL, NULL } };
   luaL_newlib(L, funcs);                           /* units */
   lua_newtable(L);                                 /* units list */
   for (const dsl_unit *u = dsl_units; u->name; u++) {

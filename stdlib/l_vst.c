@@ -64,13 +64,13 @@ static void read_dots(lua_State *L, ds_facility *fb, const char *fname) {
   lua_pop(L, 1);
 }
 
-static int vst_new(lua_State *L) {
+static int l_facility_vst(lua_State *L) {
   static const char *const extra[] = { "dots", NULL };
   dsl_facility_construct(L, &ds_vst_ops, "facility.vst", extra, read_dots);   /* fac */
   return 1;
 }
 
-static int vst_noise(lua_State *L) {
+static int l_facility_vst_noise(lua_State *L) {
   ds_noise_set ns;
   ds_vst_default_noise(&ns);
   dsl_push_noise_set(L, &ns);
@@ -78,7 +78,7 @@ static int vst_noise(lua_State *L) {
 }
 
 int dsl_open_vst(lua_State *L) {
-  static const luaL_Reg funcs[] = { { "vst", vst_new }, { "vst_noise", vst_noise }, { NULL, NULL } };
+  static const luaL_Reg funcs[] = { { "vst", l_facility_vst }, { "vst_noise", l_facility_vst_noise }, { NULL, NULL } };
   dsl_push_module(L, "facility");                     /* facility */
   luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);

@@ -4,8 +4,12 @@
 */
 #include "controller.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
+
+#include "lazy_library.h"
+#include "small_linalg.h"
 
 void ds_msbs_field_quantities(const ds_bfield *v, double q[DS_MSBS_NQ]) {
   q[0] = v->B[0];
@@ -16,31 +20,15 @@ void ds_msbs_field_quantities(const ds_bfield *v, double q[DS_MSBS_NQ]) {
   q[5] = v->G[2][0];
 }
 
-/* Solves the symmetric positive definite A x = b (n <= 6) by Cholesky;
-** returns 0 when A is not positive definite to working precision. */
-static int cholesky_solve(int n, double A[DS_MSBS_NQ][DS_MSBS_NQ], double *b) {
-  double L[DS_MSBS_NQ][DS_MSBS_NQ] = { { 0 } }, amax = 0;
-  for (int i = 0; i < n; i++) amax = fmax(amax, A[i][i]);
-  for (int j = 0; j < n; j++) {
-    double s = A[j][j];
-    for (int k = 0; k < j; k++) s -= L[j][k] * L[j][k];
-    if (!(s > 1e-14 * amax)) return 0;
-    L[j][j] = sqrt(s);
-    for (int i = j + 1; i < n; i++) {
-      double t = A[i][j];
-      for (int k = 0; k < j; k++) t -= L[i][k] * L[j][k];
-      L[i][j] = t / L[j][j];
-    }
-  }
-  for (int i = 0; i < n; i++) {
-    for (int k = 0; k < i; k++) b[i] -= L[i][k] * b[k];
-    b[i] /= L[i][i];
-  }
-  for (int i = n; i-- > 0;) {
-    for (int k = i + 1; k < n; k++) b[i] -= L[k][i] * b[k];
-    b[i] /= L[i][i];
-  }
-  return 1;
+static_assert(DS_MSBS_NQ <= DS_LA_MAX, "the allocation's normal matrix fits small_linalg's arrays");
+
+/* LAPACK could not run (the loader says why) or refused a matrix with a
+** NaN in it. */
+static ds_status lapack_failed(const char *routine, ds_error *err) {
+  ds_status st = ds_lazy_library_require(&ds_lapacke_library, err);
+  if (st != DS_OK) return ds_error_prefix(err, "msbs: the coil allocation: "), st;
+  return ds_fail(err, DS_ERANGE, "msbs: the coil allocation: LAPACK %s failed (a non-finite current-to-field map)",
+                 routine);
 }
 
 ds_status ds_msbs_allocation(const double G[DS_MSBS_NQ][DS_MSBS_NCIRCUITS],
@@ -61,15 +49,21 @@ ds_status ds_msbs_allocation(const double G[DS_MSBS_NQ][DS_MSBS_NCIRCUITS],
       return ds_fail(err, DS_EINVAL, "the coils produce no field quantity %d at the centre; the suspension cannot be controlled", i);
     sc[i] = 1 / sqrt(GGt[i][i]);
   }
+  /* one Cholesky factorisation (LAPACK dpotrf, small_linalg.h), then a
+  ** solve per column */
+  double A[DS_LA_MAX][DS_LA_MAX] = { { 0 } };
+  for (int r = 0; r < DS_MSBS_NQ; r++)
+    for (int s = 0; s < DS_MSBS_NQ; s++) A[r][s] = sc[r] * GGt[r][s] * sc[s];
+  int rc = ds_la_cholesky(DS_MSBS_NQ, A);
+  if (rc == -2) return lapack_failed("dpotrf", err);
+  if (rc != 0)
+    return ds_fail(err, DS_EINVAL,
+                   "the coil circuits cannot set the six field quantities independently at the centre "
+                   "(the current-to-field map is singular); check the coils.* geometry");
   for (int j = 0; j < DS_MSBS_NQ; j++) {
-    double A[DS_MSBS_NQ][DS_MSBS_NQ], b[DS_MSBS_NQ] = { 0 };
-    for (int r = 0; r < DS_MSBS_NQ; r++)
-      for (int s = 0; s < DS_MSBS_NQ; s++) A[r][s] = sc[r] * GGt[r][s] * sc[s];
+    double b[DS_LA_MAX] = { 0 };
     b[j] = sc[j];
-    if (!cholesky_solve(DS_MSBS_NQ, A, b))
-      return ds_fail(err, DS_EINVAL,
-                     "the coil circuits cannot set the six field quantities independently at the centre "
-                     "(the current-to-field map is singular); check the coils.* geometry");
+    if (ds_la_cholesky_solve(DS_MSBS_NQ, A, b) != 0) return lapack_failed("dpotrs", err);
     /* y = (GGᵀ)⁻¹ e_j = sc ∘ b; alloc column j = Gᵀ y */
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) {
       double s = 0;

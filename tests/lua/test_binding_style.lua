@@ -51,4 +51,47 @@ for _, v in ipairs(owning) do
   check.ok(type(mt.__tostring) == "function", mt.__name .. " has __tostring")
   check.ok(type(mt.__gc) == "function" and mt.__close == mt.__gc, mt.__name .. " frees through __gc = __close")
 end
+-- One naming scheme for the C functions behind Lua functions (docs/
+-- contributing.md, "Conventions"): l_<where>_<name>, where <where> is the
+-- module (sid, sid_method, facility, plot, ...) or the class (dataset,
+-- figure, noise_set, ...) and <name> the Lua name without its leading
+-- underscores: data.new → l_data_new, ds:slice → l_dataset_slice, __index
+-- → l_dataset_index, sid.method.regression → l_sid_method_regression.
+-- Every luaL_Reg row and every lua_pushcfunction + lua_setfield pair of
+-- stdlib/l_*.c is read; the Lua names themselves are dsl.md's and stay.
+local function escape(s) return (s:gsub("%p", "%%%0")) end
+local function scheme_ok(lua_name, c_name)
+  local base = lua_name:gsub("^_+", "")
+  return c_name:match("^l_[%l%d][%l%d_]*_" .. escape(base) .. "$") ~= nil
+end
+check.ok(scheme_ok("slice", "l_dataset_slice") and scheme_ok("__index", "l_dataset_index")
+  and scheme_ok("regression", "l_sid_method_regression"), "the scheme accepts its examples")
+check.ok(not scheme_ok("slice", "dataset_slice") and not scheme_ok("new", "l_new")
+  and not scheme_ok("regression", "sid_regression_l") and not scheme_ok("sample", "l_dist_samples"),
+  "the scheme refuses the old spellings")
+local src = os.getenv("DYNSTAB_SOURCE_DIR")
+if src then
+  local p = io.popen('cd "' .. src .. '" && ls stdlib/l_*.c')
+  local registered, wrong = 0, {}
+  for path in p:lines() do
+    local f = assert(io.open(src .. "/" .. path, "rb"))
+    local text = f:read("a"):gsub("/%*.-%*/", "")
+    f:close()
+    local function seen(lua_name, c_name)
+      registered = registered + 1
+      if not scheme_ok(lua_name, c_name) then
+        wrong[#wrong + 1] = string.format("%s: %s behind Lua's %s", path, c_name, lua_name)
+      end
+    end
+    for lua_name, c_name in text:gmatch('{%s*"([%w_]+)"%s*,%s*([%a_][%w_]*)%s*}') do
+      if c_name ~= "NULL" then seen(lua_name, c_name) end
+    end
+    for c_name, lua_name in text:gmatch('lua_pushcfunction%(L,%s*([%w_]+)%);[^\n]*\n%s*lua_setfield%(L,%s*%-2,%s*"([%w_]+)"%)') do
+      seen(lua_name, c_name)
+    end
+  end
+  p:close()
+  check.ok(registered > 150, "the bindings' registrations are read (" .. registered .. ")")
+  check.ok(#wrong == 0, "every C function behind a Lua function is l_<where>_<name>:\n  " .. table.concat(wrong, "\n  "))
+end
 check.done()
