@@ -60,6 +60,13 @@ expect_missing DYNSTAB_LAPACKE_LIBRARY LAPACKE '
   local capsule = model.body { diameter = 8*inch, mass = 0.953*kg, inertia = { Ixx = 2.9e-3, Iyy = 2.2e-3, Izz = 2.2e-3 } }
   local vst = facility.vst { duration = 0.2*sec, sample_rate = 50*Hz, pose = "least_squares" }
   print(vst:run { body = capsule, aero = aero.linear { CA = 1, CNa = -0.1, Cma = -0.17, Cmq = -0.025 }, seed = 1 })'
+# and the MSBS's coil allocation (facilities/msbs/controller.c), with the
+# cameras' pose by the paper's method so that nothing else needs LAPACK
+expect_missing DYNSTAB_LAPACKE_LIBRARY LAPACKE '
+  local capsule = model.body { diameter = 2*inch, mass = 0.1*kg, inertia = { Ixx = 2.5e-5, Iyy = 2e-5, Izz = 2e-5 } }
+  local ms = facility.msbs { velocity = 20*mps, duration = 0.1*sec, camera = { pose = "paper" } }
+  print(ms:run { body = capsule, aero = aero.linear { CA = 1.05, Cnb = 0.1 }, seed = 1 })'
+grep -q "coil allocation" err.txt || fail "MSBS with LAPACKE missing: the message does not name the coil allocation"
 # a damped decay fitted by output error (the Ipopt path)
 expect_missing DYNSTAB_IPOPT_LIBRARY Ipopt '
   local t, a = {}, {}
