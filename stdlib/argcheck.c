@@ -284,6 +284,34 @@ double *dsl_get_number_array(lua_State *L, int idx, const char *fname, const cha
   return v;
 }
 
+double *dsl_get_number_array_ud(lua_State *L, int idx, const char *fname, const char *field, size_t *n,
+                                int flags) {
+  int t = dsl_push_field(L, idx, field);           /* array */
+  *n = 0;
+  if (t == LUA_TNIL) {
+    lua_pop(L, 1);                                 /* (empty) */
+    if (flags & DSL_REQUIRED) missing(L, fname, field, "an array of numbers");
+    return NULL;
+  }
+  if (t != LUA_TTABLE && t != LUA_TUSERDATA)
+    dsl_error(L, fname, "field '%s' must be an array of numbers (got %s)", field, luaL_typename(L, -1));
+  lua_Integer len = luaL_len(L, -1);
+  double *v = lua_newuserdatauv(L, (size_t)(len > 0 ? len : 1) * sizeof *v, 0);   /* array buf */
+  for (lua_Integer i = 1; i <= len; i++) {
+    lua_geti(L, -2, i);                            /* array buf value */
+    int isnum = 0;
+    v[i - 1] = lua_tonumberx(L, -1, &isnum);
+    if (!isnum || lua_type(L, -1) != LUA_TNUMBER)
+      dsl_error(L, fname, "field '%s' element %lld must be a number (got %s)", field, (long long)i, luaL_typename(L, -1));
+    if (!(flags & DSL_ALLOW_NAN) && !isfinite(v[i - 1]))
+      dsl_error(L, fname, "field '%s' element %lld must be finite (got %g)", field, (long long)i, v[i - 1]);
+    lua_pop(L, 1);                                 /* array buf */
+  }
+  lua_remove(L, -2);                               /* buf */
+  *n = (size_t)len;
+  return v;
+}
+
 double dsl_check_number_arg(lua_State *L, int arg, const char *fname, const char *what) {
   int isnum = 0;
   double v = lua_tonumberx(L, arg, &isnum);

@@ -84,6 +84,11 @@ int dsl_get_option(lua_State *L, int idx, const char *fname, const char *field,
 ** fresh malloc'ed buffer; *n gets its length. NULL when absent and optional. */
 double *dsl_get_number_array(lua_State *L, int idx, const char *fname, const char *field,
                              size_t *n, int flags);
+/* The same into a userdata buffer left on the stack, made before the values
+** are read: Lua frees it, so an error in a later check leaks nothing and
+** the caller frees nothing. NULL, and nothing pushed, when absent and
+** optional. */
+double *dsl_get_number_array_ud(lua_State *L, int idx, const char *fname, const char *field, size_t *n, int flags);
 
 /* Positional argument checks with the same message style. */
 double dsl_check_number_arg(lua_State *L, int arg, const char *fname, const char *what);

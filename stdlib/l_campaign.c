@@ -389,13 +389,15 @@ static int l_campaign_run(lua_State *L) {
     o.progress = dsl_get_boolean(L, 2, fname, "progress", 1);
     o.mpi = dsl_get_boolean(L, 2, fname, "mpi", 1);
   }
-  dsl_campaign_result *r = NULL;
+  dsl_campaign_result **slot = dsl_new_campaign_result(L);   /* ... res (empty until run) */
   ds_error err;
   ds_error_clear(&err);
-  if (dsl_campaign_run(&c->spec, &o, &r, &err)) dsl_raise(L, fname, &err);
+  if (dsl_campaign_run(&c->spec, &o, slot, &err)) dsl_raise(L, fname, &err);
+  dsl_campaign_result *r = *slot;
   if (r->interrupted) {
     size_t done = r->nfinished, total = r->runs;
     dsl_campaign_result_free(r);
+    *slot = NULL;
     /* The campaign has handled this Ctrl-C. The host's SIGINT hook would
     ** otherwise fire at the next call (the error handler itself) and replace
     ** the message below by a bare "interrupted!"; take the interrupt over as
@@ -411,7 +413,6 @@ static int l_campaign_run(lua_State *L) {
               done, total);
   }
   note_failures(r);
-  dsl_push_campaign_result(L, r);
   return 1;
 }
 
@@ -444,12 +445,13 @@ typedef struct l_result {
   int est;                 /* estimator of a view, or -1 */
 } l_result;
 
-void dsl_push_campaign_result(lua_State *L, dsl_campaign_result *r) {
+dsl_campaign_result **dsl_new_campaign_result(lua_State *L) {
   l_result *u = lua_newuserdatauv(L, sizeof *u, 1);        /* res */
-  u->r = r;
+  u->r = NULL;
   u->owner = 1;
   u->est = -1;
   luaL_setmetatable(L, DSL_CAMPAIGN_RESULT);
+  return &u->r;
 }
 
 static l_result *check_result(lua_State *L, int idx, const char *fname) {
@@ -632,16 +634,14 @@ static int l_campaign_result_estimates(lua_State *L) {
   }
   if (i < 1 || (size_t)i > u->r->runs)
     dsl_error(L, fname, "run %lld is outside the campaign (1..%zu)", (long long)i, u->r->runs);
-  sid_estimate *est = lua_newuserdatauv(L, sizeof *est, 0);   /* scratch, collected */
+  sid_estimate *est = dsl_new_estimate(L, "");        /* ... est (filled below) */
   ds_error err;
   ds_status st = dsl_campaign_result_estimate(u->r, (size_t)i - 1, e, est, &err);
   if (st) {
-    sid_estimate_clear(est);
-    lua_pushnil(L);
-    lua_pushstring(L, err.message);
+    lua_pushnil(L);                                   /* ... est nil */
+    lua_pushstring(L, err.message);                   /* ... est nil message */
     return 2;
   }
-  dsl_push_estimate(L, est);
   return 1;
 }
 
@@ -957,10 +957,9 @@ static int l_campaign_result_tostring(lua_State *L) {
 static int l_campaign_open(lua_State *L) {
   const char *fname = "campaign.open";
   const char *path = dsl_check_string_arg(L, 1, fname, "store file name");
-  dsl_campaign_result *r = NULL;
+  dsl_campaign_result **r = dsl_new_campaign_result(L);   /* res (empty until read) */
   ds_error err;
-  if (dsl_store_read(path, &r, &err)) dsl_raise(L, fname, &err);
-  dsl_push_campaign_result(L, r);
+  if (dsl_store_read(path, r, &err)) dsl_raise(L, fname, &err);
   return 1;
 }
 

@@ -36,10 +36,8 @@ static l_dataset *new_dataset_ud(lua_State *L) {
   return u;
 }
 
-void dsl_push_dataset(lua_State *L, ds_dataset *ds) {
-  l_dataset *u = lua_newuserdatauv(L, sizeof *u, 0);   /* ud */
-  u->ds = ds;
-  luaL_setmetatable(L, DSL_DATASET);
+ds_dataset **dsl_new_dataset(lua_State *L) {
+  return &new_dataset_ud(L)->ds;                       /* ud */
 }
 
 ds_dataset *dsl_test_dataset(lua_State *L, int idx) {

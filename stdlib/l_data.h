@@ -12,9 +12,12 @@
 #define DSL_DATASET "dynstab.dataset"
 #define DSL_CHANNEL "dynstab.channel"
 
-/* Pushes a data set object owning ds (ds is freed with the object; on
-** allocation failure ds is freed and a Lua error raised). */
-void dsl_push_dataset(lua_State *L, ds_dataset *ds);
+/* Pushes a data set object holding nothing yet and returns its slot: the
+** data set is made into it (ds_facility_run(f, &rq, dsl_new_dataset(L),
+** &err)), so the object exists before the resource and an error in
+** between (a failed run, out of memory in Lua) leaves nothing leaked; the
+** object frees what the slot holds. */
+ds_dataset **dsl_new_dataset(lua_State *L);
 /* The data set at argument idx, or a Lua error naming fname. */
 ds_dataset *dsl_check_dataset(lua_State *L, int idx, const char *fname);
 /* Same, NULL when the value is not a data set. */

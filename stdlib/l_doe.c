@@ -38,12 +38,6 @@ typedef struct l_fit {
 
 /* ---------------------------------------------------------------- helpers */
 
-void dsl_push_design(lua_State *L, doe_design *d) {
-  l_design *u = lua_newuserdatauv(L, sizeof *u, 0);   /* ud */
-  u->d = d;
-  luaL_setmetatable(L, DSL_DESIGN);
-}
-
 doe_design *dsl_test_design(lua_State *L, int idx) {
   l_design *u = luaL_testudata(L, idx, DSL_DESIGN);
   return u ? u->d : NULL;

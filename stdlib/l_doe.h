@@ -13,8 +13,6 @@
 #define DSL_DESIGN "dynstab.design"
 #define DSL_DOE_FIT "dynstab.doe_fit"
 
-/* Pushes a design object that takes ownership of d. */
-void dsl_push_design(lua_State *L, doe_design *d);
 /* The design at idx (raises naming fname otherwise); owned by the object. */
 doe_design *dsl_check_design(lua_State *L, int idx, const char *fname);
 doe_design *dsl_test_design(lua_State *L, int idx);

@@ -22,16 +22,12 @@ typedef struct l_estimate {
   int valid;
 } l_estimate;
 
-void dsl_push_estimate(lua_State *L, sid_estimate *e) {
+sid_estimate *dsl_new_estimate(lua_State *L, const char *method) {
   l_estimate *u = lua_newuserdatauv(L, sizeof *u, 0); /* ud */
-  u->valid = 0;
-  luaL_setmetatable(L, DSL_ESTIMATE);
-  /* take over e (the correlation buffer moves with it) and leave e empty */
-  u->e = *e;
+  sid_estimate_init(&u->e, method);
   u->valid = 1;
-  char method[sizeof e->method];
-  memcpy(method, e->method, sizeof method);
-  sid_estimate_init(e, method);
+  luaL_setmetatable(L, DSL_ESTIMATE);
+  return &u->e;
 }
 
 static l_estimate *check_ud(lua_State *L, int idx, const char *fname) {

@@ -12,8 +12,11 @@
 
 #define DSL_ESTIMATE "dynstab.estimate"
 
-/* Pushes an object that takes over e's contents (e is left empty). */
-void dsl_push_estimate(lua_State *L, sid_estimate *e);
+/* Pushes an estimate object holding an empty estimate (sid_estimate_init
+** with method) and returns it for the estimator to fill: the object
+** exists before the estimate owns anything, so a failed fit or an error in
+** Lua afterwards leaves its buffers to __gc, never leaked. */
+sid_estimate *dsl_new_estimate(lua_State *L, const char *method);
 const sid_estimate *dsl_check_estimate(lua_State *L, int idx, const char *fname);
 
 #endif

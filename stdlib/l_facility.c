@@ -3,8 +3,9 @@
 ** technique, f:run{ body, aero, seed, run_index } runs one test into a data
 ** set, f.<field> reads a field (SI), f:with{ field = value, noise = set }
 ** returns a modified copy, f:fields() lists the addressable fields, and
-** printing shows every field with its unit. Techniques only build their C
-** spec and call dsl_push_facility.
+** printing shows every field with its unit. Techniques only declare their
+** fields and call dsl_facility_construct, which makes the object before
+** the spec it owns.
 */
 #include "l_facility.h"
 
@@ -24,12 +25,6 @@
 typedef struct l_facility {
   ds_facility *f;
 } l_facility;
-
-void dsl_push_facility(lua_State *L, ds_facility *f) {
-  l_facility *u = lua_newuserdatauv(L, sizeof *u, 0);   /* ud */
-  u->f = f;
-  luaL_setmetatable(L, DSL_FACILITY);
-}
 
 /* ------------------------------------------------ declared construction */
 
@@ -186,12 +181,11 @@ static int l_facility_run(lua_State *L) {
   char name[64];
   snprintf(name, sizeof name, "facility.%s:run", u->f->ops->name);
   dsl_facility_warn(L, u->f, b, name);
-  ds_dataset *ds = NULL;
+  ds_dataset **ds = dsl_new_dataset(L);               /* body aero ds (empty until run) */
   ds_error err;
   ds_error_clear(&err);
-  ds_status st = ds_facility_run(u->f, &rq, &ds, &err);
+  ds_status st = ds_facility_run(u->f, &rq, ds, &err);
   if (st != DS_OK) dsl_raise(L, name, &err);
-  dsl_push_dataset(L, ds);                            /* body aero ds */
   return 1;
 }
 

@@ -1,7 +1,7 @@
 /*
 ** l_facility.h — test techniques as Lua objects ("dynstab.facility"). Each
 ** technique's constructor (facility.tdt_fo{...}, facility.vst{...}) builds a
-** C spec (facilities/core/facility.h) and pushes it with dsl_push_facility; the
+** C spec (facilities/core/facility.h) through dsl_facility_construct; the
 ** class provides the rest: f:run{ body, aero, seed }, fields by name
 ** (f.frequency), f:with{ frequency = 3*Hz } (a modified copy), printing.
 */
@@ -34,8 +34,6 @@ void dsl_register_facility(lua_State *L, const ds_facility_ops *ops);
 void dsl_facility_warn(lua_State *L, const ds_facility *f, const ds_body *b, const char *fname);
 void dsl_body_warn(lua_State *L, const ds_body *b, const char *fname);
 
-/* Pushes an object owning f (destroyed with the object). */
-void dsl_push_facility(lua_State *L, ds_facility *f);
 const ds_facility *dsl_check_facility(lua_State *L, int idx, const char *fname, const char *what);
 
 #endif

@@ -39,15 +39,10 @@ static int run_method(lua_State *L, const char *fname, const char *method, fo_fn
   const ds_dataset *ds = dsl_check_dataset(L, 1, fname);
   sid_fo_opts o;
   get_opts(L, 2, fname, &o);
-  sid_estimate e;
-  sid_estimate_init(&e, method);
+  sid_estimate *e = dsl_new_estimate(L, method);     /* ... est (empty until fitted) */
   ds_error err;
   ds_error_clear(&err);
-  if (fn(ds, &o, &e, &err) != DS_OK) {
-    sid_estimate_clear(&e);
-    dsl_raise(L, fname, &err);
-  }
-  dsl_push_estimate(L, &e);                           /* est */
+  if (fn(ds, &o, e, &err) != DS_OK) dsl_raise(L, fname, &err);
   return 1;
 }
 
@@ -76,9 +71,8 @@ static int push_spec(lua_State *L, const char *fname, int which) {
   get_opts(L, 1, fname, &o);
   ds_error err;
   ds_error_clear(&err);
-  sid_method *m = sid_method_fo_new(which, &o, &err);
-  if (!m) dsl_raise(L, fname, &err);
-  dsl_push_method(L, m);                              /* method */
+  sid_method **m = dsl_new_method(L);                 /* ... method (empty until made) */
+  if (!(*m = sid_method_fo_new(which, &o, &err))) dsl_raise(L, fname, &err);
   return 1;
 }
 

@@ -64,18 +64,13 @@ static int l_method_apply(lua_State *L) {
   const char *fname = "m:apply";
   const sid_method *m = check_open(L, 1, fname);
   const ds_dataset *ds = dsl_check_dataset(L, 2, fname);
-  /* The estimate is large (SID_MAX_PARAMS parameters): keep it off the C
-  ** stack, in a userdata the Lua state frees even if a later call raises. */
-  sid_estimate *e = lua_newuserdatauv(L, sizeof *e, 0);   /* m ds e */
-  sid_estimate_init(e, m->ops->name);
+  /* the estimate object first (the estimate is large, SID_MAX_PARAMS
+  ** parameters: off the C stack), filled by the estimator; on failure its
+  ** __gc frees what the estimator left */
+  sid_estimate *e = dsl_new_estimate(L, m->ops->name);     /* m ds est */
   ds_error err;
   ds_error_clear(&err);
-  ds_status st = m->ops->run(m, ds, e, &err);
-  if (st) {
-    sid_estimate_clear(e);
-    dsl_raise(L, fname, &err);
-  }
-  dsl_push_estimate(L, e);                                  /* m ds e est */
+  if (m->ops->run(m, ds, e, &err)) dsl_raise(L, fname, &err);
   return 1;
 }
 
@@ -107,13 +102,14 @@ static void ensure_class(lua_State *L) {
   dsl_new_class(L, DSL_METHOD, methods, meta);
 }
 
-void dsl_push_method(lua_State *L, sid_method *m) {
+sid_method **dsl_new_method(lua_State *L) {
   /* Modules open in name order; a constructor in a module opened before
   ** this one may push a method first, so the class is made on demand. */
   ensure_class(L);
   l_method *u = lua_newuserdatauv(L, sizeof *u, 0);       /* ud */
-  u->m = m;
+  u->m = NULL;
   luaL_setmetatable(L, DSL_METHOD);
+  return &u->m;
 }
 
 const sid_method *dsl_test_method(lua_State *L, int idx) {

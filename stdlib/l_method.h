@@ -12,8 +12,10 @@
 
 #define DSL_METHOD "dynstab.method"
 
-/* Pushes an object owning m (destroyed with the object). */
-void dsl_push_method(lua_State *L, sid_method *m);
+/* Pushes an estimator object holding nothing yet and returns its slot,
+** into which the spec is made (*dsl_new_method(L) = sid_method_..._new()):
+** the object exists before the spec, which it destroys. */
+sid_method **dsl_new_method(lua_State *L);
 const sid_method *dsl_check_method(lua_State *L, int idx, const char *fname, const char *what);
 /* The spec at idx, or NULL when the value is not an estimator. */
 const sid_method *dsl_test_method(lua_State *L, int idx);

@@ -206,15 +206,8 @@ static int l_aero_linear(lua_State *L) {
 ** and optional. */
 static double *get_column(lua_State *L, const char *fname, const char *field, size_t n, int required) {
   size_t got = 0;
-  double *v = dsl_get_number_array(L, 1, fname, field, &got, required ? DSL_REQUIRED : 0);
-  if (!v) return NULL;
-  if (got != n) {
-    free(v);
-    dsl_error(L, fname, "field '%s' has %zu values but 'alpha' has %zu", field, got, n);
-  }
-  double *buf = lua_newuserdatauv(L, n * sizeof *buf, 0);  /* ... buf */
-  memcpy(buf, v, n * sizeof *buf);
-  free(v);
+  double *buf = dsl_get_number_array_ud(L, 1, fname, field, &got, required ? DSL_REQUIRED : 0);   /* ... buf */
+  if (buf && got != n) dsl_error(L, fname, "field '%s' has %zu values but 'alpha' has %zu", field, got, n);
   return buf;
 }
 
@@ -226,10 +219,7 @@ static int l_aero_table(lua_State *L) {
   dsl_check_known_fields(L, 1, fname, known);
   int top = lua_gettop(L);
   size_t n = 0;
-  double *alpha0 = dsl_get_number_array(L, 1, fname, "alpha", &n, DSL_REQUIRED);
-  double *alpha = lua_newuserdatauv(L, (n ? n : 1) * sizeof *alpha, 0);  /* buf */
-  memcpy(alpha, alpha0, n * sizeof *alpha);
-  free(alpha0);
+  double *alpha = dsl_get_number_array_ud(L, 1, fname, "alpha", &n, DSL_REQUIRED);   /* buf */
   double unit = dsl_get_number(L, 1, fname, "alpha_unit", 1, DSL_POSITIVE, NULL);
   for (size_t i = 0; i < n; i++) alpha[i] *= unit;
   double *CA = get_column(L, fname, "CA", n, 1);

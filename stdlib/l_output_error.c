@@ -331,26 +331,21 @@ static int l_sid_output_error(lua_State *L) {
     nruns += k;
   }
   sid_oe_models_default_tolerances(models, nruns, &a.opt.rtol, &a.opt.atol);
-  sid_estimate e;
-  sid_estimate_init(&e, "output_error");
+  sid_estimate *e = dsl_new_estimate(L, "output_error");   /* ... fit (empty until fitted) */
   sid_oe_report rep;
   sid_oe_report_init(&rep);
   /* no Lua error from here until the solvers have returned */
-  ds_status st = sid_output_error(models, data, nruns, &a.opt, &e, &rep, &err);
+  ds_status st = sid_output_error(models, data, nruns, &a.opt, e, &rep, &err);
   for (size_t j = 0; j < nruns; j++) sid_oe_model_free(models[j]);
   if (st) {
-    sid_estimate_clear(&e);
     sid_oe_report_free(&rep);
     dsl_raise(L, fname, &err);
   }
   /* one data set: its measured q̄'s error into the bounds (several: the
   ** encoder's bounds only, documented) */
-  if (nsets == 1) sid_oe_pitch_add_condition_variance(sets[0], &e);
-  /* the report needs the names before the estimate object takes them */
-  push_report(L, &rep, &e);                           /* rep */
+  if (nsets == 1) sid_oe_pitch_add_condition_variance(sets[0], e);
+  push_report(L, &rep, e);                            /* ... fit rep */
   sid_oe_report_free(&rep);
-  dsl_push_estimate(L, &e);                           /* rep fit */
-  lua_insert(L, -2);                                  /* fit rep */
   return 2;
 }
 
@@ -362,9 +357,8 @@ static int l_sid_method_output_error(lua_State *L) {
   oe_args a;
   read_options(L, 1, fname, &a);
   ds_error err;
-  sid_method *m = sid_method_output_error_new(a.kind, a.tare, &a.opt, &err);
-  if (!m) dsl_raise(L, fname, &err);
-  dsl_push_method(L, m);                              /* m */
+  sid_method **m = dsl_new_method(L);                 /* ... m (empty until made) */
+  if (!(*m = sid_method_output_error_new(a.kind, a.tare, &a.opt, &err))) dsl_raise(L, fname, &err);
   return 1;
 }
 

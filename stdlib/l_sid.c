@@ -226,16 +226,11 @@ static int l_sid_regression(lua_State *L) {
   get_regression_options(L, 3, fname, &o);
   size_t n = 0;
   const ds_dataset **runs = check_runs(L, 1, fname, &n);
-  sid_estimate e;
-  sid_estimate_init(&e, "regression");
+  sid_estimate *e = dsl_new_estimate(L, "regression");   /* fit (empty until fitted) */
   ds_error err;
-  ds_status st = sid_regression(runs, n, formula, &o, &e, &err);
+  ds_status st = sid_regression(runs, n, formula, &o, e, &err);
   free(runs);
-  if (st) {
-    sid_estimate_clear(&e);
-    dsl_raise(L, fname, &err);
-  }
-  dsl_push_estimate(L, &e);                           /* fit */
+  if (st) dsl_raise(L, fname, &err);
   return 1;
 }
 
@@ -265,25 +260,27 @@ static int l_sid_stepwise(lua_State *L) {
   }
   size_t n = 0;
   const ds_dataset **runs = check_runs(L, 1, fname, &n);
-  sid_estimate *e = lua_newuserdatauv(L, sizeof *e, 0);   /* ... scratch */
-  sid_estimate_init(e, "stepwise");
+  sid_estimate *e = dsl_new_estimate(L, "stepwise");  /* ... fit (empty until fitted) */
   ds_error err;
   char *trace = NULL;
   ds_status st = sid_stepwise(runs, n, formula, &o, e, &trace, &err);
   free(runs);
   if (st) {
-    sid_estimate_clear(e);
+    free(trace);
     dsl_raise(L, fname, &err);
   }
-  lua_pushstring(L, trace ? trace : "");              /* ... scratch trace */
+  /* the trace into a Lua string through a protected buffer: a memory
+  ** error while copying it must not leak it */
+  luaL_Buffer b;
+  luaL_buffinit(L, &b);                               /* ... fit buf */
+  luaL_addstring(&b, trace ? trace : "");
   free(trace);
+  luaL_pushresult(&b);                                /* ... fit trace */
   if (!quiet) {
-    lua_getglobal(L, "print");                        /* ... scratch trace print */
-    lua_pushvalue(L, -2);                             /* ... scratch trace print trace */
-    lua_call(L, 1, 0);                                /* ... scratch trace */
+    lua_getglobal(L, "print");                        /* ... fit trace print */
+    lua_pushvalue(L, -2);                             /* ... fit trace print trace */
+    lua_call(L, 1, 0);                                /* ... fit trace */
   }
-  dsl_push_estimate(L, e);                            /* ... scratch trace fit */
-  lua_insert(L, -2);                                  /* ... scratch fit trace */
   return 2;
 }
 
@@ -295,9 +292,8 @@ static int l_sid_method_regression(lua_State *L) {
   sid_regression_options o;
   get_regression_options(L, 2, fname, &o);
   ds_error err;
-  sid_method *m = sid_method_regression_new(formula, &o, &err);
-  if (!m) dsl_raise(L, fname, &err);
-  dsl_push_method(L, m);                              /* m */
+  sid_method **m = dsl_new_method(L);                 /* m (empty until made) */
+  if (!(*m = sid_method_regression_new(formula, &o, &err))) dsl_raise(L, fname, &err);
   return 1;
 }
 
@@ -397,10 +393,9 @@ static int l_sid_free_flight(lua_State *L) {
   sid_ff_options o;
   get_ff_options(L, 2, fname, &o);
   sid_ff_result res;
-  ds_dataset *out = NULL;
+  ds_dataset **out = dsl_new_dataset(L);              /* out (empty until reduced) */
   ds_error err;
-  if (sid_free_flight(in, &o, &out, &res, &err)) dsl_raise(L, fname, &err);
-  dsl_push_dataset(L, out);                           /* out */
+  if (sid_free_flight(in, &o, out, &res, &err)) dsl_raise(L, fname, &err);
   lua_createtable(L, 0, 8);                           /* out info */
   lua_createtable(L, 0, SID_FF_NSMOOTH);              /* out info cutoff */
   for (int i = 0; i < SID_FF_NSMOOTH; i++) set_number(L, sid_ff_smoothed_names[i], res.smooth[i].cutoff_hz);

@@ -204,10 +204,9 @@ static int l_sim_free_flight(lua_State *L) {
     }
   }
   if (dsl_has_field(L, 1, "channels")) get_channels(L, fname, s.turbulence, &s.channels);
-  ds_dataset *ds = NULL;
+  ds_dataset **ds = dsl_new_dataset(L);              /* ... ds (empty until run) */
   ds_error err;
-  if (ds_free_flight_run(&s, NULL, &ds, &err) != DS_OK) dsl_raise(L, fname, &err);
-  dsl_push_dataset(L, ds);
+  if (ds_free_flight_run(&s, NULL, ds, &err) != DS_OK) dsl_raise(L, fname, &err);
   return 1;
 }
 

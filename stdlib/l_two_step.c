@@ -124,15 +124,13 @@ static int l_sid_two_step(lua_State *L) {
   ds_dataset *in = dsl_check_dataset(L, 1, fname);
   sid_two_step_options o;
   const char *formula = get_options(L, 2, fname, &o, 1);
-  sid_estimate e;
-  ds_dataset *states = NULL;
+  sid_estimate *e = dsl_new_estimate(L, "two_step");  /* ... fit (empty until fitted) */
+  ds_dataset **states = dsl_new_dataset(L);            /* ... fit states (empty) */
   sid_two_step_info info;
   ds_error err;
   ds_error_clear(&err);
-  if (sid_two_step(in, formula, &o, &e, &states, &info, &err) != DS_OK) dsl_raise(L, fname, &err);
-  dsl_push_estimate(L, &e);                            /* fit */
-  dsl_push_dataset(L, states);                         /* fit states */
-  push_info(L, &info);                                 /* fit states info */
+  if (sid_two_step(in, formula, &o, e, states, &info, &err) != DS_OK) dsl_raise(L, fname, &err);
+  push_info(L, &info);                                 /* ... fit states info */
   return 3;
 }
 
@@ -142,13 +140,12 @@ static int l_sid_two_step_states(lua_State *L) {
   ds_dataset *in = dsl_check_dataset(L, 1, fname);
   sid_two_step_options o;
   get_options(L, 2, fname, &o, 0);
-  ds_dataset *states = NULL;
+  ds_dataset **states = dsl_new_dataset(L);            /* ... states (empty until made) */
   sid_two_step_info info;
   ds_error err;
   ds_error_clear(&err);
-  if (sid_two_step_states(in, &o, &states, &info, &err) != DS_OK) dsl_raise(L, fname, &err);
-  dsl_push_dataset(L, states);                         /* states */
-  push_info(L, &info);                                 /* states info */
+  if (sid_two_step_states(in, &o, states, &info, &err) != DS_OK) dsl_raise(L, fname, &err);
+  push_info(L, &info);                                 /* ... states info */
   return 2;
 }
 

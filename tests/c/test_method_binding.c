@@ -1,6 +1,6 @@
 /*
 ** test_method_binding.c — the generic estimator-spec object (l_method.c):
-** a synthetic method pushed with dsl_push_method prints through its
+** a synthetic method made into dsl_new_method's slot prints through its
 ** describe(), exposes m.name, is found by dsl_check_method / dsl_test_method
 ** runs on a data set through m:apply(ds), and is destroyed by the garbage collector exactly once.
 */
@@ -40,10 +40,13 @@ static void toy_describe(const sid_method *m, char *buf, size_t size) {
 static const sid_method_ops toy_ops = { "toy", toy_clone, toy_destroy, toy_run, toy_describe };
 
 static int push_toy(lua_State *L) {
+  double k = luaL_checknumber(L, 1);
+  sid_method **slot = dsl_new_method(L);   /* the object before the spec it owns */
   toy_method *t = malloc(sizeof *t);
+  if (!t) return luaL_error(L, "toy: out of memory");
   t->base.ops = &toy_ops;
-  t->k = luaL_checknumber(L, 1);
-  dsl_push_method(L, &t->base);
+  t->k = k;
+  *slot = &t->base;
   return 1;
 }
 

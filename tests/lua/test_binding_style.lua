@@ -91,6 +91,15 @@ if src then
     end
   end
   p:close()
+  -- userdata before the resource: the objects that own an engine's
+  -- product are pushed empty and the product made into their slot
+  -- (dsl_new_dataset, dsl_new_estimate, dsl_new_method,
+  -- dsl_new_campaign_result); the old "wrap a resource made before"
+  -- helpers must not come back
+  local q = io.popen('cd "' .. src .. '" && grep -nE "dsl_push_(dataset|estimate|method|design|facility|campaign_result) *\\(" stdlib/*.c stdlib/*.h tests/c/*.c')
+  local back = q:read("a")
+  q:close()
+  check.eq(back, "", "no binding wraps a resource made before its object")
   check.ok(registered > 150, "the bindings' registrations are read (" .. registered .. ")")
   check.ok(#wrong == 0, "every C function behind a Lua function is l_<where>_<name>:\n  " .. table.concat(wrong, "\n  "))
 end
