@@ -433,7 +433,7 @@ local function run_campaign(tech, truth, scale, nruns)
   -- what its runs cost when they were computed.
   local per_run = res.computed > 0 and cpu / res.computed or nil
   account(string.format("%s, %s truth, x%g", tech.name, truth.key, scale), res.computed, cpu, true,
-          res.computed * full_count(tech, scale) / nruns)
+          full_count(tech, scale))
   if cpu_file then
     local c = load_cache(cpu_file)
     if per_run then c.per_run = per_run; save_cache(cpu_file, c) else per_run = c.per_run end
@@ -522,7 +522,7 @@ local function run_loop(tech, truth, scale, nruns)
     end
   end
   account(string.format("%s, %s truth, x%g", tech.name, truth.key, scale), computed, os.clock() - loop_cpu0, false,
-          computed * full_count(tech, scale) / nruns)
+          full_count(tech, scale))
   -- a resumed loop still shows run 0 (the record is cheap to simulate again)
   if not example then
     example = facs[tech.estimators[1]]:run { body = tech.body, aero = truth.aero, seed = tech.seed, run_index = 0 }
@@ -687,7 +687,7 @@ local set2 = campaign.monte_carlo { facility = fo_base, body = capsule, aero = l
                  specific_point = sid.method.specific_point() } }
 local set2_cpu0 = os.clock()
 local set2_res = set2:run { progress = progress, store = use_store and string.format("%s/%s.sqlite", store_dir, fnv(set2.spec)) or nil }
-account("TDT FO motion, data set 2", set2_res.computed, os.clock() - set2_cpu0, true, set2_res.computed * N_full.tdt / N.tdt)
+account("TDT FO motion, data set 2", set2_res.computed, os.clock() - set2_cpu0, true, N_full.tdt)
 local s2 = set2_res:summary()
 print(s2)
 r:table(s2, { caption = string.format("Data set 2 (conditions varied), %d runs, linear truth.", N.tdt) })
@@ -821,8 +821,9 @@ for _, truth in ipairs(truths) do
   for _, p in ipairs(params) do
     local b, a = recommendation[truth.key][p].best, recommendation[truth.key][p].any
     if b then
-      lines[#lines + 1] = string.format("- **%s**, %s truth: %s (%s) — RMSE %s (%s %% of the reference), bias %s %%, coverage %s over %d runs.",
-        p, truth.key, b.technique, b.method, f3(b.rmse), pct(100 * b.rmse / math.abs(b.reference)), pct(b.bias_pct), cov(b.coverage), b.runs)
+      lines[#lines + 1] = string.format("- **%s**, %s truth: %s (%s) — RMSE %s (%s %% of the reference), bias %s %%, coverage %s over %d runs%s.",
+        p, truth.key, b.technique, b.method, f3(b.rmse), pct(100 * b.rmse / math.abs(b.reference)), pct(b.bias_pct), cov(b.coverage), b.runs,
+        b.bounds == "wide" and string.format(" (its bounds are wide: std/σ %.2f, so its ±2σ interval overstates the error)", b.sigma_ratio) or "")
       if a ~= b then
         lines[#lines + 1] = string.format("  The smallest RMSE overall is %s (%s, %s), but its bounds are not honest (coverage %s).",
           a.technique, a.method, f3(a.rmse), cov(a.coverage))
@@ -951,7 +952,7 @@ local function sweep(facility_spec, method, params_)
         runs = N.sweep, seed = seed + 7, vary = { ["noise." .. src] = k },
         estimator = method }:run { progress = false }
       account("TDT FO motion, one-at-a-time sweep", res.computed, os.clock() - sweep_cpu0, true,
-              res.computed * N_full.sweep / N.sweep)
+              N_full.sweep)
       for _, p in ipairs(params_) do
         spread[p][src][li] = std_of(res:values(p))
       end
@@ -1027,7 +1028,7 @@ for _, tech in ipairs(techniques) do
     local k = #sources
     local done = res.result.computed
     account(tech.name .. ", Sobol design", done, os.clock() - sobol_cpu0, true,
-            done / res.result.runs * (4 * k + N_full.sobol * (k + 2)))
+            4 * k + N_full.sobol * (k + 2))
     idx = res.sobol[p]
   else
     local base = tech.make(1)
@@ -1061,7 +1062,8 @@ for _, tech in ipairs(techniques) do
         save_cache(cache_file, cache)
       end
     end
-    account(tech.name .. ", Sobol design", computed, os.clock() - sobol_cpu0, false, computed * N_full.sobol_free / N.sobol_free)
+    account(tech.name .. ", Sobol design", computed, os.clock() - sobol_cpu0, false,
+            #sample.points * N_full.sobol_free / N.sobol_free)
     idx = sensitivity.indices(sample, cache, { bootstrap = N.bootstrap })
   end
   local rows, best, best_st = {}, nil, -math.huge
@@ -1111,9 +1113,11 @@ do
     end
     m.runs, m.cpu_s, m.full_runs = m.runs + l.runs, m.cpu_s + l.cpu_s, m.full_runs + l.full_runs
   end
+  local reused = 0
   for _, l in ipairs(merged) do
     local per = l.runs > 0 and l.cpu_s / l.runs or 0
     local full = per * l.full_runs
+    if l.runs == 0 then reused = reused + 1 end
     sum = sum + l.cpu_s
     if l.parallel then par, full_par = par + l.cpu_s, full_par + full else ser, full_ser = ser + l.cpu_s, full_ser + full end
     if l.runs > 0 then
@@ -1142,7 +1146,8 @@ This run: **%.0f s CPU** (campaigns %.0f s, loops %.0f s, rest %.0f s), wall %d 
 %s: **%.0f s CPU**, about **%.1f min** wall on two dedicated cores.]],
     cpu_total, par, ser, rest, os.time() - wall0,
     quick and "The full study, extrapolated from this quick run's per-run costs" or "The full study, from this run's per-run costs",
-    full_cpu, wall2 / 60))
+    full_cpu, wall2 / 60) .. (reused > 0 and string.format(
+    " (%d parts were read whole from the store and are not in this estimate: their cost was paid by an earlier run.)", reused) or ""))
   if #rows > 0 then
     r:table(rows, { caption = "CPU time per part of the study (process CPU, all threads).",
       columns = { "part", "threads", "runs", "CPU s", "CPU s / run", "full-run runs", "full-run CPU s" } })
