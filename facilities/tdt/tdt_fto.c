@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "ds_limits.h"
+#include "integrator.h"
 #include "record_keys.h"
 #include "rng.h"
 #include "sensors.h"
@@ -151,18 +152,89 @@ static int fto_rhs(double t, const double *y, double *ydot, void *user) {
   return 0;
 }
 
-/* Integrates one release on the internal grid (ti[0] = 0 = release). */
-static ds_status release(fto_ctx *c, const double *ti, size_t nint, double *theta, ds_error *err) {
+/* fto_rhs for ds_integrate: a failure of the aerodynamic model (recorded in
+** c->err) is unrecoverable, not a reason to shorten the step. */
+static int fto_rhs_dop853(double t, const double *y, double *ydot, void *user) {
+  return fto_rhs(t, y, ydot, user) ? -1 : 0;
+}
+
+/* DOP853's step limit for one release: a default release takes ~2500 steps
+** (rejected ones included); far more means the problem has become stiff (a
+** very sharp Coulomb sign, a very stiff stop) or the motion diverges, and
+** CVODES's BDF takes over. */
+#define FTO_DOP853_MAX_STEPS 200000
+
+/* Whether a release integrated without the contact step limit may have
+** touched a stop: the samples (the dense output, every dti) came within a
+** degree of one, or within what the motion can travel between two samples
+** (at most max|θ̈| dti²/8 past the sampled extreme, bounded by the largest
+** second difference). A contact that falls between a step's stages leaves
+** the computed motion passing through the stop, so its samples reach the
+** stop and the test catches it too. */
+static int may_touch_stop(const ds_tdt_fto *f, const double *ys, size_t nint) {
+  double hi = -INFINITY, lo = INFINITY, d2 = 0;
+  for (size_t i = 0; i < nint; i++) {
+    double th = ys[2 * i];
+    hi = fmax(hi, th), lo = fmin(lo, th);
+    if (i > 0 && i + 1 < nint) d2 = fmax(d2, fabs(ys[2 * i + 2] - 2 * th + ys[2 * i - 2]));
+  }
+  double margin = M_PI / 180 + d2 / 8;
+  return !(hi < f->stop_high - margin && lo > f->stop_low + margin);
+}
+
+/* Integrates one release on the internal grid ti[k] = k dti (ti[0] = 0 =
+** release) into ys (θ, θ̇ per sample). The motion is not stiff with the
+** rig's defaults (the stiffest rate is the bearing's Coulomb slope
+** T_c/(ω_ε I_P) ≈ 45 1/s; the stop contact's frequency √(k_c/I_P) ≈
+** 300 rad/s), so the explicit DOP853 with its dense output takes it, at
+** rtol 1e-9 as before: ~8× fewer instructions than CVODES's BDF with its
+** contact step limit (bench/workloads/fto_sim.lua). First without a step
+** limit; a release that may have touched a stop (may_touch_stop) is
+** integrated again with no step longer than a tenth of the contact period
+** 2π √(I_P/k_c), so that the contact is resolved. When DOP853 fails (its
+** step limit: the problem has turned stiff, or the motion diverges) the
+** release is integrated by CVODES's BDF, whose messages explain the cause
+** (tdt_rig.c). */
+static ds_status release(fto_ctx *c, ds_integrator *it, const double *ti, size_t nint, double dti, double *theta,
+                         double *ys, ds_error *err) {
   double y0[2] = { c->f->release_alpha, 0 };
-  double *ys = malloc(2 * nint * sizeof *ys);
-  if (!ys) return ds_fail(err, DS_ENOMEM, "out of memory");
-  /* Contact with a stop: period 2π √(I/k_c); resolve it with ≥ 20 steps. */
   double tc = 2 * M_PI * sqrt(c->IP / c->f->stop_stiffness);
-  ds_tdt_ode_opts o = { 1, 1e-9, 1e-11, tc / 20 };
-  ds_status st = ds_tdt_ode_solve(fto_rhs, c, &c->err, 2, y0, ti[0], ti, nint, &o, ys, err);
+  ds_ode_options o;
+  ds_ode_options_default(&o);
+  o.method = DS_ODE_DOP853;
+  o.rtol = 1e-9, o.atol = 1e-11;
+  o.max_steps = FTO_DOP853_MAX_STEPS;
+  ds_ode_result res;
+  memset(&c->err, 0, sizeof c->err);
+  ds_status st = DS_OK;
+  if (c->gu) {
+    /* Gusts: interpolated linearly between the grid's samples, so the
+    ** right-hand side has a kink at every one, and a step across a kink
+    ** would be cut down by the error control to a fraction of the grid
+    ** spacing (~40× the work). One integration per grid interval instead:
+    ** the forcing is smooth inside each, and one step of the spacing
+    ** (ω dti ≈ 0.02) meets the tolerance except at a turning point, where
+    ** the error control shortens it for the bearing's Coulomb sign. Steps
+    ** never exceed dti, far below the contact period: no second pass. */
+    o.initial_step = dti;
+    memcpy(ys, y0, sizeof y0);
+    for (size_t i = 0; i + 1 < nint && st == DS_OK; i++) {
+      double yi[2] = { ys[2 * i], ys[2 * i + 1] };
+      st = ds_integrate(it, &o, fto_rhs_dop853, NULL, c, ti[i], yi, dti, 2, ys + 2 * i, &c->err, &res, err);
+    }
+  } else {
+    st = ds_integrate(it, &o, fto_rhs_dop853, NULL, c, ti[0], y0, dti, nint, ys, &c->err, &res, err);
+  }
+  if (st == DS_OK && !c->gu && may_touch_stop(c->f, ys, nint)) {
+    o.max_step = tc / 10;
+    st = ds_integrate(it, &o, fto_rhs_dop853, NULL, c, ti[0], y0, dti, nint, ys, &c->err, &res, err);
+  }
+  if (st == DS_ESOLVER && c->err.status == DS_OK) {
+    ds_tdt_ode_opts bdf = { 1, 1e-9, 1e-11, tc / 20 };
+    st = ds_tdt_ode_solve(fto_rhs, c, &c->err, 2, y0, ti[0], ti, nint, &bdf, ys, err);
+  }
   if (st == DS_OK)
     for (size_t i = 0; i < nint; i++) theta[i] = ys[2 * i];
-  free(ys);
   return st;
 }
 
@@ -187,8 +259,8 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   *out = NULL;
   ds_status st = ds_tdt_fto_check(f, err);
   if (st != DS_OK) return st;
-  /* before anything is allocated: the internal grid holds 5 signals (work below) */
-  if ((st = ds_check_sample_budget(f->duration * f->sample_rate * f->oversample + 1, 5, "tdt_fto run", err))) return st;
+  /* before anything is allocated: the internal grid holds 7 signals (work below) */
+  if ((st = ds_check_sample_budget(f->duration * f->sample_rate * f->oversample + 1, 7, "tdt_fto run", err))) return st;
   if (!req->body) return ds_fail(err, DS_EINVAL, "a run needs a body");
   if (!req->aero) return ds_fail(err, DS_EINVAL, "a run needs the truth aerodynamics (aero)");
   if ((st = ds_body_check(req->body, err)) != DS_OK) return st;
@@ -226,9 +298,11 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   double cutoff = isnan(f->filter_cutoff) ? 0.25 * fsr : f->filter_cutoff;
   if ((st = ds_aa_filter_design(&flt, (int)f->filter_order, cutoff, fi, err)) != DS_OK) return st;
 
-  double *work = malloc(5 * nint * sizeof *work);
+  double *work = malloc(7 * nint * sizeof *work);
   if (!work) return ds_fail(err, DS_ENOMEM, "out of memory for %zu internal samples", nint);
   double *ti = work, *gu = work + nint, *gw = work + 2 * nint, *th_on = work + 3 * nint, *th_off = work + 4 * nint;
+  double *states = work + 5 * nint;   /* (θ, θ̇) of one release: 2 nint */
+  ds_integrator *integ = NULL;
   for (size_t i = 0; i < nint; i++) ti[i] = (double)i * dti;
   const ds_noise_source *turb = ds_noise_find(&f->base.noise, "turbulence");
   double intensity = turb ? turb->scale * turb->intensity : 0;
@@ -241,13 +315,16 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   }
   c.t0 = 0, c.dt = dti, c.n = nint;
   c.flow = (ds_tdt_flow){ rho, f->velocity, a, 0, 0, rolled };
-  if ((st = release(&c, ti, nint, th_on, err)) != DS_OK) goto fail;
+  if ((st = ds_integrator_new(2, 0, &integ, err)) != DS_OK) goto fail;
+  if ((st = release(&c, integ, ti, nint, dti, th_on, states, err)) != DS_OK) goto fail;
   c.flow.velocity = 0;
   c.gu = c.gw = NULL;
-  if ((st = release(&c, ti, nint, th_off, err)) != DS_OK) {
+  if ((st = release(&c, integ, ti, nint, dti, th_off, states, err)) != DS_OK) {
     ds_error_prefix(err, "wind-off tare: ");
     goto fail;
   }
+  ds_integrator_free(integ);
+  integ = NULL;
 
   ds_dataset *ds = ds_dataset_new(nout);
   double *t = ds ? ds_dataset_add(ds, "t", "s", err) : NULL;
@@ -329,6 +406,7 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   *out = ds;
   return DS_OK;
 fail:
+  ds_integrator_free(integ);
   free(work);
   return st;
 }

@@ -5,7 +5,7 @@
 ** tare) records the mechanism alone: bearing friction and the centring
 ** spring, whose damping the reduction removes.
 **
-** Pitch about the pivot (1-DOF, CVODES BDF):
+** Pitch about the pivot (1-DOF; DOP853, CVODES BDF when that fails: tdt_fto.c):
 **   I_P θ̈ = M_aero,P(θ, θ̇) + M_gravity,P(θ) − k_s (θ − θ_s)
 **           − c_v θ̇ − T_c tanh(θ̇ / ω_ε) + M_stop(θ, θ̇)
 ** - bearing friction: viscous c_v plus Coulomb T_c, the Coulomb sign
@@ -17,7 +17,7 @@
 **   run could not oscillate;
 ** - mechanical stops at stop_low/stop_high: stiff contact, a one-sided
 **   spring–damper k_c (θ − θ_stop) + c_c θ̇ that only pushes (never pulls),
-**   integrated by BDF with the step limited to resolve the contact (chosen
+**   integrated with the step limited to resolve the contact (chosen
 **   over root-finding events because an impact with a restitution law would
 **   need a model for the restitution coefficient anyway; the contact
 **   stiffness gives it implicitly).

@@ -125,6 +125,7 @@ typedef struct oe_integrator {
   ds_error rhs_err;          /* why the model's rhs ended a DOP853 run */
   long dp_max_steps;
   int fallbacks;             /* DOP853 simulations repeated with CVODES */
+  unsigned rhs_polls;        /* right-hand sides since the last look at the clock */
   /* CVODES */
   int cv_ready;
   SUNContext ctx;
@@ -172,6 +173,8 @@ struct sid_oe_problem {
   int timed_out;          /* the fit passed its time limit */
   int in_solver;          /* inside Ipopt or NLopt: the time limit may end a simulation */
   double deadline;        /* thread CPU seconds; 0: none */
+  double best_cost;       /* the lowest cost this Ipopt solve has evaluated (+inf: none) */
+  double best_x[NMAX];    /* and where: what a solve stopped by the time limit returns */
   double noise_var[NYMAX]; /* measurement-noise variance of each output, from the data */
   /* report */
   double *history;
@@ -202,6 +205,17 @@ static int out_of_time(sid_oe_problem *p) {
   if (p->deadline > 0 && thread_seconds() > p->deadline) p->timed_out = 1;
   return p->timed_out;
 }
+
+/* The time limit inside one simulation, looked at every RHS_POLL
+** right-hand sides (≈ 0.05–0.5 ms of work; a thread-CPU clock read costs
+** about one right-hand side): between two samples, where the per-sample
+** check cannot look, DOP853 may take up to its step limit and CVODES creep
+** through a stiff stretch for seconds. Only inside the solvers, where a
+** failed simulation is a rejected point: the fit's own simulations after
+** the limit (the estimate's) must finish. */
+enum { RHS_POLL = 1024 };
+#define RHS_OUT_OF_TIME(it, r) \
+  ((++(it)->rhs_polls & (RHS_POLL - 1)) == 0 && (r)->p && (r)->p->in_solver && out_of_time((r)->p))
 
 
 /* --------------------------------------------------------------- options */
@@ -328,7 +342,13 @@ static void inputs_at(oe_run *r, double t, double *u) {
 }
 
 static int cv_rhs(realtype t, N_Vector y, N_Vector ydot, void *ud) {
-  oe_run *r = ((oe_integrator *)ud)->run;
+  oe_integrator *it = ud;
+  oe_run *r = it->run;
+  if (RHS_OUT_OF_TIME(it, r)) {
+    snprintf(it->message, sizeof it->message, "the fit's time limit (max_seconds = %g s) was reached",
+             r->p->opt.max_seconds);
+    return -1;   /* unrecoverable: CVode returns at once */
+  }
   inputs_at(r, t, r->ubuf);
   int st = r->model->ops->rhs(r->model, t, N_VGetArrayPointer(y), r->theta, r->ubuf,
                               N_VGetArrayPointer(ydot));
@@ -523,6 +543,11 @@ static int dp_rhs(double t, const double *z, double *f, void *ctx) {
   const sid_oe_model *m = r->model;
   const size_t nx = m->nx, np = m->np;
   const int ns = it->ns_run;
+  if (RHS_OUT_OF_TIME(it, r)) {
+    ds_fail(&it->rhs_err, DS_ESOLVER, "the fit's time limit (max_seconds = %g s) was reached",
+            r->p->opt.max_seconds);
+    return -1;
+  }
   inputs_at(r, t, r->ubuf);
   int st;
   if (ns == 0) st = m->ops->rhs(m, t, z, r->theta, r->ubuf, f);
@@ -1315,6 +1340,10 @@ static ds_status evaluate(sid_oe_problem *p, const double *x, int full, ds_error
   p->cache_state = full ? 2 : 1;
   memcpy(p->last, x, n * sizeof *x);
   p->have_last = 1;
+  if (p->in_solver && cost < p->best_cost) {
+    p->best_cost = cost;
+    memcpy(p->best_x, x, n * sizeof *x);
+  }
   return DS_OK;
 }
 
@@ -1552,6 +1581,7 @@ static int ipopt_solve(sid_oe_problem *p, double *x, double *obj) {
   }
   p->iter_this_solve = 0;
   p->gn_converged = 0;
+  p->best_cost = INFINITY;
   enum ApplicationReturnStatus st = IpoptSolve(ip, x, NULL, obj, NULL, NULL, NULL, p);
   FreeIpoptProblem(ip);
   pthread_mutex_unlock(&ipopt_lock);
@@ -2229,6 +2259,10 @@ static ds_status relax_solve(sid_oe_problem *p, double *x, oe_attempt *a, ds_err
                      "values: %s", p->iterations, vals);
     }
     converged = ipopt_converged(status);
+    /* stopped by the time limit: the estimate is the best point the solve
+    ** evaluated (Ipopt's last iterate may be a worse one: the barrier's, or
+    ** a restoration phase's after the simulations began to fail) */
+    if (!converged && p->timed_out && isfinite(p->best_cost)) memcpy(x, p->best_x, n * sizeof *x);
     if (!converged) {
       /* x is Ipopt's last iterate; is it a usable estimate? */
       if (evaluate(p, x, 1, &e2) != DS_OK) {

@@ -84,7 +84,11 @@ typedef struct sid_oe_options {
   double warn_condition;           /* 1e8: condition number of the scaled information matrix */
   double max_seconds;              /* CPU time of the fitting thread for the whole fit, restarts
                                       included (default 60; 0: no limit): past it the fit ends
-                                      with converged = 0 and says so */
+                                      with converged = 0, says so, and returns the lowest-cost
+                                      point the solve evaluated. Looked at inside the
+                                      simulations too (every 64 samples and 1024 right-hand
+                                      sides), so it holds to within one simulation at that
+                                      point. CPU, not wall-clock: a loaded machine waits longer */
   int restart;                     /* 1 (default): a local solve that ends badly is restarted
                                       from the data-derived start, then from an NLopt CRS2 start
                                       in the model's default box */

@@ -189,8 +189,9 @@ static double value(sid_estimate *e, const char *name) {
 ** (1) A noise-free yaw record of the facility whose mechanism is the
 ** model's (Coulomb friction off, no anti-alias filter: the record is the
 ** sampled solution of the model's own equation) gives back the truth Cnb,
-** Cnr, spring and viscous friction to the integrators' precision (both at
-** rtol ≤ 1e-9: ~1e-7 relative asked). (2) With default noise and
+** Cnr, spring and viscous friction to the integrators' precision (the
+** record matches the model integrated at rtol 1e-12 to 6e-10 rad; 1e-8 to
+** 1e-7 relative asked of the parameters). (2) With default noise and
 ** turbulence, the yaw fit of the rolled body equals the pitch fit of the
 ** upright body with the same inertia about the pivot and the pitch-valued
 ** truth (Cnb = −Cma, Cnr = Cmq): the records are the same numbers
@@ -215,6 +216,31 @@ static void test_yaw(void) {
   CHECK_OK(ds_facility_set(&f->base, "filter_order", 0, 0, &err), err);
   ds_dataset *Y = rig_record(f, &by, yaw, 1);
   if (Y) {
+    /* The facility's integration (DOP853 at rtol 1e-9, tdt_fto.c) against
+    ** the model's own, 1000× tighter: the record is the sampled solution. */
+    sid_oe_model *m = sid_oe_model_for_dataset(NULL, Y, &err);
+    CHECK(m != NULL);
+    if (m) {
+      double th[SID_OE_MAX_MODEL_PARAMS];
+      memcpy(th, m->theta, m->np * sizeof *th);
+      th[sid_oe_model_param_index(m, "Cnb")] = 0.17;
+      th[sid_oe_model_param_index(m, "Cnr")] = -0.025;
+      th[sid_oe_model_param_index(m, "beta0")] = f->release_alpha;
+      th[sid_oe_model_param_index(m, "beta_dot0")] = 0;
+      th[sid_oe_model_param_index(m, "friction_viscous")] = f->viscous;
+      th[sid_oe_model_param_index(m, "friction_coulomb")] = 0;
+      th[sid_oe_model_param_index(m, "spring")] = f->spring;
+      const double *t = ds_dataset_values(Y, "t", &err), *a = ds_dataset_values(Y, "alpha", &err);
+      double *ys = malloc(Y->nsamples * sizeof *ys), worst = 0;
+      CHECK_OK(sid_oe_simulate(m, th, t, Y->nsamples, NULL, 1e-12, 1e-15, ys, &err), err);
+      for (size_t k = 0; k < Y->nsamples; k++) worst = fmax(worst, fabs(ys[k] - a[k]));
+      printf("yaw record vs the model at rtol 1e-12: max |d alpha| %.3g rad\n", worst);
+      /* global error of rtol 1e-9 over ~18 cycles of a 0.2 rad swing:
+      ** ~18 · 2π · 1e-9 · 0.2 rad */
+      CHECK(worst < 2e-8);
+      free(ys);
+      sid_oe_model_free(m);
+    }
     sid_oe_options o;
     sid_oe_options_init(&o);
     o.rtol = 1e-11, o.atol = 1e-14;
@@ -231,9 +257,9 @@ static void test_yaw(void) {
              value(&e, "spring"), value(&e, "friction_viscous"), e.message);
       CHECK(e.converged);
       CHECK(sid_estimate_find(&e, "Cma") == NULL && sid_estimate_find(&e, "alpha0") == NULL);
-      CHECK_NEAR(value(&e, "Cnb"), 0.17, 1e-7, 0);
-      CHECK_NEAR(value(&e, "Cnr"), -0.025, 1e-6, 0);
-      CHECK_NEAR(value(&e, "spring"), f->spring, 1e-7, 0);
+      CHECK_NEAR(value(&e, "Cnb"), 0.17, 1e-8, 0);
+      CHECK_NEAR(value(&e, "Cnr"), -0.025, 1e-7, 0);
+      CHECK_NEAR(value(&e, "spring"), f->spring, 1e-8, 0);
       CHECK_NEAR(value(&e, "friction_viscous"), f->viscous, 1e-5, 0);
       CHECK_NEAR(value(&e, "beta0"), f->release_alpha, 1e-7, 0);
       CHECK(sid_estimate_find(&e, "Cnr")->truth == -0.025);

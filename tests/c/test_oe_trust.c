@@ -15,7 +15,11 @@
 **    message names the held parameters;
 **  - an information matrix that is singular by construction (Cm0 and a
 **    sensor bias on a decay about the trim): converged = 0, both named;
-**  - the time limit: a fit given 20 ms stops with converged = 0 and says so.
+**  - the time limit: a fit given a fifth of its time stops with converged = 0
+**    and says so; a stiff fit (a sharp Coulomb sign: each simulation creeps
+**    through the turning points between two samples, then falls back to
+**    CVODES) stops at the limit inside a simulation, says "time limit", and
+**    returns the best point it evaluated.
 */
 #include <stdlib.h>
 #include <time.h>
@@ -220,11 +224,100 @@ static void time_limit(void) {
   ds_dataset_free(ds);
 }
 
+/* The time limit inside the simulations: a pitch model whose Coulomb sign is
+** sharp (ε = 1e-5 rad/s against rates of ~1 rad/s, friction 0.05 N m: a
+** slope T_c/(ε I) of 2e6 1/s, stiff) so that every simulation spends its time
+** between two samples — DOP853 shrinking its steps at a turning point up to
+** its step limit, then CVODES — where the per-sample check cannot look. The
+** fit, given a small fraction of what it needs, must end with converged =
+** 0, say "time limit", and return the best point it evaluated: relative to
+** the start its cost is at most every iterate's in the history (the history
+** is Ipopt's objective, scaled by a constant, so ratios are compared; the
+** costs here are recomputed by a problem of the same fit through the same
+** simulations with sensitivities, so they are the fit's own numbers). The
+** limit is a fifth of what the same fit takes without one, measured here.
+** (The time it took is printed, for the record; tests never assert on
+** time.) */
+/* Σ (z − y)² of a one-output problem at θ, simulated with sensitivities
+** as the fit simulates every point it evaluates. */
+static double sum_squares(sid_oe_problem *p, const ds_dataset *ds, const double *theta) {
+  size_t ny = sid_oe_problem_noutputs(p), nf = sid_oe_problem_nfree(p);
+  double *y = malloc(ny * sizeof *y), *dy = malloc(ny * nf * sizeof *dy), s = NAN;
+  ds_error err;
+  const double *z = ds_dataset_values(ds, "alpha", &err);
+  if (y && dy && z && sid_oe_problem_outputs(p, theta, y, dy, &err) == DS_OK) {
+    s = 0;
+    for (size_t k = 0; k < ny; k++) s += (z[k] - y[k]) * (z[k] - y[k]);
+  }
+  free(y);
+  free(dy);
+  return s;
+}
+
+static void time_limit_stiff(void) {
+  sid_oe_pitch_conditions stiff = cond;
+  stiff.coulomb_epsilon = 1e-5;
+  stiff.friction_coulomb = 0.05;
+  ds_dataset *ds = fix_decay(&stiff, fix_Cma, fix_Cmq, 12 * FIX_DEG, 0, 3, 500, &encoder);
+  ds_dataset_set_number(ds, "friction_epsilon", stiff.coulomb_epsilon);
+  sid_oe_options o;
+  sid_oe_options_init(&o);
+  fix_estimate(&o, (const char *[]){ "Cma", "Cmq", "alpha0", "alpha_dot0", "friction_coulomb", NULL });
+  fix_start(&o, "Cma", -0.2);
+  fix_start(&o, "friction_coulomb", 0.03);
+  o.restart = 0;
+  o.max_iterations = 1000;
+  o.max_seconds = 0;
+  sid_estimate e;
+  ds_error err;
+  sid_oe_report rep;
+  sid_oe_report_init(&rep);
+  double t0 = cpu_seconds();
+  ds_status st = fit(ds, &o, &e, &rep, &err);
+  double full = cpu_seconds() - t0;
+  CHECK_OK(st, err);
+  if (st == DS_OK) sid_estimate_clear(&e);
+  o.max_seconds = full / 5;
+  t0 = cpu_seconds();
+  st = fit(ds, &o, &e, &rep, &err);
+  double dt = cpu_seconds() - t0;
+  printf("stiff fit, time limit %.3g s (the fit alone %.3f s): %.3f s CPU, %d iterations, %d simulations: %s\n",
+         o.max_seconds, full, dt, rep.iterations, rep.simulations, st ? err.message : e.message);
+  CHECK_OK(st, err);
+  if (st == DS_OK) {
+    CHECK(!e.converged);
+    CHECK(strstr(e.message, "stopped at the time limit") != NULL);
+    CHECK(rep.nhistory >= 1);
+    double lowest = INFINITY;
+    for (size_t i = 0; i < rep.nhistory; i++) lowest = fmin(lowest, rep.cost_history[i] / rep.cost_history[0]);
+    sid_oe_model *m = sid_oe_model_for_dataset(NULL, ds, &err);
+    const ds_dataset *dd[1] = { ds };
+    sid_oe_problem *p = m ? sid_oe_problem_new(&m, dd, 1, &o, &err) : NULL;
+    double c_start = NAN, c_end = NAN;
+    CHECK(p != NULL);
+    if (p) {
+      CHECK(sid_oe_problem_nfree(p) == rep.nfree);
+      c_start = sum_squares(p, ds, rep.start);
+      c_end = sum_squares(p, ds, rep.last);
+      printf("  returned/start cost %.12g, lowest iterate/start %.12g (%zu iterates)\n", c_end / c_start, lowest,
+             rep.nhistory);
+      /* the same costs by another path (a fresh simulation): round-off apart */
+      CHECK(c_end / c_start <= lowest * (1 + 1e-9));
+    }
+    sid_oe_problem_free(p);
+    sid_oe_model_free(m);
+    sid_estimate_clear(&e);
+  }
+  sid_oe_report_free(&rep);
+  ds_dataset_free(ds);
+}
+
 int main(void) {
   fix_conditions(&cond);
   held_wrong();
   singular();
   time_limit();
+  time_limit_stiff();
   pure_noise();
   poor_starts(0);
   poor_starts(1);

@@ -36,7 +36,7 @@ refused("tdt_fo with 1e9 cycles", function() fo:with { cycles = 1e9 }:run { body
   "1e+12 samples")
 local fto = facility.tdt_fto { velocity = 60*mps, sample_rate = 1000*Hz, noise = noise.none() }
 refused("tdt_fto with duration 1e9 s", function() fto:with { duration = 1e9 }:run { body = capsule, aero = truth, seed = 1 } end,
-  "tdt_fto run would need 2e+12 samples on 5 channels")
+  "tdt_fto run would need 2e+12 samples on 7 channels")
 refused("sim.free_flight of 1e9 s", function()
   sim.free_flight { body = capsule, aero = truth, initial = { velocity = { 20, 0, 0 } }, duration = 1e9, sample_rate = 500 }
 end, "sim.free_flight would need 5e+11 samples on 38 channels")
