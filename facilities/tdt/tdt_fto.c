@@ -215,8 +215,10 @@ static ds_status release(fto_ctx *c, ds_integrator *it, const double *ti, size_t
     ** the forcing is smooth inside each, and one step of the spacing
     ** (ω dti ≈ 0.02) meets the tolerance except at a turning point, where
     ** the error control shortens it for the bearing's Coulomb sign. Steps
-    ** never exceed dti, far below the contact period: no second pass. */
-    o.initial_step = dti;
+    ** never exceed dti (0.5 ms by default) nor a tenth of the contact period
+    ** (2 ms by default; the bound acts at low sample rates): no second pass. */
+    o.initial_step = fmin(dti, tc / 10);
+    o.max_step = tc / 10;
     memcpy(ys, y0, sizeof y0);
     for (size_t i = 0; i + 1 < nint && st == DS_OK; i++) {
       double yi[2] = { ys[2 * i], ys[2 * i + 1] };
