@@ -19,7 +19,7 @@ typedef struct l_method {
   sid_method *m;
 } l_method;
 
-static int method_gc(lua_State *L) {
+static int l_method_gc(lua_State *L) {
   l_method *u = luaL_checkudata(L, 1, DSL_METHOD);
   sid_method_destroy(u->m);
   u->m = NULL;
@@ -38,7 +38,7 @@ static void describe(const sid_method *m, char *buf, size_t size) {
   if (!buf[0]) snprintf(buf, size, "%s", m->ops->name);
 }
 
-static int method_tostring(lua_State *L) {
+static int l_method_tostring(lua_State *L) {
   l_method *u = luaL_checkudata(L, 1, DSL_METHOD);
   if (!u->m) {
     lua_pushliteral(L, "estimator (closed)");
@@ -51,7 +51,7 @@ static int method_tostring(lua_State *L) {
 }
 
 /* m:describe() — the one-line description campaigns store with their spec. */
-static int method_describe(lua_State *L) {
+static int l_method_describe(lua_State *L) {
   const sid_method *m = check_open(L, 1, "m:describe");
   char buf[512];
   describe(m, buf, sizeof buf);
@@ -60,26 +60,21 @@ static int method_describe(lua_State *L) {
 }
 
 /* m:apply(ds) — estimates from one data set; returns an estimate object. */
-static int method_apply(lua_State *L) {
+static int l_method_apply(lua_State *L) {
   const char *fname = "m:apply";
   const sid_method *m = check_open(L, 1, fname);
   const ds_dataset *ds = dsl_check_dataset(L, 2, fname);
-  /* The estimate is large (SID_MAX_PARAMS parameters): keep it off the C
-  ** stack, in a userdata the Lua state frees even if a later call raises. */
-  sid_estimate *e = lua_newuserdatauv(L, sizeof *e, 0);   /* m ds e */
-  sid_estimate_init(e, m->ops->name);
+  /* the estimate object first (the estimate is large, SID_MAX_PARAMS
+  ** parameters: off the C stack), filled by the estimator; on failure its
+  ** __gc frees what the estimator left */
+  sid_estimate *e = dsl_new_estimate(L, m->ops->name);     /* m ds est */
   ds_error err;
   ds_error_clear(&err);
-  ds_status st = m->ops->run(m, ds, e, &err);
-  if (st) {
-    sid_estimate_clear(e);
-    dsl_raise(L, fname, &err);
-  }
-  dsl_push_estimate(L, e);                                  /* m ds e est */
+  if (m->ops->run(m, ds, e, &err)) dsl_raise(L, fname, &err);
   return 1;
 }
 
-static int method_index(lua_State *L) {
+static int l_method_index(lua_State *L) {
   const sid_method *m = check_open(L, 1, "estimator");
   const char *key = dsl_index_key(L, 2);
   if (!key) return 0;                                 /* nil */
@@ -99,21 +94,22 @@ static void ensure_class(lua_State *L) {
   }
   lua_pop(L, 1);                                          /* (empty) */
   static const luaL_Reg methods[] = {
-    { "apply", method_apply }, { "describe", method_describe }, { NULL, NULL },
+    { "apply", l_method_apply }, { "describe", l_method_describe }, { NULL, NULL },
   };
   static const luaL_Reg meta[] = {
-    { "__index", method_index }, { "__tostring", method_tostring }, { "__gc", method_gc }, { NULL, NULL },
+    { "__index", l_method_index }, { "__tostring", l_method_tostring }, { "__gc", l_method_gc }, { NULL, NULL },
   };
   dsl_new_class(L, DSL_METHOD, methods, meta);
 }
 
-void dsl_push_method(lua_State *L, sid_method *m) {
+sid_method **dsl_new_method(lua_State *L) {
   /* Modules open in name order; a constructor in a module opened before
   ** this one may push a method first, so the class is made on demand. */
   ensure_class(L);
   l_method *u = lua_newuserdatauv(L, sizeof *u, 0);       /* ud */
-  u->m = m;
+  u->m = NULL;
   luaL_setmetatable(L, DSL_METHOD);
+  return &u->m;
 }
 
 const sid_method *dsl_test_method(lua_State *L, int idx) {

@@ -94,7 +94,7 @@ static void set_number(lua_State *L, const char *key, double v) {
 
 /* sid.smooth(ds, "alpha" | { "alpha", ... } [, { cutoff = 5*Hz, end_fit = true }])
 ** adds <name>_smooth, _dot, _ddot; returns ds and { alpha = { cutoff_hz, ... } }. */
-static int sid_smooth_l(lua_State *L) {
+static int l_sid_smooth(lua_State *L) {
   const char *fname = "sid.smooth";
   ds_dataset *ds = dsl_check_dataset(L, 1, fname);
   sid_smooth_options o;
@@ -149,7 +149,7 @@ static int sid_smooth_l(lua_State *L) {
 
 /* sid.savgol(ds, channels, { window = 21, order = 3 }) adds <name>_sg,
 ** <name>_sg_dot and (order >= 2) <name>_sg_ddot; returns ds. */
-static int sid_savgol_l(lua_State *L) {
+static int l_sid_savgol(lua_State *L) {
   const char *fname = "sid.savgol";
   ds_dataset *ds = dsl_check_dataset(L, 1, fname);
   static const char *const fields[] = { "window", "order", NULL };
@@ -219,30 +219,25 @@ static void get_regression_options(lua_State *L, int idx, const char *fname, sid
 }
 
 /* sid.regression(ds | {ds...}, formula [, { colored, solver, rcond }]) */
-static int sid_regression_l(lua_State *L) {
+static int l_sid_regression(lua_State *L) {
   const char *fname = "sid.regression";
   const char *formula = dsl_check_string_arg(L, 2, fname, "formula");
   sid_regression_options o;
   get_regression_options(L, 3, fname, &o);
   size_t n = 0;
   const ds_dataset **runs = check_runs(L, 1, fname, &n);
-  sid_estimate e;
-  sid_estimate_init(&e, "regression");
+  sid_estimate *e = dsl_new_estimate(L, "regression");   /* fit (empty until fitted) */
   ds_error err;
-  ds_status st = sid_regression(runs, n, formula, &o, &e, &err);
+  ds_status st = sid_regression(runs, n, formula, &o, e, &err);
   free(runs);
-  if (st) {
-    sid_estimate_clear(&e);
-    dsl_raise(L, fname, &err);
-  }
-  dsl_push_estimate(L, &e);                           /* fit */
+  if (st) dsl_raise(L, fname, &err);
   return 1;
 }
 
 /* sid.stepwise(ds | {ds...}, formula [, { f_in, f_out, quiet, colored, solver, rcond }])
 ** prints the trace (unless quiet) and returns the fit of the selected model
 ** and the trace text. */
-static int sid_stepwise_l(lua_State *L) {
+static int l_sid_stepwise(lua_State *L) {
   const char *fname = "sid.stepwise";
   const char *formula = dsl_check_string_arg(L, 2, fname, "formula");
   sid_stepwise_options o;
@@ -265,39 +260,40 @@ static int sid_stepwise_l(lua_State *L) {
   }
   size_t n = 0;
   const ds_dataset **runs = check_runs(L, 1, fname, &n);
-  sid_estimate *e = lua_newuserdatauv(L, sizeof *e, 0);   /* ... scratch */
-  sid_estimate_init(e, "stepwise");
+  sid_estimate *e = dsl_new_estimate(L, "stepwise");  /* ... fit (empty until fitted) */
   ds_error err;
   char *trace = NULL;
   ds_status st = sid_stepwise(runs, n, formula, &o, e, &trace, &err);
   free(runs);
   if (st) {
-    sid_estimate_clear(e);
+    free(trace);
     dsl_raise(L, fname, &err);
   }
-  lua_pushstring(L, trace ? trace : "");              /* ... scratch trace */
+  /* the trace into a Lua string through a protected buffer: a memory
+  ** error while copying it must not leak it */
+  luaL_Buffer b;
+  luaL_buffinit(L, &b);                               /* ... fit buf */
+  luaL_addstring(&b, trace ? trace : "");
   free(trace);
+  luaL_pushresult(&b);                                /* ... fit trace */
   if (!quiet) {
-    lua_getglobal(L, "print");                        /* ... scratch trace print */
-    lua_pushvalue(L, -2);                             /* ... scratch trace print trace */
-    lua_call(L, 1, 0);                                /* ... scratch trace */
+    lua_getglobal(L, "print");                        /* ... fit trace print */
+    lua_pushvalue(L, -2);                             /* ... fit trace print trace */
+    lua_call(L, 1, 0);                                /* ... fit trace */
   }
-  dsl_push_estimate(L, e);                            /* ... scratch trace fit */
-  lua_insert(L, -2);                                  /* ... scratch fit trace */
   return 2;
 }
 
 /* sid.method.regression(formula [, opts]) — the spec a campaign applies to
 ** each run; the formula is checked now, so a typo fails before the runs. */
-static int sid_method_regression_l(lua_State *L) {
+static int l_sid_method_regression(lua_State *L) {
   const char *fname = "sid.method.regression";
   const char *formula = dsl_check_string_arg(L, 1, fname, "formula");
   sid_regression_options o;
   get_regression_options(L, 2, fname, &o);
   ds_error err;
-  sid_method *m = sid_method_regression_new(formula, &o, &err);
-  if (!m) dsl_raise(L, fname, &err);
-  dsl_push_method(L, m);                              /* m */
+  sid_method **m = dsl_new_method(L);                 /* m (empty until made) */
+  if (!(*m = sid_method_regression_new(formula, &o, &err))) dsl_raise(L, fname, &err);
   return 1;
 }
 
@@ -391,16 +387,15 @@ static void get_ff_options(lua_State *L, int idx, const char *fname, sid_ff_opti
 
 /* sid.free_flight(ds [, { cutoff, end_fit, qbar, trim, mass, inertia, cg,
 ** diameter, area, gravity }]) → reduced data set, info */
-static int sid_free_flight_l(lua_State *L) {
+static int l_sid_free_flight(lua_State *L) {
   const char *fname = "sid.free_flight";
   ds_dataset *in = dsl_check_dataset(L, 1, fname);
   sid_ff_options o;
   get_ff_options(L, 2, fname, &o);
   sid_ff_result res;
-  ds_dataset *out = NULL;
+  ds_dataset **out = dsl_new_dataset(L);              /* out (empty until reduced) */
   ds_error err;
-  if (sid_free_flight(in, &o, &out, &res, &err)) dsl_raise(L, fname, &err);
-  dsl_push_dataset(L, out);                           /* out */
+  if (sid_free_flight(in, &o, out, &res, &err)) dsl_raise(L, fname, &err);
   lua_createtable(L, 0, 8);                           /* out info */
   lua_createtable(L, 0, SID_FF_NSMOOTH);              /* out info cutoff */
   for (int i = 0; i < SID_FF_NSMOOTH; i++) set_number(L, sid_ff_smoothed_names[i], res.smooth[i].cutoff_hz);
@@ -431,18 +426,18 @@ static int sid_free_flight_l(lua_State *L) {
 
 int dsl_open_sid(lua_State *L) {
   static const luaL_Reg funcs[] = {
-    { "regression", sid_regression_l },
-    { "free_flight", sid_free_flight_l },
-    { "smooth", sid_smooth_l },
-    { "savgol", sid_savgol_l },
-    { "stepwise", sid_stepwise_l },
+    { "regression", l_sid_regression },
+    { "free_flight", l_sid_free_flight },
+    { "smooth", l_sid_smooth },
+    { "savgol", l_sid_savgol },
+    { "stepwise", l_sid_stepwise },
     { NULL, NULL },
   };
   dsl_push_module(L, "sid");                          /* sid */
   luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);                                      /* (empty) */
   static const luaL_Reg methods[] = {
-    { "regression", sid_method_regression_l },
+    { "regression", l_sid_method_regression },
     { NULL, NULL },
   };
   dsl_push_module(L, "sid.method");                   /* sid.method */
