@@ -1,6 +1,8 @@
 /*
 ** bench_msbs.c — the magnetic suspension: building the field maps (survey
-** by Biot–Savart and the harmonic fit, once per spec), and one 10 s
+** by Biot–Savart and the harmonic fit; ds_field_map_build itself, then a
+** spec's ds_msbs_prepare, which after the first finds them in the
+** process's cache of geometries), and one 10 s
 ** wind-on yaw release at the 1 kHz controller rate with default noise
 ** (2 RK4 steps per tick). Target: a 250-run campaign under 30 s on 2
 ** cores, i.e. < 0.24 s CPU per 10 s run. Prints median and minimum CPU
@@ -38,6 +40,24 @@ int main(void) {
   double *tb = malloc(nrep * sizeof *tb), *tr = malloc(nrep * sizeof *tr);
   ds_error err;
   ds_msbs *f = NULL;
+  double *tm = malloc(nrep * sizeof *tm);
+  {
+    ds_msbs_coils g;
+    ds_circuit c[DS_MSBS_NCIRCUITS];
+    ds_msbs_coils_default(&g);
+    ds_msbs_circuits(&g, c);
+    ds_field_map_spec spec = { 0.015, 7, 8 };
+    for (int i = 0; i < nrep; i++) {
+      ds_field_map *m = NULL;
+      double t0 = cpu();
+      if (ds_field_map_build(c, DS_MSBS_NCIRCUITS, &spec, &m, &err) != DS_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        return 1;
+      }
+      tm[i] = cpu() - t0;
+      ds_field_map_release(m);
+    }
+  }
   for (int i = 0; i < nrep; i++) {
     ds_facility_destroy(&f->base);
     f = ds_msbs_new();
@@ -60,16 +80,21 @@ int main(void) {
     tr[i] = cpu() - t0;
     ds_dataset_free(ds);
   }
+  double tb0 = tb[0];
+  qsort(tm, nrep, sizeof *tm, cmp);
   qsort(tb, nrep, sizeof *tb, cmp);
   qsort(tr, nrep, sizeof *tr, cmp);
-  printf("msbs field maps (7 circuits, 7^3 stations, degree 8): median %.1f ms, min %.1f ms CPU\n", 1e3 * tb[nrep / 2],
-         1e3 * tb[0]);
+  printf("msbs field maps (7 circuits, 7^3 stations, degree 8), ds_field_map_build: median %.1f ms, min %.1f ms CPU\n",
+         1e3 * tm[nrep / 2], 1e3 * tm[0]);
+  printf("msbs spec's maps (ds_msbs_prepare: the first builds, the others find the cache): first %.1f ms, "
+         "median %.3f ms CPU\n", 1e3 * tb0, 1e3 * tb[nrep / 2]);
   printf("msbs 10 s run (10,000 ticks, 2 RK4 steps each, default noise): median %.1f ms, min %.1f ms CPU; "
          "250 runs on 2 cores ≈ %.1f s (target < 30 s)\n",
          1e3 * tr[nrep / 2], 1e3 * tr[0], 250 * tr[nrep / 2] / 2);
   ds_facility_destroy(&f->base);
   ds_aero_free(a);
   free(tb);
+  free(tm);
   free(tr);
   return 0;
 }

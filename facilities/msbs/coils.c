@@ -8,6 +8,7 @@
 #include <assert.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 const char *const ds_msbs_circuit_names[DS_MSBS_NCIRCUITS + 1] = {
@@ -155,6 +156,95 @@ void ds_circuit_field(const ds_circuit *c, const double p[3], double B[3]) {
     else
       arc_field(&c->path[k], p, B);
   }
+}
+
+/* The survey's many points at once: the quadrature nodes (source point,
+** dl/dφ, weight) of an arc and the vertices of its clearance polygon do not
+** depend on the field point, so they are computed once per path instead of
+** once per path and point (the sines and cosines were most of a map's build).
+** Every node and vertex is computed by the same expressions, and each
+** point's sums are taken in the same order as ds_circuit_field and
+** ds_circuit_clearance, so the results are the same to the bit
+** (tests/c/test_msbs_maps.c checks it). */
+static size_t arc_nsub(const ds_coil_path *a) {
+  int nsub = (int)ceil(fabs(a->angle1 - a->angle0) / (M_PI / 6) - 1e-9);
+  return nsub < 1 ? 1 : (size_t)nsub;
+}
+
+/* vertices of the clearance polygon, one more than its chords */
+static size_t arc_nvert(const ds_coil_path *q) { return (size_t)ceil(fabs(q->angle1 - q->angle0) / (M_PI / 36)) + 2; }
+
+static double segment_distance(const double a[3], const double b[3], const double p[3]);
+
+ds_status ds_circuit_field_many(const ds_circuit *c, size_t npoints, const double (*points)[3], double (*B)[3],
+                                double *clearance, ds_error *err) {
+  size_t most = 0;
+  for (size_t k = 0; k < c->npaths; k++) {
+    const ds_coil_path *q = &c->path[k];
+    if (q->kind != DS_PATH_ARC) continue;
+    size_t need = 8 * arc_nsub(q) * 7;
+    if (arc_nvert(q) * 3 > need) need = arc_nvert(q) * 3;
+    if (need > most) most = need;
+  }
+  double *work = most ? malloc(most * sizeof *work) : NULL;
+  if (most && !work) return ds_fail(err, DS_ENOMEM, "out of memory surveying circuit '%s'", c->name);
+  for (size_t j = 0; j < npoints; j++) {
+    B[j][0] = B[j][1] = B[j][2] = 0;
+    clearance[j] = INFINITY;
+  }
+  for (size_t k = 0; k < c->npaths; k++) {
+    const ds_coil_path *q = &c->path[k];
+    if (q->kind == DS_PATH_SEGMENT) {
+      for (size_t j = 0; j < npoints; j++) {
+        segment_field(q, points[j], B[j]);
+        clearance[j] = fmin(clearance[j], segment_distance(q->a, q->b, points[j]));
+      }
+      continue;
+    }
+    double v[3];
+    cross3(q->axis, q->ref, v);
+    /* the field: nodes as arc_field makes them, 7 numbers each (src, dl, w) */
+    const double sweep = q->angle1 - q->angle0;
+    const size_t nsub = arc_nsub(q), nnode = 8 * nsub;
+    const double h = sweep / (double)nsub;
+    for (size_t s = 0; s < nsub; s++) {
+      double mid = q->angle0 + ((double)s + 0.5) * h;
+      for (int n = 0; n < 8; n++) {
+        double phi = mid + 0.5 * h * gl_x[n], cs = cos(phi), sn = sin(phi), *node = work + 7 * (8 * s + (size_t)n);
+        for (int i = 0; i < 3; i++) {
+          node[i] = q->centre[i] + q->radius * (cs * q->ref[i] + sn * v[i]);
+          node[3 + i] = q->radius * (-sn * q->ref[i] + cs * v[i]);
+        }
+        node[6] = gl_w[n] * 0.5 * h;
+      }
+    }
+    const double kq = DS_MU0 / (4 * M_PI) * q->turns;
+    for (size_t j = 0; j < npoints; j++) {
+      const double *p = points[j];
+      double acc[3] = { 0, 0, 0 };
+      for (size_t n = 0; n < nnode; n++) {
+        const double *node = work + 7 * n;
+        double r[3], x[3];
+        for (int i = 0; i < 3; i++) r[i] = p[i] - node[i];
+        double r2 = dot3(r, r), ir3 = 1 / (r2 * sqrt(r2));
+        cross3(node + 3, r, x);
+        for (int i = 0; i < 3; i++) acc[i] += node[6] * x[i] * ir3;
+      }
+      for (int i = 0; i < 3; i++) B[j][i] += kq * acc[i];
+    }
+    /* the clearance: the polygon of ds_circuit_clearance */
+    const int nv = (int)ceil(fabs(q->angle1 - q->angle0) / (M_PI / 36)) + 1;
+    for (int m = 0; m <= nv; m++) {
+      double phi = q->angle0 + (q->angle1 - q->angle0) * m / nv, *pt = work + 3 * m;
+      for (int i = 0; i < 3; i++) pt[i] = q->centre[i] + q->radius * (cos(phi) * q->ref[i] + sin(phi) * v[i]);
+    }
+    for (size_t j = 0; j < npoints; j++) {
+      for (int m = 1; m <= nv; m++)
+        clearance[j] = fmin(clearance[j], segment_distance(work + 3 * (m - 1), work + 3 * m, points[j]));
+    }
+  }
+  free(work);
+  return DS_OK;
 }
 
 /* Distance from p to the segment a–b. */

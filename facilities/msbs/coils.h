@@ -94,4 +94,11 @@ void ds_circuit_field(const ds_circuit *c, const double p[3], double B[3]);
 ** quadrature's range of validity). */
 double ds_circuit_clearance(const ds_circuit *c, const double p[3]);
 
+/* The field (T per A, as ds_circuit_field) and the clearance (m, as
+** ds_circuit_clearance) at npoints points, identical to the bit to the
+** one-point functions and several times faster for a survey (the arcs'
+** quadrature nodes are computed once). DS_ENOMEM if its scratch fails. */
+ds_status ds_circuit_field_many(const ds_circuit *c, size_t npoints, const double (*points)[3], double (*B)[3],
+                                double *clearance, ds_error *err);
+
 #endif

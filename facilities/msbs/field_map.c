@@ -302,7 +302,11 @@ ds_status ds_field_map_build(const ds_circuit *circuits, size_t ncircuits, const
   if (spec->degree < 2 || spec->degree > DMAX)
     return ds_fail(err, DS_EINVAL, "field map: degree must lie in [2, %d] (got %d)", DMAX, spec->degree);
   ds_status st = DS_OK;
-  double *scratch = NULL;
+  double *scratch = NULL, (*points)[3] = NULL;   /* the stations, m */
+  /* per basis function and component: the nonzero derivative terms */
+  int *sparse_t = NULL;
+  double *sparse_c = NULL;
+  size_t *sparse_n = NULL;
   ds_field_map *m = calloc(1, sizeof *m);
   if (!m) return ds_fail(err, DS_ENOMEM, "out of memory building the field map");
   atomic_init(&m->refs, 1);
@@ -326,8 +330,13 @@ ds_status ds_field_map_build(const ds_circuit *circuits, size_t ncircuits, const
   m->rdiag = malloc(m->nbasis * sizeof *m->rdiag);
   m->readings = malloc(ncircuits * m->nrows * sizeof *m->readings);
   m->coeffs = malloc(ncircuits * m->nmono * sizeof *m->coeffs);
-  scratch = malloc((3 * m->nmono + m->nrows + m->nbasis) * sizeof *scratch);
-  if (!m->expo || !m->basis || !m->qr || !m->rdiag || !m->readings || !m->coeffs || !scratch) {
+  scratch = malloc((3 * m->nmono + m->nrows + m->nbasis + 9 * m->nlow + m->nstations) * sizeof *scratch);
+  points = malloc(m->nstations * sizeof *points);
+  sparse_t = malloc(3 * m->nbasis * m->nmono * sizeof *sparse_t);
+  sparse_c = malloc(3 * m->nbasis * m->nmono * sizeof *sparse_c);
+  sparse_n = malloc(3 * m->nbasis * sizeof *sparse_n);
+  if (!m->expo || !m->basis || !m->qr || !m->rdiag || !m->readings || !m->coeffs || !scratch || !points || !sparse_t ||
+      !sparse_c || !sparse_n) {
     st = ds_fail(err, DS_ENOMEM, "out of memory building the field map");
     goto fail;
   }
@@ -345,34 +354,63 @@ ds_status ds_field_map_build(const ds_circuit *circuits, size_t ncircuits, const
   if ((st = build_terms(m, err)) != DS_OK) goto fail;
   /* the harmonic basis, degrees 1..D: 2n + 1 per degree */
   double *work = scratch, *next = scratch + m->nmono, *t = scratch + 2 * m->nmono;
+  double *derivs = scratch + 3 * m->nmono + m->nrows + m->nbasis, *clearance = derivs + 9 * m->nlow;
   size_t j = 0;
   for (int deg = 1; deg <= D; deg++) {
     for (int a = deg; a >= 0; a--) harmonic(m, a, deg - a, 0, m->basis + (j++) * m->nmono, work, next);
     for (int a = deg - 1; a >= 0; a--) harmonic(m, a, deg - 1 - a, 1, m->basis + (j++) * m->nmono, work, next);
   }
   assert(j == m->nbasis);
-  /* design matrix: rows are the components of −∇h_j at each station */
+  /* design matrix: rows are the components of −∇h_j at each station. The
+  ** harmonic polynomials are sparse: each one's first-derivative terms with
+  ** a nonzero coefficient are listed once (in first_derivative's order, the
+  ** products mult × h[p] formed as it forms them), so each entry is the
+  ** same sum without its zero terms */
+  for (size_t k = 0; k < m->nbasis; k++) {
+    const double *h = m->basis + k * m->nmono;
+    for (int i = 0; i < 3; i++) {
+      size_t *cnt = &sparse_n[3 * k + (size_t)i], at = (3 * k + (size_t)i) * m->nmono;
+      *cnt = 0;
+      for (size_t q = m->group[i]; q < m->group[i + 1]; q++) {
+        double cf = m->terms[q].mult * h[m->terms[q].p];
+        if (cf == 0) continue;
+        sparse_t[at + *cnt] = m->terms[q].t;
+        sparse_c[at + *cnt] = cf;
+        (*cnt)++;
+      }
+    }
+  }
   for (size_t s = 0; s < m->nstations; s++) {
     double xi[3];
     station(m, s, xi);
     monomials(m, xi, m->nmono, t);
     for (size_t k = 0; k < m->nbasis; k++)
-      for (int i = 0; i < 3; i++) m->qr[k * m->nrows + 3 * s + i] = -first_derivative(m, m->basis + k * m->nmono, t, i);
+      for (int i = 0; i < 3; i++) {
+        const size_t at = (3 * k + (size_t)i) * m->nmono, cnt = sparse_n[3 * k + (size_t)i];
+        double sum = 0;
+        for (size_t q = 0; q < cnt; q++) sum += sparse_c[at + q] * t[sparse_t[at + q]];
+        m->qr[k * m->nrows + 3 * s + i] = -sum;
+      }
   }
   /* the survey: Biot–Savart at every station, 1 A per circuit */
-  for (size_t c = 0; c < ncircuits; c++)
-    for (size_t s = 0; s < m->nstations; s++) {
-      double xi[3], x[3];
-      station(m, s, xi);
-      for (int i = 0; i < 3; i++) x[i] = xi[i] * spec->half_width_m;
-      if (ds_circuit_clearance(&circuits[c], x) < 0.02) {
+  for (size_t s = 0; s < m->nstations; s++) {
+    double xi[3];
+    station(m, s, xi);
+    for (int i = 0; i < 3; i++) points[s][i] = xi[i] * spec->half_width_m;
+  }
+  for (size_t c = 0; c < ncircuits; c++) {
+    double(*Bc)[3] = (double(*)[3])(m->readings + c * m->nrows);
+    if ((st = ds_circuit_field_many(&circuits[c], m->nstations, (const double(*)[3])points, Bc, clearance, err)) != DS_OK)
+      goto fail;
+    for (size_t s = 0; s < m->nstations; s++)
+      if (clearance[s] < 0.02) {
+        const double *x = points[s];
         st = ds_fail(err, DS_EINVAL,
                      "field map: station (%g, %g, %g) mm is within 20 mm of circuit '%s'; survey a smaller volume",
                      x[0] * 1e3, x[1] * 1e3, x[2] * 1e3, circuits[c].name);
         goto fail;
       }
-      ds_circuit_field(&circuits[c], x, m->readings + c * m->nrows + 3 * s);
-    }
+  }
   if ((st = qr_factor(m, err)) != DS_OK) goto fail;
   double *b = scratch + 2 * m->nmono, *a = b + m->nrows;
   m->max_residual = 0;
@@ -380,22 +418,29 @@ ds_status ds_field_map_build(const ds_circuit *circuits, size_t ncircuits, const
     memcpy(b, m->readings + c * m->nrows, m->nrows * sizeof *b);
     qr_solve(m, b, a);
     to_monomials(m, a, m->coeffs + c * m->nmono);
-    /* residual at the stations */
+    /* residual at the stations (ds_field_map_eval's work, its derivative
+    ** polynomials formed once per circuit) */
+    ds_field_map_derivs(m, m->coeffs + c * m->nmono, derivs);
     for (size_t s = 0; s < m->nstations; s++) {
-      double xi[3], x[3];
       ds_bfield v;
-      station(m, s, xi);
-      for (int i = 0; i < 3; i++) x[i] = xi[i] * spec->half_width_m;
-      ds_field_map_eval(m, m->coeffs + c * m->nmono, x, &v);
+      ds_field_map_eval_derivs(m, derivs, 1, NULL, 0, points[s], &v);
       for (int i = 0; i < 3; i++)
         m->max_residual = fmax(m->max_residual, fabs(v.B[i] - m->readings[c * m->nrows + 3 * s + i]));
     }
   }
   free(scratch);
+  free(points);
+  free(sparse_t);
+  free(sparse_c);
+  free(sparse_n);
   *out = m;
   return DS_OK;
 fail:
   free(scratch);
+  free(points);
+  free(sparse_t);
+  free(sparse_c);
+  free(sparse_n);
   free_map(m);
   return st;
 }

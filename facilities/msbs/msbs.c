@@ -8,6 +8,7 @@
 
 #include <assert.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -192,14 +193,75 @@ static int map_fresh(const ds_msbs *f) {
 
 const ds_field_map *ds_msbs_map(const ds_msbs *f) { return map_fresh(f) ? f->map : NULL; }
 
+/* The maps of the last few geometries, shared by every spec of the process:
+** a campaign that makes a new facility.msbs{...} per case, or changes a
+** coils.* field with f:with{...}, gets the maps built once per geometry
+** instead of once per spec or per run. Keyed by the geometry and the map
+** specification, which are all a map depends on (ds_field_map_build is a
+** pure function of them); each entry holds one reference, kept to the end
+** of the process (reachable, so no leak report). The lock guards the table
+** alone: a map is built outside it, and when two threads built the same
+** one, the second uses the first's. */
+#define MAP_CACHE_SIZE 4
+static struct map_cache_entry {
+  ds_msbs_coils coils;
+  ds_field_map_spec spec;
+  ds_field_map *map;
+  unsigned long last_use;
+} map_cache[MAP_CACHE_SIZE];
+static unsigned long map_cache_clock;
+static pthread_mutex_t map_cache_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static int same_key(const struct map_cache_entry *e, const ds_msbs_coils *g, const ds_field_map_spec *s) {
+  return e->map && memcmp(&e->coils, g, sizeof *g) == 0 && e->spec.half_width_m == s->half_width_m &&
+         e->spec.stations == s->stations && e->spec.degree == s->degree;
+}
+
+/* A new reference to the cached maps of (g, s), or NULL. Call with the lock held. */
+static ds_field_map *cache_find(const ds_msbs_coils *g, const ds_field_map_spec *s) {
+  for (int i = 0; i < MAP_CACHE_SIZE; i++)
+    if (same_key(&map_cache[i], g, s)) {
+      map_cache[i].last_use = ++map_cache_clock;
+      ds_field_map_retain(map_cache[i].map);
+      return map_cache[i].map;
+    }
+  return NULL;
+}
+
 static ds_status build_map(const ds_msbs *f, ds_field_map **out, ds_error *err) {
   ds_circuit c[DS_MSBS_NCIRCUITS];
   ds_field_map_spec s;
   ds_status st = ds_msbs_coils_check(&f->coils, err);
   if (st != DS_OK) return st;
-  ds_msbs_circuits(&f->coils, c);
   map_spec_of(f, &s);
-  return ds_field_map_build(c, DS_MSBS_NCIRCUITS, &s, out, err);
+  int rc = pthread_mutex_lock(&map_cache_lock);
+  assert(rc == 0);
+  *out = cache_find(&f->coils, &s);
+  rc = pthread_mutex_unlock(&map_cache_lock);
+  assert(rc == 0);
+  if (*out) return DS_OK;
+  ds_field_map *built = NULL;
+  ds_msbs_circuits(&f->coils, c);
+  if ((st = ds_field_map_build(c, DS_MSBS_NCIRCUITS, &s, &built, err)) != DS_OK) return st;
+  rc = pthread_mutex_lock(&map_cache_lock);
+  assert(rc == 0);
+  ds_field_map *evicted = NULL;
+  if ((*out = cache_find(&f->coils, &s)) != NULL) {
+    evicted = built;   /* another thread's arrived first: use that one */
+  } else {
+    int lru = 0;
+    for (int i = 1; i < MAP_CACHE_SIZE; i++)
+      if (map_cache[i].last_use < map_cache[lru].last_use) lru = i;
+    evicted = map_cache[lru].map;
+    map_cache[lru] = (struct map_cache_entry){ f->coils, s, built, ++map_cache_clock };
+    ds_field_map_retain(built);   /* the table's reference; the caller's is the build's */
+    *out = built;
+  }
+  rc = pthread_mutex_unlock(&map_cache_lock);
+  assert(rc == 0);
+  (void)rc;
+  ds_field_map_release(evicted);
+  return DS_OK;
 }
 
 ds_status ds_msbs_prepare(ds_msbs *f, ds_error *err) {

@@ -10,7 +10,9 @@
 **   with the controller off and the fields frozen, energy is conserved to
 **     the RK4 error, which falls at least 8-fold when the step is halved;
 **   bad input: a model too heavy for the amplifiers, a tone where white
-**     noise is read, an unknown noise source.
+**     noise is read, an unknown noise source;
+**   the maps shared by clones and, through the process's cache, by specs
+**     of one geometry.
 */
 #include <math.h>
 #include <stdio.h>
@@ -391,6 +393,42 @@ static void test_sharing(void) {
   ds_facility_destroy(c2);
 }
 
+/* Specs made apart with one geometry share one build of the maps (the
+** process's cache); another geometry has its own, with other numbers; once
+** more geometries than the cache holds were used, the first is built again,
+** to the same bits (the build is a pure function of the geometry). */
+static void test_map_cache(void) {
+  ds_error err;
+  ds_msbs *a = ds_msbs_new(), *b = ds_msbs_new();
+  CHECK_OK(ds_msbs_prepare(a, &err), err);
+  CHECK_OK(ds_msbs_prepare(b, &err), err);
+  CHECK(ds_msbs_map(a) != NULL && ds_msbs_map(a) == ds_msbs_map(b));
+  const ds_field_map *ma = ds_msbs_map(a);
+  const size_t n = DS_MSBS_NCIRCUITS * ds_field_map_ncoeffs(ma);
+  double *first = malloc(n * sizeof *first);
+  memcpy(first, ds_field_map_true_coeffs(ma), n * sizeof *first);
+  ds_msbs *other[4];
+  for (int k = 0; k < 4; k++) {
+    other[k] = ds_msbs_new();
+    other[k]->coils.hcs_turns = 310 + 10 * k;
+    CHECK_OK(ds_msbs_prepare(other[k], &err), err);
+    CHECK(ds_msbs_map(other[k]) != ma);
+  }
+  CHECK(memcmp(ds_field_map_true_coeffs(ds_msbs_map(other[0])), first, n * sizeof *first) != 0);
+  ds_facility_destroy(&a->base);
+  ds_facility_destroy(&b->base);   /* the default geometry's maps: only the freed spec held them now */
+  ds_msbs *c = ds_msbs_new();
+  CHECK_OK(ds_msbs_prepare(c, &err), err);
+  CHECK(memcmp(ds_field_map_true_coeffs(ds_msbs_map(c)), first, n * sizeof *first) == 0);
+  ds_msbs *d = ds_msbs_new();
+  CHECK_OK(ds_msbs_prepare(d, &err), err);
+  CHECK(ds_msbs_map(d) == ds_msbs_map(c));
+  for (int k = 0; k < 4; k++) ds_facility_destroy(&other[k]->base);
+  ds_facility_destroy(&c->base);
+  ds_facility_destroy(&d->base);
+  free(first);
+}
+
 int main(void) {
   test_levitation();
   test_step();
@@ -398,5 +436,6 @@ int main(void) {
   test_energy();
   test_bad_input();
   test_sharing();
+  test_map_cache();
   return unit_done();
 }

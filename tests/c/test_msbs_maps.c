@@ -267,6 +267,35 @@ static void test_maps(void) {
   CHECK(strstr(err.message, "within 20 mm") != NULL);
 }
 
+/* The survey's batch evaluation gives the one-point functions' numbers to
+** the bit (the map build relies on it to be unchanged by the batch), for
+** every default circuit (arcs and segments) and points inside and outside
+** the cube, near and far. */
+static void test_field_many(void) {
+  ds_msbs_coils g;
+  ds_msbs_coils_default(&g);
+  ds_circuit c[DS_MSBS_NCIRCUITS];
+  ds_msbs_circuits(&g, c);
+  enum { NP = 64 };
+  double pts[NP][3], B[NP][3], clear[NP];
+  ds_rng r;
+  ds_rng_init(&r, 11, 0, 1);
+  for (int j = 0; j < NP; j++)
+    for (int i = 0; i < 3; i++) pts[j][i] = (j < NP / 2 ? 0.015 : 0.2) * (2 * ds_rng_uniform(&r) - 1);
+  int same = 1;
+  ds_error err;
+  for (int k = 0; k < DS_MSBS_NCIRCUITS; k++) {
+    CHECK_OK(ds_circuit_field_many(&c[k], NP, (const double(*)[3])pts, B, clear, &err), err);
+    for (int j = 0; j < NP; j++) {
+      double one[3];
+      ds_circuit_field(&c[k], pts[j], one);
+      double d = ds_circuit_clearance(&c[k], pts[j]);
+      if (memcmp(one, B[j], sizeof one) != 0 || memcmp(&d, &clear[j], sizeof d) != 0) same = 0;
+    }
+  }
+  CHECK(same);
+}
+
 static void test_geometry_check(void) {
   ds_msbs_coils g;
   ds_msbs_coils_default(&g);
@@ -281,6 +310,7 @@ int main(void) {
   test_loop();
   test_helmholtz_and_square();
   test_biot_savart_div_curl();
+  test_field_many();
   test_maps();
   test_geometry_check();
   return unit_done();
