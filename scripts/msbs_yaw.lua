@@ -10,20 +10,40 @@
 -- the compass-needle mode with roll and pitch disturbed, and the paper's
 -- workaround; the CPU of one reduction of a 10 s record. One HTML report.
 --
---   dynstab scripts/msbs_yaw.lua [report.html] [--quick]
+--   dynstab scripts/msbs_yaw.lua [report.html] [--quick] [--runs N] [--tsv runs.tsv] [--facility-only]
 --
 -- --quick (and under ctest, DYNSTAB_TEST=1): 4 runs, 1 per ranking case, a
--- 3 s benchmark record, the report's path and the checks below (about 50 s
--- CPU); the full study is 250 runs and a 10 s benchmark record.
+-- 3 s benchmark record, the report's path and the checks below (about 30 s
+-- CPU); the full study is 250 runs and a 10 s benchmark record. --runs N
+-- sets the number of Monte Carlo runs; --tsv writes every run's estimates
+-- and bounds (run, method, parameter, value, bound), one line each as the
+-- runs finish; --facility-only leaves out the two-step methods (the table's
+-- expensive part: a study of the facility's bounds alone).
 -- Cmα and Cmq: a yaw release does not excite pitch (θ stays within 1 mrad,
 -- the pitch compass needle is not released), so they are not estimated.
 
 local quick = os.getenv("DYNSTAB_TEST") == "1"
 local out = "msbs_yaw.html"
-for _, a in ipairs(arg or {}) do
-  if a == "--quick" then quick = true else out = a end
+local runs_asked, tsv_path, facility_only
+do
+  local args, k = arg or {}, 1
+  while args[k] do
+    local a = args[k]
+    if a == "--quick" then quick = true
+    elseif a == "--facility-only" then facility_only = true
+    elseif a == "--runs" then
+      k = k + 1
+      runs_asked = math.tointeger(tonumber(args[k]))
+      assert(runs_asked and runs_asked >= 2, "msbs_yaw.lua: --runs wants a whole number of at least 2")
+    elseif a == "--tsv" then
+      k = k + 1
+      tsv_path = assert(args[k], "msbs_yaw.lua: --tsv wants a file name")
+    else out = a end
+    k = k + 1
+  end
 end
-local runs = quick and 4 or 250
+local runs = runs_asked or (quick and 4 or 250)
+local FORMULA = "Cn ~ 1 + beta + rhat"
 local rank_runs = quick and 1 or 25
 local seed = 2026
 
@@ -61,29 +81,37 @@ Methods:
 - **two-step (truth)** — the same with the simulator's own magnetic
   moment (`magnetic = "truth"`): a diagnostic, what perfect field and
   current knowledge would give.
-- **least squares** — the two-step's regression with its conventional
-  bounds only (`samples = 0`): the smoothed states taken as exact.]], runs, seed))
+- **least squares** — the two-step's regression on the smoothed states
+  (`sid.regression` on its step-1 data set, what `samples = 0` gives)
+  with the regression's own colour-corrected bounds: the smoothed states
+  taken as exact.]], runs, seed))
 
-local methods = { "facility", "two-step (maps)", "two-step (truth)", "least squares" }
+local methods = facility_only and { "facility" } or { "facility", "two-step (maps)", "two-step (truth)", "least squares" }
 local est, sig = {}, {}
 for _, m in ipairs(methods) do
   est[m], sig[m] = { Cnb = {}, Cnr = {} }, { Cnb = {}, Cnr = {} }
 end
 local not_converged, failed = 0, {}
 local cpu = { sim = 0 }
-for _, m in ipairs(methods) do cpu[m] = 0 end
+for _, m in ipairs { "facility", "two-step (maps)", "two-step (truth)", "least squares" } do cpu[m] = 0 end
 
+local tsv = tsv_path and assert(io.open(tsv_path, "w"))
+if tsv then tsv:write("run\tmethod\tparameter\tvalue\tbound\n") end
+local run_now
 local function keep(m, fit)
   for _, p in ipairs { "Cnb", "Cnr" } do
     local e = est[m][p]
     e[#e + 1] = fit[p].value
     -- (an estimate leaves out a bound that is not a number)
     sig[m][p][#e] = fit[p].std_error_colored or fit[p].std_error or 0 / 0
+    if tsv then tsv:write(string.format("%d\t%s\t%s\t%.17g\t%.17g\n", run_now, m, p, e[#e], sig[m][p][#e])) end
   end
+  if tsv then tsv:flush() end
 end
 
 local example
 for i = 0, runs - 1 do
+  run_now = i
   local ok, err = pcall(function()
     local t0 = os.clock()
     local ds = ms:run { body = capsule, aero = truth, seed = seed, run_index = i }
@@ -98,15 +126,23 @@ for i = 0, runs - 1 do
     if not rep.converged then not_converged = not_converged + 1 end
     cpu.facility = cpu.facility + os.clock() - t0
     keep("facility", fit)
-    for _, case in ipairs { { "two-step (maps)", {} }, { "two-step (truth)", { magnetic = "truth" } },
-                            { "least squares", { samples = 0 } } } do
-      local o = { formula = "Cn ~ 1 + beta + rhat", samples = 20, seed = i + 1 }
-      for k, v in pairs(case[2]) do o[k] = v end
-      t0 = os.clock()
-      local f2 = sid.two_step(ds, o)
-      cpu[case[1]] = cpu[case[1]] + os.clock() - t0
-      keep(case[1], f2)
-    end
+    if facility_only then return end
+    -- one step 1 serves the three: least squares is the regression on the
+    -- smoothed states (what samples = 0 computes, without a second
+    -- smoother), and the truth-moment diagnostic reuses step 1's jerk
+    -- densities (the likelihood search is most of a two-step's CPU; the
+    -- magnetic moment does not enter step 1's filter)
+    t0 = os.clock()
+    local f2, states, info = sid.two_step(ds, { formula = FORMULA, samples = 20, seed = i + 1 })
+    cpu["two-step (maps)"] = cpu["two-step (maps)"] + os.clock() - t0
+    keep("two-step (maps)", f2)
+    t0 = os.clock()
+    keep("least squares", sid.regression(states, FORMULA))
+    cpu["least squares"] = cpu["least squares"] + os.clock() - t0
+    t0 = os.clock()
+    keep("two-step (truth)", sid.two_step(ds, { formula = FORMULA, samples = 20, seed = i + 1, magnetic = "truth",
+                                                q_rot = info.q_rot, q_trans = info.q_trans }))
+    cpu["two-step (truth)"] = cpu["two-step (truth)"] + os.clock() - t0
   end)
   if not ok then failed[#failed + 1] = string.format("run %d: %s", i, tostring(err)) end
 end
@@ -206,7 +242,7 @@ r:table(rank_rows, { caption = "MSBS noise sources ranked by their share of Cnr'
   columns = { "case", "Cnb rmse", "Cnr rmse", "Cnb share %", "Cnr share %", "runs" } })
 
 -- 5 (before the benchmark). The compass-needle mode --------------------------
-local needle_runs = quick and 2 or 25
+local needle_runs = facility_only and 0 or quick and 2 or 25
 local needle = ms:with { release_pitch = 2 * deg, release_roll = 3 * deg }
 local nmethods = { "two-step, mode modelled", "two-step, paper's workaround", "facility (1-DOF yaw)" }
 local nest = {}
@@ -215,7 +251,7 @@ local needle_example
 for i = 0, needle_runs - 1 do
   local ds = needle:run { body = capsule, aero = truth, seed = seed + 3, run_index = i }
   needle_example = needle_example or ds
-  local o = { formula = "Cn ~ 1 + beta + rhat", samples = 0 }
+  local o = { formula = FORMULA, samples = 0 }
   local f1 = sid.two_step(ds, o)
   -- the workaround: roll and pitch replaced by their bias angles (the
   -- record's means), which removes the pitch needle from the kinematics
@@ -227,13 +263,14 @@ for i = 0, needle_runs - 1 do
     for k = 1, #v do flat[k] = sum / #v end
     w:add(c .. "_bias", flat, "rad")
   end
-  local f2 = sid.two_step(w, { formula = "Cn ~ 1 + beta + rhat", samples = 0,
+  local f2 = sid.two_step(w, { formula = FORMULA, samples = 0,
     angles = { "cam_phi_bias", "cam_theta_bias", "cam_psi" }, sequence = 321 })
   local f3 = sid.msbs_yaw(ds, { restart = false })
   for m, f in pairs { [nmethods[1]] = f1, [nmethods[2]] = f2, [nmethods[3]] = f3 } do
     for _, p in ipairs { "Cnb", "Cnr" } do table.insert(nest[m][p], f[p].value) end
   end
 end
+if needle_runs > 0 then
 local nrows = {}
 for _, m in ipairs(nmethods) do
   for _, p in ipairs { "Cnb", "Cnr" } do
@@ -265,6 +302,7 @@ if needle_example then
     title = "Compass needles: yaw and pitch after a release from 4° yaw, 2° pitch, 3° roll" }),
     { caption = "Both needles oscillate; roll (not shown) stays near its release angle." })
 end
+end
 
 -- 4. Benchmark: one reduction of a 10 s record -------------------------------
 local bench_s = quick and 3 or 10
@@ -276,8 +314,8 @@ t0 = os.clock()
 local fit10 = sid.msbs_yaw(ds10, { restart = false })
 local t_fit = os.clock() - t0
 t0 = os.clock()
-sid.two_step(ds10, { formula = "Cn ~ 1 + beta + rhat", seed = 1 })
-local t_ts = os.clock() - t0
+if not facility_only then sid.two_step(ds10, { formula = FORMULA, seed = 1 }) end
+local t_ts = facility_only and 0 / 0 or os.clock() - t0
 print(string.format("%g s record: simulation %.3f s CPU, facility grey-box fit %.3f s, two-step %.3f s (40 draws)",
   bench_s, t_sim, t_fit, t_ts))
 r:text(string.format([[

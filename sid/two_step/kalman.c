@@ -46,8 +46,11 @@ void sid_kf_result_free(sid_kf_result *r) {
   memset(r, 0, sizeof *r);
 }
 
-ds_status sid_kf_smooth(const sid_kf_model *m, size_t n, const double *t, const double *z, const double *R,
-                        const double *m0, const double *P0, sid_kf_result *res, ds_error *err) {
+/* The filter, and the smoother unless `smooth` is 0: then nothing is stored
+** per sample (one F buffer), and only the likelihood, NIS and update count
+** are returned — the same arithmetic in the same order, so the same bits. */
+static ds_status kf_run(const sid_kf_model *m, size_t n, const double *t, const double *z, const double *R,
+                        const double *m0, const double *P0, int smooth, sid_kf_result *res, ds_error *err) {
   assert(m && res && t && z && R && m0 && P0);
   memset(res, 0, sizeof *res);
   const size_t nx = m->nx, nz = m->nz, nx2 = nx * nx;
@@ -57,16 +60,21 @@ ds_status sid_kf_smooth(const sid_kf_model *m, size_t n, const double *t, const 
   if (n < 2) return ds_fail(err, DS_EINVAL, "Kalman smoother: %zu samples (at least 2)", n);
   ds_status st = DS_OK;
   res->n = n, res->nx = nx;
-  res->x_filtered = malloc(n * nx * sizeof(double));
-  res->P_filtered = malloc(n * nx2 * sizeof(double));
-  res->x_smoothed = malloc(n * nx * sizeof(double));
-  res->P_smoothed = malloc(n * nx2 * sizeof(double));
-  res->gain = calloc(n * nx2, sizeof(double));
-  res->x_predicted = malloc(n * nx * sizeof(double));
-  res->P_predicted = malloc(n * nx2 * sizeof(double));
-  double *F = malloc(n * nx2 * sizeof(double));   /* F(k): from k−1 to k */
-  if (!res->x_filtered || !res->P_filtered || !res->x_smoothed || !res->P_smoothed || !res->gain || !res->x_predicted ||
-      !res->P_predicted || !F) {
+  double *F = NULL;   /* F(k): from k−1 to k (filter only: the current one) */
+  if (smooth) {
+    res->x_filtered = malloc(n * nx * sizeof(double));
+    res->P_filtered = malloc(n * nx2 * sizeof(double));
+    res->x_smoothed = malloc(n * nx * sizeof(double));
+    res->P_smoothed = malloc(n * nx2 * sizeof(double));
+    res->gain = calloc(n * nx2, sizeof(double));
+    res->x_predicted = malloc(n * nx * sizeof(double));
+    res->P_predicted = malloc(n * nx2 * sizeof(double));
+    F = malloc(n * nx2 * sizeof(double));
+  } else {
+    F = malloc(nx2 * sizeof(double));
+  }
+  if ((smooth && (!res->x_filtered || !res->P_filtered || !res->x_smoothed || !res->P_smoothed || !res->gain ||
+                  !res->x_predicted || !res->P_predicted)) || !F) {
     st = ds_fail(err, DS_ENOMEM, "Kalman smoother: out of memory for %zu samples of %zu states", n, nx);
     goto cleanup;
   }
@@ -89,7 +97,7 @@ ds_status sid_kf_smooth(const sid_kf_model *m, size_t n, const double *t, const 
         goto cleanup;
       }
       double xn[SID_KF_MAX_STATES];
-      double *Fk = F + k * nx2;
+      double *Fk = smooth ? F + k * nx2 : F;
       if (m->propagate(m->user, t[k - 1], dt, x, xn, Fk) != 0) {
         st = ds_fail(err, DS_ERANGE, "Kalman smoother: the state model failed at t = %g s (sample %zu): the state "
                      "left its domain (an attitude at the sequence's singularity?)", t[k - 1], k - 1);
@@ -102,8 +110,10 @@ ds_status sid_kf_smooth(const sid_kf_model *m, size_t n, const double *t, const 
       symmetrise(nx, P);
       memcpy(x, xn, nx * sizeof(double));
     }
-    memcpy(res->x_predicted + k * nx, x, nx * sizeof(double));
-    memcpy(res->P_predicted + k * nx2, P, nx2 * sizeof(double));
+    if (smooth) {
+      memcpy(res->x_predicted + k * nx, x, nx * sizeof(double));
+      memcpy(res->P_predicted + k * nx2, P, nx2 * sizeof(double));
+    }
     /* Update with the components present at this sample. */
     if (m->measure(m->user, t[k], x, zp, Hf) != 0) {
       st = ds_fail(err, DS_ERANGE, "Kalman smoother: the measurement model failed at t = %g s (sample %zu)", t[k], k);
@@ -158,12 +168,15 @@ ds_status sid_kf_smooth(const sid_kf_model *m, size_t n, const double *t, const 
       for (size_t i = 0; i < nx2; i++) P[i] = T2[i] + T1[i];
       symmetrise(nx, P);
     }
-    memcpy(res->x_filtered + k * nx, x, nx * sizeof(double));
-    memcpy(res->P_filtered + k * nx2, P, nx2 * sizeof(double));
+    if (smooth) {
+      memcpy(res->x_filtered + k * nx, x, nx * sizeof(double));
+      memcpy(res->P_filtered + k * nx2, P, nx2 * sizeof(double));
+    }
   }
   res->log_likelihood = loglik;
   res->nis_mean = nupd ? nis / (double)nupd : NAN;
   res->updates = nupd;
+  if (!smooth) goto cleanup;
 
   /* RTS: C(k) = P_f(k) F(k+1)ᵀ P_p(k+1)⁻¹;
   ** x_s(k) = x_f(k) + C (x_s(k+1) − x_p(k+1)); P_s(k) = P_f(k) + C (P_s(k+1) − P_p(k+1)) Cᵀ. */
@@ -205,6 +218,16 @@ cleanup:
   free(F);
   if (st != DS_OK) sid_kf_result_free(res);
   return st;
+}
+
+ds_status sid_kf_smooth(const sid_kf_model *m, size_t n, const double *t, const double *z, const double *R,
+                        const double *m0, const double *P0, sid_kf_result *res, ds_error *err) {
+  return kf_run(m, n, t, z, R, m0, P0, 1, res, err);
+}
+
+ds_status sid_kf_filter(const sid_kf_model *m, size_t n, const double *t, const double *z, const double *R,
+                        const double *m0, const double *P0, sid_kf_result *res, ds_error *err) {
+  return kf_run(m, n, t, z, R, m0, P0, 0, res, err);
 }
 
 /* Lower Cholesky factor of the SPD matrix A (n×n) into L; a matrix that is

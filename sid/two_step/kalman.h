@@ -58,6 +58,11 @@ typedef struct sid_kf_result {
 ds_status sid_kf_smooth(const sid_kf_model *m, size_t n, const double *t, const double *z, const double *R,
                         const double *m0, const double *P0, sid_kf_result *res, ds_error *err);
 void sid_kf_result_free(sid_kf_result *res);
+/* The forward filter alone, for a likelihood search: fills log_likelihood,
+** nis_mean, updates, n and nx of *res (the arrays NULL), equal to the bit
+** to sid_kf_smooth's, with no per-sample storage and no backward pass. */
+ds_status sid_kf_filter(const sid_kf_model *m, size_t n, const double *t, const double *z, const double *R,
+                        const double *m0, const double *P0, sid_kf_result *res, ds_error *err);
 
 /* Draws one trajectory from the smoother's posterior (backward sampling
 ** with the stored gains; exact for a linear model): xs (n×nx). `normal`

@@ -355,13 +355,20 @@ static ds_status run_at(const smooth_job *j, double q, sid_kf_result *res, ds_er
   return sid_kf_smooth(j->m, j->in->n, j->in->t, j->z, j->R, j->m0, j->P0, res, err);
 }
 
+/* The likelihood at q: the forward filter alone (its likelihood is the
+** smoother's to the bit; half the work, no per-sample storage). */
+static ds_status likelihood_at(const smooth_job *j, double q, sid_kf_result *res, ds_error *err) {
+  *j->q = q;
+  return sid_kf_filter(j->m, j->in->n, j->in->t, j->z, j->R, j->m0, j->P0, res, err);
+}
+
 /* Maximum-likelihood jerk density: a scan in log10 q, then golden section. */
 static ds_status tune_q(const smooth_job *j, double *q_best, ds_error *err) {
   double best = -INFINITY, lq_best = 0;
   for (double lq = -4; lq <= 10.01; lq += 1) {
     sid_kf_result r;
     ds_error e2;
-    if (run_at(j, pow(10, lq), &r, &e2) != DS_OK) continue;
+    if (likelihood_at(j, pow(10, lq), &r, &e2) != DS_OK) continue;
     if (r.log_likelihood > best) best = r.log_likelihood, lq_best = lq;
     sid_kf_result_free(&r);
   }
@@ -370,18 +377,18 @@ static ds_status tune_q(const smooth_job *j, double *q_best, ds_error *err) {
   double c = b - gr * (b - a), d = a + gr * (b - a), fc, fd;
   sid_kf_result r;
   ds_status st;
-  if ((st = run_at(j, pow(10, c), &r, err))) return st;
+  if ((st = likelihood_at(j, pow(10, c), &r, err))) return st;
   fc = r.log_likelihood, sid_kf_result_free(&r);
-  if ((st = run_at(j, pow(10, d), &r, err))) return st;
+  if ((st = likelihood_at(j, pow(10, d), &r, err))) return st;
   fd = r.log_likelihood, sid_kf_result_free(&r);
   for (int it = 0; it < 12; it++) {
     if (fc > fd) {
       b = d, d = c, fd = fc, c = b - gr * (b - a);
-      if ((st = run_at(j, pow(10, c), &r, err))) return st;
+      if ((st = likelihood_at(j, pow(10, c), &r, err))) return st;
       fc = r.log_likelihood, sid_kf_result_free(&r);
     } else {
       a = c, c = d, fc = fd, d = a + gr * (b - a);
-      if ((st = run_at(j, pow(10, d), &r, err))) return st;
+      if ((st = likelihood_at(j, pow(10, d), &r, err))) return st;
       fd = r.log_likelihood, sid_kf_result_free(&r);
     }
   }
