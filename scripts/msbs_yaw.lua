@@ -73,8 +73,10 @@ Methods:
 - **facility** — `sid.msbs_yaw`: the 1-DOF yaw model with the core's
   magnetic moment in the rig's measured field (its maps at the EPS position
   with the recorded currents), the sideslip of the sideways-moving core
-  from the EPS, the wind-off release fitted jointly (output error, CVODES
-  sensitivities, Ipopt); bounds: the colour-corrected ones.
+  from the EPS, the wind-off release fitted jointly (output error, DOP853
+  sensitivities, Ipopt); bounds: the colour-corrected ones combined with
+  the scatter of 20 refits over redrawn input noise (the recorded
+  currents' noise in the field: errors in variables).
 - **two-step (maps)** — `sid.two_step`, Kalman smoother and regression of
   Cn on β and r̂, the magnetic moment m̂ x_b × B from the same measured
   field (the default for MSBS records).
@@ -86,14 +88,15 @@ Methods:
   with the regression's own colour-corrected bounds: the smoothed states
   taken as exact.]], runs, seed))
 
-local methods = facility_only and { "facility" } or { "facility", "two-step (maps)", "two-step (truth)", "least squares" }
+local methods = facility_only and { "facility", "facility, OE bounds" }
+  or { "facility", "facility, OE bounds", "two-step (maps)", "two-step (truth)", "least squares" }
 local est, sig = {}, {}
 for _, m in ipairs(methods) do
   est[m], sig[m] = { Cnb = {}, Cnr = {} }, { Cnb = {}, Cnr = {} }
 end
 local not_converged, failed = 0, {}
 local cpu = { sim = 0 }
-for _, m in ipairs { "facility", "two-step (maps)", "two-step (truth)", "least squares" } do cpu[m] = 0 end
+for _, m in ipairs { "facility", "facility, OE bounds", "two-step (maps)", "two-step (truth)", "least squares" } do cpu[m] = 0 end
 
 local tsv = tsv_path and assert(io.open(tsv_path, "w"))
 if tsv then tsv:write("run\tmethod\tparameter\tvalue\tbound\n") end
@@ -118,14 +121,20 @@ for i = 0, runs - 1 do
     cpu.sim = cpu.sim + os.clock() - t0
     example = example or ds
     t0 = os.clock()
-    -- restart = false: the engine's residual check compares the residuals
-    -- with a noise level measured above the camera's frame rate, where the
-    -- interpolated camera record has little noise; it calls every fit
-    -- unconverged (docs/msbs.md §11) and the restarts change nothing
-    local fit, rep = sid.msbs_yaw(ds, { restart = false })
+    -- the defaults, as a user gets them: bounds that carry the input
+    -- noise (20 bootstrap refits)
+    local fit, rep = sid.msbs_yaw(ds)
     if not rep.converged then not_converged = not_converged + 1 end
     cpu.facility = cpu.facility + os.clock() - t0
     keep("facility", fit)
+    -- the same estimates with the output-error bounds alone (what the
+    -- bootstrap's scatter was added to): the errors-in-variables shortfall
+    local oe = {}
+    for _, p in ipairs { "Cnb", "Cnr" } do
+      local total, inp = fit[p].std_error_colored, rep.input_std and rep.input_std[p] or 0
+      oe[p] = { value = fit[p].value, std_error_colored = math.sqrt(math.max(total ^ 2 - inp ^ 2, 0)) }
+    end
+    keep("facility, OE bounds", oe)
     if facility_only then return end
     -- one step 1 serves the three: least squares is the regression on the
     -- smoothed states (what samples = 0 computes, without a second
@@ -192,8 +201,9 @@ The ±2σ coverage of honest bounds lies in [%.1f %%, %.1f %%] for %d runs
 (95 %% binomial band). CPU: simulation %.2f s per run (both releases);
 facility reduction %.2f s, two-step %.2f s (maps), %.2f s (truth),
 least squares %.2f s per run. Facility fits that the engine marked not
-converged: %d of %d (the residual check, §1: the estimates are Ipopt's
-optimum). Failed runs: %d.]], lo, hi, runs, cpu.sim / runs, cpu.facility / runs, cpu["two-step (maps)"] / runs,
+converged: %d of %d. Failed runs: %d. *facility, OE bounds*: the facility's
+estimates with the output-error bounds alone, without the input-noise
+bootstrap's share (the errors-in-variables shortfall, docs/msbs.md §11).]], lo, hi, runs, cpu.sim / runs, cpu.facility / runs, cpu["two-step (maps)"] / runs,
   cpu["two-step (truth)"] / runs, cpu["least squares"] / runs, not_converged, runs, #failed))
 r:table(rows, { caption = string.format("Cnβ and Cnr, %d runs with the default noise.", runs),
   columns = { "method", "name", "truth", "mean", "std", "bias %", "bias/sem", "rmse", "±2σ cover %", "runs" } })
@@ -212,7 +222,7 @@ local function facility_rmse(spec)
   local n = 0
   for i = 0, rank_runs - 1 do
     local ok, fit = pcall(function()
-      return (sid.msbs_yaw(spec:run { body = capsule, aero = truth, seed = seed + 1, run_index = i }, { restart = false }))
+      return (sid.msbs_yaw(spec:run { body = capsule, aero = truth, seed = seed + 1, run_index = i }, { input_draws = 0 }))
     end)
     if ok then
       n = n + 1
@@ -265,7 +275,7 @@ for i = 0, needle_runs - 1 do
   end
   local f2 = sid.two_step(w, { formula = FORMULA, samples = 0,
     angles = { "cam_phi_bias", "cam_theta_bias", "cam_psi" }, sequence = 321 })
-  local f3 = sid.msbs_yaw(ds, { restart = false })
+  local f3 = sid.msbs_yaw(ds, { input_draws = 0 })
   for m, f in pairs { [nmethods[1]] = f1, [nmethods[2]] = f2, [nmethods[3]] = f3 } do
     for _, p in ipairs { "Cnb", "Cnr" } do table.insert(nest[m][p], f[p].value) end
   end
@@ -311,7 +321,7 @@ local t0 = os.clock()
 local ds10 = ms10:run { body = capsule, aero = truth, seed = seed + 2 }
 local t_sim = os.clock() - t0
 t0 = os.clock()
-local fit10 = sid.msbs_yaw(ds10, { restart = false })
+local fit10 = sid.msbs_yaw(ds10)
 local t_fit = os.clock() - t0
 t0 = os.clock()
 if not facility_only then sid.two_step(ds10, { formula = FORMULA, seed = 1 }) end

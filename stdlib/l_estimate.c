@@ -5,7 +5,8 @@
 ** regressor name (fit.qhat, fit["alpha:qhat"]) to a plain table with value,
 ** std_error, std_error_colored, crb, truth, error; fit statistics as fields
 ** (fit.fit_error, fit.r2, fit.f, fit.press, fit.pse, fit.nsamples);
-** fit:params(), fit:correlation(), fit:totable(); fit[i] is parameter i.
+** fit:params(), fit:correlation(), fit:totable(), fit:with_uncertainty();
+** fit[i] is parameter i.
 */
 #include "l_estimate.h"
 
@@ -275,11 +276,63 @@ static int estimate_tostring(lua_State *L) {
   return 1;
 }
 
+/* fit:with_uncertainty({ Cnb = s1, ... } [, note]) → a copy whose named
+** parameters' std_error and std_error_colored are combined in quadrature
+** with s (a further error source the estimator's own bounds leave out, as
+** the two-step method adds its step-1 scatter); note is appended to the
+** message. Unknown names and non-finite or negative terms are refused. */
+static int estimate_with_uncertainty(lua_State *L) {
+  const char *fname = "estimate:with_uncertainty";
+  const sid_estimate *src = &check_ud(L, 1, fname)->e;
+  luaL_checktype(L, 2, LUA_TTABLE);
+  const char *note = luaL_optstring(L, 3, NULL);
+  double extra[SID_MAX_PARAMS];
+  for (size_t i = 0; i < SID_MAX_PARAMS; i++) extra[i] = 0;
+  lua_pushnil(L);                                     /* est terms [note] nil */
+  while (lua_next(L, 2)) {                            /* est terms [note] key value */
+    if (lua_type(L, -2) != LUA_TSTRING) dsl_error(L, fname, "the terms are keyed by parameter name");
+    const char *key = lua_tostring(L, -2);
+    const sid_param *p = find_param(src, key);
+    if (!p) dsl_error(L, fname, "the estimate has no parameter '%s'", key);
+    int isnum = 0;
+    double v = lua_tonumberx(L, -1, &isnum);
+    if (!isnum || !isfinite(v) || v < 0)
+      dsl_error(L, fname, "the term of '%s' must be a finite standard error >= 0", key);
+    extra[p - src->param] = v;
+    lua_pop(L, 1);                                    /* est terms [note] key */
+  }                                                   /* est terms [note] */
+  l_estimate *u = lua_newuserdatauv(L, sizeof *u, 0); /* ... ud */
+  u->valid = 0;
+  luaL_setmetatable(L, DSL_ESTIMATE);
+  u->e = *src;
+  u->e.correlation = NULL;
+  if (src->correlation) {
+    size_t nn = src->nparams * src->nparams;
+    u->e.correlation = malloc(nn * sizeof *u->e.correlation);
+    if (!u->e.correlation) dsl_error(L, fname, "out of memory");
+    memcpy(u->e.correlation, src->correlation, nn * sizeof *u->e.correlation);
+  }
+  u->valid = 1;
+  for (size_t i = 0; i < u->e.nparams; i++) {
+    sid_param *p = &u->e.param[i];
+    if (extra[i] == 0) continue;
+    p->std_error = sqrt(p->std_error * p->std_error + extra[i] * extra[i]);
+    if (isfinite(p->std_error_colored))
+      p->std_error_colored = sqrt(p->std_error_colored * p->std_error_colored + extra[i] * extra[i]);
+  }
+  if (note && note[0]) {
+    size_t used = strlen(u->e.message);
+    snprintf(u->e.message + used, sizeof u->e.message - used, "%s%s", used ? "; " : "", note);
+  }
+  return 1;
+}
+
 int dsl_open_estimate(lua_State *L) {
   static const luaL_Reg methods[] = {
     { "params", estimate_params },
     { "correlation", estimate_correlation },
     { "totable", estimate_totable },
+    { "with_uncertainty", estimate_with_uncertainty },
     { NULL, NULL },
   };
   static const luaL_Reg meta[] = {

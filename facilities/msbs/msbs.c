@@ -889,6 +889,10 @@ static ds_status simulate(const ds_msbs *f, const ds_run_request *req, int wind,
   ds_dataset_set_number(ds, "camera_frames", (double)cam_frames);
   ds_dataset_set_text(ds, "camera_pose", ds_pose_method_names[f->camera_pose]);
   ds_dataset_set_number(ds, "bx", f->bx);
+  /* the current recorders' white noise (A per channel): the data system's
+  ** specification, with the maps what the reduction needs to know how much
+  ** noise the recorded currents put in the field it computes from them */
+  ds_dataset_set_number(ds, "current_noise", sig_out);
   for (int j = 0; j < DS_MSBS_NQ; j++)
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) {
       char key[DS_NAME_MAX];

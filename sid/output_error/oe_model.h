@@ -82,6 +82,9 @@ struct sid_oe_model {
   char description[128];              /* "1-DOF pitch, q̄ = 2160 Pa, Iyy = 2.2e-3 kg m²" */
   char label[16];                     /* run label for per-run names ("tare": alpha0_tare);
                                          "" numbers the runs (alpha0_run2) */
+  size_t output_stride[SID_OE_MAX_IO];/* an output read every stride samples and interpolated
+                                         between (a camera slower than the record): the engine
+                                         measures its noise on the readings; 0 or 1: every sample */
 };
 
 static inline void sid_oe_model_free(sid_oe_model *m) {

@@ -363,6 +363,16 @@ sid_oe_model *sid_oe_yaw_new(const sid_oe_yaw_conditions *c, const ds_dataset *d
   b->theta[P_CNB] = 0.1;
   b->theta[P_KM] = c->core_moment_Am2;
   snprintf(b->output[0], DS_NAME_MAX, "%s", c->psi_channel);
+  /* the camera's yaw is a frame every sample_rate / camera_frame_rate
+  ** samples, interpolated linearly between frames: its noise is the
+  ** frames' (the engine's residual-vs-noise check measures it there) */
+  double frame_rate = NAN;
+  const double *tt = ds ? ds_dataset_values(ds, "t", NULL) : NULL;
+  if (tt && ds->nsamples > 1 && ds_dataset_get_number(ds, "camera_frame_rate", &frame_rate) && frame_rate > 0 &&
+      tt[1] > tt[0]) {
+    double every = 1 / ((tt[1] - tt[0]) * frame_rate);
+    if (every > 1.5 && fabs(every - nearbyint(every)) < 1e-6 * every) b->output_stride[0] = (size_t)nearbyint(every);
+  }
   snprintf(b->description, sizeof b->description, "MSBS yaw: qbar %.6g Pa, V %.6g m/s, d %.6g m, Izz %.6g kg m^2%s",
            c->qbar_pa, c->velocity_mps, c->diameter_m, c->inertia_kgm2, m->has_vy ? ", lateral velocity" : "");
   if (ds) guess_from_data(m, ds);

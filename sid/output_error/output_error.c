@@ -1375,25 +1375,64 @@ static void update_noise(sid_oe_problem *p) {
   p->cache_state = 0;
 }
 
+/* Adds Σ (Δ⁴z)² and its count over the samples phase, phase + s, ... to *ss, *cnt. */
+static void fourth_differences(const double *z, size_t n, size_t s, size_t phase, double *ss, size_t *cnt) {
+  for (size_t k = phase + 4 * s; k < n; k += s) {
+    double d = z[k] - 4 * z[k - s] + 6 * z[k - 2 * s] - 4 * z[k - 3 * s] + z[k - 4 * s];
+    if (isfinite(d)) *ss += d * d, (*cnt)++;
+  }
+}
+
 /* The measurement-noise variance of each output from its fourth
 ** differences: for white noise Var(Δ⁴e) = 70 σ², while a signal sampled
 ** well above its frequencies contributes (ωΔt)⁴ of its amplitude, far less.
-** Diagonal; floored like update_noise. */
+** An output the model says is read every s samples and interpolated between
+** (output_stride) is differenced on its readings: the interpolated samples
+** between them hold almost none of the noise (between linear-interpolation
+** knots Δ⁴ vanishes; measured on every sample, a 250 Hz camera in a 1 kHz
+** record shows 1/124 of its noise variance). The readings' phase is where
+** the differences are largest (any other phase averages neighbouring
+** readings). Such an output's noise also holds the interpolation's error
+** (below). Diagonal; floored like update_noise. */
 static void noise_from_data(sid_oe_problem *p) {
   size_t ny = p->ny;
   memset(p->R, 0, sizeof p->R);
   memset(p->W, 0, sizeof p->W);
   for (size_t o = 0; o < ny; o++) {
-    double ss = 0;
-    size_t cnt = 0;
+    double ss = 0, interp_ss = 0;
+    size_t cnt = 0, interp_cnt = 0;
     for (size_t r = 0; r < p->nruns; r++) {
       const double *z = p->runs[r].z[o];
-      for (size_t k = 4; k < p->runs[r].n; k++) {
-        double d = z[k] - 4 * z[k - 1] + 6 * z[k - 2] - 4 * z[k - 3] + z[k - 4];
-        if (isfinite(d)) ss += d * d, cnt++;
+      const size_t n = p->runs[r].n, s = p->runs[r].model->output_stride[o];
+      if (s <= 1 || 8 * s > n) {
+        fourth_differences(z, n, 1, 0, &ss, &cnt);
+        continue;
+      }
+      double best_ss = 0, best = -1;
+      size_t best_cnt = 0, best_phase = 0;
+      for (size_t phase = 0; phase < s; phase++) {
+        double sp = 0;
+        size_t cp = 0;
+        fourth_differences(z, n, s, phase, &sp, &cp);
+        if (cp && sp / (double)cp > best) best = sp / (double)cp, best_ss = sp, best_cnt = cp, best_phase = phase;
+      }
+      ss += best_ss, cnt += best_cnt;
+      /* the interpolation's own error, a measurement error too: between
+      ** readings h apart, at the fraction a, −a(1 − a) h² z''/2, with
+      ** h² z'' the readings' second difference; its mean square over the
+      ** s positions is c Σ(Δ²)²/count (c = 1/120 for a continuum) */
+      double c = 0;
+      for (size_t j = 0; j < s; j++) {
+        double a = (double)j / (double)s, e = a * (1 - a) / 2;
+        c += e * e / (double)s;
+      }
+      for (size_t k = best_phase + 2 * s; k < n; k += s) {
+        double d2 = z[k] - 2 * z[k - s] + z[k - 2 * s];
+        if (isfinite(d2)) interp_ss += c * d2 * d2, interp_cnt++;
       }
     }
     double var = cnt ? ss / (70.0 * (double)cnt) : p->zscale[o] * p->zscale[o];
+    if (interp_cnt) var += interp_ss / (double)interp_cnt;
     double floor = 1e-24 * p->zscale[o] * p->zscale[o];
     if (!(var > floor)) var = floor;
     p->R[o * ny + o] = var;

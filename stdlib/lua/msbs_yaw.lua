@@ -12,8 +12,10 @@
 -- the position loop moves sideways is not −ψ) and the rig's field at the
 -- core (map_Bx, map_By Wiener-smoothed: the current recorders' white noise
 -- is not a field the core felt) — on a copy of the record, and the joint
--- parameter set when the wind-off release is a record of its own. Other
--- options are sid.output_error's (estimate, fix, start, bounds, ...).
+-- parameter set when the wind-off release is a record of its own; and
+-- bounds that carry the input noise (input_draws, default 20, bootstrap
+-- refits; 0 for the output-error bounds alone; input_seed, default 1).
+-- Other options are sid.output_error's (estimate, fix, start, bounds, ...).
 
 local sid = assert(rawget(_G, "sid"), "sid is installed before the Lua stdlib")
 
@@ -25,7 +27,35 @@ local function is_dataset(v)
   return mt and mt.__name == "dynstab.dataset" or false
 end
 
--- A copy of ds with the smoothed inputs added (and those of its tare).
+local INPUT_CUTOFF_FACTOR = 3
+
+-- The frequency (Hz) of an oscillating record: upward crossings of its
+-- mean over the first half (a damped release's large swings; in the second
+-- half the camera's noise can outgrow them and add crossings), with a
+-- hysteresis of a tenth of that half's rms; 0 when it does not oscillate.
+local function crossing_rate(t, v)
+  local n = #v // 2
+  local mean, ss = 0, 0
+  for k = 1, n do mean = mean + v[k] end
+  mean = mean / n
+  for k = 1, n do ss = ss + (v[k] - mean) ^ 2 end
+  local h = 0.1 * math.sqrt(ss / n)
+  local below, first, last, count = false, nil, nil, 0
+  for k = 1, n do
+    local x = v[k] - mean
+    if x < -h then below = true
+    elseif x > h and below then
+      below = false
+      if first then count = count + 1 else first = t[k] end
+      last = t[k]
+    end
+  end
+  if count == 0 or not (last > first) then return 0 end
+  return count / (last - first)
+end
+
+-- A copy of ds with the smoothed inputs added (and those of its tare),
+-- the names smoothed and sid.smooth's report on each.
 local function prepared(ds, fname)
   local have = {}
   for _, n in ipairs(ds:channels()) do have[n] = true end
@@ -39,8 +69,134 @@ local function prepared(ds, fname)
     end
   end
   local work = ds:copy()
-  sid.smooth(work, list)
-  return work
+  local _, info = sid.smooth(work, list)
+  -- The Wiener filter sets each cutoff where the channel's spectrum meets
+  -- its noise floor, and a field that varies little can get one below the
+  -- compass needle's frequency (measured: 0.4–2.7 Hz on wind-off records,
+  -- needle 5.35 Hz): the real field at the needle — the amplifiers' input
+  -- noise through the coils, which the core felt and which drives it at
+  -- resonance — would be smoothed away (Cnβ −1 %, Cnr ±8 % on single
+  -- records with that source alone). So no input is smoothed below
+  -- INPUT_CUTOFF_FACTOR times the release's yaw frequency.
+  for _, name in ipairs(list) do
+    local psi = ds[name:match("^tare_") and "tare_cam_psi" or "cam_psi"]
+    local floor = psi and INPUT_CUTOFF_FACTOR * crossing_rate(ds.t, psi) or 0
+    if info[name].cutoff_hz < floor then
+      local _, again = sid.smooth(work, name, { cutoff = floor })
+      again[name].noise_std = info[name].noise_std
+      info[name] = again[name]
+    end
+  end
+  return work, list, info
+end
+
+-- The errors in variables: the recorded currents' (and the EPS's) white
+-- noise reaches the model through its inputs, the smoothed field and
+-- lateral velocity, as a torque the core never felt — an error the
+-- output-error bounds do not carry (they assume exact inputs). A
+-- parametric bootstrap over that input noise: each draw takes the smoothed
+-- inputs as the truth, adds white noise at the level sid.smooth measured
+-- on each channel (noise_std), smooths it again with the same cutoff and
+-- refits from the estimate; the scatter of the refits is the inputs'
+-- share of the estimate's error. (Smoothing the redrawn record leaves
+-- S(ŝ + e*) − ŝ ≈ S e*, distributed as the smoothed record's own error
+-- S e.) Returns the scatter per free parameter and the draws that fitted.
+local function input_scatter(sets, o, fit0, draws, seed)
+  local names = fit0:params()
+  local start = {}
+  for _, n in ipairs(names) do start[n] = fit0[n].value end
+  local refit = {}
+  for k, v in pairs(o) do refit[k] = v end
+  -- refits start at the estimate; at the fit's 1e-9 a noisier redrawn
+  -- input costs DOP853's line search 3× the simulations for a change of
+  -- ~1e-6 of the input scatter (measured), so they integrate at 1e-7
+  refit.start, refit.restart = start, false
+  refit.rtol, refit.atol = math.max(o.rtol, 1e-7), math.max(o.atol, 1e-10)
+  local values = {}
+  for _, n in ipairs(names) do values[n] = {} end
+  -- the smoothed inputs as fitted: the bootstrap's truth
+  for _, set in ipairs(sets) do
+    set.truth = {}
+    for _, name in ipairs(set.list) do set.truth[name] = set.work[name .. "_smooth"]:totable() end
+  end
+  -- The noise level of each input. The field: the current recorders' noise
+  -- (metadata current_noise, the data system's specification) through the
+  -- rig's maps at the centre (map.Bx.<circuit>, ...): what of the recorded
+  -- field is an error. sid.smooth's noise_std of map_B would also count
+  -- the real high-frequency field (the amplifiers' input noise, the supply
+  -- ripple) that the core did feel — 2.5 times the variance with the
+  -- default noise — and it is the fallback for a record without the
+  -- specification. The EPS position: sid.smooth's noise_std.
+  for _, set in ipairs(sets) do
+    set.noise_std = {}
+    local meta = set.work.meta
+    local sigma_i = meta.current_noise
+    for _, name in ipairs(set.list) do
+      local q = name:match("map_(B[xy])$")
+      local sd = set.info[name].noise_std
+      if q and sigma_i then
+        local g2 = 0
+        for key, v in pairs(meta) do
+          if type(key) == "string" and key:match("^map%." .. q .. "%.") then g2 = g2 + v * v end
+        end
+        if g2 > 0 then sd = sigma_i * math.sqrt(g2) end
+      end
+      set.noise_std[name] = sd
+    end
+  end
+  local fitted = 0
+  for d = 1, draws do
+    local stream = 0
+    for _, set in ipairs(sets) do
+      for _, name in ipairs(set.list) do
+        stream = stream + 1
+        local base, inf = set.truth[name], set.info[name]
+        local sd = set.noise_std[name]
+        local v = {}
+        if sd > 0 then
+          local e = dist.normal(0, sd):sample(#base, seed, 64 * d + stream)
+          for k = 1, #base do v[k] = base[k] + e[k] end
+        else
+          for k = 1, #base do v[k] = base[k] end
+        end
+        set.work:add(name, v, set.work:unit(name))
+        sid.smooth(set.work, name, { cutoff = inf.cutoff_hz })
+      end
+    end
+    local ok, f = pcall(sid.output_error, #sets == 1 and sets[1].work or { sets[1].work, sets[2].work }, refit)
+    if ok then
+      fitted = fitted + 1
+      for _, n in ipairs(names) do values[n][fitted] = f[n].value end
+    end
+  end
+  local scatter = {}
+  for _, n in ipairs(names) do
+    local v, m, ss = values[n], 0, 0
+    for k = 1, fitted do m = m + v[k] end
+    m = m / math.max(fitted, 1)
+    for k = 1, fitted do ss = ss + (v[k] - m) ^ 2 end
+    scatter[n] = fitted > 1 and math.sqrt(ss / (fitted - 1)) or 0 / 0
+  end
+  return scatter, fitted
+end
+
+-- The fit, and with draws > 0 its bounds widened by the input scatter.
+local function fit_with_inputs(sets, o, draws, seed)
+  local fit, rep = sid.output_error(#sets == 1 and sets[1].work or { sets[1].work, sets[2].work }, o)
+  if draws == 0 then return fit, rep end
+  local scatter, fitted = input_scatter(sets, o, fit, draws, seed)
+  local terms = {}
+  for n, v in pairs(scatter) do
+    if v == v then terms[n] = v end
+  end
+  rep.input_std, rep.input_draws = scatter, fitted
+  local note = string.format("bounds include the input noise (errors in variables): %d of %d bootstrap draws "
+    .. "refitted; Cnb +-%.3g, Cnr +-%.3g", fitted, draws, scatter.Cnb or 0 / 0, scatter.Cnr or 0 / 0)
+  if fitted < 2 then
+    rep.converged = false
+    note = string.format("NOT CONVERGED: the input-noise bootstrap: %d of %d draws refitted", fitted, draws)
+  end
+  return fit:with_uncertainty(terms, note), rep
 end
 
 function sid.msbs_yaw(a, b, c)
@@ -59,13 +215,22 @@ function sid.msbs_yaw(a, b, c)
   -- after 3000 simulations; at 1e-9, converged after 16)
   o.rtol = o.rtol or 1e-9
   o.atol = o.atol or 1e-12
-  local data = prepared(on, fname)
+  local draws = o.input_draws == nil and 20 or o.input_draws
+  local seed = o.input_seed == nil and 1 or o.input_seed
+  if math.type(draws) ~= "integer" or draws < 0 or draws == 1 or draws > 10000 then
+    error(fname .. ": field 'input_draws' must be 0 (no input-noise bootstrap) or a whole number from 2 to 10000", 2)
+  end
+  if math.type(seed) ~= "integer" then error(fname .. ": field 'input_seed' must be a whole number", 2) end
+  o.input_draws, o.input_seed = nil, nil
+  local work, list, info = prepared(on, fname)
+  local sets = { { work = work, list = list, info = info } }
   if off then
     if off.meta.wind ~= 0 then error(fname .. ": argument 2 must be the wind-off release (a record with wind = false)", 2) end
     if o.tare then error(fname .. ": a wind-off record is given: field 'tare' must not be true", 2) end
     o.tare = false
     if o.estimate == nil then o.estimate = JOINT end
-    return sid.output_error({ data, prepared(off, fname) }, o)
+    local w2, l2, i2 = prepared(off, fname)
+    sets[2] = { work = w2, list = l2, info = i2 }
   end
-  return sid.output_error(data, o)
+  return fit_with_inputs(sets, o, draws, seed)
 end

@@ -6,7 +6,8 @@
 ** to the integration's precision from the data-derived start, the
 ** sensitivities agree with central differences, the wind-on record alone
 ** returns it when the suspension is at its nominal, and the conditions'
-** and channels' errors name what is missing. (The facility's own records,
+** and channels' errors name what is missing; a camera record slower than
+** the record has its noise measured on the frames. (The facility's own records,
 ** whose 6DOF suspension holds more than the 1-DOF model, are the Lua test
 ** tests/lua/test_msbs_reduce.lua.)
 */
@@ -17,6 +18,7 @@
 
 #include "oe_yaw.h"
 #include "output_error.h"
+#include "rng.h"
 #include "unit.h"
 
 enum { N = 601 };
@@ -217,6 +219,50 @@ static void test_sensitivities(void) {
   ds_dataset_free(ds);
 }
 
+/* A camera slower than the record: frames every 2 samples (100 Hz, at
+** the odd samples), white noise σ on each, interpolated linearly between,
+** as the rig records cam_psi. The engine measures the noise on the frames
+** (the model's output_stride from the metadata camera_frame_rate) plus the
+** interpolation's error, so the residuals of the right fit are ~0.74 of it
+** ((1 + ½)/2 of σ² on the samples, and the interpolation error, ~0.13 σ²
+** here, on both sides), inside [0.35, 2] — the fourth differences of 300
+** frames give the variance to ±13 % (1σ). Measured on every sample the
+** noise would be 1/20 of the frames' (Δ⁴ of the interpolated record): a
+** ratio ≈ 15; at the rig's 4 samples a frame, 1/124 and ≈ 86. */
+static void test_interpolated_camera(void) {
+  ds_dataset *ds = make_record(0);
+  ds_error err;
+  ds_dataset_set_number(ds, "camera_frame_rate", rate_hz / 2);
+  double *psi = (double *)ds_dataset_values(ds, "cam_psi", &err);
+  ds_rng r;
+  ds_rng_init(&r, 5, 0, 1);
+  const double sigma = 2e-3;
+  for (size_t k = 1; k < N; k += 2) psi[k] += sigma * ds_rng_normal(&r);
+  psi[0] = psi[1];
+  for (size_t k = 2; k < N; k += 2) psi[k] = k + 1 < N ? 0.5 * (psi[k - 1] + psi[k + 1]) : psi[k - 1];
+  sid_oe_model *m[1] = { NULL };
+  CHECK(sid_oe_models_for_dataset("msbs", ds, 0, m, &err) == 1);
+  if (!m[0]) return;
+  CHECK(m[0]->output_stride[0] == 2);
+  const ds_dataset *dd[1] = { ds };
+  sid_oe_options o;
+  sid_oe_options_init(&o);
+  o.rtol = 1e-9, o.atol = 1e-12, o.restart = 0;
+  sid_estimate e;
+  sid_oe_report rep;
+  sid_estimate_init(&e, "output_error");
+  sid_oe_report_init(&rep);
+  CHECK_OK(sid_output_error(m, dd, 1, &o, &e, &rep, &err), err);
+  printf("camera frames every 2 samples, sigma %.1e rad: residual / measured noise %.3f (expected ~0.74), converged %d, "
+         "Cnb %.5f\n", sigma, rep.noise_ratio, e.converged, value(&e, "Cnb"));
+  CHECK(rep.noise_ratio > 0.35 && rep.noise_ratio < 2);
+  CHECK(e.converged);
+  sid_estimate_clear(&e);
+  sid_oe_report_free(&rep);
+  sid_oe_model_free(m[0]);
+  ds_dataset_free(ds);
+}
+
 static void test_errors(void) {
   ds_error err;
   sid_oe_model *m[2] = { NULL, NULL };
@@ -261,6 +307,7 @@ int main(void) {
   test_sensitivities();
   clock_t c3 = clock();
   test_errors();
+  test_interpolated_camera();
   printf("CPU: joint fit %.2f s, wind-on fit %.2f s, sensitivities %.2f s\n", (double)(c1 - c0) / CLOCKS_PER_SEC,
          (double)(c2 - c1) / CLOCKS_PER_SEC, (double)(c3 - c2) / CLOCKS_PER_SEC);
   return unit_done();

@@ -2,7 +2,9 @@
 -- (stdlib/lua/msbs_yaw.lua over sid/output_error/oe_yaw.c), on a
 -- facility.msbs record with its wind-off release: noise-free, the joint
 -- fit returns the truth to what the 1-DOF yaw model leaves out of the 6DOF
--- suspension, and the binding's mistakes are named. (The model's round
+-- suspension; with the default noise (the rig's 250 Hz camera) the fit is
+-- converged and its bounds carry the input noise (the bootstrap); a wrong
+-- held parameter is caught; the binding's mistakes are named. (The model's round
 -- trip to the integration's precision and its sensitivities:
 -- tests/c/test_oe_yaw.c.)
 local check = require("check")
@@ -29,6 +31,54 @@ check.near(fit.Cnb.value, 0.2, 1e-4, 0, "Cnb")
 check.near(fit.Cnr.value, -0.5, 2e-3, 0, "Cnr")
 check.near(fit.core_moment.value, ds.meta["truth.core_moment"], 1e-5, 0, "core moment from the wind-off release")
 check.ok(math.abs(fit.Cn0.value) < 1e-5, "Cn0 zero")
+
+-- Noise-free, the recorders add no noise (current_noise 0): the input
+-- bootstrap's scatter is the EPS smoother's residue alone, far below the
+-- fit's bounds.
+check.ok(report.input_draws == 20, "20 input-noise draws refitted")
+check.ok(report.input_std.Cnb < 1e-3 * 0.2 and report.input_std.Cnr < 1e-3 * 0.5, "no input noise, no input scatter")
+
+-- With the default noise and the rig's 250 Hz camera (frames every 4
+-- samples, interpolated): the engine measures the camera's noise on the
+-- frames, so a right fit is converged (it was not, when the noise was
+-- measured on every sample: 1/124 of it); its bounds carry the input
+-- noise: std_error_colored = √(output-error bound² + input scatter²), and
+-- the input scatter is the larger (the recorded currents' noise near the
+-- compass needle's resonance).
+local noisy = facility.msbs { velocity = 30*mps, release_yaw = 4*deg, duration = 1.5*sec, tare = true }
+local dn = noisy:run { body = capsule, aero = truth, seed = 3 }
+local oe_only, rep0 = sid.msbs_yaw(dn, { input_draws = 0 })
+check.ok(rep0.converged, "noisy record, 250 Hz camera: converged (" .. tostring(oe_only.message) .. ")")
+check.ok(rep0.noise_ratio < 100, "residuals within the check's ratio: " .. tostring(rep0.noise_ratio))
+check.ok(rep0.input_std == nil, "no bootstrap with input_draws = 0")
+local fit_n, rep_n = sid.msbs_yaw(dn, { input_draws = 8, input_seed = 4 })
+check.ok(rep_n.converged and rep_n.input_draws == 8, "bootstrap refits")
+for _, p in ipairs { "Cnb", "Cnr" } do
+  check.near(fit_n[p].value, oe_only[p].value, 0, 0, p .. ": the bootstrap leaves the estimate")
+  local want = math.sqrt(oe_only[p].std_error_colored ^ 2 + rep_n.input_std[p] ^ 2)
+  check.near(fit_n[p].std_error_colored, want, 1e-12, 0, p .. ": bounds combined in quadrature")
+  check.ok(rep_n.input_std[p] > oe_only[p].std_error_colored, p .. ": the input noise is the larger share")
+end
+print(string.format("default noise, 1.5 s: Cnb %.5f ± %.5f (output error ± %.5f, inputs ± %.5f), Cnr %.4f ± %.4f "
+  .. "(± %.4f, ± %.4f); residual/noise %.2f", fit_n.Cnb.value, fit_n.Cnb.std_error_colored, oe_only.Cnb.std_error_colored,
+  rep_n.input_std.Cnb, fit_n.Cnr.value, fit_n.Cnr.std_error_colored, oe_only.Cnr.std_error_colored, rep_n.input_std.Cnr,
+  rep0.noise_ratio))
+-- the check still catches a fit that misses the response: Cnβ held wrong
+local _, bad = sid.msbs_yaw(dn, { input_draws = 0, restart = false, tare = false,
+  estimate = { "Cn0", "Cnr", "psi0", "psi_dot0" }, fix = { Cnb = 0.1 } })
+check.ok(not bad.converged, "a held wrong Cnb is not converged")
+
+-- estimate:with_uncertainty: a copy, the named bounds combined in quadrature
+local before = oe_only.Cnb.std_error
+local wider = oe_only:with_uncertainty({ Cnb = 1e-3 }, "a test term")
+check.near(wider.Cnb.std_error, math.sqrt(oe_only.Cnb.std_error ^ 2 + 1e-6), 1e-14, 0, "with_uncertainty: std_error")
+check.near(wider.Cnr.std_error, oe_only.Cnr.std_error, 0, 0, "with_uncertainty: other parameters unchanged")
+check.near(oe_only.Cnb.std_error, before, 0, 0, "with_uncertainty: the original unchanged")
+check.ok(wider.message:find("a test term", 1, true) ~= nil, "with_uncertainty: the note")
+check.raises(function() return oe_only:with_uncertainty({ Cmq = 1 }) end, "estimate:with_uncertainty", "Cmq")
+check.raises(function() return oe_only:with_uncertainty({ Cnb = -1 }) end, "estimate:with_uncertainty", "finite")
+check.raises(function() return sid.msbs_yaw(dn, { input_draws = 1 }) end, "sid.msbs_yaw", "input_draws")
+check.raises(function() return sid.msbs_yaw(dn, { input_draws = 2.5 }) end, "sid.msbs_yaw", "input_draws")
 
 -- the facility's own channels are there; the binding's errors
 check.raises(function() return sid.msbs_yaw(42) end, "sid.msbs_yaw", "MSBS data set")
