@@ -11,6 +11,7 @@
 -- workaround; the CPU of one reduction of a 10 s record. One HTML report.
 --
 --   dynstab scripts/msbs_yaw.lua [report.html] [--quick] [--runs N] [--tsv runs.tsv] [--facility-only]
+--                                [--first N] [--table-only] [--from-tsv a.tsv,b.tsv] [--rank-runs N]
 --
 -- --quick (and under ctest, DYNSTAB_TEST=1): 4 runs, 1 per ranking case, a
 -- 3 s benchmark record, the report's path and the checks below (about 30 s
@@ -18,13 +19,17 @@
 -- sets the number of Monte Carlo runs; --tsv writes every run's estimates
 -- and bounds (run, method, parameter, value, bound), one line each as the
 -- runs finish; --facility-only leaves out the two-step methods (the table's
--- expensive part: a study of the facility's bounds alone).
+-- expensive part: a study of the facility's bounds alone). --first N
+-- starts at run index N (parts of one study in parallel processes);
+-- --table-only stops after the table (no ranking, needle, benchmark);
+-- --from-tsv a.tsv,b.tsv makes the table from such files instead of
+-- running; --rank-runs N sets the runs per noise-ranking case (25).
 -- Cmα and Cmq: a yaw release does not excite pitch (θ stays within 1 mrad,
 -- the pitch compass needle is not released), so they are not estimated.
 
 local quick = os.getenv("DYNSTAB_TEST") == "1"
 local out = "msbs_yaw.html"
-local runs_asked, tsv_path, facility_only
+local runs_asked, tsv_path, facility_only, first, table_only, from_tsv, rank_asked
 do
   local args, k = arg or {}, 1
   while args[k] do
@@ -38,13 +43,26 @@ do
     elseif a == "--tsv" then
       k = k + 1
       tsv_path = assert(args[k], "msbs_yaw.lua: --tsv wants a file name")
+    elseif a == "--first" then
+      k = k + 1
+      first = math.tointeger(tonumber(args[k]))
+      assert(first and first >= 0, "msbs_yaw.lua: --first wants a run index >= 0")
+    elseif a == "--table-only" then table_only = true
+    elseif a == "--rank-runs" then
+      k = k + 1
+      rank_asked = math.tointeger(tonumber(args[k]))
+      assert(rank_asked and rank_asked >= 1, "msbs_yaw.lua: --rank-runs wants a whole number of at least 1")
+    elseif a == "--from-tsv" then
+      k = k + 1
+      from_tsv = assert(args[k], "msbs_yaw.lua: --from-tsv wants file names, comma-separated")
     else out = a end
     k = k + 1
   end
 end
 local runs = runs_asked or (quick and 4 or 250)
+first = first or 0
 local FORMULA = "Cn ~ 1 + beta + rhat"
-local rank_runs = quick and 1 or 25
+local rank_runs = rank_asked or (quick and 1 or 25)
 local seed = 2026
 
 local capsule = model.body { name = "2-in capsule with its core", diameter = 2 * inch, mass = 0.1 * kg,
@@ -113,7 +131,39 @@ local function keep(m, fit)
 end
 
 local example
-for i = 0, runs - 1 do
+-- --from-tsv: the estimates and bounds of earlier runs (their --tsv files,
+-- e.g. of parallel parts run with --first/--runs), instead of running; a
+-- run counts for a method when both parameters are there
+local from_rows = {}
+if from_tsv then
+  local seen = {}
+  for path in from_tsv:gmatch("[^,]+") do
+    local f = assert(io.open(path, "r"))
+    for line in f:lines() do
+      local run, m, p, v, b = line:match("^(%d+)\t([^\t]+)\t([^\t]+)\t([^\t]+)\t([^\t]+)$")
+      if run and est[m] then
+        local key = m .. "\0" .. run
+        seen[key] = seen[key] or {}
+        seen[key][p] = { tonumber(v), tonumber(b) }
+        if seen[key].Cnb and seen[key].Cnr and not seen[key].done then
+          seen[key].done = true
+          from_rows[#from_rows + 1] = { m = m, run = tonumber(run), Cnb = seen[key].Cnb, Cnr = seen[key].Cnr }
+        end
+      end
+    end
+    f:close()
+  end
+  table.sort(from_rows, function(a, b) return a.run < b.run or (a.run == b.run and a.m < b.m) end)
+  for _, row in ipairs(from_rows) do
+    for _, p in ipairs { "Cnb", "Cnr" } do
+      local e = est[row.m][p]
+      e[#e + 1] = row[p][1]
+      sig[row.m][p][#e] = row[p][2]
+    end
+  end
+end
+
+for i = first, from_tsv and -1 or first + runs - 1 do
   run_now = i
   local ok, err = pcall(function()
     local t0 = os.clock()
@@ -193,6 +243,7 @@ for _, m in ipairs(methods) do
       m, p, s.truth, s.mean, s.std, s.bias_pct, s.bias_sem, s.rmse, s.coverage))
   end
 end
+if from_tsv then runs = #est.facility.Cnb end
 local lo, hi = band(runs)
 r:text(string.format([[
 ## 2. Results
@@ -214,6 +265,12 @@ if example then
     { caption = "The compass needle wind on and wind off; below, the field the reduction's magnetic moment uses." })
 end
 
+if table_only then
+  r:save(out)
+  print("wrote " .. out)
+  return
+end
+
 -- 3. Noise-source ranking ----------------------------------------------------
 local sources = facility.msbs_noise():sources()
 local rank_rows = {}
@@ -233,10 +290,13 @@ local function facility_rmse(spec)
 end
 local all_b, all_r = facility_rmse(ms)
 rank_rows[1] = { case = "all sources", ["Cnb rmse"] = all_b, ["Cnr rmse"] = all_r }
+print(string.format("ranking: all sources              Cnb rmse %.5f  Cnr rmse %.4f", all_b, all_r))
 for _, src in ipairs(sources) do
   local b, rr, n = facility_rmse(ms:with { noise = facility.msbs_noise():scaled { [src] = 0 } })
   rank_rows[#rank_rows + 1] = { case = "without " .. src, ["Cnb rmse"] = b, ["Cnr rmse"] = rr,
     ["Cnb share %"] = 100 * (1 - (b / all_b) ^ 2), ["Cnr share %"] = 100 * (1 - (rr / all_r) ^ 2), runs = n }
+  print(string.format("ranking: without %-17s Cnb rmse %.5f (share %6.1f %%)  Cnr rmse %.4f (share %6.1f %%)  %d runs", src, b,
+    rank_rows[#rank_rows]["Cnb share %"], rr, rank_rows[#rank_rows]["Cnr share %"], n))
 end
 table.sort(rank_rows, function(a, b) return (a["Cnr share %"] or 1e9) > (b["Cnr share %"] or 1e9) end)
 r:text(string.format([[
@@ -342,6 +402,6 @@ print("wrote " .. out)
 -- Checks (quick and full): every method present for every run, no NaN.
 assert(#failed == 0, "a run failed: " .. (failed[1] or ""))
 for _, row in ipairs(rows) do
-  assert(row.runs == runs, row.method .. " " .. row.name .. ": missing runs")
+  assert(from_tsv or row.runs == runs, row.method .. " " .. row.name .. ": missing runs")
   assert(row.mean == row.mean and row.std == row.std, row.method .. " " .. row.name .. ": NaN")
 end

@@ -21,9 +21,10 @@
 ** gaussmeter error (noise source "field_map"), drawn per run.
 **
 ** Maps are built once per geometry (ds_msbs_prepare) and shared, reference
-** counted, by clones. A spec whose coils.* or field_map.* fields were
-** changed after its maps were built (f:with{...}) rebuilds them at every
-** run (about 50 ms) — build a new spec instead to share one.
+** counted, by clones; the process also keeps the last few geometries' maps
+** (msbs.c), so a new spec of a known geometry, or a clone whose coils.* or
+** field_map.* fields were changed (f:with{...}), finds them instead of
+** building them (about 30 ms) for each run.
 */
 #ifndef DS_MSBS_H
 #define DS_MSBS_H

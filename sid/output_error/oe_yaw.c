@@ -228,7 +228,8 @@ ds_status sid_oe_yaw_conditions_from_dataset(sid_oe_yaw_conditions *c, const ds_
 
 /* Start values: ψ0, ψ̇0 from a quadratic through the first samples, and
 ** m̂ (wind off) or Cnβ (wind on) from the frequency counted by upward
-** crossings, with hysteresis, of the second half's mean. */
+** crossings, with hysteresis, of the second half's mean, while they are
+** regular. */
 static void guess_from_data(yaw_model *m, const ds_dataset *ds) {
   const double *t = ds_dataset_values(ds, "t", NULL), *z = ds_dataset_values(ds, m->c.psi_channel, NULL);
   const double *bx = ds_dataset_values(ds, m->c.bx_channel, NULL);
@@ -261,20 +262,30 @@ static void guess_from_data(yaw_model *m, const ds_dataset *ds) {
   for (size_t i = n / 2; i < n; i++) mean += z[i];
   mean /= (double)(n - n / 2);
   for (size_t i = 0; i < n; i++) var += (z[i] - mean) * (z[i] - mean);
-  double h = 0.2 * sqrt(var / (double)n), t_first = 0, t_last = 0;
+  double h = 0.2 * sqrt(var / (double)n), up[64];
   int state = 0, ups = 0;
-  for (size_t i = 0; i < n; i++) {
+  for (size_t i = 0; i < n && ups < 64; i++) {
     double dz = z[i] - mean;
     if (dz < -h) state = -1;
     else if (dz > h && state == -1) {
       state = 1;
-      if (ups == 0) t_first = t[i];
-      t_last = t[i];
-      ups++;
+      up[ups++] = t[i];
     }
   }
-  if (ups < 3 || !(t_last > t_first)) return;
-  double w = 2 * M_PI * (ups - 1) / (t_last - t_first), ktot = w * w / m->inv_I, bm = 0;
+  if (ups < 3) return;
+  /* the period: the crossings' intervals from the release on while they
+  ** stay within ±40 % of the first two's mean — once a damped swing has
+  ** fallen to the hysteresis, a crossing is missed or the camera's noise
+  ** makes one (measured: a record counted 3.8 Hz for its 6.4 Hz) */
+  double p0 = 0.5 * (up[2] - up[0]), sum = up[2] - up[0];
+  int used = 2;
+  if (!(p0 > 0)) return;
+  for (int k = 3; k < ups; k++) {
+    double dt = up[k] - up[k - 1];
+    if (dt < 0.6 * p0 || dt > 1.4 * p0) break;
+    sum += dt, used++;
+  }
+  double w = 2 * M_PI * used / sum, ktot = w * w / m->inv_I, bm = 0;
   for (size_t i = 0; i < n; i++) bm += bx[i] / (double)n;
   /* the magnetic spring is m̂ Bx, the aerodynamic one q̄ S d Cnβ */
   if (m->K > 0) m->base.theta[P_CNB] = (ktot - m->base.theta[P_KM] * bm) / m->K;

@@ -101,7 +101,7 @@ end
 -- share of the estimate's error. (Smoothing the redrawn record leaves
 -- S(ŝ + e*) − ŝ ≈ S e*, distributed as the smoothed record's own error
 -- S e.) Returns the scatter per free parameter and the draws that fitted.
-local function input_scatter(sets, o, fit0, draws, seed)
+local function input_scatter(sets, o, fit0, draws, seed, fit_cpu)
   local names = fit0:params()
   local start = {}
   for _, n in ipairs(names) do start[n] = fit0[n].value end
@@ -112,6 +112,10 @@ local function input_scatter(sets, o, fit0, draws, seed)
   -- ~1e-6 of the input scatter (measured), so they integrate at 1e-7
   refit.start, refit.restart = start, false
   refit.rtol, refit.atol = math.max(o.rtol, 1e-7), math.max(o.atol, 1e-10)
+  -- a refit that stalls (Ipopt's restoration phase can spend the whole
+  -- time limit) is cut at 20 times the fit's own CPU (at least 2 s) and
+  -- left out, as is any refit that did not converge
+  refit.max_seconds = math.min(o.max_seconds or 60, math.max(2, 20 * fit_cpu))
   local values = {}
   for _, n in ipairs(names) do values[n] = {} end
   -- the smoothed inputs as fitted: the bootstrap's truth
@@ -164,7 +168,7 @@ local function input_scatter(sets, o, fit0, draws, seed)
       end
     end
     local ok, f = pcall(sid.output_error, #sets == 1 and sets[1].work or { sets[1].work, sets[2].work }, refit)
-    if ok then
+    if ok and f.converged then
       fitted = fitted + 1
       for _, n in ipairs(names) do values[n][fitted] = f[n].value end
     end
@@ -182,16 +186,19 @@ end
 
 -- The fit, and with draws > 0 its bounds widened by the input scatter.
 local function fit_with_inputs(sets, o, draws, seed)
+  local t0 = os.clock()
   local fit, rep = sid.output_error(#sets == 1 and sets[1].work or { sets[1].work, sets[2].work }, o)
-  if draws == 0 then return fit, rep end
-  local scatter, fitted = input_scatter(sets, o, fit, draws, seed)
+  -- a fit that did not converge has no bounds worth widening (and its
+  -- refits would each spend the time limit)
+  if draws == 0 or not rep.converged then return fit, rep end
+  local scatter, fitted = input_scatter(sets, o, fit, draws, seed, os.clock() - t0)
   local terms = {}
   for n, v in pairs(scatter) do
     if v == v then terms[n] = v end
   end
   rep.input_std, rep.input_draws = scatter, fitted
   local note = string.format("bounds include the input noise (errors in variables): %d of %d bootstrap draws "
-    .. "refitted; Cnb +-%.3g, Cnr +-%.3g", fitted, draws, scatter.Cnb or 0 / 0, scatter.Cnr or 0 / 0)
+    .. "refitted and converged; Cnb +-%.3g, Cnr +-%.3g", fitted, draws, scatter.Cnb or 0 / 0, scatter.Cnr or 0 / 0)
   if fitted < 2 then
     rep.converged = false
     note = string.format("NOT CONVERGED: the input-noise bootstrap: %d of %d draws refitted", fitted, draws)
