@@ -119,41 +119,38 @@ static void push_info(lua_State *L, const sid_two_step_info *info) {
 }
 
 /* sid.two_step(ds, { formula = ..., ... }) → estimate, states, info */
-static int two_step_l(lua_State *L) {
+static int l_sid_two_step(lua_State *L) {
   const char *fname = "sid.two_step";
   ds_dataset *in = dsl_check_dataset(L, 1, fname);
   sid_two_step_options o;
   const char *formula = get_options(L, 2, fname, &o, 1);
-  sid_estimate e;
-  ds_dataset *states = NULL;
+  sid_estimate *e = dsl_new_estimate(L, "two_step");  /* ... fit (empty until fitted) */
+  ds_dataset **states = dsl_new_dataset(L);            /* ... fit states (empty) */
   sid_two_step_info info;
   ds_error err;
   ds_error_clear(&err);
-  if (sid_two_step(in, formula, &o, &e, &states, &info, &err) != DS_OK) dsl_raise(L, fname, &err);
-  dsl_push_estimate(L, &e);                            /* fit */
-  dsl_push_dataset(L, states);                         /* fit states */
-  push_info(L, &info);                                 /* fit states info */
+  if (sid_two_step(in, formula, &o, e, states, &info, &err) != DS_OK) dsl_raise(L, fname, &err);
+  push_info(L, &info);                                 /* ... fit states info */
   return 3;
 }
 
 /* sid.two_step_states(ds [, {...}]) → states, info: step 1 alone. */
-static int two_step_states_l(lua_State *L) {
+static int l_sid_two_step_states(lua_State *L) {
   const char *fname = "sid.two_step_states";
   ds_dataset *in = dsl_check_dataset(L, 1, fname);
   sid_two_step_options o;
   get_options(L, 2, fname, &o, 0);
-  ds_dataset *states = NULL;
+  ds_dataset **states = dsl_new_dataset(L);            /* ... states (empty until made) */
   sid_two_step_info info;
   ds_error err;
   ds_error_clear(&err);
-  if (sid_two_step_states(in, &o, &states, &info, &err) != DS_OK) dsl_raise(L, fname, &err);
-  dsl_push_dataset(L, states);                         /* states */
-  push_info(L, &info);                                 /* states info */
+  if (sid_two_step_states(in, &o, states, &info, &err) != DS_OK) dsl_raise(L, fname, &err);
+  push_info(L, &info);                                 /* ... states info */
   return 2;
 }
 
 int dsl_open_two_step(lua_State *L) {
-  static const luaL_Reg funcs[] = { { "two_step", two_step_l }, { "two_step_states", two_step_states_l }, { NULL, NULL } };
+  static const luaL_Reg funcs[] = { { "two_step", l_sid_two_step }, { "two_step_states", l_sid_two_step_states }, { NULL, NULL } };
   dsl_push_module(L, "sid");                           /* sid */
   luaL_setfuncs(L, funcs, 0);
   lua_pop(L, 1);                                       /* */
