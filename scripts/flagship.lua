@@ -1090,8 +1090,8 @@ do
   end
   missing[#missing + 1] = "- Honest Cmα bounds from the decay envelope: its damped frequency is a straight line through the extrema " ..
     "times, whose residuals accumulate the gusts' phase changes (docs/flagship.md §4); the fix belongs in the reduction, not here."
-  missing[#missing + 1] = "- Honest bounds from the MSBS facility fit: the recorded-current noise enters its field input (errors " ..
-    "in variables, docs/msbs.md §11), so its ±2σ bounds fall short; the two-step's posterior-draw bounds are wide instead."
+  missing[#missing + 1] = "- Bounds on the MSBS that carry the recorded-current noise: it enters the facility fit's field input " ..
+    "(errors in variables, docs/msbs.md §11; see its rows' `bounds` column); the two-step's posterior-draw bounds are wide instead."
   missing[#missing + 1] = "- The output error on turbulent records has no process noise in its model: the gust response counts " ..
     "as measurement error and its bounds are optimistic."
   r:text("## 10. What is not in this study yet\n\n" .. table.concat(missing, "\n"))
