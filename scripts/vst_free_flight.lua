@@ -26,10 +26,12 @@ for _, a in ipairs(arg or {}) do
 end
 local runs = quick and 12 or 250
 local cov_runs = quick and 12 or 100     -- section 5 (three noise settings, four regressions each)
--- Output error is expensive on these records (tens of seconds of CPU per
--- fit; docs/free_flight.md): a few runs in the full study, none in the
--- quick one (the model and its fit are tested by tests/c/test_oe_free_flight.c).
-local oe_runs = tonumber(os.getenv("VST_OE_RUNS") or (quick and 0 or 6))
+-- Output error (sid.free_flight_oe: the 6DOF fitted on 7 segments of the
+-- record) costs seconds to minutes of CPU per fit: its Monte Carlo is
+-- scripts/vst_free_flight_oe.lua (same runs, split over processes); here
+-- it runs on the first VST_OE_RUNS runs (default none), beside the
+-- one-cutoff chain on the same runs.
+local oe_runs = tonumber(os.getenv("VST_OE_RUNS") or 0)
 local seed = 2026
 local cpu_start = os.clock()
 
@@ -77,19 +79,21 @@ reduced by:
   frequency);
 - **two-step**: extended Kalman filter and smoother on the least-squares
   pose, then regression; bounds from posterior draws (`sid.two_step`);
-- **output error**: the 6DOF fitted to the measured angles and positions
-  (`sid.output_error{ model = "free_flight" }`, all 23 parameters free),
-  %s: its model has no process noise, and on the default (turbulent)
-  records it does not converge; the least-squares chain on those same calm
-  records is shown beside it.
+- **output error on segments**: the 6DOF fitted to the measured angles
+  and positions themselves (`sid.free_flight_oe`: the record cut into 7
+  segments of 1.4 s fitted jointly, common derivatives, each segment its
+  own initial state, so the gusts' drift grows over one segment only; all
+  derivatives free; the smoothed V as the model's input), %s; beside it the
+  one-cutoff chain on the same runs.
 
 Bounds: the regressions' colour-corrected standard errors (conventional
 where the correction is not positive), the two-step's combined bound, the
-output error's Cramér–Rao bound. *Coverage* is the fraction of runs whose
+output error's colour-corrected bound (its Cramér–Rao bound ignores the
+gust-coloured residuals and is 3–5 times too small). *Coverage* is the fraction of runs whose
 ±2σ interval holds the truth (95 %% when the bounds are honest; the
 binomial band at %d runs is ±%.1f %%).]], runs, seed,
-  oe_runs >= 2 and string.format("on the first %d runs *with the turbulence switched off*", oe_runs)
-    or "not run in this report (quick variant, or VST_OE_RUNS below 2)", runs,
+  oe_runs >= 2 and string.format("on the first %d runs", oe_runs)
+    or "not run in this report (VST_OE_RUNS below 2; its Monte Carlo is scripts/vst_free_flight_oe.lua, docs/free_flight.md)", runs,
   300 * math.sqrt(0.9545 * 0.0455 / runs)))
 
 -- Helpers ----------------------------------------------------------------------
@@ -219,42 +223,34 @@ for i = 0, runs - 1 do
   end
 end
 
--- Output error on calm records. The 6DOF output-error model has no process
--- noise: the Dryden gusts push the flight off any deterministic trajectory,
--- and on the default records the fit does not converge (measured on run 0:
--- 130 s of CPU, Ipopt's restoration phase failed, docs/free_flight.md). So
--- it is run where its model holds, on the same runs with the turbulence
--- off, beside the least-squares chain on those same calm records.
-local vst_calm = vst_ls:with { noise = default_noise:scaled { turbulence = 0 } }
-est.ls_calm = new_store()
+-- Output error on the same (turbulent) records, on segments. A fit that
+-- does not converge is counted as failed (with its reason), never used.
+est.ls_sub = new_store()
 local oe_converged, oe_iterations = 0, 0
 for i = 0, oe_runs - 1 do
   local ds
   local ok, err = pcall(function()
-    ds = record(vst_calm, i)
-    chain(est.ls_calm, i + 1, ds, {})
+    ds = record(vst_ls, i)
+    chain(est.ls_sub, i + 1, ds, { cutoff = "highest" })
   end)
-  if not ok then mark_failed(est.ls_calm, i + 1, err) end
+  if not ok then mark_failed(est.ls_sub, i + 1, err) end
   if ds then
     ok, err = pcall(function()
       local t0 = os.clock()
-      -- All 23 parameters free: with the default free set (Clp and Cl0 held,
-      -- not estimated) the rolling capsule (Clp = −0.01) cannot be fitted and Ipopt's
-      -- restoration phase fails (measured on a calm run: 48 s, 27
-      -- iterations, not converged; all free: 9 s, 9 iterations, converged).
-      local fit, rep = sid.output_error(ds, { model = "free_flight", restart = false, max_seconds = 60,
-        estimate = { "CA", "CN0", "CNa", "CYb", "Cl0", "Clp", "Cm0", "Cma", "Cmq", "Cnb", "Cnr", "x0", "y0", "z0",
-                     "u0", "v0", "w0", "RX0", "RY0", "RZ0", "p0", "q0", "r0" } })
+      local fit, rep = sid.free_flight_oe(ds, { segments = 7, max_iterations = 40, max_relaxations = 3 })
       est.oe.cpu = est.oe.cpu + os.clock() - t0
       oe_iterations = oe_iterations + (rep.iterations or 0)
       if not fit.converged then error("not converged: " .. tostring(fit.message)) end
       oe_converged = oe_converged + 1
       for _, p in ipairs(params) do
         est.oe.values[p][i + 1] = fit[p].value
-        est.oe.sigmas[p][i + 1] = fit[p].crb
+        est.oe.sigmas[p][i + 1] = bound(fit[p])
       end
     end)
     if not ok then mark_failed(est.oe, i + 1, err) end
+  end
+  if not quick and (i + 1) % 10 == 0 then
+    print(string.format("  output error: %d of %d runs (%.0f s CPU)", i + 1, oe_runs, os.clock() - cpu_start))
   end
 end
 
@@ -263,14 +259,14 @@ local method_label = {
   ls = "chain, least-squares pose, trimmed",
   ls_common = "chain, least-squares pose, trimmed, one cutoff (highest Wiener)",
   two_step = "two-step (least-squares pose)",
-  ls_calm = "chain, least-squares pose, trimmed — no turbulence",
-  oe = "6DOF output error (least-squares pose) — no turbulence",
+  ls_sub = "chain, ls pose, one cutoff — the output error's runs",
+  oe = "6DOF output error on 7 segments (sid.free_flight_oe)",
 }
 local methods = { "paper", "ls", "ls_common", "two_step" }
-if oe_runs >= 2 then methods[#methods + 1] = "ls_calm"; methods[#methods + 1] = "oe" end
+if oe_runs >= 2 then methods[#methods + 1] = "ls_sub"; methods[#methods + 1] = "oe" end
 local summary = {}
 for _, m in ipairs(methods) do
-  local n = (m == "oe" or m == "ls_calm") and oe_runs or runs
+  local n = (m == "oe" or m == "ls_sub") and oe_runs or runs
   for _, p in ipairs(params) do
     local s = stats(est[m].values[p], est[m].sigmas[p], truth_of[p], n)
     s.method, s.name, s.truth, s.runs, s.failed = m, p, truth_of[p], n, est[m].failed
@@ -290,7 +286,7 @@ local header = { "method", "parameter", "truth", "mean", "std", "bias", "bias/|t
 r:text(string.format([[
 ## 2. The reductions
 
-%d runs (output error and the calm chain: %d). *bias/SE* is the bias in standard errors of the
+%d runs (output error and the chain beside it: the first %d). *bias/SE* is the bias in standard errors of the
 mean (beyond ±3 it is real); *std/rms bound* the runs' scatter over the rms
 of the bounds the method reported (1 when the bounds are honest).]], runs, oe_runs))
 r:table_rows(header, rows, { caption = "Per method and parameter: truth, mean, standard deviation, bias, RMSE and ±2σ coverage." })
@@ -383,7 +379,7 @@ local bsum = {}
 for ci, case in ipairs(cases) do
   bsum[ci] = {}
   local cells = { case[1] }
-  for _, p in ipairs { "Cmq", "Cma" } do
+  for _, p in ipairs { "Cmq", "Cma", "Cnr" } do
     local s = stats(breakdown[ci].values[p], breakdown[ci].sigmas[p], truth_of[p], runs)
     -- paired difference against the baseline
     local d, k = {}, 0
@@ -406,9 +402,11 @@ for ci, case in ipairs(cases) do
     case[1]:sub(1, 60), bsum[ci].Cmq.mean, bsum[ci].Cmq.bias_pct, bsum[ci].Cmq.std, bsum[ci].Cmq.delta, bsum[ci].Cmq.delta_se,
     100 * bsum[ci].Cmq.coverage, bsum[ci].Cma.mean, bsum[ci].Cma.bias_pct, bsum[ci].Cma.std, bsum[ci].Cma.delta,
     bsum[ci].Cma.delta_se, 100 * bsum[ci].Cma.coverage, breakdown[ci].failed))
+  print(string.format("  %-60s Cnr %9.5f (%6.2f%%, std %.5f, Δ %+.5f ± %.5f, cover %3.0f%%)", "", bsum[ci].Cnr.mean,
+    bsum[ci].Cnr.bias_pct, bsum[ci].Cnr.std, bsum[ci].Cnr.delta, bsum[ci].Cnr.delta_se, 100 * bsum[ci].Cnr.coverage))
 end
 r:table_rows({ "switched off", "Cmq mean", "Cmq bias", "Cmq std", "Cmq Δ mean", "Cmq cover", "Cma mean", "Cma bias", "Cma std",
-               "Cma Δ mean", "Cma cover", "failed" }, brows,
+               "Cma Δ mean", "Cma cover", "Cnr mean", "Cnr bias", "Cnr std", "Cnr Δ mean", "Cnr cover", "failed" }, brows,
   { caption = "The paper's chain with one source of error switched off at a time (same runs, paired differences)." })
 local labels, std_cmq = {}, {}
 for ci, case in ipairs(cases) do
@@ -505,7 +503,7 @@ for _, s in ipairs(summary) do
   end
 end
 for ci, case in ipairs(cases) do
-  for _, p in ipairs { "Cmq", "Cma" } do
+  for _, p in ipairs { "Cmq", "Cma", "Cnr" } do
     for _, k in ipairs { "mean", "std", "delta", "delta_se", "coverage" } do
       local v = bsum[ci][p][k]
       assert(type(v) == "number" and v == v, string.format("breakdown '%s' %s: %s is %s", case[1], p, k, tostring(v)))

@@ -27,7 +27,7 @@
 static const char *const known_fields[] = {
   "estimate", "start", "bounds", "fix", "prior", "runs", "global", "noise_cov", "model", "tare",
   "max_iterations", "max_relaxations", "tol", "rtol", "atol", "gradient", "seed",
-  "global_evaluations", "warn_correlation", "warn_condition", "max_seconds", "restart", "integrator",
+  "global_evaluations", "warn_correlation", "warn_condition", "max_seconds", "restart", "integrator", "max_noise_ratio",
   NULL,
 };
 
@@ -217,6 +217,8 @@ static void read_options(lua_State *L, int idx, const char *fname, oe_args *a) {
   a->opt.warn_correlation = dsl_get_number_range(L, idx, fname, "warn_correlation", a->opt.warn_correlation, 0, NULL, 0, 1);
   a->opt.warn_condition = dsl_get_number(L, idx, fname, "warn_condition", a->opt.warn_condition, DSL_POSITIVE, NULL);
   a->opt.max_seconds = dsl_get_number(L, idx, fname, "max_seconds", a->opt.max_seconds, DSL_NONNEGATIVE, NULL);
+  a->opt.max_noise_ratio = dsl_get_number(L, idx, fname, "max_noise_ratio", a->opt.max_noise_ratio,
+                                         DSL_POSITIVE | DSL_ALLOW_NAN, NULL);   /* math.huge: no test */
   if (dsl_has_field(L, idx, "restart")) a->opt.restart = dsl_get_boolean(L, idx, fname, "restart", 1);
 }
 

@@ -14,7 +14,7 @@
 #include "ds_status.h"
 
 #define SID_NAME_MAX 48
-#define SID_MAX_PARAMS 48
+#define SID_MAX_PARAMS 96
 
 typedef struct sid_param {
   char name[SID_NAME_MAX];       /* derivative name: Cmq */

@@ -20,9 +20,13 @@
 ** record's units. Parameters: the 11 derivatives, and per run the 12
 ** initial states (x0 … r0, the angles as RX0 RY0 RZ0).
 **
-** The Jacobians are exact: the right-hand side and the outputs are
-** evaluated once in forward-mode dual numbers carrying the derivatives
-** with respect to the 12 states and the 11 derivatives.
+** The Jacobians are exact: ∂f/∂x and ∂h/∂x from one evaluation in
+** forward-mode dual numbers carrying the derivatives with respect to the 12
+** states; ∂f/∂θ in closed form (f is linear in the 11 derivatives: each
+** enters one force or moment times q̄S or q̄Sc̄ and its regressor). The
+** sensitivity integration evaluates this at every stage, so the duals carry
+** no more than they must (with the 11 derivatives as dual directions too it
+** took ~60 % of a fit's CPU).
 */
 #include "oe_model.h"
 
@@ -40,7 +44,7 @@ enum {
   P_CA, P_CN0, P_CNA, P_CYB, P_CL0, P_CLP, P_CM0, P_CMA, P_CMQ, P_CNB, P_CNR, NAERO,
   P_X0 = NAERO, P_COUNT = NAERO + 12
 };
-enum { NX = 12, ND = NX + NAERO };
+enum { NX = 12, ND = NX };
 
 static const sid_oe_param_info ff_params[P_COUNT] = {
   /* name   unit     per_run free  scale  search box */
@@ -166,15 +170,20 @@ static void dcross(const dual a[3], const dual b[3], dual c[3]) {
   c[2] = dsub(dmul(a[0], b[1]), dmul(a[1], b[0]));
 }
 
-/* ẋ in duals: derivatives with respect to x (0..11) and the aerodynamic
-** parameters (12..22). Returns nonzero outside the model's domain. */
-static int eval(const ff_model *m, const double *x, const double *th, const double *u, dual f[NX]) {
+/* What ∂f/∂θ needs besides the model's constants: q̄S, α, β, p̂ q̂ r̂ (values). */
+typedef struct aero_terms {
+  double qS, alpha, beta, rate_hat[3];
+} aero_terms;
+
+/* ẋ in duals: derivatives with respect to x (0..11); the values ∂f/∂θ is
+** made of in *at. Returns nonzero outside the model's domain. */
+static int eval(const ff_model *m, const double *x, const double *th, const double *u, dual f[NX], aero_terms *at) {
   for (int i = 0; i < NX; i++)
     if (!isfinite(x[i])) return 1;
   if (fabs(cos(x[7])) < 1e-6) return 1;   /* the 1-2-3 singularity */
   dual X[NX], P[NAERO];
   for (int i = 0; i < NX; i++) X[i] = dvar(x[i], i);
-  for (int i = 0; i < NAERO; i++) P[i] = dvar(th[i], NX + i);
+  for (int i = 0; i < NAERO; i++) P[i] = dconst(th[i]);
   const dual *U = X + 3, *w = X + 9;
   dual C[3][3];
   ddcm123(X[6], X[7], X[8], C);
@@ -188,6 +197,8 @@ static int eval(const ff_model *m, const double *x, const double *th, const doub
   dual alpha = datan2(Ua[2], Ua[0]), beta = dasin(ddiv(Ua[1], Va));
   dual qS = dscale(V2, 0.5 * m->rho * m->S);
   dual k = ddiv(dconst(0.5 * m->cbar), Va);
+  at->qS = qS.v, at->alpha = alpha.v, at->beta = beta.v;
+  for (int i = 0; i < 3; i++) at->rate_hat[i] = w[i].v * k.v;
   dual CF[3], CM[3];
   CF[0] = dscale(P[P_CA], -1);
   CF[1] = dmul(P[P_CYB], beta);
@@ -264,18 +275,47 @@ static int ff_rhs(const sid_oe_model *mm, double t, const double *x, const doubl
   return 0;
 }
 
-static int ff_jac(const sid_oe_model *mm, double t, const double *x, const double *th, const double *u, double *A,
-                  double *B) {
+/* f, A = ∂f/∂x (duals) and B = ∂f/∂θ (closed form): the force rows
+** 3..5 get q̄S/m times the regressor of CA (−1), CYb (β), CN0 (−1), CNa
+** (−α); the rate rows 9..11 get I⁻¹ column j times q̄Sc̄ times the
+** regressor of the moment coefficient j. The angle and position rows do
+** not depend on θ; nor does anything on the initial states. */
+static int ff_rhs_jac(const sid_oe_model *mm, double t, const double *x, const double *th, const double *u,
+                      double *f, double *A, double *B) {
   (void)t;
+  const ff_model *m = (const ff_model *)mm;
   dual d[NX];
-  if (eval((const ff_model *)mm, x, th, u, d)) return 1;
+  aero_terms at;
+  if (eval(m, x, th, u, d, &at)) return 1;
   for (int i = 0; i < NX; i++) {
+    if (f) f[i] = d[i].v;
     for (int j = 0; j < NX; j++) A[i * NX + j] = d[i].d[j];
-    if (B) {
-      for (int j = 0; j < P_COUNT; j++) B[i * P_COUNT + j] = j < NAERO ? d[i].d[NX + j] : 0.0;
+  }
+  if (B) {
+    memset(B, 0, NX * P_COUNT * sizeof *B);
+    double fq = at.qS / m->mass, mq = at.qS * m->cbar;
+    B[3 * P_COUNT + P_CA] = -fq;
+    B[4 * P_COUNT + P_CYB] = fq * at.beta;
+    B[5 * P_COUNT + P_CN0] = -fq;
+    B[5 * P_COUNT + P_CNA] = -fq * at.alpha;
+    static const struct { int param, axis, regressor; } moment_terms[] = {
+      /* regressor: -1 one, 0 α, 1 β, 2.. p̂ q̂ r̂ */
+      { P_CL0, 0, -1 }, { P_CLP, 0, 2 }, { P_CM0, 1, -1 }, { P_CMA, 1, 0 },
+      { P_CMQ, 1, 3 },  { P_CNB, 2, 1 }, { P_CNR, 2, 4 },
+    };
+    for (size_t k = 0; k < sizeof moment_terms / sizeof moment_terms[0]; k++) {
+      int r = moment_terms[k].regressor;
+      double reg = r < 0 ? 1.0 : r == 0 ? at.alpha : r == 1 ? at.beta : at.rate_hat[r - 2];
+      for (int i = 0; i < 3; i++)
+        B[(9 + i) * P_COUNT + moment_terms[k].param] = m->Iinv[i][moment_terms[k].axis] * mq * reg;
     }
   }
   return 0;
+}
+
+static int ff_jac(const sid_oe_model *mm, double t, const double *x, const double *th, const double *u, double *A,
+                  double *B) {
+  return ff_rhs_jac(mm, t, x, th, u, NULL, A, B);
 }
 
 static void ff_output(const sid_oe_model *mm, double t, const double *x, const double *th, const double *u, double *y,
@@ -321,6 +361,7 @@ static const sid_oe_model_ops ff_ops = {
   .jac = ff_jac,
   .output = ff_output,
   .initial = ff_initial,
+  .rhs_jac = ff_rhs_jac,
 };
 
 /* Value and slope at the first sample of a least-squares parabola through

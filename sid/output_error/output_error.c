@@ -45,7 +45,8 @@
 ** above 1 — the fourth differences see only the noise's high frequencies:
 ** an AR(1) ρ = 0.9 sequence gives (1 + ρ)/(1 − ρ) ≈ 19, ρ = 0.95 ≈ 39 —
 ** while a missed oscillation leaves residuals of the order of the signal,
-** 10³–10⁶ noise variances on the rigs' records. */
+** 10³–10⁶ noise variances on the rigs' records. The default of
+** opt.max_noise_ratio. */
 #define OE_NOISE_RATIO_MAX 100.0
 /* The model must explain more of the record than fitting noise could: a
 ** fit of n parameters to pure white noise removes about n noise variances
@@ -221,6 +222,7 @@ void sid_oe_options_init(sid_oe_options *o) {
   o->warn_correlation = 0.95;
   o->warn_condition = 1e8;
   o->max_seconds = 60;
+  o->max_noise_ratio = OE_NOISE_RATIO_MAX;
   o->restart = 1;
 }
 
@@ -1933,8 +1935,9 @@ static ds_status colour_middle(sid_oe_problem *p, const double *Minv, double *Mi
   double *rjl = malloc(ny * ny * (2 * L) * sizeof *rjl);
   double *rar = malloc(ny * nmax * sizeof *rar);
   kiss_fft_cpx *S = malloc(ny * nb * sizeof *S);
+  unsigned char *zero = malloc(na);
   ds_status st = DS_OK;
-  if (!fwd || !inv || !buf || !corr || !V || !A || !prod || !rjl || !rar || !S) {
+  if (!fwd || !inv || !buf || !corr || !V || !A || !prod || !rjl || !rar || !S || !zero) {
     st = ds_fail(err, DS_ENOMEM, "output error: out of memory for the colour correction");
     goto done;
   }
@@ -2011,21 +2014,27 @@ static ds_status colour_middle(sid_oe_problem *p, const double *Minv, double *Mi
       for (size_t k = 1; k < N; k++) buf[k] = buf[L - k] = ra[k];
       kiss_fftr(fwd, buf, S + j * nb);
     }
-    /* weighted sensitivities a = W J and their spectra */
+    /* weighted sensitivities a = W J and their spectra; zero[a]: this
+    ** run's a is identically zero (another run's initial state in a joint
+    ** fit of many runs), so its pairs add nothing and are skipped */
     for (size_t j = 0; j < ny; j++)
       for (size_t q = 0; q < n; q++) {
         memset(buf, 0, L * sizeof *buf);
+        int any = 0;
         for (size_t i = 0; i < N; i++) {
           const double *Jk = p->J + (run->offset + i) * ny * n;
           double acc = 0;
           for (size_t b = 0; b < ny; b++) acc += p->W[j * ny + b] * Jk[b * n + q];
           buf[i] = acc;
+          any |= acc != 0;
         }
-        kiss_fftr(fwd, buf, A + (j * n + q) * nb);
+        zero[j * n + q] = !any;
+        if (any) kiss_fftr(fwd, buf, A + (j * n + q) * nb);
       }
     /* Σ_k r_jl(k) c_{jp,lq}(k) for every pair of (output, parameter) */
     for (size_t a = 0; a < na; a++)
       for (size_t b = 0; b < na; b++) {
+        if (zero[a] || zero[b]) continue;
         size_t j = a / n, pp = a % n, l = b / n, qq = b % n;
         double acc = 0;
         if (j == l) {
@@ -2070,6 +2079,7 @@ done:
   free(rjl);
   free(rar);
   free(S);
+  free(zero);
   return st;
 }
 
@@ -2426,7 +2436,7 @@ static void assess(sid_oe_problem *p, oe_attempt *a) {
   a->retry = 1;
   if (a->why[0]) return;   /* Ipopt's own reason stands */
   a->retry = 0;
-  if (a->singular && ratio <= OE_NOISE_RATIO_MAX) {
+  if (a->singular && ratio <= p->opt.max_noise_ratio) {
     /* at the noise level: the data cannot tell these parameters apart, and
     ** no other start changes that */
     unidentified_names(p, p->H, names, sizeof names);
@@ -2434,7 +2444,7 @@ static void assess(sid_oe_problem *p, oe_attempt *a) {
     set_why(a->why, sizeof a->why,
              "the information matrix is singular (the bounds are not finite): %s cannot be "
              "identified from these data", names);
-  } else if (ratio > OE_NOISE_RATIO_MAX) {
+  } else if (ratio > p->opt.max_noise_ratio) {
     a->retry = 1;
     held_names(p, names, sizeof names);
     set_why(a->brief, sizeof a->brief, "residuals %.3g times the noise", ratio);

@@ -85,6 +85,11 @@ typedef struct sid_oe_options {
   double max_seconds;              /* CPU time of the fitting thread for the whole fit, restarts
                                       included (default 60; 0: no limit): past it the fit ends
                                       with converged = 0 and says so */
+  double max_noise_ratio;          /* a residual variance above this many times the measured
+                                      noise variance (any run and output) is a missed response:
+                                      converged = 0 (default 100). A model without process noise
+                                      fitted to a record with it (sid.free_flight_oe: gust-driven
+                                      drift) sets it higher and judges its fit otherwise */
   int restart;                     /* 1 (default): a local solve that ends badly is restarted
                                       from the data-derived start, then from an NLopt CRS2 start
                                       in the model's default box */

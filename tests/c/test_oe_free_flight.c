@@ -6,7 +6,11 @@
 **  - simulated at the true parameters and initial state it reproduces the
 **    independent 6DOF core's record (quaternions, CVODES/DOP853) — a check
 **    of the model's equations, not of the fit;
-**  - a noise-free fit from a start 20–100 % off returns the truth.
+**  - a noise-free fit from a start 20–100 % off returns the truth;
+**  - the same record cut into three segments fitted jointly (common
+**    derivatives, each segment its own initial state: sid.free_flight_oe's
+**    fit) returns the truth, and each segment's initial state is the
+**    record's true state at the segment's first sample.
 */
 #include <math.h>
 #include <stdio.h>
@@ -189,6 +193,79 @@ static void test_noise_free_fit(const ds_dataset *r) {
   sid_oe_model_free(m);
 }
 
+/* The record cut into three segments, fitted jointly as sid.free_flight_oe
+** does (one model per segment: common derivatives, per-segment initial
+** states): the truth to solver precision, derivatives and initial states. */
+static void test_segmented_noise_free_fit(const ds_dataset *r) {
+  enum { NSEG = 3 };
+  ds_error err;
+  const double *t = ds_dataset_values(r, "t", NULL);
+  size_t n = r->nsamples;
+  double dt = t[1] - t[0];
+  ds_dataset *seg[NSEG] = { NULL };
+  sid_oe_model *m[NSEG] = { NULL };
+  size_t first[NSEG];
+  int ok = 1;
+  for (int s = 0; s < NSEG && ok; s++) {
+    size_t k0 = (size_t)s * n / NSEG, k1 = (size_t)(s + 1) * n / NSEG - 1;
+    first[s] = k0;
+    seg[s] = ds_dataset_slice(r, t[k0] - 0.5 * dt, t[k1] + 0.5 * dt, &err);
+    CHECK_OK(seg[s] ? DS_OK : err.status, err);
+    if (seg[s]) m[s] = sid_oe_model_for_dataset("free_flight", seg[s], &err);
+    CHECK_OK(m[s] ? DS_OK : err.status, err);
+    ok = seg[s] && m[s];
+  }
+  if (ok) {
+    sid_oe_options o;
+    sid_oe_options_init(&o);
+    o.rtol = 1e-11;
+    o.atol = 1e-13;
+    o.restart = 0;
+    for (size_t i = 0; i < m[0]->np; i++) sid_oe_options_estimate(&o, m[0]->param[i].name, NULL);
+    sid_estimate e;
+    sid_estimate_init(&e, "output_error");
+    sid_oe_report rep;
+    sid_oe_report_init(&rep);
+    const ds_dataset *dd[NSEG] = { seg[0], seg[1], seg[2] };
+    ds_status st = sid_output_error(m, dd, NSEG, &o, &e, &rep, &err);
+    CHECK_OK(st, err);
+    printf("segmented noise-free fit (%d segments, %zu free): %d iterations, %d simulations\n", NSEG, e.nparams,
+           rep.iterations, rep.simulations);
+    CHECK(st == DS_OK && e.converged);
+    static const char *const names[] = { "CA", "CN0", "CNa", "CYb", "Cl0", "Clp", "Cm0", "Cma", "Cmq", "Cnb", "Cnr", NULL };
+    double worst = 0;
+    for (int i = 0; names[i] && !st; i++) {
+      sid_param *p = sid_estimate_find(&e, names[i]);
+      CHECK(p != NULL);
+      if (!p) continue;
+      worst = fmax(worst, fabs(p->value / p->truth - 1));
+      CHECK_NEAR(p->value, p->truth, 1e-7, 0);   /* as the one-record fit: Ipopt tol 1e-10, rtol 1e-11 */
+    }
+    /* each segment's initial pitch angle and pitch rate against the record's truth channels */
+    static const char *const truth_ch[2] = { "RY", "q" }, *const est_base[2] = { "RY0", "q0" };
+    for (int s = 0; s < NSEG && !st; s++) {
+      for (int j = 0; j < 2; j++) {
+        char name[SID_NAME_MAX];
+        snprintf(name, sizeof name, "%s_run%d", est_base[j], s + 1);
+        sid_param *p = sid_estimate_find(&e, name);
+        CHECK(p != NULL);
+        const double *tv = ds_dataset_values(r, truth_ch[j], NULL);
+        CHECK(tv != NULL);
+        if (!p || !tv) continue;
+        double truth = j == 0 ? tv[first[s]] * M_PI / 180 : tv[first[s]];
+        CHECK_NEAR(p->value, truth, 1e-8, 0);
+      }
+    }
+    printf("  derivatives: worst relative error %.1e\n", worst);
+    sid_estimate_clear(&e);
+    sid_oe_report_free(&rep);
+  }
+  for (int s = 0; s < NSEG; s++) {
+    sid_oe_model_free(m[s]);
+    ds_dataset_free(seg[s]);
+  }
+}
+
 #include <time.h>
 static double cpu_s(void) {
   struct timespec ts;
@@ -241,6 +318,7 @@ int main(void) {
     test_jacobians(r);
     test_model_vs_core(r);
     test_noise_free_fit(r);
+    test_segmented_noise_free_fit(r);
   }
   ds_dataset_free(r);
   return unit_done();
