@@ -6,15 +6,18 @@
 -- so the runs can be split over processes and the per-run lines merged:
 --
 --   dynstab scripts/vst_free_flight_oe.lua [first] [count] [runs.csv]
+--   dynstab scripts/vst_free_flight_oe.lua --summary a.csv b.csv ...
 --
 -- writes one CSV line per run (run, method, parameter, value, bound,
--- converged, cpu_s) and prints the summary of its own runs: per parameter
+-- converged, cpu_s) and prints the summary of its own runs (with
+-- --summary: of the runs in the CSV files, merged): per parameter
 -- truth, mean, std, bias, bias/SE, ±2σ coverage with the colour-corrected
 -- bound and with the Cramér–Rao bound, scatter over rms bound. Fits that
 -- do not converge are counted and their reasons printed, never used.
 -- Under the test harness (DYNSTAB_TEST=1) one run of 4 s.
 
 local quick = os.getenv("DYNSTAB_TEST") == "1"
+local merge = arg and arg[1] == "--summary"
 local first = tonumber(arg and arg[1]) or 0
 local count = tonumber(arg and arg[2]) or (quick and 1 or 20)
 local csv_path = arg and arg[3]
@@ -35,8 +38,44 @@ local function put(method, p, v, b, c)
   table.insert(rows[method][p], { v, b, c })
 end
 local lines = { "run,method,parameter,value,bound,crb,converged,cpu_s" }
+-- the CSV so far, rewritten after every run (temp file + rename: a study
+-- stopped early leaves its finished runs, never a partial line)
+local function save_csv()
+  if not csv_path then return end
+  local tmp = csv_path .. ".tmp"
+  local f = assert(io.open(tmp, "w"))
+  f:write(table.concat(lines, "\n"), "\n")
+  f:close()
+  assert(os.rename(tmp, csv_path))
+end
 local failed, reasons, cpu_oe, iters = 0, {}, 0, 0
-for i = first, first + count - 1 do
+if merge then
+  -- the per-run lines of earlier runs of this script, merged
+  local seen, fits = {}, {}
+  count = 0
+  for a = 2, #arg do
+    local f = assert(io.open(arg[a]))
+    for line in f:lines() do
+      local run, method, p, v, b, c, conv, cpu = line:match("^(%d+),(%a+),(%w*),([^,]*),([^,]*),([^,]*),(%a+),([^,]*)$")
+      if run then
+        run = tonumber(run)
+        if method == "oe" and not fits[run] then
+          fits[run] = true
+          count = count + 1
+          cpu_oe = cpu_oe + tonumber(cpu)
+          if conv ~= "true" then failed = failed + 1; reasons[#reasons + 1] = string.format("run %d", run) end
+        end
+        if p ~= "" and not seen[run .. method .. p] then
+          seen[run .. method .. p] = true
+          put(method, p, tonumber(v), tonumber(b), tonumber(c))
+        end
+      end
+    end
+    f:close()
+  end
+  first = 0
+end
+for i = first, merge and -1 or first + count - 1 do
   local ds = vst:run { body = capsule, aero = truth, seed = seed, run_index = i }
   local coeffs = sid.free_flight(ds, { cutoff = "highest" })
   local fm, fn = sid.regression(coeffs, "Cm ~ 1 + alpha + qhat"), sid.regression(coeffs, "Cn ~ 1 + beta + rhat")
@@ -68,15 +107,9 @@ for i = first, first + count - 1 do
         ok and fit.converged and string.format(" (Cmq %.5f ± %.5f, Cnr %.5f ± %.5f)", fit.Cmq.value,
           fit.Cmq.std_error_colored, fit.Cnr.value, fit.Cnr.std_error_colored) or ""))
   io.stdout:flush()
+  save_csv()
 end
 
-if csv_path then
-  local tmp = csv_path .. ".tmp"
-  local f = assert(io.open(tmp, "w"))
-  f:write(table.concat(lines, "\n"), "\n")
-  f:close()
-  assert(os.rename(tmp, csv_path))
-end
 
 local function summary(method, p)
   local r = rows[method] and rows[method][p] or {}
@@ -95,8 +128,10 @@ local function summary(method, p)
   return n, m, std, 100 * (m - tv) / math.abs(tv), (m - tv) / (std / math.sqrt(n)), 100 * cov / n, 100 * covc / n,
          std / math.sqrt(b2 / n)
 end
-print(string.format("\nruns %d..%d: output error converged %d of %d, %.1f s CPU per fit, %.1f Ipopt iterations",
-                    first, first + count - 1, count - failed, count, cpu_oe / count, iters / math.max(count - failed, 1)))
+print(string.format("\n%s: output error converged %d of %d, %.1f s CPU per fit%s",
+                    merge and "merged runs" or string.format("runs %d..%d", first, first + count - 1), count - failed, count,
+                    cpu_oe / math.max(count, 1),
+                    merge and "" or string.format(", %.1f Ipopt iterations", iters / math.max(count - failed, 1))))
 print(string.format("%-6s %5s %4s %10s %9s %8s %8s %8s %8s %7s", "method", "param", "n", "mean", "std", "bias %", "bias/SE",
                     "cover", "coverCRB", "std/σ"))
 for _, method in ipairs { "oe", "chain" } do
