@@ -39,10 +39,21 @@ local seed = 2026
 -- halved and doubled error magnitudes, and the noise-ranking designs.
 -- (free-to-oscillate by output error costs ~10 s a run with turbulence on,
 -- so its campaign is smaller.)
-local N = quick and { tdt = 16, fto = 3, free = 6, scaled_tdt = 8, scaled_fto = 2, scaled_free = 3, sweep = 6,
-                      sobol = 4, sobol_free = 2, bootstrap = 200 }
-  or { tdt = 200, fto = 40, free = 100, scaled_tdt = 60, scaled_fto = 16, scaled_free = 30, sweep = 30,
-       sobol = 32, sobol_free = 8, bootstrap = 1000 }
+local N_quick = { tdt = 16, fto = 3, free = 6, scaled_tdt = 8, scaled_fto = 2, scaled_free = 3, sweep = 6,
+                  sobol = 4, sobol_free = 2, bootstrap = 200 }
+local N_full = { tdt = 200, fto = 40, free = 100, scaled_tdt = 60, scaled_fto = 16, scaled_free = 30, sweep = 30,
+                 sobol = 32, sobol_free = 8, bootstrap = 1000 }
+local N = quick and N_quick or N_full
+
+-- The cost ledger: what each part of the study computed (runs, process CPU
+-- seconds, whether it ran in the campaign's worker threads) and how many
+-- runs the full study does of it, so that the quick variant can state what
+-- the full run costs (per-run CPU × full-run count) and the full run what it
+-- cost. Runs taken from the store are not counted.
+local ledger = {}
+local function account(what, runs, cpu_s, parallel, full_runs)
+  ledger[#ledger + 1] = { what = what, runs = runs, cpu_s = cpu_s, parallel = parallel, full_runs = full_runs }
+end
 local store_dir = out:gsub("%.html$", "") .. "_store"
 if use_store then os.execute("mkdir -p '" .. store_dir .. "'") end
 local wall0, cpu0_all = os.time(), os.clock()
@@ -161,8 +172,14 @@ end
 
 -- The facilities -----------------------------------------------------------------
 
-local has_axis = false
-for _, f in ipairs(facility.declaration("tdt_fo")) do has_axis = has_axis or f.name == "axis" end
+local function declares(rig, field)
+  for _, f in ipairs(facility.declaration(rig)) do if f.name == field then return true end end
+  return false
+end
+local has_axis = declares("tdt_fo", "axis")
+-- the free-to-oscillate rig rolled for yaw (engineer fto's `axis`, when this
+-- build has it)
+local has_fto_axis = declares("tdt_fto", "axis")
 
 local fo_base = facility.tdt_fo { mode = "motion", velocity = 60 * mps, mean_alpha = 4 * deg, amplitude = 10 * deg,
   frequency = 2 * Hz, cycles = 8, sample_rate = 1000 * Hz,
@@ -172,7 +189,7 @@ local fto_base = facility.tdt_fto { velocity = 60 * mps, release_alpha = 12 * de
   noise = facility.tdt_fto_noise():with { turbulence = noise.dryden { intensity = tdt_turbulence } } }
 local vst_base = facility.vst { pose = "paper", duration = 8 * sec, sample_rate = 100 * Hz }
 local msbs_base = facility.msbs and facility.msbs { velocity = 20 * mps, release_yaw = 8 * deg, duration = 3 * sec,
-  wind = true, sample_rate = 1000 * Hz }
+  wind = true, tare = true, sample_rate = 1000 * Hz }   -- tare: the wind-off release sid.msbs_yaw fits with it
 
 local function tdt_scaled(f, scale)
   return scale == 1 and f or f:with { noise = scaled_noise(f.noise, scale) }
@@ -206,35 +223,54 @@ local error_sources = {
   { "MSBS", "frame vibration", "2 µm at 29.5 Hz", "*assumed* (docs/msbs.md)" },
 }
 
--- Estimators that are Lua functions of one VST/MSBS record: each returns
--- { param = { value, sigma } } (sigma: the colour-corrected bound where the
--- method gives one).
+-- Estimators that are Lua functions of one VST/MSBS record: each is called
+-- as fn(ds, i, state) and returns { param = { value, sigma } } (sigma: the
+-- colour-corrected bound where the method gives one). `state` is the
+-- estimator's own table for one loop (technique, truth, error scale), kept
+-- in the loop's store file: the two-step's jerk densities are tuned by
+-- maximum likelihood on the first run reduced and then held (as
+-- scripts/vst_free_flight.lua does), and a resumed loop holds the same ones.
 local function vs(e)
   return { e.value, e.std_error_colored == e.std_error_colored and e.std_error_colored or e.std_error }
 end
-local vst_q, ms_q = nil, nil   -- the two-step's jerk densities, tuned on the first run (then fixed)
-local function vst_chain(ds)
-  local coeffs = sid.free_flight(ds)
+local function coeffs_fits(coeffs)
   local m = sid.regression(coeffs, "Cm ~ 1 + alpha + qhat")
   local n = sid.regression(coeffs, "Cn ~ 1 + beta + rhat")
   return { Cma = vs(m.Cma), Cmq = vs(m.Cmq), Cnb = vs(n.Cnb), Cnr = vs(n.Cnr) }
 end
-local function vst_two_step(ds, i)
+-- The facility's own chain as the paper ran it: paper pose, untrimmed
+-- Fourier end effects, measured dynamic pressure (issue 17's "paper chain").
+local function vst_paper_chain(ds) return coeffs_fits(sid.free_flight(ds, { trim = 0, qbar = "measured" })) end
+-- dynstab's smallest-RMSE VST reduction (docs/free_flight.md, "The VST
+-- study"): least-squares pose, every channel smoothed at the highest of its
+-- Wiener cutoffs (a low per-channel cutoff clips the pitch–yaw motion mixed
+-- into the roll channel), default trim and q̄.
+local function vst_ls_highest(ds) return coeffs_fits(sid.free_flight(ds, { cutoff = "highest" })) end
+local function vst_two_step(ds, i, state)
   local opts = { formula = "Cm ~ 1 + alpha + qhat", samples = 20, seed = i + 1 }
-  if vst_q then opts.q_rot, opts.q_trans = vst_q[1], vst_q[2] end
+  if state.q_rot then opts.q_rot, opts.q_trans = state.q_rot, state.q_trans end
   local fm, states, info = sid.two_step(ds, opts)
-  vst_q = vst_q or { info.q_rot, info.q_trans }
+  if not state.q_rot then state.q_rot, state.q_trans = info.q_rot, info.q_trans end
   local n = sid.regression(states, "Cn ~ 1 + beta + rhat")
   return { Cma = vs(fm.Cma), Cmq = vs(fm.Cmq), Cnb = vs(n.Cnb), Cnr = vs(n.Cnr) }
 end
-local function msbs_two_step(ds, i)
-  local opts = { formula = "Cn ~ 1 + beta + rhat", angles = { "cam_phi", "cam_theta", "cam_psi" }, sequence = 321,
-                 positions = { "eps_x", "eps_y", "eps_z" }, position_is = "cg",
-                 wind = { -ds.meta.velocity, 0, 0 }, known_moments = { "mag_L", "mag_M", "mag_N" },
-                 samples = 20, seed = i + 1 }
-  if ms_q then opts.q_rot, opts.q_trans = ms_q[1], ms_q[2] end
+-- The MSBS facility's own reduction: the grey-box 1-DOF yaw model fitted
+-- jointly to the wind-on release and its wind-off tare (sid.msbs_yaw,
+-- sid/output_error/oe_yaw.c). restart = false: the engine's residual check
+-- calls every noisy MSBS fit unconverged and its restarts change nothing
+-- (docs/msbs.md §11), so they would only cost time.
+local function msbs_facility(ds)
+  local fit = sid.msbs_yaw(ds, { restart = false })
+  return { Cnb = vs(fit.Cnb), Cnr = vs(fit.Cnr) }
+end
+-- The two-step method on the MSBS record as a facility has it: the
+-- magnetic moment from the recorded currents through the rig's field maps
+-- (`magnetic = "maps"`, the default for MSBS records), cameras and EPS.
+local function msbs_two_step(ds, i, state)
+  local opts = { formula = "Cn ~ 1 + beta + rhat", samples = 20, seed = i + 1 }
+  if state.q_rot then opts.q_rot, opts.q_trans = state.q_rot, state.q_trans end
   local fit, _, info = sid.two_step(ds, opts)
-  ms_q = ms_q or { info.q_rot, info.q_trans }
+  if not state.q_rot then state.q_rot, state.q_trans = info.q_rot, info.q_trans end
   return { Cnb = vs(fit.Cnb), Cnr = vs(fit.Cnr) }
 end
 
@@ -256,10 +292,12 @@ end
 -- damping (the rig's own angle; the bearing only changes how the amplitude
 -- decays, not which Cmq(αT) the flow gives at each angle).
 local fto_reference_cache = {}
-local function fto_reference(fac, scale)
-  local key = tostring(scale)
+local function fto_reference(fac, scale, yaw)
+  local key = tostring(scale) .. (yaw and " yaw" or "")
   if fto_reference_cache[key] then return fto_reference_cache[key] end
   local ds = fac:with { noise = noise.none() }:run { body = capsule, aero = nonlinear, seed = seed }
+  -- the rolled rig swings the model in sideslip: its angle channel (alpha,
+  -- the rig's θ) is then β
   local a, t = ds.alpha, ds.t
   local aT, rate = {}, {}
   for i = 2, #a - 1 do
@@ -288,9 +326,15 @@ local techniques = {
     estimators = { { key = "regression", label = "regression", method = regression_pitch, params = { "Cma", "Cmq" } } },
     reference = function(fac, p) return p == "Cmq" and cmq_planar(fac.mean_alpha, fac.amplitude) or truth_value[p] end },
   { name = "TDT FTO", kind = "campaign", base = fto_base, scale_fn = fto_scaled, seed = seed, occupancy_s = 120,
-    runs = { N.fto, N.scaled_fto },
+    runs = function(counts) return { counts.fto, counts.scaled_fto } end,
     estimators = { { key = "decay_envelope", label = "decay envelope", method = sid.method.decay_envelope(),
                      params = { "Cma", "Cmq" } },
+                   -- the bearing's Coulomb friction modelled: the half-cycle amplitude
+                   -- recurrence, whose residuals are the turbulence's new forcing in each
+                   -- half cycle (independent), instead of ln|peak| against t, whose
+                   -- residuals accumulate it (docs/flagship.md §4)
+                   { key = "decay_envelope_coulomb", label = "decay envelope (Coulomb)",
+                     method = sid.method.decay_envelope { coulomb = true }, params = { "Cma", "Cmq" } },
                    { key = "output_error", label = "output error", method = sid.method.output_error { global = false, restart = false, max_iterations = 30 },
                      params = { "Cma", "Cmq" } } },
     reference = function(fac, p, scale) return p == "Cmq" and fto_reference(fac, scale) or truth_value[p] end },
@@ -303,19 +347,30 @@ if has_axis then
     estimators = { { key = "regression", label = "regression", method = regression_yaw, params = { "Cnb", "Cnr" } } },
     reference = function(fac, p) return p == "Cnr" and cmq_planar(fac.mean_alpha, fac.amplitude) or truth_value[p] end }
 end
+if has_fto_axis then
+  techniques[#techniques + 1] = {
+    name = "TDT FTO, yaw", kind = "campaign", base = fto_base:with { axis = "yaw" }, scale_fn = fto_scaled, seed = seed + 11,
+    occupancy_s = 120, runs = function(counts) return { counts.fto, counts.scaled_fto } end,
+    estimators = { { key = "decay_envelope", label = "decay envelope", method = sid.method.decay_envelope(),
+                     params = { "Cnb", "Cnr" } },
+                   { key = "decay_envelope_coulomb", label = "decay envelope (Coulomb)",
+                     method = sid.method.decay_envelope { coulomb = true }, params = { "Cnb", "Cnr" } } },
+    reference = function(fac, p, scale) return p == "Cnr" and fto_reference(fac, scale, true) or truth_value[p] end }
+end
 techniques[#techniques + 1] = {
   name = "VST free flight", kind = "loop", body = capsule, seed = seed + 5, occupancy_s = 180,
   make = function(scale) return vst_base:with { noise = scaled_noise(vst_base.noise, scale) } end,
   estimators = {
-    { label = "paper chain (paper pose)", params = { "Cma", "Cmq", "Cnb", "Cnr" }, fn = vst_chain, pose = "paper" },
-    { label = "paper chain (least-squares pose)", params = { "Cma", "Cmq", "Cnb", "Cnr" }, fn = vst_chain,
+    { label = "paper chain (paper pose)", params = { "Cma", "Cmq", "Cnb", "Cnr" }, fn = vst_paper_chain, pose = "paper" },
+    { label = "chain (least-squares pose, one cutoff)", params = { "Cma", "Cmq", "Cnb", "Cnr" }, fn = vst_ls_highest,
       pose = "least_squares" },
     { label = "two-step", params = { "Cma", "Cmq", "Cnb", "Cnr" }, fn = vst_two_step, pose = "least_squares" } } }
 if msbs_base then
   techniques[#techniques + 1] = {
     name = "MSBS", kind = "loop", body = capsule_ms, seed = seed + 6, occupancy_s = 60,
     make = function(scale) return msbs_base:with { noise = scaled_noise(msbs_base.noise, scale) } end,
-    estimators = { { label = "two-step (known magnetic moment)", params = { "Cnb", "Cnr" }, fn = msbs_two_step } } }
+    estimators = { { label = "facility (grey-box yaw)", params = { "Cnb", "Cnr" }, fn = msbs_facility },
+                   { label = "two-step (field maps)", params = { "Cnb", "Cnr" }, fn = msbs_two_step } } }
 end
 
 -- Running a technique: one call per (technique, truth, error scale), cached
@@ -328,17 +383,35 @@ local function merit(values, sigmas, refs)
   local m, mr = 0, 0
   for i = 1, n do m = m + values[i]; mr = mr + refs[i] end
   m, mr = m / n, mr / n
-  local s2, e2, covered = 0, 0, 0
+  local s2, e2, covered, sig2 = 0, 0, 0, 0
   for i = 1, n do
     s2 = s2 + (values[i] - m) ^ 2
     e2 = e2 + (values[i] - refs[i]) ^ 2
+    sig2 = sig2 + sigmas[i] ^ 2
     if math.abs(values[i] - refs[i]) <= 2 * sigmas[i] then covered = covered + 1 end
   end
-  return { mean = m, reference = mr, std = n > 1 and math.sqrt(s2 / (n - 1)) or 0 / 0,
-           bias_pct = 100 * (m - mr) / math.abs(mr), rmse = math.sqrt(e2 / n), coverage = covered / n, n = n }
+  local std = n > 1 and math.sqrt(s2 / (n - 1)) or 0 / 0
+  -- the bounds judged: coverage below 95 % by more than 3 binomial standard
+  -- deviations for n runs is a shortfall (the reported σ is too small); a
+  -- scatter under half the rms reported σ makes the bounds merely wide
+  local coverage = covered / n
+  local band = 3 * math.sqrt(0.95 * 0.05 / n)
+  local sigma_ratio = std / math.sqrt(sig2 / n)
+  local bounds = coverage < 0.95 - band and "short" or (sigma_ratio < 0.5 and "wide" or "ok")
+  return { mean = m, reference = mr, std = std, bias_pct = 100 * (m - mr) / math.abs(mr), rmse = math.sqrt(e2 / n),
+           coverage = coverage, n = n, sigma_ratio = sigma_ratio, bounds = bounds, band = band }
 end
 
 local results = {}   -- results[tech][truth][scale] = { rows = {...}, raw = ... }
+
+-- Runs per campaign or loop for a technique at an error scale, with the
+-- counts of the quick (N_quick) or the full (N_full) study.
+local function run_count(tech, scale, counts)
+  local c = tech.kind == "campaign" and { counts.tdt, counts.scaled_tdt } or { counts.free, counts.scaled_free }
+  if tech.runs then c = tech.runs(counts) end
+  return scale == 1 and c[1] or c[2]
+end
+local function full_count(tech, scale) return run_count(tech, scale, N_full) end
 
 local function run_campaign(tech, truth, scale, nruns)
   local fac = tech.scale_fn(tech.base, scale)
@@ -359,6 +432,8 @@ local function run_campaign(tech, truth, scale, nruns)
   -- CPU per run, kept with the store so a resumed campaign still reports
   -- what its runs cost when they were computed.
   local per_run = res.computed > 0 and cpu / res.computed or nil
+  account(string.format("%s, %s truth, x%g", tech.name, truth.key, scale), res.computed, cpu, true,
+          res.computed * full_count(tech, scale) / nruns)
   if cpu_file then
     local c = load_cache(cpu_file)
     if per_run then c.per_run = per_run; save_cache(cpu_file, c) else per_run = c.per_run end
@@ -404,27 +479,41 @@ local function run_loop(tech, truth, scale, nruns)
   cache.runs = cache.runs or {}
   note("%s, %s truth, errors x%g: %d runs%s", tech.name, truth.key, scale, nruns,
        cache_file and string.format(" (%d kept in %s)", #cache.runs, cache_file) or "")
+  cache.state = cache.state or {}
   local example
+  local loop_cpu0, computed = os.clock(), 0
+  -- A run is kept per estimator: an estimator added to the study (or one
+  -- whose reduction failed to run at all) is computed on the kept runs
+  -- without redoing the others.
   for i = 0, nruns - 1 do
-    if not cache.runs[i + 1] then
-      local run = { est = {}, cpu = {}, failed = {} }
-      local ds_by_fac = {}
-      for _, e in ipairs(tech.estimators) do
+    local run = cache.runs[i + 1] or { est = {}, cpu = {}, failed = {}, sim_cpu = {} }
+    run.sim_cpu = run.sim_cpu or {}
+    local ds_by_fac, changed = {}, false
+    for _, e in ipairs(tech.estimators) do
+      if run.est[e.label] == nil and run.failed[e.label] == nil then
+        changed = true
+        cache.state[e.label] = cache.state[e.label] or {}
         local t0 = os.clock()
         local ok, err = pcall(function()
           local f = facs[e]
           local ds = ds_by_fac[f]
           if not ds then
+            local ts = os.clock()
             ds = f:run { body = tech.body, aero = truth.aero, seed = tech.seed, run_index = i }
             ds_by_fac[f] = ds
+            run.sim_cpu[e.pose or "record"] = os.clock() - ts
             if i == 0 then example = example or ds end
             run.ref = run.ref or record_reference(ds, tech.body.diameter)
           end
-          run.est[e.label] = e.fn(ds, i)
+          t0 = os.clock()
+          run.est[e.label] = e.fn(ds, i, cache.state[e.label])
         end)
         run.cpu[e.label] = os.clock() - t0
         if not ok then run.failed[e.label] = tostring(err) end
       end
+    end
+    if changed then
+      computed = computed + 1
       cache.runs[i + 1] = run
       save_cache(cache_file, cache)
       if progress and (i + 1) % math.max(1, nruns // 10) == 0 then
@@ -432,11 +521,18 @@ local function run_loop(tech, truth, scale, nruns)
       end
     end
   end
+  account(string.format("%s, %s truth, x%g", tech.name, truth.key, scale), computed, os.clock() - loop_cpu0, false,
+          computed * full_count(tech, scale) / nruns)
+  -- a resumed loop still shows run 0 (the record is cheap to simulate again)
+  if not example then
+    example = facs[tech.estimators[1]]:run { body = tech.body, aero = truth.aero, seed = tech.seed, run_index = 0 }
+  end
   local out_rows, failures = {}, {}
   for _, e in ipairs(tech.estimators) do
     local cpu, nfail = 0, 0
     for i = 1, nruns do
-      cpu = cpu + (cache.runs[i].cpu[e.label] or 0)
+      -- the answer's cost: its reduction and the simulation of its record
+      cpu = cpu + (cache.runs[i].cpu[e.label] or 0) + (cache.runs[i].sim_cpu[e.pose or "record"] or 0)
       if cache.runs[i].failed[e.label] then
         nfail = nfail + 1
         failures[#failures + 1] = string.format("run %d, %s: %s", i - 1, e.label, cache.runs[i].failed[e.label])
@@ -471,8 +567,7 @@ local function run_technique(tech, truth, scale)
   results[tech.name][truth.key] = results[tech.name][truth.key] or {}
   local slot = results[tech.name][truth.key]
   if slot[scale] then return slot[scale] end
-  local counts = tech.runs or (tech.kind == "campaign" and { N.tdt, N.scaled_tdt } or { N.free, N.scaled_free })
-  local nruns = scale == 1 and counts[1] or counts[2]
+  local nruns = run_count(tech, scale, N)
   slot[scale] = tech.kind == "campaign" and run_campaign(tech, truth, scale, nruns) or run_loop(tech, truth, scale, nruns)
   return slot[scale]
 end
@@ -533,11 +628,11 @@ local function section_rows(tech_name, truth_key)
   local rows = {}
   for _, c in ipairs(results[tech_name][truth_key][1].rows) do
     rows[#rows + 1] = { method = c.method, name = c.name, reference = c.reference, mean = c.mean, std = c.std,
-      ["bias %"] = c.bias_pct, rmse = c.rmse, ["±2σ cover"] = c.coverage, n = c.n }
+      ["bias %"] = c.bias_pct, rmse = c.rmse, ["±2σ cover"] = c.coverage, ["std/σ"] = c.sigma_ratio, bounds = c.bounds, n = c.n }
   end
   return rows
 end
-local cols = { "method", "name", "reference", "mean", "std", "bias %", "rmse", "±2σ cover", "n" }
+local cols = { "method", "name", "reference", "mean", "std", "bias %", "rmse", "±2σ cover", "std/σ", "bounds", "n" }
 
 r:text [[
 ## 3. The techniques with the linear truth
@@ -590,7 +685,9 @@ local set2 = campaign.monte_carlo { facility = fo_base, body = capsule, aero = l
            frequency = dist.normal(2 * Hz, 0.2 * Hz) },
   estimators = { regression = regression_pitch, integration = sid.method.integration(),
                  specific_point = sid.method.specific_point() } }
+local set2_cpu0 = os.clock()
 local set2_res = set2:run { progress = progress, store = use_store and string.format("%s/%s.sqlite", store_dir, fnv(set2.spec)) or nil }
+account("TDT FO motion, data set 2", set2_res.computed, os.clock() - set2_cpu0, true, set2_res.computed * N_full.tdt / N.tdt)
 local s2 = set2_res:summary()
 print(s2)
 r:table(s2, { caption = string.format("Data set 2 (conditions varied), %d runs, linear truth.", N.tdt) })
@@ -651,8 +748,17 @@ local table_rows = {}
 for _, c in ipairs(comparison) do
   table_rows[#table_rows + 1] = { truth = c.truth_model, technique = c.technique, method = c.method, name = c.name,
     reference = f3(c.reference), mean = f3(c.mean), std = f3(c.std), ["bias %"] = pct(c.bias_pct), rmse = f3(c.rmse),
-    ["±2σ cover"] = cov(c.coverage), runs = string.format("%d", c.runs), ["tunnel min"] = string.format("%.0f", c.occupancy_min),
+    ["±2σ cover"] = cov(c.coverage), ["std/σ"] = string.format("%.2f", c.sigma_ratio),
+    bounds = c.bounds == "short" and "short ✗" or c.bounds, runs = string.format("%d", c.runs), ["tunnel min"] = string.format("%.0f", c.occupancy_min),
     ["CPU s"] = string.format("%.1f", c.cpu_s), paper = c.truth_model == "linear" and paper[c.technique .. "/" .. c.name] or "" }
+end
+if not has_fto_axis then
+  -- the row the study cannot fill, shown rather than dropped
+  local row = { truth = "both", technique = "TDT FTO, yaw", method = "not available: FTO rig has no yaw axis", name = "Cnb, Cnr" }
+  for _, k in ipairs { "reference", "mean", "std", "bias %", "rmse", "±2σ cover", "std/σ", "bounds", "runs", "tunnel min", "CPU s", "paper" } do
+    row[k] = "—"
+  end
+  table_rows[#table_rows + 1] = row
 end
 r:text [[
 ## 5. Which facility should I book?
@@ -664,14 +770,33 @@ run's reference and the fraction of runs whose ±2σ bound holds it, with the
 cost of the answer — runs, tunnel occupancy (*assumed* per run: forced
 oscillation and free-to-oscillate 2 min with their wind-off runs, a VST drop
 3 min, an MSBS release 1 min) and the simulation's CPU time — and, where it
-reports one, the source paper's mean.]]
+reports one, the source paper's mean. `std/σ` is the scatter over the rms
+reported standard error (1 when the bounds are honest); `bounds` is
+**short ✗** when the coverage falls below 95 % by more than three binomial
+standard deviations for the run count (the reported σ is too small: such a
+row's ±2σ interval must not be quoted as a 95 % interval), *wide* when the
+scatter is under half the reported σ, *ok* otherwise.]]
 r:table(table_rows, { caption = "One capsule, two truths, every technique (per-rad derivatives).",
-  columns = { "truth", "technique", "method", "name", "reference", "mean", "std", "bias %", "rmse", "±2σ cover", "runs",
+  columns = { "truth", "technique", "method", "name", "reference", "mean", "std", "bias %", "rmse", "±2σ cover", "std/σ", "bounds", "runs",
               "tunnel min", "CPU s", "paper" } })
+
+-- The shortfalls, listed (not only marked in the table).
+do
+  local short = {}
+  for _, c in ipairs(comparison) do
+    if c.bounds == "short" then
+      short[#short + 1] = string.format("%s %s (%s, %s truth): coverage %s, std/σ %.2f", c.technique, c.name, c.method,
+        c.truth_model, cov(c.coverage), c.sigma_ratio)
+    end
+  end
+  r:text(#short == 0 and "No row's bounds fall short of their coverage." or string.format(
+    "**Coverage shortfalls** (%d of %d rows; docs/flagship.md §4 explains the free-to-oscillate ones): %s.",
+    #short, #comparison, table.concat(short, "; ")))
+end
 
 -- The recommendation, from the table: per truth and derivative, the
 -- technique and method with the smallest RMSE among those whose bounds are
--- honest (coverage within 3σ of 95 % for its run count).
+-- not short (coverage no lower than 3σ below 95 % for its run count).
 local function recommend(rows)
   local rec = {}
   for _, truth in ipairs(truths) do
@@ -680,8 +805,7 @@ local function recommend(rows)
       local best, best_any
       for _, c in ipairs(rows) do
         if c.truth_model == truth.key and c.name == p and c.rmse == c.rmse then
-          local band = 3 * math.sqrt(0.95 * 0.05 / c.n)
-          local honest = math.abs(c.coverage - 0.95) <= band
+          local honest = c.bounds ~= "short"
           if honest and (not best or c.rmse < best.rmse) then best = c end
           if not best_any or c.rmse < best_any.rmse then best_any = c end
         end
@@ -709,7 +833,7 @@ for _, truth in ipairs(truths) do
     end
   end
 end
-r:text("**The answer, computed from the table above** (smallest RMSE among the estimators whose ±2σ coverage lies within 3σ of 95 % for its run count):\n\n" ..
+r:text("**The answer, computed from the table above** (smallest RMSE among the estimators whose bounds are not short: ±2σ coverage no more than three binomial standard deviations below 95 % for its run count):\n\n" ..
   table.concat(lines, "\n"))
 for _, l in ipairs(lines) do print(l) end
 
@@ -755,6 +879,14 @@ axes (Cn, CY with β and r̂), so the same regression `Cn ~ 1 + beta + rhat`
 gives Cnβ and Cnr; `tests/c/test_tdt_fo.c` checks that a rolled run of a
 model whose yaw derivatives carry the pitch values gives the pitch run's
 numbers on the yaw channels.]]
+  r:text(has_fto_axis and [[
+The free-to-oscillate rig is rolled the same way (`facility.tdt_fto{ axis =
+"yaw" }`): the model swings free in yaw on the pivot, the angle channel is
+β, and the decay envelope reports Cnβ and Cnr from the decay's frequency and
+rate (both variants, as in pitch). The output error is not run on the yaw
+decays: it is the pitch fit on the rolled record, with the same optimistic
+bounds under turbulence, and it would be the study's largest single cost.]]
+    or "The free-to-oscillate rig is **not available** rolled: this build's `facility.tdt_fto` has no `axis` field (FTO rig has no yaw axis).")
 else
   r:text "## 6. Yaw from the TDT rigs\n\nThis build's `facility.tdt_fo` has no `axis` field: the TDT gives no yaw rows."
 end
@@ -814,9 +946,12 @@ local function sweep(facility_spec, method, params_)
   for _, src in ipairs(sources) do
     for _, p in ipairs(params_) do spread[p][src] = {} end
     for li, k in ipairs(levels) do
+      local sweep_cpu0 = os.clock()
       local res = campaign.monte_carlo { facility = facility_spec, body = capsule, aero = linear,
         runs = N.sweep, seed = seed + 7, vary = { ["noise." .. src] = k },
         estimator = method }:run { progress = false }
+      account("TDT FO motion, one-at-a-time sweep", res.computed, os.clock() - sweep_cpu0, true,
+              res.computed * N_full.sweep / N.sweep)
       for _, p in ipairs(params_) do
         spread[p][src][li] = std_of(res:values(p))
       end
@@ -885,7 +1020,14 @@ for _, tech in ipairs(techniques) do
       sobol = { n = N.sobol, bootstrap = N.bootstrap }, facility = tech.base, body = capsule, aero = linear,
       estimator = e.method, seed = seed + 20 }
     local store = use_store and string.format("%s/%s.sqlite", store_dir, fnv(study.campaign.spec)) or nil
+    local sobol_cpu0 = os.clock()
     local res = study:run { progress = progress, store = store }
+    -- the study's size: the one-at-a-time part (2 levels x 2 replicates per
+    -- source) and the Saltelli design, n (k + 2)
+    local k = #sources
+    local done = res.result.computed
+    account(tech.name .. ", Sobol design", done, os.clock() - sobol_cpu0, true,
+            done / res.result.runs * (4 * k + N_full.sobol * (k + 2)))
     idx = res.sobol[p]
   else
     local base = tech.make(1)
@@ -898,8 +1040,10 @@ for _, tech in ipairs(techniques) do
       fnv(table.concat({ "sobol", tech.name, tostring(base), tostring(N.sobol_free), e.label }, "|")))
     local cache = cache_file and load_cache(cache_file) or {}
     note("Sobol ranking: %s, %d runs", tech.name, #sample.points)
+    local sobol_cpu0, computed = os.clock(), 0
     for i, x in ipairs(sample.points) do
       if not cache[i] then
+        computed = computed + 1
         local k = {}
         for _, src in ipairs(sources) do k[src] = x[src] end
         local f = base:with { noise = base.noise:scaled(k) }
@@ -907,7 +1051,7 @@ for _, tech in ipairs(techniques) do
         for attempt = 0, 2 do   -- a failed release is retried with the next noise draw
           ok, v = pcall(function()
             local ds = f:run { body = tech.body, aero = linear, seed = tech.seed, run_index = attempt }
-            return e.fn(ds, 0)[p][2]
+            return e.fn(ds, 0, {})[p][2]
           end)
           if ok and v == v then break end
           why = v
@@ -917,6 +1061,7 @@ for _, tech in ipairs(techniques) do
         save_cache(cache_file, cache)
       end
     end
+    account(tech.name .. ", Sobol design", computed, os.clock() - sobol_cpu0, false, computed * N_full.sobol_free / N.sobol_free)
     idx = sensitivity.indices(sample, cache, { bootstrap = N.bootstrap })
   end
   local rows, best, best_st = {}, nil, -math.huge
@@ -935,17 +1080,75 @@ r:text("**The one change per technique that most reduces the damping uncertainty
   table.concat(changes, "\n"))
 for _, l in ipairs(changes) do print(l) end
 
-r:text [[
-## 10. What is not in this study yet
+do
+  local missing = {}
+  if not has_fto_axis then
+    missing[#missing + 1] = "- **The free-to-oscillate rig rolled for yaw: not available: FTO rig has no yaw axis** " ..
+      "(this build's `facility.tdt_fto` has no `axis` field), so the TDT's Cnβ and Cnr come from the forced-oscillation rig only."
+  end
+  missing[#missing + 1] = "- Honest Cmα bounds from the decay envelope: its damped frequency is a straight line through the extrema " ..
+    "times, whose residuals accumulate the gusts' phase changes (docs/flagship.md §4); the fix belongs in the reduction, not here."
+  missing[#missing + 1] = "- Honest bounds from the MSBS facility fit: the recorded-current noise enters its field input (errors " ..
+    "in variables, docs/msbs.md §11), so its ±2σ bounds fall short; the two-step's posterior-draw bounds are wide instead."
+  missing[#missing + 1] = "- The output error on turbulent records has no process noise in its model: the gust response counts " ..
+    "as measurement error and its bounds are optimistic."
+  r:text("## 10. What is not in this study yet\n\n" .. table.concat(missing, "\n"))
+end
 
-The free-to-oscillate rig rolled for yaw (the FO rig has `axis = "yaw"`,
-the FTO rig not yet), and the MSBS's own wind-off/wind-on grey-box
-reduction (its rows use the simulator's magnetic moment, so the field-map
-and current errors do not reach them: their Sobol indices are near zero by
-construction).]]
+-- 11. What this report cost, and what the full study costs ---------------------
 
 local cpu_total = os.clock() - cpu0_all
-r:text(string.format("Process CPU time of this report: %.0f s (all threads); wall time %d s.", cpu_total, os.time() - wall0))
+do
+  local rows, sum, par, ser, full_par, full_ser = {}, 0, 0, 0, 0, 0
+  -- one line per part (the sweep's campaigns are one part)
+  local merged, by_what = {}, {}
+  for _, l in ipairs(ledger) do
+    local m = by_what[l.what]
+    if not m then
+      m = { what = l.what, runs = 0, cpu_s = 0, parallel = l.parallel, full_runs = 0 }
+      by_what[l.what] = m
+      merged[#merged + 1] = m
+    end
+    m.runs, m.cpu_s, m.full_runs = m.runs + l.runs, m.cpu_s + l.cpu_s, m.full_runs + l.full_runs
+  end
+  for _, l in ipairs(merged) do
+    local per = l.runs > 0 and l.cpu_s / l.runs or 0
+    local full = per * l.full_runs
+    sum = sum + l.cpu_s
+    if l.parallel then par, full_par = par + l.cpu_s, full_par + full else ser, full_ser = ser + l.cpu_s, full_ser + full end
+    if l.runs > 0 then
+      rows[#rows + 1] = { part = l.what, threads = l.parallel and "campaign" or "one", runs = string.format("%d", l.runs),
+        ["CPU s"] = string.format("%.1f", l.cpu_s), ["CPU s / run"] = string.format("%.3f", per),
+        ["full-run runs"] = string.format("%.0f", l.full_runs), ["full-run CPU s"] = string.format("%.0f", full) }
+    end
+  end
+  -- the rest (single runs, the FTO references, bootstraps, plots) does not
+  -- grow with the run counts: counted once, in one thread
+  local rest = math.max(0, cpu_total - sum)
+  local full_cpu = full_par + full_ser + rest
+  -- on two dedicated cores the campaigns' worker threads share both, the
+  -- free-flight loops and the rest run in one
+  local wall2 = full_par / 2 + full_ser + rest
+  r:text(string.format([[
+## 11. Cost
+
+What this run computed (runs taken from the store are not counted), its
+process CPU time per part, and the same per-run cost multiplied by the full
+study's run counts. On two dedicated cores the campaigns' worker threads use
+both cores and the free-flight loops one, so the full study's wall time is
+about (campaign CPU)/2 + (loop CPU) + the rest.
+
+This run: **%.0f s CPU** (campaigns %.0f s, loops %.0f s, rest %.0f s), wall %d s.
+%s: **%.0f s CPU**, about **%.1f min** wall on two dedicated cores.]],
+    cpu_total, par, ser, rest, os.time() - wall0,
+    quick and "The full study, extrapolated from this quick run's per-run costs" or "The full study, from this run's per-run costs",
+    full_cpu, wall2 / 60))
+  if #rows > 0 then
+    r:table(rows, { caption = "CPU time per part of the study (process CPU, all threads).",
+      columns = { "part", "threads", "runs", "CPU s", "CPU s / run", "full-run runs", "full-run CPU s" } })
+  end
+  note("cost: this run %.0f s CPU; the full study %.0f s CPU, ~%.1f min on two dedicated cores", cpu_total, full_cpu, wall2 / 60)
+end
 r:stamp { seeds = { single_run = seed, fo = seed, fo_set2 = seed + 1, fto = seed, torque = seed + 3, fo_yaw = seed + 10,
                     vst = seed + 5, msbs = seed + 6, sweeps = seed + 7 },
           script = arg and arg[0] or "scripts/flagship.lua" }
