@@ -10,21 +10,59 @@
 -- the compass-needle mode with roll and pitch disturbed, and the paper's
 -- workaround; the CPU of one reduction of a 10 s record. One HTML report.
 --
---   dynstab scripts/msbs_yaw.lua [report.html] [--quick]
+--   dynstab scripts/msbs_yaw.lua [report.html] [--quick] [--runs N] [--tsv runs.tsv] [--facility-only]
+--                                [--first N] [--table-only] [--from-tsv a.tsv,b.tsv] [--rank-runs N]
 --
 -- --quick (and under ctest, DYNSTAB_TEST=1): 4 runs, 1 per ranking case, a
--- 3 s benchmark record, the report's path and the checks below (about 50 s
--- CPU); the full study is 250 runs and a 10 s benchmark record.
+-- 3 s benchmark record, the report's path and the checks below (about 30 s
+-- CPU); the full study is 250 runs and a 10 s benchmark record. --runs N
+-- sets the number of Monte Carlo runs; --tsv writes every run's estimates
+-- and bounds (run, method, parameter, value, bound), one line each as the
+-- runs finish; --facility-only leaves out the two-step methods (the table's
+-- expensive part: a study of the facility's bounds alone). --first N
+-- starts at run index N (parts of one study in parallel processes);
+-- --table-only stops after the table (no ranking, needle, benchmark);
+-- --from-tsv a.tsv,b.tsv makes the table from such files instead of
+-- running; --rank-runs N sets the runs per noise-ranking case (25).
 -- Cmα and Cmq: a yaw release does not excite pitch (θ stays within 1 mrad,
 -- the pitch compass needle is not released), so they are not estimated.
 
 local quick = os.getenv("DYNSTAB_TEST") == "1"
 local out = "msbs_yaw.html"
-for _, a in ipairs(arg or {}) do
-  if a == "--quick" then quick = true else out = a end
+local runs_asked, tsv_path, facility_only, first, table_only, from_tsv, rank_asked
+do
+  local args, k = arg or {}, 1
+  while args[k] do
+    local a = args[k]
+    if a == "--quick" then quick = true
+    elseif a == "--facility-only" then facility_only = true
+    elseif a == "--runs" then
+      k = k + 1
+      runs_asked = math.tointeger(tonumber(args[k]))
+      assert(runs_asked and runs_asked >= 2, "msbs_yaw.lua: --runs wants a whole number of at least 2")
+    elseif a == "--tsv" then
+      k = k + 1
+      tsv_path = assert(args[k], "msbs_yaw.lua: --tsv wants a file name")
+    elseif a == "--first" then
+      k = k + 1
+      first = math.tointeger(tonumber(args[k]))
+      assert(first and first >= 0, "msbs_yaw.lua: --first wants a run index >= 0")
+    elseif a == "--table-only" then table_only = true
+    elseif a == "--rank-runs" then
+      k = k + 1
+      rank_asked = math.tointeger(tonumber(args[k]))
+      assert(rank_asked and rank_asked >= 1, "msbs_yaw.lua: --rank-runs wants a whole number of at least 1")
+    elseif a == "--from-tsv" then
+      k = k + 1
+      from_tsv = assert(args[k], "msbs_yaw.lua: --from-tsv wants file names, comma-separated")
+    else out = a end
+    k = k + 1
+  end
 end
-local runs = quick and 4 or 250
-local rank_runs = quick and 1 or 25
+local runs = runs_asked or (quick and 4 or 250)
+first = first or 0
+local FORMULA = "Cn ~ 1 + beta + rhat"
+local rank_runs = rank_asked or (quick and 1 or 25)
 local seed = 2026
 
 local capsule = model.body { name = "2-in capsule with its core", diameter = 2 * inch, mass = 0.1 * kg,
@@ -53,60 +91,117 @@ Methods:
 - **facility** — `sid.msbs_yaw`: the 1-DOF yaw model with the core's
   magnetic moment in the rig's measured field (its maps at the EPS position
   with the recorded currents), the sideslip of the sideways-moving core
-  from the EPS, the wind-off release fitted jointly (output error, CVODES
-  sensitivities, Ipopt); bounds: the colour-corrected ones.
+  from the EPS, the wind-off release fitted jointly (output error, DOP853
+  sensitivities, Ipopt); bounds: the colour-corrected ones combined with
+  the scatter of 20 refits over redrawn input noise (the recorded
+  currents' noise in the field: errors in variables).
 - **two-step (maps)** — `sid.two_step`, Kalman smoother and regression of
   Cn on β and r̂, the magnetic moment m̂ x_b × B from the same measured
   field (the default for MSBS records).
 - **two-step (truth)** — the same with the simulator's own magnetic
   moment (`magnetic = "truth"`): a diagnostic, what perfect field and
   current knowledge would give.
-- **least squares** — the two-step's regression with its conventional
-  bounds only (`samples = 0`): the smoothed states taken as exact.]], runs, seed))
+- **least squares** — the two-step's regression on the smoothed states
+  (`sid.regression` on its step-1 data set, what `samples = 0` gives)
+  with the regression's own colour-corrected bounds: the smoothed states
+  taken as exact.]], runs, seed))
 
-local methods = { "facility", "two-step (maps)", "two-step (truth)", "least squares" }
+local methods = facility_only and { "facility", "facility, OE bounds" }
+  or { "facility", "facility, OE bounds", "two-step (maps)", "two-step (truth)", "least squares" }
 local est, sig = {}, {}
 for _, m in ipairs(methods) do
   est[m], sig[m] = { Cnb = {}, Cnr = {} }, { Cnb = {}, Cnr = {} }
 end
 local not_converged, failed = 0, {}
 local cpu = { sim = 0 }
-for _, m in ipairs(methods) do cpu[m] = 0 end
+for _, m in ipairs { "facility", "facility, OE bounds", "two-step (maps)", "two-step (truth)", "least squares" } do cpu[m] = 0 end
 
+local tsv = tsv_path and assert(io.open(tsv_path, "w"))
+if tsv then tsv:write("run\tmethod\tparameter\tvalue\tbound\n") end
+local run_now
 local function keep(m, fit)
   for _, p in ipairs { "Cnb", "Cnr" } do
     local e = est[m][p]
     e[#e + 1] = fit[p].value
     -- (an estimate leaves out a bound that is not a number)
     sig[m][p][#e] = fit[p].std_error_colored or fit[p].std_error or 0 / 0
+    if tsv then tsv:write(string.format("%d\t%s\t%s\t%.17g\t%.17g\n", run_now, m, p, e[#e], sig[m][p][#e])) end
   end
+  if tsv then tsv:flush() end
 end
 
 local example
-for i = 0, runs - 1 do
+-- --from-tsv: the estimates and bounds of earlier runs (their --tsv files,
+-- e.g. of parallel parts run with --first/--runs), instead of running; a
+-- run counts for a method when both parameters are there
+local from_rows = {}
+if from_tsv then
+  local seen = {}
+  for path in from_tsv:gmatch("[^,]+") do
+    local f = assert(io.open(path, "r"))
+    for line in f:lines() do
+      local run, m, p, v, b = line:match("^(%d+)\t([^\t]+)\t([^\t]+)\t([^\t]+)\t([^\t]+)$")
+      if run and est[m] then
+        local key = m .. "\0" .. run
+        seen[key] = seen[key] or {}
+        seen[key][p] = { tonumber(v), tonumber(b) }
+        if seen[key].Cnb and seen[key].Cnr and not seen[key].done then
+          seen[key].done = true
+          from_rows[#from_rows + 1] = { m = m, run = tonumber(run), Cnb = seen[key].Cnb, Cnr = seen[key].Cnr }
+        end
+      end
+    end
+    f:close()
+  end
+  table.sort(from_rows, function(a, b) return a.run < b.run or (a.run == b.run and a.m < b.m) end)
+  for _, row in ipairs(from_rows) do
+    for _, p in ipairs { "Cnb", "Cnr" } do
+      local e = est[row.m][p]
+      e[#e + 1] = row[p][1]
+      sig[row.m][p][#e] = row[p][2]
+    end
+  end
+end
+
+for i = first, from_tsv and -1 or first + runs - 1 do
+  run_now = i
   local ok, err = pcall(function()
     local t0 = os.clock()
     local ds = ms:run { body = capsule, aero = truth, seed = seed, run_index = i }
     cpu.sim = cpu.sim + os.clock() - t0
     example = example or ds
     t0 = os.clock()
-    -- restart = false: the engine's residual check compares the residuals
-    -- with a noise level measured above the camera's frame rate, where the
-    -- interpolated camera record has little noise; it calls every fit
-    -- unconverged (docs/msbs.md §11) and the restarts change nothing
-    local fit, rep = sid.msbs_yaw(ds, { restart = false })
+    -- the defaults, as a user gets them: bounds that carry the input
+    -- noise (20 bootstrap refits)
+    local fit, rep = sid.msbs_yaw(ds)
     if not rep.converged then not_converged = not_converged + 1 end
     cpu.facility = cpu.facility + os.clock() - t0
     keep("facility", fit)
-    for _, case in ipairs { { "two-step (maps)", {} }, { "two-step (truth)", { magnetic = "truth" } },
-                            { "least squares", { samples = 0 } } } do
-      local o = { formula = "Cn ~ 1 + beta + rhat", samples = 20, seed = i + 1 }
-      for k, v in pairs(case[2]) do o[k] = v end
-      t0 = os.clock()
-      local f2 = sid.two_step(ds, o)
-      cpu[case[1]] = cpu[case[1]] + os.clock() - t0
-      keep(case[1], f2)
+    -- the same estimates with the output-error bounds alone (what the
+    -- bootstrap's scatter was added to): the errors-in-variables shortfall
+    local oe = {}
+    for _, p in ipairs { "Cnb", "Cnr" } do
+      local total, inp = fit[p].std_error_colored, rep.input_std and rep.input_std[p] or 0
+      oe[p] = { value = fit[p].value, std_error_colored = math.sqrt(math.max(total ^ 2 - inp ^ 2, 0)) }
     end
+    keep("facility, OE bounds", oe)
+    if facility_only then return end
+    -- one step 1 serves the three: least squares is the regression on the
+    -- smoothed states (what samples = 0 computes, without a second
+    -- smoother), and the truth-moment diagnostic reuses step 1's jerk
+    -- densities (the likelihood search is most of a two-step's CPU; the
+    -- magnetic moment does not enter step 1's filter)
+    t0 = os.clock()
+    local f2, states, info = sid.two_step(ds, { formula = FORMULA, samples = 20, seed = i + 1 })
+    cpu["two-step (maps)"] = cpu["two-step (maps)"] + os.clock() - t0
+    keep("two-step (maps)", f2)
+    t0 = os.clock()
+    keep("least squares", sid.regression(states, FORMULA))
+    cpu["least squares"] = cpu["least squares"] + os.clock() - t0
+    t0 = os.clock()
+    keep("two-step (truth)", sid.two_step(ds, { formula = FORMULA, samples = 20, seed = i + 1, magnetic = "truth",
+                                                q_rot = info.q_rot, q_trans = info.q_trans }))
+    cpu["two-step (truth)"] = cpu["two-step (truth)"] + os.clock() - t0
   end)
   if not ok then failed[#failed + 1] = string.format("run %d: %s", i, tostring(err)) end
 end
@@ -148,6 +243,7 @@ for _, m in ipairs(methods) do
       m, p, s.truth, s.mean, s.std, s.bias_pct, s.bias_sem, s.rmse, s.coverage))
   end
 end
+if from_tsv then runs = #est.facility.Cnb end
 local lo, hi = band(runs)
 r:text(string.format([[
 ## 2. Results
@@ -156,8 +252,9 @@ The ±2σ coverage of honest bounds lies in [%.1f %%, %.1f %%] for %d runs
 (95 %% binomial band). CPU: simulation %.2f s per run (both releases);
 facility reduction %.2f s, two-step %.2f s (maps), %.2f s (truth),
 least squares %.2f s per run. Facility fits that the engine marked not
-converged: %d of %d (the residual check, §1: the estimates are Ipopt's
-optimum). Failed runs: %d.]], lo, hi, runs, cpu.sim / runs, cpu.facility / runs, cpu["two-step (maps)"] / runs,
+converged: %d of %d. Failed runs: %d. *facility, OE bounds*: the facility's
+estimates with the output-error bounds alone, without the input-noise
+bootstrap's share (the errors-in-variables shortfall, docs/msbs.md §11).]], lo, hi, runs, cpu.sim / runs, cpu.facility / runs, cpu["two-step (maps)"] / runs,
   cpu["two-step (truth)"] / runs, cpu["least squares"] / runs, not_converged, runs, #failed))
 r:table(rows, { caption = string.format("Cnβ and Cnr, %d runs with the default noise.", runs),
   columns = { "method", "name", "truth", "mean", "std", "bias %", "bias/sem", "rmse", "±2σ cover %", "runs" } })
@@ -168,6 +265,12 @@ if example then
     { caption = "The compass needle wind on and wind off; below, the field the reduction's magnetic moment uses." })
 end
 
+if table_only then
+  r:save(out)
+  print("wrote " .. out)
+  return
+end
+
 -- 3. Noise-source ranking ----------------------------------------------------
 local sources = facility.msbs_noise():sources()
 local rank_rows = {}
@@ -176,7 +279,7 @@ local function facility_rmse(spec)
   local n = 0
   for i = 0, rank_runs - 1 do
     local ok, fit = pcall(function()
-      return (sid.msbs_yaw(spec:run { body = capsule, aero = truth, seed = seed + 1, run_index = i }, { restart = false }))
+      return (sid.msbs_yaw(spec:run { body = capsule, aero = truth, seed = seed + 1, run_index = i }, { input_draws = 0 }))
     end)
     if ok then
       n = n + 1
@@ -187,10 +290,13 @@ local function facility_rmse(spec)
 end
 local all_b, all_r = facility_rmse(ms)
 rank_rows[1] = { case = "all sources", ["Cnb rmse"] = all_b, ["Cnr rmse"] = all_r }
+print(string.format("ranking: all sources              Cnb rmse %.5f  Cnr rmse %.4f", all_b, all_r))
 for _, src in ipairs(sources) do
   local b, rr, n = facility_rmse(ms:with { noise = facility.msbs_noise():scaled { [src] = 0 } })
   rank_rows[#rank_rows + 1] = { case = "without " .. src, ["Cnb rmse"] = b, ["Cnr rmse"] = rr,
     ["Cnb share %"] = 100 * (1 - (b / all_b) ^ 2), ["Cnr share %"] = 100 * (1 - (rr / all_r) ^ 2), runs = n }
+  print(string.format("ranking: without %-17s Cnb rmse %.5f (share %6.1f %%)  Cnr rmse %.4f (share %6.1f %%)  %d runs", src, b,
+    rank_rows[#rank_rows]["Cnb share %"], rr, rank_rows[#rank_rows]["Cnr share %"], n))
 end
 table.sort(rank_rows, function(a, b) return (a["Cnr share %"] or 1e9) > (b["Cnr share %"] or 1e9) end)
 r:text(string.format([[
@@ -206,7 +312,7 @@ r:table(rank_rows, { caption = "MSBS noise sources ranked by their share of Cnr'
   columns = { "case", "Cnb rmse", "Cnr rmse", "Cnb share %", "Cnr share %", "runs" } })
 
 -- 5 (before the benchmark). The compass-needle mode --------------------------
-local needle_runs = quick and 2 or 25
+local needle_runs = facility_only and 0 or quick and 2 or 25
 local needle = ms:with { release_pitch = 2 * deg, release_roll = 3 * deg }
 local nmethods = { "two-step, mode modelled", "two-step, paper's workaround", "facility (1-DOF yaw)" }
 local nest = {}
@@ -215,7 +321,7 @@ local needle_example
 for i = 0, needle_runs - 1 do
   local ds = needle:run { body = capsule, aero = truth, seed = seed + 3, run_index = i }
   needle_example = needle_example or ds
-  local o = { formula = "Cn ~ 1 + beta + rhat", samples = 0 }
+  local o = { formula = FORMULA, samples = 0 }
   local f1 = sid.two_step(ds, o)
   -- the workaround: roll and pitch replaced by their bias angles (the
   -- record's means), which removes the pitch needle from the kinematics
@@ -227,13 +333,14 @@ for i = 0, needle_runs - 1 do
     for k = 1, #v do flat[k] = sum / #v end
     w:add(c .. "_bias", flat, "rad")
   end
-  local f2 = sid.two_step(w, { formula = "Cn ~ 1 + beta + rhat", samples = 0,
+  local f2 = sid.two_step(w, { formula = FORMULA, samples = 0,
     angles = { "cam_phi_bias", "cam_theta_bias", "cam_psi" }, sequence = 321 })
-  local f3 = sid.msbs_yaw(ds, { restart = false })
+  local f3 = sid.msbs_yaw(ds, { input_draws = 0 })
   for m, f in pairs { [nmethods[1]] = f1, [nmethods[2]] = f2, [nmethods[3]] = f3 } do
     for _, p in ipairs { "Cnb", "Cnr" } do table.insert(nest[m][p], f[p].value) end
   end
 end
+if needle_runs > 0 then
 local nrows = {}
 for _, m in ipairs(nmethods) do
   for _, p in ipairs { "Cnb", "Cnr" } do
@@ -265,6 +372,7 @@ if needle_example then
     title = "Compass needles: yaw and pitch after a release from 4° yaw, 2° pitch, 3° roll" }),
     { caption = "Both needles oscillate; roll (not shown) stays near its release angle." })
 end
+end
 
 -- 4. Benchmark: one reduction of a 10 s record -------------------------------
 local bench_s = quick and 3 or 10
@@ -273,11 +381,11 @@ local t0 = os.clock()
 local ds10 = ms10:run { body = capsule, aero = truth, seed = seed + 2 }
 local t_sim = os.clock() - t0
 t0 = os.clock()
-local fit10 = sid.msbs_yaw(ds10, { restart = false })
+local fit10 = sid.msbs_yaw(ds10)
 local t_fit = os.clock() - t0
 t0 = os.clock()
-sid.two_step(ds10, { formula = "Cn ~ 1 + beta + rhat", seed = 1 })
-local t_ts = os.clock() - t0
+if not facility_only then sid.two_step(ds10, { formula = FORMULA, seed = 1 }) end
+local t_ts = facility_only and 0 / 0 or os.clock() - t0
 print(string.format("%g s record: simulation %.3f s CPU, facility grey-box fit %.3f s, two-step %.3f s (40 draws)",
   bench_s, t_sim, t_fit, t_ts))
 r:text(string.format([[
@@ -294,6 +402,6 @@ print("wrote " .. out)
 -- Checks (quick and full): every method present for every run, no NaN.
 assert(#failed == 0, "a run failed: " .. (failed[1] or ""))
 for _, row in ipairs(rows) do
-  assert(row.runs == runs, row.method .. " " .. row.name .. ": missing runs")
+  assert(from_tsv or row.runs == runs, row.method .. " " .. row.name .. ": missing runs")
   assert(row.mean == row.mean and row.std == row.std, row.method .. " " .. row.name .. ": NaN")
 end

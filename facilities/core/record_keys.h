@@ -97,6 +97,7 @@
 #define DS_KEY_CAMERA_FRAMES "camera_frames"
 #define DS_KEY_CAMERA_POSE "camera_pose"      /* text: the pose method */
 #define DS_KEY_BX "bx"                        /* T, the axial field as set */
+#define DS_KEY_CURRENT_NOISE "current_noise"  /* A, the MSBS current recorders' white noise (sid.msbs_yaw) */
 #define DS_KEY_MAP_PREFIX "map."              /* + quantity "." circuit: the rig's field maps, T/A or T/(A m) */
 #define DS_KEY_TARE "tare"                    /* 1 when the record carries a wind-off release (tare_<channel>) */
 /* a derived record (sid/two_step): the filter's tuning and consistency */
