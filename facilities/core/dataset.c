@@ -157,7 +157,7 @@ const char *ds_dataset_get_text(const ds_dataset *ds, const char *key) {
   return NULL;
 }
 
-static ds_status copy_meta(ds_dataset *dst, const ds_dataset *src) {
+ds_status ds_dataset_copy_meta(ds_dataset *dst, const ds_dataset *src) {
   for (size_t i = 0; i < src->nmeta; i++) {
     const ds_meta *m = &src->meta[i];
     ds_status st = m->text ? ds_dataset_set_text(dst, m->key, m->text)
@@ -178,7 +178,7 @@ static ds_dataset *copy_range(const ds_dataset *ds, size_t first, size_t count, 
     }
     if (count) memcpy(v, ds->channels[c].values + first, count * sizeof *v);
   }
-  if (copy_meta(out, ds)) {
+  if (ds_dataset_copy_meta(out, ds)) {
     ds_dataset_free(out);
     goto nomem;
   }
@@ -274,11 +274,7 @@ ds_dataset *ds_dataset_resample(const ds_dataset *ds, double dt, ds_error *err) 
       v[j] = s == 0 ? ch->values[i] : ch->values[i] + s * (ch->values[i + 1] - ch->values[i]);
     }
   }
-  for (size_t i = 0; i < ds->nmeta; i++) {
-    const ds_meta *mt = &ds->meta[i];
-    if (mt->text ? ds_dataset_set_text(out, mt->key, mt->text) : ds_dataset_set_number(out, mt->key, mt->number))
-      goto nomem;
-  }
+  if (ds_dataset_copy_meta(out, ds)) goto nomem;
   return out;
 nomem:
   ds_fail(err, DS_ENOMEM, "out of memory resampling %zu samples", n);

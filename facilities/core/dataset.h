@@ -62,6 +62,9 @@ ds_status ds_dataset_set_number(ds_dataset *ds, const char *key, double value);
 ds_status ds_dataset_set_text(ds_dataset *ds, const char *key, const char *text);
 int ds_dataset_get_number(const ds_dataset *ds, const char *key, double *value);
 const char *ds_dataset_get_text(const ds_dataset *ds, const char *key);
+/* Every metadata entry of src into dst, in src's order (a key dst has is
+** overwritten); DS_ENOMEM at the first one that cannot be stored. */
+ds_status ds_dataset_copy_meta(ds_dataset *dst, const ds_dataset *src);
 
 /* Sample times within this fraction of a step of the uniform grid count as
 ** uniform: stamps rounded to the digits a file prints (6 decimals at 600 Hz

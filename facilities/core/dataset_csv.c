@@ -708,12 +708,9 @@ ds_dataset *ds_csv_parse(const char *text, size_t size, const char *name, const 
       }
       snprintf(ch->unit, sizeof ch->unit, "%s", k == tcol ? "s" : si.si_unit);
     }
-  for (size_t i = 0; i < meta->nmeta; i++) {
-    const ds_meta *m = &meta->meta[i];
-    if (m->text ? ds_dataset_set_text(ds, m->key, m->text) : ds_dataset_set_number(ds, m->key, m->number)) {
-      ds_fail(err, DS_ENOMEM, "out of memory reading %s", c.name);
-      goto fail;
-    }
+  if (ds_dataset_copy_meta(ds, meta)) {
+    ds_fail(err, DS_ENOMEM, "out of memory reading %s", c.name);
+    goto fail;
   }
   ds_dataset_free(meta);
   free(rows);

@@ -43,13 +43,9 @@ ds_status ds_vst_table1_before_save(const ds_dataset *ds, ds_dataset **out, ds_e
     for (int k = 0; k < VST_TABLE1_COUNT; k++) table1 |= strcmp(ch->name, ds_vst_table1_names[k]) == 0;
     if (!table1 && (st = ds_dataset_add_copy(c, ch->name, ch->unit, ch->values, err)) != DS_OK) goto fail;
   }
-  for (size_t i = 0; i < ds->nmeta; i++) {
-    const ds_meta *m = &ds->meta[i];
-    st = m->text ? ds_dataset_set_text(c, m->key, m->text) : ds_dataset_set_number(c, m->key, m->number);
-    if (st != DS_OK) {
-      st = ds_fail(err, st, "out of memory copying metadata");
-      goto fail;
-    }
+  if ((st = ds_dataset_copy_meta(c, ds)) != DS_OK) {
+    st = ds_fail(err, st, "out of memory copying metadata");
+    goto fail;
   }
   *out = c;
   return DS_OK;

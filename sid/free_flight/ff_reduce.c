@@ -358,13 +358,9 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
     ch[O_QBAR][k] = qbar;
   }
 
-  for (size_t i = 0; i < in->nmeta; i++) {
-    const ds_meta *mt = &in->meta[i];
-    st = mt->text ? ds_dataset_set_text(ds, mt->key, mt->text) : ds_dataset_set_number(ds, mt->key, mt->number);
-    if (st) {
-      st = ds_fail(err, st, "out of memory copying metadata");
-      goto done;
-    }
+  if ((st = ds_dataset_copy_meta(ds, in))) {
+    st = ds_fail(err, st, "out of memory copying metadata");
+    goto done;
   }
   ds_record rec = { ds, DS_OK };
   ds_record_text(&rec, DS_KEY_REDUCTION, "free_flight");

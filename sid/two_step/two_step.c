@@ -566,13 +566,9 @@ static ds_status states_dataset(const ds_dataset *src, const step1 *s, const dou
         ch[C_SP + i][k] = sqrt(s->rot.P_smoothed[81 * k + 10 * (3 + i)]);
         ch[C_SPD + i][k] = sqrt(s->rot.P_smoothed[81 * k + 10 * (6 + i)]);
       }
-  for (size_t i = 0; src && i < src->nmeta; i++) {
-    const ds_meta *mt = &src->meta[i];
-    st = mt->text ? ds_dataset_set_text(ds, mt->key, mt->text) : ds_dataset_set_number(ds, mt->key, mt->number);
-    if (st) {
-      ds_fail(err, st, "two-step: out of memory copying the record's metadata");
-      goto fail;
-    }
+  if (src && (st = ds_dataset_copy_meta(ds, src))) {
+    ds_fail(err, st, "two-step: out of memory copying the record's metadata");
+    goto fail;
   }
   if ((st = ds_dataset_set_text(ds, DS_KEY_REDUCTION, "two_step"))) {
     ds_fail(err, st, "two-step: out of memory writing the record's metadata");
