@@ -240,15 +240,11 @@ static int l_dataset_add(lua_State *L) {
   lua_pushvalue(L, 3);                                /* ... {} values */
   lua_setfield(L, -2, "values");                      /* ... {values=} */
   size_t n = 0;
-  double *v = dsl_get_number_array(L, -1, "ds:add", "values", &n, DSL_REQUIRED | DSL_ALLOW_NAN);
-  if (n != ds->nsamples) {
-    free(v);
+  double *v = dsl_get_number_array_ud(L, -1, "ds:add", "values", &n, DSL_REQUIRED | DSL_ALLOW_NAN);   /* ... {values=} buf */
+  if (n != ds->nsamples)
     dsl_error(L, "ds:add", "channel '%s' has %zu values; the data set has %zu samples", name, n, ds->nsamples);
-  }
   ds_error err;
-  ds_status st = ds_dataset_add_copy(ds, name, unit, v, &err);
-  free(v);
-  if (st) dsl_raise(L, "ds:add", &err);
+  if (ds_dataset_add_copy(ds, name, unit, v, &err)) dsl_raise(L, "ds:add", &err);
   lua_settop(L, 1);
   return 1;
 }
@@ -490,26 +486,19 @@ static int l_data_new(lua_State *L) {
   lua_settop(L, 1);
   l_dataset *u = new_dataset_ud(L);                   /* args ds (empty until made) */
   size_t n = 0;
-  double *t = dsl_get_number_array(L, 1, fname, "t", &n, DSL_REQUIRED);
+  /* the arrays are read into userdata buffers (collected by Lua), so a
+  ** later error in this function leaks none of them */
+  double *t = dsl_get_number_array_ud(L, 1, fname, "t", &n, DSL_REQUIRED);   /* args ds tbuf */
   for (size_t i = 1; i < n; i++)
-    if (!(t[i] > t[i - 1])) {
-      double a = t[i - 1], b2 = t[i];
-      free(t);
-      dsl_error(L, fname, "field 't' must increase: t[%zu] = %g is not after t[%zu] = %g", i + 1, b2, i, a);
-    }
+    if (!(t[i] > t[i - 1]))
+      dsl_error(L, fname, "field 't' must increase: t[%zu] = %g is not after t[%zu] = %g", i + 1, t[i], i, t[i - 1]);
   u->ds = ds_dataset_new(n);
-  if (!u->ds) {
-    free(t);
-    dsl_error(L, fname, "out of memory");
-  }
+  if (!u->ds) dsl_error(L, fname, "out of memory");
   ds_dataset *ds = u->ds;
   ds_error err;
   const char *tunit = "s";
-  if (ds_dataset_add_copy(ds, "t", tunit, t, &err)) {
-    free(t);
-    dsl_raise(L, fname, &err);
-  }
-  free(t);
+  if (ds_dataset_add_copy(ds, "t", tunit, t, &err)) dsl_raise(L, fname, &err);
+  lua_pop(L, 1);                                      /* args ds */
   /* other channels in a stable (sorted) order: collect names first */
   lua_newtable(L);                                    /* args ds names */
   lua_pushnil(L);
@@ -533,17 +522,12 @@ static int l_data_new(lua_State *L) {
     lua_rawgeti(L, -1, i);                            /* args ds names name */
     const char *name = lua_tostring(L, -1);
     size_t m = 0;
-    double *v = dsl_get_number_array(L, 1, fname, name, &m, DSL_REQUIRED | DSL_ALLOW_NAN);
-    if (m != n) {
-      free(v);
-      dsl_error(L, fname, "channel '%s' has %zu values; 't' has %zu", name, m, n);
-    }
-    lua_pushfstring(L, "units.%s", name);             /* args ds names name key */
+    double *v = dsl_get_number_array_ud(L, 1, fname, name, &m, DSL_REQUIRED | DSL_ALLOW_NAN);   /* args ds names name buf */
+    if (m != n) dsl_error(L, fname, "channel '%s' has %zu values; 't' has %zu", name, m, n);
+    lua_pushfstring(L, "units.%s", name);             /* args ds names name buf key */
     const char *unit = dsl_get_string(L, 1, fname, lua_tostring(L, -1), "", 0);
-    ds_status st = ds_dataset_add_copy(ds, name, unit, v, &err);
-    free(v);
-    if (st) dsl_raise(L, fname, &err);
-    lua_pop(L, 2);                                    /* args ds names */
+    if (ds_dataset_add_copy(ds, name, unit, v, &err)) dsl_raise(L, fname, &err);
+    lua_pop(L, 3);                                    /* args ds names */
   }
   lua_pop(L, 1);                                      /* args ds */
   if (lua_getfield(L, 1, "meta") == LUA_TTABLE) {     /* args ds meta */

@@ -65,13 +65,10 @@ static int l_model_body(lua_State *L) {
   b.inertia[1][2] = b.inertia[2][1] = dsl_get_number(L, 1, fname, "inertia.Iyz", 0, 0, "kg m^2");
   if (dsl_has_field(L, 1, "cg")) {
     size_t n = 0;
-    double *cg = dsl_get_number_array(L, 1, fname, "cg", &n, 0);
-    if (n != 3) {
-      free(cg);
-      dsl_error(L, fname, "field 'cg' must hold 3 numbers {x, y, z} (m, body axes from the nose), got %zu", n);
-    }
+    double *cg = dsl_get_number_array_ud(L, 1, fname, "cg", &n, 0);   /* ... buf */
+    if (n != 3) dsl_error(L, fname, "field 'cg' must hold 3 numbers {x, y, z} (m, body axes from the nose), got %zu", n);
     memcpy(b.cg_m, cg, sizeof b.cg_m);
-    free(cg);
+    lua_pop(L, 1);                                    /* ... */
   }
   ds_error err;
   if (ds_body_check(&b, &err) != DS_OK) dsl_raise(L, fname, &err);
