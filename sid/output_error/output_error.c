@@ -45,7 +45,8 @@
 ** above 1 — the fourth differences see only the noise's high frequencies:
 ** an AR(1) ρ = 0.9 sequence gives (1 + ρ)/(1 − ρ) ≈ 19, ρ = 0.95 ≈ 39 —
 ** while a missed oscillation leaves residuals of the order of the signal,
-** 10³–10⁶ noise variances on the rigs' records. */
+** 10³–10⁶ noise variances on the rigs' records. The default of
+** opt.max_noise_ratio. */
 #define OE_NOISE_RATIO_MAX 100.0
 /* The model must explain more of the record than fitting noise could: a
 ** fit of n parameters to pure white noise removes about n noise variances
@@ -235,6 +236,7 @@ void sid_oe_options_init(sid_oe_options *o) {
   o->warn_correlation = 0.95;
   o->warn_condition = 1e8;
   o->max_seconds = 60;
+  o->max_noise_ratio = OE_NOISE_RATIO_MAX;
   o->restart = 1;
 }
 
@@ -1404,25 +1406,64 @@ static void update_noise(sid_oe_problem *p) {
   p->cache_state = 0;
 }
 
+/* Adds Σ (Δ⁴z)² and its count over the samples phase, phase + s, ... to *ss, *cnt. */
+static void fourth_differences(const double *z, size_t n, size_t s, size_t phase, double *ss, size_t *cnt) {
+  for (size_t k = phase + 4 * s; k < n; k += s) {
+    double d = z[k] - 4 * z[k - s] + 6 * z[k - 2 * s] - 4 * z[k - 3 * s] + z[k - 4 * s];
+    if (isfinite(d)) *ss += d * d, (*cnt)++;
+  }
+}
+
 /* The measurement-noise variance of each output from its fourth
 ** differences: for white noise Var(Δ⁴e) = 70 σ², while a signal sampled
 ** well above its frequencies contributes (ωΔt)⁴ of its amplitude, far less.
-** Diagonal; floored like update_noise. */
+** An output the model says is read every s samples and interpolated between
+** (output_stride) is differenced on its readings: the interpolated samples
+** between them hold almost none of the noise (between linear-interpolation
+** knots Δ⁴ vanishes; measured on every sample, a 250 Hz camera in a 1 kHz
+** record shows 1/124 of its noise variance). The readings' phase is where
+** the differences are largest (any other phase averages neighbouring
+** readings). Such an output's noise also holds the interpolation's error
+** (below). Diagonal; floored like update_noise. */
 static void noise_from_data(sid_oe_problem *p) {
   size_t ny = p->ny;
   memset(p->R, 0, sizeof p->R);
   memset(p->W, 0, sizeof p->W);
   for (size_t o = 0; o < ny; o++) {
-    double ss = 0;
-    size_t cnt = 0;
+    double ss = 0, interp_ss = 0;
+    size_t cnt = 0, interp_cnt = 0;
     for (size_t r = 0; r < p->nruns; r++) {
       const double *z = p->runs[r].z[o];
-      for (size_t k = 4; k < p->runs[r].n; k++) {
-        double d = z[k] - 4 * z[k - 1] + 6 * z[k - 2] - 4 * z[k - 3] + z[k - 4];
-        if (isfinite(d)) ss += d * d, cnt++;
+      const size_t n = p->runs[r].n, s = p->runs[r].model->output_stride[o];
+      if (s <= 1 || 8 * s > n) {
+        fourth_differences(z, n, 1, 0, &ss, &cnt);
+        continue;
+      }
+      double best_ss = 0, best = -1;
+      size_t best_cnt = 0, best_phase = 0;
+      for (size_t phase = 0; phase < s; phase++) {
+        double sp = 0;
+        size_t cp = 0;
+        fourth_differences(z, n, s, phase, &sp, &cp);
+        if (cp && sp / (double)cp > best) best = sp / (double)cp, best_ss = sp, best_cnt = cp, best_phase = phase;
+      }
+      ss += best_ss, cnt += best_cnt;
+      /* the interpolation's own error, a measurement error too: between
+      ** readings h apart, at the fraction a, −a(1 − a) h² z''/2, with
+      ** h² z'' the readings' second difference; its mean square over the
+      ** s positions is c Σ(Δ²)²/count (c = 1/120 for a continuum) */
+      double c = 0;
+      for (size_t j = 0; j < s; j++) {
+        double a = (double)j / (double)s, e = a * (1 - a) / 2;
+        c += e * e / (double)s;
+      }
+      for (size_t k = best_phase + 2 * s; k < n; k += s) {
+        double d2 = z[k] - 2 * z[k - s] + z[k - 2 * s];
+        if (isfinite(d2)) interp_ss += c * d2 * d2, interp_cnt++;
       }
     }
     double var = cnt ? ss / (70.0 * (double)cnt) : p->zscale[o] * p->zscale[o];
+    if (interp_cnt) var += interp_ss / (double)interp_cnt;
     double floor = 1e-24 * p->zscale[o] * p->zscale[o];
     if (!(var > floor)) var = floor;
     p->R[o * ny + o] = var;
@@ -1963,8 +2004,9 @@ static ds_status colour_middle(sid_oe_problem *p, const double *Minv, double *Mi
   double *rjl = malloc(ny * ny * (2 * L) * sizeof *rjl);
   double *rar = malloc(ny * nmax * sizeof *rar);
   kiss_fft_cpx *S = malloc(ny * nb * sizeof *S);
+  unsigned char *zero = malloc(na);
   ds_status st = DS_OK;
-  if (!fwd || !inv || !buf || !corr || !V || !A || !prod || !rjl || !rar || !S) {
+  if (!fwd || !inv || !buf || !corr || !V || !A || !prod || !rjl || !rar || !S || !zero) {
     st = ds_fail(err, DS_ENOMEM, "output error: out of memory for the colour correction");
     goto done;
   }
@@ -2041,21 +2083,27 @@ static ds_status colour_middle(sid_oe_problem *p, const double *Minv, double *Mi
       for (size_t k = 1; k < N; k++) buf[k] = buf[L - k] = ra[k];
       kiss_fftr(fwd, buf, S + j * nb);
     }
-    /* weighted sensitivities a = W J and their spectra */
+    /* weighted sensitivities a = W J and their spectra; zero[a]: this
+    ** run's a is identically zero (another run's initial state in a joint
+    ** fit of many runs), so its pairs add nothing and are skipped */
     for (size_t j = 0; j < ny; j++)
       for (size_t q = 0; q < n; q++) {
         memset(buf, 0, L * sizeof *buf);
+        int any = 0;
         for (size_t i = 0; i < N; i++) {
           const double *Jk = p->J + (run->offset + i) * ny * n;
           double acc = 0;
           for (size_t b = 0; b < ny; b++) acc += p->W[j * ny + b] * Jk[b * n + q];
           buf[i] = acc;
+          any |= acc != 0;
         }
-        kiss_fftr(fwd, buf, A + (j * n + q) * nb);
+        zero[j * n + q] = !any;
+        if (any) kiss_fftr(fwd, buf, A + (j * n + q) * nb);
       }
     /* Σ_k r_jl(k) c_{jp,lq}(k) for every pair of (output, parameter) */
     for (size_t a = 0; a < na; a++)
       for (size_t b = 0; b < na; b++) {
+        if (zero[a] || zero[b]) continue;
         size_t j = a / n, pp = a % n, l = b / n, qq = b % n;
         double acc = 0;
         if (j == l) {
@@ -2100,6 +2148,7 @@ done:
   free(rjl);
   free(rar);
   free(S);
+  free(zero);
   return st;
 }
 
@@ -2460,7 +2509,7 @@ static void assess(sid_oe_problem *p, oe_attempt *a) {
   a->retry = 1;
   if (a->why[0]) return;   /* Ipopt's own reason stands */
   a->retry = 0;
-  if (a->singular && ratio <= OE_NOISE_RATIO_MAX) {
+  if (a->singular && ratio <= p->opt.max_noise_ratio) {
     /* at the noise level: the data cannot tell these parameters apart, and
     ** no other start changes that */
     unidentified_names(p, p->H, names, sizeof names);
@@ -2468,7 +2517,7 @@ static void assess(sid_oe_problem *p, oe_attempt *a) {
     set_why(a->why, sizeof a->why,
              "the information matrix is singular (the bounds are not finite): %s cannot be "
              "identified from these data", names);
-  } else if (ratio > OE_NOISE_RATIO_MAX) {
+  } else if (ratio > p->opt.max_noise_ratio) {
     a->retry = 1;
     held_names(p, names, sizeof names);
     set_why(a->brief, sizeof a->brief, "residuals %.3g times the noise", ratio);

@@ -89,6 +89,11 @@ typedef struct sid_oe_options {
                                       simulations too (every 64 samples and 1024 right-hand
                                       sides), so it holds to within one simulation at that
                                       point. CPU, not wall-clock: a loaded machine waits longer */
+  double max_noise_ratio;          /* a residual variance above this many times the measured
+                                      noise variance (any run and output) is a missed response:
+                                      converged = 0 (default 100). A model without process noise
+                                      fitted to a record with it (sid.free_flight_oe: gust-driven
+                                      drift) sets it higher and judges its fit otherwise */
   int restart;                     /* 1 (default): a local solve that ends badly is restarted
                                       from the data-derived start, then from an NLopt CRS2 start
                                       in the model's default box */
