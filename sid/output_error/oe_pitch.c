@@ -19,6 +19,7 @@
 #include "output_error.h"
 #include "record_keys.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,10 +30,11 @@
 
 enum { P_CM0, P_CMA, P_CMQ, P_ALPHA0, P_ALPHADOT0, P_BIAS, P_CV, P_CC, P_KS, P_AS, P_COUNT };
 
-/* Two tables that differ only in the default free set: a plain pitch
-** record (aerodynamics and initial states), and a TDT free-to-oscillate
-** record fitted with its wind-off tare, whose mechanism (centring spring,
-** bearing friction) is unknown and estimated with the aerodynamics. */
+/* The default free set is a plain pitch record's (aerodynamics and initial
+** states); a TDT free-to-oscillate record fitted with its wind-off tare also
+** frees its mechanism (centring spring, bearing friction), unknown and
+** estimated with the aerodynamics: free_mechanism() sets those flags on the
+** model's own copy of the table. */
 static const sid_oe_param_info pitch_params[P_COUNT] = {
   /* name                unit         per_run free  scale  search box */
   { "Cm0",              "",          0, 0, 0.01,  -0.5, 0.5 },
@@ -44,18 +46,6 @@ static const sid_oe_param_info pitch_params[P_COUNT] = {
   { "friction_viscous", "N m s/rad", 0, 0, 1e-4,  0.0, 1e-2 },
   { "friction_coulomb", "N m",       0, 0, 1e-4,  0.0, 1e-2 },
   { "spring",           "N m/rad",   0, 0, 0.1,   0.0, 5.0 },
-  { "spring_alpha",     "rad",       0, 0, 0.01,  -0.1, 0.1 },
-};
-static const sid_oe_param_info fto_params[P_COUNT] = {
-  { "Cm0",              "",          0, 0, 0.01,  -0.5, 0.5 },
-  { "Cma",              "1/rad",     0, 1, 0.1,   -3.0, 0.0 },
-  { "Cmq",              "1/rad",     0, 1, 0.05,  -5.0, 5.0 },
-  { "alpha0",           "rad",       1, 1, 0.1,   -0.1, 0.1 },
-  { "alpha_dot0",       "rad/s",     1, 1, 1.0,   -2.0, 2.0 },
-  { "alpha_bias",       "rad",       1, 0, 0.01,  -0.05, 0.05 },
-  { "friction_viscous", "N m s/rad", 0, 1, 1e-4,  0.0, 1e-2 },
-  { "friction_coulomb", "N m",       0, 1, 1e-4,  0.0, 1e-2 },
-  { "spring",           "N m/rad",   0, 1, 0.1,   0.0, 5.0 },
   { "spring_alpha",     "rad",       0, 0, 0.01,  -0.1, 0.1 },
 };
 
@@ -78,18 +68,6 @@ static const sid_oe_param_info yaw_params[P_COUNT] = {
   { "spring",           "N m/rad",   0, 0, 0.1,   0.0, 5.0 },
   { "spring_alpha",     "rad",       0, 0, 0.01,  -0.1, 0.1 },
 };
-static const sid_oe_param_info fto_yaw_params[P_COUNT] = {
-  { "Cn0",              "",          0, 0, 0.01,  -0.5, 0.5 },
-  { "Cnb",              "1/rad",     0, 1, 0.1,   0.0, 3.0 },
-  { "Cnr",              "1/rad",     0, 1, 0.05,  -5.0, 5.0 },
-  { "beta0",            "rad",       1, 1, 0.1,   -0.1, 0.1 },
-  { "beta_dot0",        "rad/s",     1, 1, 1.0,   -2.0, 2.0 },
-  { "beta_bias",        "rad",       1, 0, 0.01,  -0.05, 0.05 },
-  { "friction_viscous", "N m s/rad", 0, 1, 1e-4,  0.0, 1e-2 },
-  { "friction_coulomb", "N m",       0, 1, 1e-4,  0.0, 1e-2 },
-  { "spring",           "N m/rad",   0, 1, 0.1,   0.0, 5.0 },
-  { "spring_alpha",     "rad",       0, 0, 0.01,  -0.1, 0.1 },
-};
 
 typedef struct pitch_model {
   sid_oe_model base;
@@ -99,6 +77,7 @@ typedef struct pitch_model {
   double inv_I;
   int has_torque;
   double aero_sign[3];   /* of Cm0, Cma, Cmq: 1, 1, 1; yaw: −1, −1, 1 (Cn0, Cnb, Cnr) */
+  sid_oe_param_info param[P_COUNT];   /* pitch_params or yaw_params with this model's free flags */
 } pitch_model;
 
 int sid_oe_model_param_index(const sid_oe_model *m, const char *name) {
@@ -402,7 +381,8 @@ sid_oe_model *sid_oe_pitch_new(const sid_oe_pitch_conditions *c, const ds_datase
   b->np = P_COUNT;
   b->nu = m->has_torque ? 1 : 0;
   b->ny = 1;
-  b->param = c->yaw ? yaw_params : pitch_params;
+  memcpy(m->param, c->yaw ? yaw_params : pitch_params, sizeof m->param);
+  b->param = m->param;
   b->theta[P_CM0] = 0;
   b->theta[P_CMA] = -0.1 * m->aero_sign[1];
   b->theta[P_CMQ] = 0;
@@ -417,6 +397,14 @@ sid_oe_model *sid_oe_pitch_new(const sid_oe_pitch_conditions *c, const ds_datase
            c->velocity_mps, c->diameter_m, c->inertia_kgm2, m->has_torque ? ", drive torque" : "");
   if (ds) guess_from_data(m, ds);
   return b;
+}
+
+/* The mechanism's spring and friction free by default (a pitch model made by
+** sid_oe_pitch_new, whose table is its own copy). */
+static void free_mechanism(sid_oe_model *b) {
+  assert(b->ops == &pitch_ops);
+  pitch_model *m = (pitch_model *)b;
+  m->param[P_CV].default_free = m->param[P_CC].default_free = m->param[P_KS].default_free = 1;
 }
 
 static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_off,
@@ -449,7 +437,7 @@ static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_
   sid_oe_model *m = sid_oe_pitch_new(&c, ds, err);
   if (!m) return NULL;
   /* the mechanism is free by default only when its tare is in the fit */
-  if (strcmp(kind, "tdt_fto") == 0 && (wind_off || on)) m->param = c.yaw ? fto_yaw_params : fto_params;
+  if (strcmp(kind, "tdt_fto") == 0 && (wind_off || on)) free_mechanism(m);
   if (wind_off) snprintf(m->label, sizeof m->label, "tare");
   return m;
 }
