@@ -177,32 +177,34 @@ static int pitch_rhs(const sid_oe_model *mm, double t, const double *x, const do
   return 0;
 }
 
+/* A = ∂f/∂x and B = ∂f/∂θ (B may be NULL) at (α, α̇), given sin α, cos α
+** and tanh(α̇/ε): shared by pitch_jac and pitch_rhs_jac. */
+static void pitch_jacobians(const pitch_model *m, const double *th, double a, double ad, double sa, double ca,
+                            double th_, double *A, double *B) {
+  double eps = m->c.coulomb_epsilon, iI = m->inv_I;
+  double sech2 = 1.0 - th_ * th_;
+  const double *sg = m->aero_sign;
+  A[0] = 0;
+  A[1] = 1;
+  A[2] = (m->K * (sg[1] * th[P_CMA]) + m->c.gravity_sin_nm * ca - m->c.gravity_cos_nm * sa - th[P_KS]) * iI;
+  A[3] = (m->K * (sg[2] * th[P_CMQ]) * m->k - th[P_CV] - th[P_CC] * sech2 / eps) * iI;
+  if (!B) return;
+  double *b1 = B + P_COUNT;   /* row 0 (∂α̇/∂θ) is zero */
+  memset(B, 0, 2 * P_COUNT * sizeof *B);
+  b1[P_CM0] = sg[0] * m->K * iI;
+  b1[P_CMA] = sg[1] * m->K * a * iI;
+  b1[P_CMQ] = sg[2] * m->K * m->k * ad * iI;
+  b1[P_CV] = -ad * iI;
+  b1[P_CC] = -th_ * iI;
+  b1[P_KS] = -(a - th[P_AS]) * iI;
+  b1[P_AS] = th[P_KS] * iI;
+}
+
 static int pitch_jac(const sid_oe_model *mm, double t, const double *x, const double *th,
                      const double *u, double *A, double *B) {
   const pitch_model *m = (const pitch_model *)mm;
   double a = x[0], ad = x[1];
-  double eps = m->c.coulomb_epsilon;
-  double th_ = tanh(ad / eps);
-  double sech2 = 1.0 - th_ * th_;
-  double iI = m->inv_I;
-  A[0] = 0;
-  A[1] = 1;
-  const double *sg = m->aero_sign;
-  A[2] = (m->K * (sg[1] * th[P_CMA]) + m->c.gravity_sin_nm * cos(a) - m->c.gravity_cos_nm * sin(a) -
-          th[P_KS]) * iI;
-  A[3] = (m->K * (sg[2] * th[P_CMQ]) * m->k - th[P_CV] - th[P_CC] * sech2 / eps) * iI;
-  if (B) {
-    double *b0 = B, *b1 = B + P_COUNT;
-    memset(B, 0, 2 * P_COUNT * sizeof *B);
-    (void)b0;
-    b1[P_CM0] = sg[0] * m->K * iI;
-    b1[P_CMA] = sg[1] * m->K * a * iI;
-    b1[P_CMQ] = sg[2] * m->K * m->k * ad * iI;
-    b1[P_CV] = -ad * iI;
-    b1[P_CC] = -th_ * iI;
-    b1[P_KS] = -(a - th[P_AS]) * iI;
-    b1[P_AS] = th[P_KS] * iI;
-  }
+  pitch_jacobians(m, th, a, ad, sin(a), cos(a), tanh(ad / m->c.coulomb_epsilon), A, B);
   return 0;
 }
 
@@ -213,29 +215,15 @@ static int pitch_rhs_jac(const sid_oe_model *mm, double t, const double *x, cons
   double a = x[0], ad = x[1];
   if (fabs(a) > PITCH_ALPHA_MAX_RAD) return -1;   /* as pitch_rhs */
   if (!isfinite(a) || !isfinite(ad)) return 1;
-  double eps = m->c.coulomb_epsilon, iI = m->inv_I;
-  double sa = sin(a), ca = cos(a), th_ = tanh(ad / eps);
-  double sech2 = 1.0 - th_ * th_;
+  double sa = sin(a), ca = cos(a), th_ = tanh(ad / m->c.coulomb_epsilon);
   const double *sg = m->aero_sign;
   double moment = m->K * (sg[0] * th[P_CM0] + sg[1] * th[P_CMA] * a + sg[2] * th[P_CMQ] * m->k * ad) +
                   m->c.gravity_sin_nm * sa + m->c.gravity_cos_nm * ca -
                   th[P_KS] * (a - th[P_AS]) - th[P_CV] * ad - th[P_CC] * th_ +
                   (m->has_torque ? u[0] : 0.0);
   f[0] = ad;
-  f[1] = moment * iI;
-  A[0] = 0;
-  A[1] = 1;
-  A[2] = (m->K * (sg[1] * th[P_CMA]) + m->c.gravity_sin_nm * ca - m->c.gravity_cos_nm * sa - th[P_KS]) * iI;
-  A[3] = (m->K * (sg[2] * th[P_CMQ]) * m->k - th[P_CV] - th[P_CC] * sech2 / eps) * iI;
-  double *b1 = B + P_COUNT;
-  memset(B, 0, 2 * P_COUNT * sizeof *B);
-  b1[P_CM0] = sg[0] * m->K * iI;
-  b1[P_CMA] = sg[1] * m->K * a * iI;
-  b1[P_CMQ] = sg[2] * m->K * m->k * ad * iI;
-  b1[P_CV] = -ad * iI;
-  b1[P_CC] = -th_ * iI;
-  b1[P_KS] = -(a - th[P_AS]) * iI;
-  b1[P_AS] = th[P_KS] * iI;
+  f[1] = moment * m->inv_I;
+  pitch_jacobians(m, th, a, ad, sa, ca, th_, A, B);
   return 0;
 }
 

@@ -406,20 +406,7 @@ static void cv_error_handler(int code, const char *module, const char *function,
   if (code < 0) snprintf(it->message, sizeof it->message, "%s: %s", function, msg);
 }
 
-static void integ_free(oe_integrator *it) {
-  if (it->cv) CVodeFree(&it->cv);
-  if (it->yS) N_VDestroyVectorArray(it->yS, it->ns);
-  if (it->LS) SUNLinSolFree(it->LS);
-  if (it->A) SUNMatDestroy(it->A);
-  if (it->y) N_VDestroy(it->y);
-  if (it->ctx) SUNContext_Free(&it->ctx);
-  ds_dop853_free(it->dp_state);
-  ds_dop853_free(it->dp_sens);
-  free(it->atol_vec);
-  memset(it, 0, sizeof *it);
-}
-
-/* The CVODES memory, released with the rest by integ_free. */
+/* The CVODES memory alone (the DOP853 path keeps running without it). */
 static void cv_release(oe_integrator *it) {
   if (it->cv) CVodeFree(&it->cv);
   if (it->yS) N_VDestroyVectorArray(it->yS, it->ns);
@@ -430,6 +417,14 @@ static void cv_release(oe_integrator *it) {
   it->cv = NULL, it->yS = NULL, it->LS = NULL, it->A = NULL, it->y = NULL, it->ctx = NULL;
   it->cv_ready = 0;
   it->sens_on = 0;
+}
+
+static void integ_free(oe_integrator *it) {
+  cv_release(it);
+  ds_dop853_free(it->dp_state);
+  ds_dop853_free(it->dp_sens);
+  free(it->atol_vec);
+  memset(it, 0, sizeof *it);
 }
 
 /* A SUNDIALS return through the project's translator (integrator.h), with
