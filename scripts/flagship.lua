@@ -402,6 +402,19 @@ local function merit(values, sigmas, refs)
            coverage = coverage, n = n, sigma_ratio = sigma_ratio, bounds = bounds, band = band }
 end
 
+-- One row of the comparison table: the figures of merit (nil when no run
+-- gave an estimate, so the row is left out) with what it is and what it cost.
+local function table_row(values, sigmas, refs, tech, e, p, truth, scale, nruns, nfail, cpu_s)
+  local mrow = merit(values, sigmas, refs)
+  if not mrow then return nil end
+  mrow.technique, mrow.method, mrow.name, mrow.truth_model, mrow.scale = tech.name, e.label, p, truth.key, scale
+  mrow.runs, mrow.failed = nruns, nfail
+  mrow.cpu_s = cpu_s
+  mrow.occupancy_min = tech.occupancy_s * nruns / 60
+  mrow.values = values
+  return mrow
+end
+
 local results = {}   -- results[tech][truth][scale] = { rows = {...}, raw = ... }
 
 -- Runs per campaign or loop for a technique at an error scale, with the
@@ -452,15 +465,8 @@ local function run_campaign(tech, truth, scale, nruns)
           refs[#refs + 1] = truth.key == "linear" and truth_value[p] or tech.reference(fac, p, scale)
         end
       end
-      local mrow = merit(values, sigmas, refs)
-      if mrow then
-        mrow.technique, mrow.method, mrow.name, mrow.truth_model, mrow.scale = tech.name, e.label, p, truth.key, scale
-        mrow.runs, mrow.failed = nruns, nruns - mrow.n
-        mrow.cpu_s = per_run * nruns
-        mrow.occupancy_min = tech.occupancy_s * nruns / 60
-        mrow.values = values
-        out_rows[#out_rows + 1] = mrow
-      end
+      out_rows[#out_rows + 1] = table_row(values, sigmas, refs, tech, e, p, truth, scale, nruns, nruns - #values,
+                                          per_run * nruns)
     end
   end
   return { rows = out_rows, result = res, facility = fac }
@@ -548,15 +554,7 @@ local function run_loop(tech, truth, scale, nruns)
           refs[#refs + 1] = truth.key == "linear" and truth_value[p] or r.ref[p]
         end
       end
-      local mrow = merit(values, sigmas, refs)
-      if mrow then
-        mrow.technique, mrow.method, mrow.name, mrow.truth_model, mrow.scale = tech.name, e.label, p, truth.key, scale
-        mrow.runs, mrow.failed = nruns, nfail
-        mrow.cpu_s = cpu
-        mrow.occupancy_min = tech.occupancy_s * nruns / 60
-        mrow.values = values
-        out_rows[#out_rows + 1] = mrow
-      end
+      out_rows[#out_rows + 1] = table_row(values, sigmas, refs, tech, e, p, truth, scale, nruns, nfail, cpu)
     end
   end
   return { rows = out_rows, example = example, failures = failures }
