@@ -32,7 +32,12 @@ local cov_runs = quick and 12 or 100     -- section 5 (three noise settings, fou
 -- it runs on the first VST_OE_RUNS runs (default none), beside the
 -- one-cutoff chain on the same runs.
 local oe_runs = tonumber(os.getenv("VST_OE_RUNS") or 0)
-local seed = 2026
+-- VST_REDUCTIONS_ONLY=1: sections 1, 2 and 5 only (the reductions and the
+-- answer), for checking them on another seed without the breakdowns' cost.
+local reductions_only = os.getenv("VST_REDUCTIONS_ONLY") == "1"
+-- VST_SEED: the study's seed (default 2026, the figures in docs/free_flight.md);
+-- another seed is an independent set of runs for checking a result.
+local seed = tonumber(os.getenv("VST_SEED") or 2026)
 local cpu_start = os.clock()
 
 -- The paper's capsule and truth. CNa > 0 (normal force growing with α,
@@ -78,7 +83,10 @@ reduced by:
   motion, the roll, otherwise gets a cutoff below the oscillation's
   frequency);
 - **two-step**: extended Kalman filter and smoother on the least-squares
-  pose, then regression; bounds from posterior draws (`sid.two_step`);
+  pose, then regression; bounds from posterior draws (`sid.two_step`),
+  once over the whole record and once **trimmed** (`trim = "auto"`: the
+  regression leaves out one period of the smoother's crossover frequency
+  at each end, where its estimates are one-sided);
 - **output error on segments**: the 6DOF fitted to the measured angles
   and positions themselves (`sid.free_flight_oe`: the record cut into 7
   segments of 1.4 s fitted jointly, common derivatives, each segment its
@@ -190,7 +198,8 @@ r:figure(plot.time(c0, { "Cm" }, { panel2 = { "alpha" }, title = "VST run 0: Cm 
 
 -- 2. The reductions ---------------------------------------------------------
 
-local est = { paper = new_store(), ls = new_store(), ls_common = new_store(), two_step = new_store(), oe = new_store() }
+local est = { paper = new_store(), ls = new_store(), ls_common = new_store(), two_step = new_store(),
+              two_step_trim = new_store(), oe = new_store() }
 local q_two_step   -- the two-step's jerk densities: maximum likelihood on run 0, then held
 for i = 0, runs - 1 do
   local ok, err = pcall(function() chain(est.paper, i + 1, record(vst, i), paper_opts) end)
@@ -217,6 +226,20 @@ for i = 0, runs - 1 do
       est.two_step.cpu = est.two_step.cpu + os.clock() - t0
     end)
     if not ok then mark_failed(est.two_step, i + 1, err) end
+    -- The same with the smoother's one-sided end samples left out of the
+    -- regression (the Cn regression on the same window of the states).
+    ok, err = pcall(function()
+      local t0 = os.clock()
+      local opts = { formula = "Cm ~ 1 + alpha + qhat", samples = 20, seed = i + 1, trim = "auto",
+                     q_rot = q_two_step[1], q_trans = q_two_step[2] }
+      local fit, states, info = sid.two_step(ds_ls, opts)
+      keep(est.two_step_trim, i + 1, fit, { "Cma", "Cmq" })
+      local t = states:channel("t"):totable()
+      local window = states:slice(t[1] + info.trim, t[#t] - info.trim)
+      keep(est.two_step_trim, i + 1, sid.regression(window, "Cn ~ 1 + beta + rhat"), { "Cnb", "Cnr" })
+      est.two_step_trim.cpu = est.two_step_trim.cpu + os.clock() - t0
+    end)
+    if not ok then mark_failed(est.two_step_trim, i + 1, err) end
   end
   if not quick and (i + 1) % 25 == 0 then
     print(string.format("  %d of %d runs (%.0f s CPU)", i + 1, runs, os.clock() - cpu_start))
@@ -259,10 +282,11 @@ local method_label = {
   ls = "chain, least-squares pose, trimmed",
   ls_common = "chain, least-squares pose, trimmed, one cutoff (highest Wiener)",
   two_step = "two-step (least-squares pose)",
+  two_step_trim = "two-step (least-squares pose), trimmed",
   ls_sub = "chain, ls pose, one cutoff — the output error's runs",
   oe = "6DOF output error on 7 segments (sid.free_flight_oe)",
 }
-local methods = { "paper", "ls", "ls_common", "two_step" }
+local methods = { "paper", "ls", "ls_common", "two_step", "two_step_trim" }
 if oe_runs >= 2 then methods[#methods + 1] = "ls_sub"; methods[#methods + 1] = "oe" end
 local summary = {}
 for _, m in ipairs(methods) do
@@ -318,14 +342,30 @@ for _, p in ipairs { "Cmq", "Cma" } do
 end
 
 -- The best method: the smallest RMSE of Cmq among the methods with every
--- run used; its bias and coverage are the study's answer.
+-- run used whose bounds are honest — ±2σ coverage of Cmq and Cma inside
+-- the binomial band around 95.45 % at this run count (3 binomial standard
+-- deviations): a method whose bounds do not hold the truth as often as
+-- they say cannot be recommended for its small scatter alone. When no
+-- method's bounds are honest, the smallest RMSE, and the answer says so.
 local function row_of(m, p)
   for _, s in ipairs(summary) do if s.method == m and s.name == p then return s end end
 end
-local best, best_rmse = nil, math.huge
-for _, m in ipairs(methods) do
-  local s = row_of(m, "Cmq")
-  if s.n == s.runs and s.runs == runs and s.rmse < best_rmse then best, best_rmse = m, s.rmse end
+local band = 3 * math.sqrt(0.9545 * 0.0455 / runs)
+local function honest(m)
+  for _, p in ipairs { "Cmq", "Cma" } do
+    if math.abs(row_of(m, p).coverage - 0.9545) > band then return false end
+  end
+  return true
+end
+local best, best_rmse, best_honest = nil, math.huge, false
+for pass = 1, 2 do
+  for _, m in ipairs(methods) do
+    local s = row_of(m, "Cmq")
+    if s.n == s.runs and s.runs == runs and s.rmse < best_rmse and (pass == 2 or honest(m)) then
+      best, best_rmse = m, s.rmse
+    end
+  end
+  if best then best_honest = pass == 1; break end
 end
 assert(best, "no method reduced every run")
 
@@ -357,6 +397,7 @@ local cases = {
     vst_ls:with { noise = nz0:scaled { camera = 0, fan_tone = 0, turbulence = 0, operator = 0 }, ["operator.closed"] = false },
     { trim = "auto", qbar = "scaled" } },
 }
+if reductions_only then cases = {} end
 local breakdown = {}
 for ci, case in ipairs(cases) do
   local store = ci == 1 and est.paper or new_store()
@@ -413,9 +454,9 @@ for ci, case in ipairs(cases) do
   labels[ci] = string.format("%d", ci)
   std_cmq[ci] = bsum[ci].Cmq.std
 end
-r:figure(plot.bars(labels, { ["std of Cmq"] = std_cmq }, { xlabel = "case (row of the table above)", ylabel = "std of Cmq",
+if #labels > 0 then r:figure(plot.bars(labels, { ["std of Cmq"] = std_cmq }, { xlabel = "case (row of the table above)", ylabel = "std of Cmq",
   title = "Scatter of Cmq by the paper's chain, one source off at a time" }),
-  { caption = "Standard deviation of Cmq over the runs for each row of the table above (row 1: everything on)." })
+  { caption = "Standard deviation of Cmq over the runs for each row of the table above (row 1: everything on)." }) end
 
 -- 4. Why the colour-corrected bounds are optimistic ---------------------------------
 
@@ -438,6 +479,7 @@ local cov_cases = {
   { "cameras only", vst_ls:with { noise = default_noise:scaled { turbulence = 0, fan_tone = 0, q = 0, operator = 0 } } },
 }
 local ways = { "A", "B", "C", "D" }
+if reductions_only then cov_cases = {} end
 local cov_rows, cov_sum = {}, {}
 for ci, case in ipairs(cov_cases) do
   local st = { A = new_store(), B = new_store(), C = new_store(), D = new_store() }
@@ -533,7 +575,9 @@ end
 local bq, ba = row_of(best, "Cmq"), row_of(best, "Cma")
 local pq, pa = row_of("paper", "Cmq"), row_of("paper", "Cma")
 local answer = string.format(
-  "Best method (smallest RMSE of Cmq): %s. Cmq mean %.5f (bias %.2f %%, %.1f SE), coverage %.1f %%; Cma mean %.5f (bias %.2f %%, %.1f SE), coverage %.1f %%. Paper chain: Cmq %.5f (%.2f %%), Cma %.5f (%.2f %%) [paper: Cmq -0.0001, Cma -0.0039/deg = -0.223/rad].",
+  "Best method (smallest RMSE of Cmq%s): %s. Cmq mean %.5f (bias %.2f %%, %.1f SE), coverage %.1f %%; Cma mean %.5f (bias %.2f %%, %.1f SE), coverage %.1f %%. Paper chain: Cmq %.5f (%.2f %%), Cma %.5f (%.2f %%) [paper: Cmq -0.0001, Cma -0.0039/deg = -0.223/rad].",
+  best_honest and string.format(" among the methods whose coverage of Cmq and Cma is within 95.45 ± %.1f %%", 100 * band)
+    or string.format("; no method has its coverage of Cmq and Cma within 95.45 ± %.1f %%", 100 * band),
   method_label[best], bq.mean, bq.bias_pct, bq.bias / bq.sem, 100 * bq.coverage, ba.mean, ba.bias_pct, ba.bias / ba.sem,
   100 * ba.coverage, pq.mean, pq.bias_pct, pa.mean, pa.bias_pct)
 print("\n" .. answer)

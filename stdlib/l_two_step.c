@@ -49,7 +49,7 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
   static const char *const fields[] = { "formula", "angles", "sequence", "positions", "position_is", "gravity_direction",
                                         "wind", "known_moments", "sigma_angle", "sigma_position", "q_rot", "q_trans",
                                         "samples", "seed", "mass", "inertia", "cg", "diameter", "density", "magnetic",
-                                        "core_moment", NULL };
+                                        "core_moment", "trim", NULL };
   static const char *const inertia_keys[] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", NULL };
   static const char *const position_kinds[] = { "cg", "nose", NULL };
   sid_two_step_defaults(o);
@@ -81,6 +81,14 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
   if (o->samples == 1) dsl_error(L, fname, "field 'samples' must be 0 (no step-1 bounds) or at least 2 (got 1)");
   if (o->samples > 10000) dsl_error(L, fname, "field 'samples' must be at most 10000 (got %zu)", o->samples);
   o->seed = (uint64_t)dsl_get_integer(L, idx, fname, "seed", 1, DSL_NONNEGATIVE);
+  if (dsl_push_field(L, idx, "trim") == LUA_TSTRING) {  /* ... trim */
+    if (strcmp(lua_tostring(L, -1), "auto") != 0)
+      dsl_error(L, fname, "field 'trim' must be a time >= 0 or \"auto\" (got \"%s\")", lua_tostring(L, -1));
+    o->trim_s = -1;
+  } else {
+    o->trim_s = dsl_get_number(L, idx, fname, "trim", 0, DSL_NONNEGATIVE, "s");
+  }
+  lua_pop(L, 1);                                       /* ... */
   o->mass_kg = dsl_get_number(L, idx, fname, "mass", NAN, DSL_POSITIVE | DSL_ALLOW_NAN, "kg");
   o->diameter_m = dsl_get_number(L, idx, fname, "diameter", NAN, DSL_POSITIVE | DSL_ALLOW_NAN, "inch");
   o->density_kg_m3 = dsl_get_number(L, idx, fname, "density", NAN, DSL_POSITIVE | DSL_ALLOW_NAN, NULL);
@@ -99,7 +107,7 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
 }
 
 static void push_info(lua_State *L, const sid_two_step_info *info) {
-  lua_createtable(L, 0, 6);                            /* ... info */
+  lua_createtable(L, 0, 8);                            /* ... info */
   lua_pushnumber(L, info->q_rot);                      /* ... info v */
   lua_setfield(L, -2, "q_rot");                        /* ... info */
   lua_pushnumber(L, info->q_trans);
@@ -110,6 +118,10 @@ static void push_info(lua_State *L, const sid_two_step_info *info) {
   lua_setfield(L, -2, "nis_trans");
   lua_pushinteger(L, info->sequence);
   lua_setfield(L, -2, "sequence");
+  lua_pushnumber(L, info->crossover_hz);
+  lua_setfield(L, -2, "crossover_hz");
+  lua_pushnumber(L, info->trim_s);
+  lua_setfield(L, -2, "trim");
   lua_createtable(L, 3, 0);                            /* ... info sa */
   for (int i = 0; i < 3; i++) lua_pushnumber(L, info->sigma_angle_rad[i]), lua_rawseti(L, -2, i + 1);
   lua_setfield(L, -2, "sigma_angle");                  /* ... info */

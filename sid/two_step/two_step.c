@@ -30,6 +30,7 @@ void sid_two_step_defaults(sid_two_step_options *o) {
   for (int i = 0; i < 6; i++) o->inertia[i] = NAN;
   o->magnetic = SID_TS_MAGNETIC_AUTO;
   o->core_moment_Am2 = NAN;
+  o->trim_s = 0;
 }
 
 /* ------------------------------------------------------------ inputs */
@@ -516,7 +517,6 @@ static ds_status run_step1(const ds_dataset *ds, const sid_two_step_options *o, 
     P0r[(3 + i) * 10] = 100.0, P0r[(6 + i) * 10] = 1e4;    /* rad/s, rad/s² */
     P0t[(3 + i) * 10] = 100.0, P0t[(6 + i) * 10] = 1e4;    /* m/s, m/s² */
   }
-  (void)dt;
   /* The body rates at the start from the angle rates of the first samples. */
   {
     double d[3], w[3];
@@ -540,6 +540,14 @@ static ds_status run_step1(const ds_dataset *ds, const sid_two_step_options *o, 
   if ((st = run_at(&jr, qr, &s->rot, err)) || (st = run_at(&jt, qt, &s->trans, err))) goto fail;
   s->info.q_rot = qr, s->info.q_trans = qt, s->info.sequence = in->sequence;
   s->info.nis_rot = s->rot.nis_mean, s->info.nis_trans = s->trans.nis_mean;
+  /* The crossover of each channel's steady-state smoother (two_step.h):
+  ** jerk PSD q against the measurement noise's PSD σ² Δt. */
+  s->info.crossover_hz = HUGE_VAL;
+  for (int i = 0; i < 3; i++) {
+    double fr = pow(qr / (sa[i] * sa[i] * dt), 1.0 / 6) / (2 * M_PI), ft = pow(qt / (sp[i] * sp[i] * dt), 1.0 / 6) / (2 * M_PI);
+    s->info.crossover_hz = fmin(s->info.crossover_hz, fmin(fr, ft));
+  }
+  s->info.trim_s = 0;
   memcpy(s->info.sigma_angle_rad, sa, sizeof sa);
   memcpy(s->info.sigma_position_m, sp, sizeof sp);
   return DS_OK;
@@ -617,12 +625,32 @@ ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_
   step1 s;
   ds_status st = run_step1(in, o, &s, err);
   if (st) return st;
-  ds_dataset *smoothed = NULL, *draw_ds = NULL;
+  ds_dataset *smoothed = NULL, *draw_ds = NULL, *window = NULL, *draw_window = NULL;
   double *xr = NULL, *xt = NULL, *draws = NULL;
   sid_regression_options ro;
   sid_regression_defaults(&ro);
   if ((st = states_dataset(in, &s, s.rot.x_smoothed, s.trans.x_smoothed, 1, &smoothed, err))) goto done;
-  const ds_dataset *runs[1] = { smoothed };
+  /* Step 2's window: the record less the trim at each end (two_step.h). */
+  const double t_first = s.in.t[0], t_last = s.in.t[s.in.n - 1];
+  s.info.trim_s = o->trim_s < 0 ? 1.0 / s.info.crossover_hz : o->trim_s;
+  if (!isfinite(s.info.trim_s)) {
+    st = ds_fail(err, DS_EINVAL, "two-step: the automatic trim is not finite (crossover %g Hz)", s.info.crossover_hz);
+    goto done;
+  }
+  if (s.info.trim_s > 0) {
+    size_t kept = 0;
+    for (size_t k = 0; k < s.in.n; k++) kept += s.in.t[k] >= t_first + s.info.trim_s && s.in.t[k] <= t_last - s.info.trim_s;
+    if (kept < 16) {
+      st = ds_fail(err, DS_EINVAL, "two-step: trim %g s at each end leaves %zu of the record's %zu samples (%g s) for the "
+                   "regression (at least 16)", s.info.trim_s, kept, s.in.n, t_last - t_first);
+      goto done;
+    }
+    if (!(window = ds_dataset_slice(smoothed, t_first + s.info.trim_s, t_last - s.info.trim_s, err))) {
+      st = err ? err->status : DS_EINVAL;
+      goto done;
+    }
+  }
+  const ds_dataset *runs[1] = { window ? window : smoothed };
   sid_estimate_init(e, "two_step");
   if ((st = sid_regression(runs, 1, formula, &ro, e, err))) goto done;
   snprintf(e->method, sizeof e->method, "two_step");
@@ -642,14 +670,19 @@ ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_
       if ((st = sid_kf_sample(&s.rot, rng_normal, &rng, xr, err)) || (st = sid_kf_sample(&s.trans, rng_normal, &rng, xt, err)))
         goto done;
       if ((st = states_dataset(NULL, &s, xr, xt, 0, &draw_ds, err))) goto done;
+      if (window && !(draw_window = ds_dataset_slice(draw_ds, t_first + s.info.trim_s, t_last - s.info.trim_s, err))) {
+        st = err ? err->status : DS_EINVAL;
+        goto done;
+      }
       sid_estimate ed;
       sid_regression_options rq = ro;
       rq.colored_bounds = 0;
-      const ds_dataset *dr[1] = { draw_ds };
+      const ds_dataset *dr[1] = { draw_window ? draw_window : draw_ds };
       sid_estimate_init(&ed, "two_step_draw");
       st = sid_regression(dr, 1, formula, &rq, &ed, err);
       ds_dataset_free(draw_ds);
-      draw_ds = NULL;
+      ds_dataset_free(draw_window);
+      draw_ds = draw_window = NULL;
       if (st) {
         sid_estimate_clear(&ed);
         ds_error_prefix(err, "two-step posterior draw: ");
@@ -670,8 +703,9 @@ ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_
     }
   }
   sid_estimate_set_truth(e, in);
-  snprintf(e->message, sizeof e->message, "step 1: EKF+RTS, q_rot %.3g, q_trans %.3g, NIS %.3g/%.3g; %zu posterior draws",
-           s.info.q_rot, s.info.q_trans, s.info.nis_rot, s.info.nis_trans, K);
+  snprintf(e->message, sizeof e->message,
+           "step 1: EKF+RTS, q_rot %.3g, q_trans %.3g, NIS %.3g/%.3g; %zu posterior draws; step 2 trimmed %.3g s at each end",
+           s.info.q_rot, s.info.q_trans, s.info.nis_rot, s.info.nis_trans, K, s.info.trim_s);
   if (info) *info = s.info;
   if (states) {
     *states = smoothed;
@@ -680,6 +714,8 @@ ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_
 done:
   ds_dataset_free(smoothed);
   ds_dataset_free(draw_ds);
+  ds_dataset_free(window);
+  ds_dataset_free(draw_window);
   free(xr), free(xt), free(draws);
   step1_free(&s);
   if (st != DS_OK) sid_estimate_clear(e);

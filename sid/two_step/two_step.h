@@ -27,6 +27,19 @@
 ** combined (in quadrature) with the regression's own conventional bound;
 ** std_error_colored combines it with the colour-corrected bound.
 **
+** Trim: the smoother's first and last samples are one-sided estimates
+** (the posterior standard deviation of the rate derivatives is twice its
+** interior value there), and their errors in the regressand (from ω̇) and
+** in the regressors (α, q̂ …) are correlated, which biases the regression
+** (the VST study's Cmq by +2 % of its value, all of it from the first and
+** last 0.05 s: docs/two_step.md). `trim_s` leaves them out of step 2 (the
+** step-1 data set stays whole). Automatic: one period of the lowest
+** crossover frequency of the six smoothed channels,
+**   f_c = (q / (σ² Δt))^(1/6) / (2π),
+** at which the steady-state smoother of the white-jerk model, a Wiener
+** smoother with gain 1/(1 + (f/f_c)⁶), passes half the power — the same
+** rule as sid.free_flight's trim for its Fourier smoothing.
+**
 ** Conventions: sequence 123 (a VST record's RX RY RZ, ff_kinematics.h) or
 ** 321 (phi theta psi); gravity along +X of the record's frame for 123 (the
 ** VST's tunnel frame) and +Z for 321 (earth axes) unless given. Angles are
@@ -59,6 +72,8 @@ typedef struct sid_two_step_options {
   size_t samples;               /* posterior draws for the step-1 bounds (default 40; 0: none) */
   uint64_t seed;                /* for the draws (Philox stream "two_step") */
   double mass_kg, inertia[6], cg_m[3], diameter_m, density_kg_m3;   /* NaN: the record's metadata */
+  double trim_s;                /* step 2 leaves out the first and last trim_s (s); 0 (default): none;
+                                ** < 0: automatic, one period of the lowest crossover (above) */
 } sid_two_step_options;
 
 /* The magnetic moment of an MSBS record (the core, a dipole m̂ along body
@@ -83,6 +98,8 @@ typedef struct sid_two_step_info {
   double q_rot, q_trans;                 /* the jerk densities used */
   double sigma_angle_rad[3], sigma_position_m[3];
   double nis_rot, nis_trans;             /* mean normalised innovation squared (≈ 1 when the models fit) */
+  double crossover_hz;                   /* lowest crossover frequency of the six smoothed channels */
+  double trim_s;                         /* the trim step 2 applied (sid_two_step; 0 from sid_two_step_states) */
   int sequence;
 } sid_two_step_info;
 

@@ -78,6 +78,53 @@ do
   check.ok(math.abs(m - 0.17) < 3 * sem, string.format("Cnb mean %.5f vs 0.17 (sem %.3g)", m, sem))
 end
 
+-- The trim (step 2 without the smoother's one-sided end samples): trim = 0
+-- is the whole record to the bit; trim = "auto" is one period of the
+-- lowest crossover (q/(σ² Δt))^(1/6)/(2π) of the six smoothed channels,
+-- recomputed here from the info's noise levels and jerk densities; the
+-- estimate is the regression of the step-1 data set cut to that window
+-- (to the bit: the same regression of the same numbers), whose bound the
+-- posterior draws can only widen.
+do
+  local d = record(7, 0.1*deg, 0.001)
+  local opts = { formula = "Cn ~ 1 + beta + rhat", samples = 10, seed = 3 }
+  local f0, st0, i0 = sid.two_step(d, opts)
+  opts.trim = 0
+  local fz, _, iz = sid.two_step(d, opts)
+  check.eq(fz.Cnr.value, f0.Cnr.value, "trim = 0 is the whole record")
+  check.eq(fz.Cnr.std_error, f0.Cnr.std_error, "trim = 0: the same bound")
+  check.eq(iz.trim, 0, "info.trim 0")
+  opts.trim = "auto"
+  local fa, sta, ia = sid.two_step(d, opts)
+  local dt = (d.t[n] - d.t[1]) / (n - 1)
+  local fc = math.huge
+  for k = 1, 3 do
+    fc = math.min(fc, (ia.q_rot / (ia.sigma_angle[k]^2 * dt))^(1/6) / (2 * math.pi),
+                      (ia.q_trans / (ia.sigma_position[k]^2 * dt))^(1/6) / (2 * math.pi))
+  end
+  check.near(ia.crossover_hz, fc, 1e-12, 0, "crossover frequency")
+  check.near(ia.trim, 1 / fc, 1e-12, 0, "automatic trim: one period of the crossover")
+  check.ok(ia.trim > 2 * dt and ia.trim < 0.1 * (d.t[n] - d.t[1]), "automatic trim a few samples: " .. ia.trim)
+  check.eq(#sta.t, n, "the step-1 data set stays whole")
+  local w = sta:slice(sta.t[1] + ia.trim, sta.t[n] - ia.trim)
+  check.ok(#w.t < n - 2 and #w.t > n // 2, "window of " .. #w.t .. " samples")
+  local fw = sid.regression(w, "Cn ~ 1 + beta + rhat")
+  for _, p in ipairs { "Cnb", "Cnr" } do
+    check.eq(fa[p].value, fw[p].value, "trimmed " .. p .. " is the regression on the window")
+    check.ok(fa[p].std_error >= fw[p].std_error, "trimmed " .. p .. ": draws widen the bound")
+  end
+  check.ok(fa.Cnr.value ~= f0.Cnr.value, "the trim changes the estimate")
+  check.ok(fa.message:find("trimmed", 1, true) ~= nil, "message names the trim: " .. fa.message)
+  opts.trim = 0.02*sec
+  local f2, _, i2 = sid.two_step(d, opts)
+  check.eq(i2.trim, 0.02, "trim by hand")
+  check.eq(f2.Cnr.value, sid.regression(sta:slice(sta.t[1] + 0.02, sta.t[n] - 0.02), "Cn ~ 1 + beta + rhat").Cnr.value,
+           "trim by hand: the regression on its window")
+  check.raises(function() sid.two_step(d, { formula = "Cn ~ 1 + beta", trim = "both" }) end, "trim", "auto")
+  check.raises(function() sid.two_step(d, { formula = "Cn ~ 1 + beta", trim = -1 }) end, "trim", "negative")
+  check.raises(function() sid.two_step(d, { formula = "Cn ~ 1 + beta", trim = 2*sec }) end, "trim", "leaves")
+end
+
 -- Errors name the cause.
 check.raises(function() sid.two_step(ds0, {}) end, "formula")
 check.raises(function() sid.two_step(ds0, { formula = "Cn ~ 1 + beta", sequence = 213 }) end, "sequence")
