@@ -256,9 +256,13 @@ local function vst_two_step(ds, i, state)
 end
 -- The MSBS facility's own reduction: the grey-box 1-DOF yaw model fitted
 -- jointly to the wind-on release and its wind-off tare (sid.msbs_yaw,
--- sid/output_error/oe_yaw.c). restart = false: the engine's residual check
--- calls every noisy MSBS fit unconverged and its restarts change nothing
--- (docs/msbs.md §11), so they would only cost time.
+-- sid/output_error/oe_yaw.c), its defaults: the bounds carry the input
+-- noise by 20 bootstrap refits, each with a budget of Ipopt iterations (no
+-- CPU limit, so the tables do not depend on the machine's load). restart
+-- = false keeps each run to one local solve: a right MSBS fit converges
+-- without one (the residual check measures the camera's noise on its
+-- frames, docs/msbs.md §11), and a restart's global search would only add
+-- cost to the Sobol design's noisiest runs.
 local function msbs_facility(ds)
   local fit = sid.msbs_yaw(ds, { restart = false })
   return { Cnb = vs(fit.Cnb), Cnr = vs(fit.Cnr) }

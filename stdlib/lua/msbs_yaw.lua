@@ -14,8 +14,11 @@
 -- is not a field the core felt) — on a copy of the record, and the joint
 -- parameter set when the wind-off release is a record of its own; and
 -- bounds that carry the input noise (input_draws, default 20, bootstrap
--- refits; 0 for the output-error bounds alone; input_seed, default 1).
--- Other options are sid.output_error's (estimate, fix, start, bounds, ...).
+-- refits; 0 for the output-error bounds alone; input_seed, default 1;
+-- input_max_iterations, default 50: each refit's budget in Ipopt
+-- iterations per solve — a count, not CPU time, so the bounds depend only
+-- on the inputs). Other options are sid.output_error's (estimate, fix,
+-- start, bounds, ...).
 
 local sid = assert(rawget(_G, "sid"), "sid is installed before the Lua stdlib")
 
@@ -100,8 +103,10 @@ end
 -- refits from the estimate; the scatter of the refits is the inputs'
 -- share of the estimate's error. (Smoothing the redrawn record leaves
 -- S(ŝ + e*) − ŝ ≈ S e*, distributed as the smoothed record's own error
--- S e.) Returns the scatter per free parameter and the draws that fitted.
-local function input_scatter(sets, o, fit0, draws, seed, fit_cpu)
+-- S e.) Returns the scatter per free parameter, the draws that fitted, the
+-- draws cut (not converged within the budget, or failed) and the scatter
+-- with the cut refits' last points counted too (what leaving them out did).
+local function input_scatter(sets, o, fit0, draws, seed, max_iterations)
   local names = fit0:params()
   local start = {}
   for _, n in ipairs(names) do start[n] = fit0[n].value end
@@ -112,12 +117,17 @@ local function input_scatter(sets, o, fit0, draws, seed, fit_cpu)
   -- ~1e-6 of the input scatter (measured), so they integrate at 1e-7
   refit.start, refit.restart = start, false
   refit.rtol, refit.atol = math.max(o.rtol, 1e-7), math.max(o.atol, 1e-10)
-  -- a refit that stalls (Ipopt's restoration phase can spend the whole
-  -- time limit) is cut at 20 times the fit's own CPU (at least 2 s) and
-  -- left out, as is any refit that did not converge
-  refit.max_seconds = math.min(o.max_seconds or 60, math.max(2, 20 * fit_cpu))
-  local values = {}
-  for _, n in ipairs(names) do values[n] = {} end
+  -- The refit's budget is a count of Ipopt iterations, never CPU time: a
+  -- CPU limit cuts a refit short on a loaded machine and not on an idle
+  -- one, and the bounds then differ between two runs of the same script
+  -- (seen in the flagship's Sobol table when the limit was 20 times the
+  -- fit's CPU). Converged refits take 3–15 iterations (3 s records, seed
+  -- 2026), so the budget only stops a refit that stalls. Such a refit, and
+  -- any that did not converge, is left out of the scatter, counted, and
+  -- its last point kept to say what leaving it out did to the bound.
+  refit.max_iterations, refit.max_seconds = max_iterations, 0
+  local values, cut_values = {}, {}
+  for _, n in ipairs(names) do values[n], cut_values[n] = {}, {} end
   -- the smoothed inputs as fitted: the bootstrap's truth
   for _, set in ipairs(sets) do
     set.truth = {}
@@ -148,7 +158,7 @@ local function input_scatter(sets, o, fit0, draws, seed, fit_cpu)
       set.noise_std[name] = sd
     end
   end
-  local fitted = 0
+  local fitted, cut = 0, 0
   for d = 1, draws do
     local stream = 0
     for _, set in ipairs(sets) do
@@ -171,34 +181,50 @@ local function input_scatter(sets, o, fit0, draws, seed, fit_cpu)
     if ok and f.converged then
       fitted = fitted + 1
       for _, n in ipairs(names) do values[n][fitted] = f[n].value end
+    else
+      cut = cut + 1
+      for _, n in ipairs(names) do
+        local v = ok and f[n].value
+        if v and v == v then table.insert(cut_values[n], v) end
+      end
     end
   end
-  local scatter = {}
-  for _, n in ipairs(names) do
-    local v, m, ss = values[n], 0, 0
-    for k = 1, fitted do m = m + v[k] end
-    m = m / math.max(fitted, 1)
-    for k = 1, fitted do ss = ss + (v[k] - m) ^ 2 end
-    scatter[n] = fitted > 1 and math.sqrt(ss / (fitted - 1)) or 0 / 0
+  local function sd(v)
+    local m, ss = 0, 0
+    for k = 1, #v do m = m + v[k] end
+    m = m / math.max(#v, 1)
+    for k = 1, #v do ss = ss + (v[k] - m) ^ 2 end
+    return #v > 1 and math.sqrt(ss / (#v - 1)) or 0 / 0
   end
-  return scatter, fitted
+  local scatter, with_cut = {}, {}
+  for _, n in ipairs(names) do
+    scatter[n] = sd(values[n])
+    local all = table.move(values[n], 1, #values[n], 1, {})
+    table.move(cut_values[n], 1, #cut_values[n], #all + 1, all)
+    with_cut[n] = sd(all)
+  end
+  return scatter, fitted, cut, with_cut
 end
 
 -- The fit, and with draws > 0 its bounds widened by the input scatter.
-local function fit_with_inputs(sets, o, draws, seed)
-  local t0 = os.clock()
+local function fit_with_inputs(sets, o, draws, seed, max_iterations)
   local fit, rep = sid.output_error(#sets == 1 and sets[1].work or { sets[1].work, sets[2].work }, o)
-  -- a fit that did not converge has no bounds worth widening (and its
-  -- refits would each spend the time limit)
+  -- a fit that did not converge has no bounds worth widening
   if draws == 0 or not rep.converged then return fit, rep end
-  local scatter, fitted = input_scatter(sets, o, fit, draws, seed, os.clock() - t0)
+  local scatter, fitted, cut, with_cut = input_scatter(sets, o, fit, draws, seed, max_iterations)
   local terms = {}
   for n, v in pairs(scatter) do
     if v == v then terms[n] = v end
   end
-  rep.input_std, rep.input_draws = scatter, fitted
+  rep.input_std, rep.input_draws, rep.input_cut, rep.input_std_with_cut = scatter, fitted, cut, with_cut
   local note = string.format("bounds include the input noise (errors in variables): %d of %d bootstrap draws "
     .. "refitted and converged; Cnb +-%.3g, Cnr +-%.3g", fitted, draws, scatter.Cnb or 0 / 0, scatter.Cnr or 0 / 0)
+  if cut > 0 then
+    -- what leaving the cut refits out did to the bound, in the fit's words
+    note = note .. string.format("; %d refit(s) not converged within the budget (input_max_iterations = %d) "
+      .. "left out: with their last points the input scatter would be Cnb +-%.3g, Cnr +-%.3g", cut, max_iterations,
+      with_cut.Cnb or 0 / 0, with_cut.Cnr or 0 / 0)
+  end
   if fitted < 2 then
     rep.converged = false
     note = string.format("NOT CONVERGED: the input-noise bootstrap: %d of %d draws refitted", fitted, draws)
@@ -224,11 +250,15 @@ function sid.msbs_yaw(a, b, c)
   o.atol = o.atol or 1e-12
   local draws = o.input_draws == nil and 20 or o.input_draws
   local seed = o.input_seed == nil and 1 or o.input_seed
+  local max_iterations = o.input_max_iterations == nil and 50 or o.input_max_iterations
   if math.type(draws) ~= "integer" or draws < 0 or draws == 1 or draws > 10000 then
     error(fname .. ": field 'input_draws' must be 0 (no input-noise bootstrap) or a whole number from 2 to 10000", 2)
   end
   if math.type(seed) ~= "integer" then error(fname .. ": field 'input_seed' must be a whole number", 2) end
-  o.input_draws, o.input_seed = nil, nil
+  if math.type(max_iterations) ~= "integer" or max_iterations < 1 then
+    error(fname .. ": field 'input_max_iterations' must be a whole number of at least 1 (Ipopt iterations per refit)", 2)
+  end
+  o.input_draws, o.input_seed, o.input_max_iterations = nil, nil, nil
   local work, list, info = prepared(on, fname)
   local sets = { { work = work, list = list, info = info } }
   if off then
@@ -239,5 +269,5 @@ function sid.msbs_yaw(a, b, c)
     local w2, l2, i2 = prepared(off, fname)
     sets[2] = { work = w2, list = l2, info = i2 }
   end
-  return fit_with_inputs(sets, o, draws, seed)
+  return fit_with_inputs(sets, o, draws, seed, max_iterations)
 end

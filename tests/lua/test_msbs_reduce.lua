@@ -63,6 +63,59 @@ print(string.format("default noise, 1.5 s: Cnb %.5f ± %.5f (output error ± %.5
   .. "(± %.4f, ± %.4f); residual/noise %.2f", fit_n.Cnb.value, fit_n.Cnb.std_error_colored, oe_only.Cnb.std_error_colored,
   rep_n.input_std.Cnb, fit_n.Cnr.value, fit_n.Cnr.std_error_colored, oe_only.Cnr.std_error_colored, rep_n.input_std.Cnr,
   rep0.noise_ratio))
+-- The refits' budget is a count (input_max_iterations Ipopt iterations),
+-- never CPU time: the bounds depend only on the inputs. (A limit of 20×
+-- the fit's CPU cut refits short on a loaded machine and changed the
+-- bounds between runs of the same script.) The refits are handed no time
+-- limit and the budget as max_iterations — a CPU-derived max_seconds fails
+-- here whatever the machine's load — and a fit repeated with os.clock
+-- running wild gives the same bits.
+local engine, calls = sid.output_error, {}
+sid.output_error = function(d, o)
+  calls[#calls + 1] = { max_seconds = o.max_seconds, max_iterations = o.max_iterations }
+  return engine(d, o)
+end
+local clock = os.clock
+local ok_spy, spied, spied_rep = pcall(sid.msbs_yaw, dn, { input_draws = 8, input_seed = 4 })
+local jump = 0
+os.clock = function() jump = jump + 1000; return clock() + jump end
+local ok_wild, wild, wild_rep = pcall(sid.msbs_yaw, dn, { input_draws = 8, input_seed = 4 })
+os.clock, sid.output_error = clock, engine
+check.ok(ok_spy and ok_wild, "the spied fits ran: " .. tostring(ok_spy and wild or spied))
+check.ok(#calls == 18, "one fit and 8 refits, twice: " .. #calls .. " calls")
+check.ok(calls[1].max_seconds == nil and calls[1].max_iterations == nil, "the fit itself gets the caller's options")
+for k = 2, 9 do
+  check.ok(calls[k].max_seconds == 0, "refit " .. (k - 1) .. ": no CPU limit (max_seconds " .. tostring(calls[k].max_seconds) .. ")")
+  check.ok(calls[k].max_iterations == 50, "refit " .. (k - 1) .. ": the default budget of 50 Ipopt iterations")
+end
+for _, p in ipairs { "Cnb", "Cnr" } do
+  check.near(wild[p].std_error_colored, fit_n[p].std_error_colored, 0, 0, p .. ": the same bounds, bit for bit")
+  check.near(spied[p].std_error, fit_n[p].std_error, 0, 0, p .. ": std_error the same, bit for bit")
+  check.near(wild_rep.input_std[p], rep_n.input_std[p], 0, 0, p .. ": the same input scatter")
+end
+check.ok(rep_n.input_cut == 0, "no refit cut at the default budget: " .. tostring(rep_n.input_cut))
+-- A budget that cuts refits (converged refits take 3–6 iterations on this
+-- record): the same bits twice; the cut refits are counted, left out, and
+-- the scatter with their last points is reported and named in the note.
+local tight = { input_draws = 8, input_seed = 4, input_max_iterations = 3 }
+local t1, r1 = sid.msbs_yaw(dn, tight)
+local t2, r2 = sid.msbs_yaw(dn, tight)
+print(string.format("budget of 3 Ipopt iterations: %d of 8 refits converged, %d cut; input scatter Cnb %.3g (with the cut %.3g), "
+  .. "Cnr %.3g (%.3g)", r1.input_draws, r1.input_cut, r1.input_std.Cnb, r1.input_std_with_cut.Cnb, r1.input_std.Cnr,
+  r1.input_std_with_cut.Cnr))
+check.ok(r1.input_cut > 0 and r1.input_draws + r1.input_cut == 8, "a tight budget cuts refits, all counted")
+for _, p in ipairs { "Cnb", "Cnr" } do
+  check.near(t2[p].std_error_colored, t1[p].std_error_colored, 0, 0, p .. ": a cut budget gives the same bits twice")
+  check.near(r2.input_std_with_cut[p], r1.input_std_with_cut[p], 0, 0, p .. ": the scatter with the cut refits, twice")
+end
+if r1.input_draws >= 2 then
+  check.ok(t1.message:find("left out", 1, true) ~= nil, "the note says refits were cut: " .. t1.message)
+else
+  check.ok(not r1.converged, "fewer than 2 refits: not converged")
+end
+check.raises(function() return sid.msbs_yaw(dn, { input_max_iterations = 0 }) end, "sid.msbs_yaw", "input_max_iterations")
+check.raises(function() return sid.msbs_yaw(dn, { input_max_iterations = 2.5 }) end, "sid.msbs_yaw", "input_max_iterations")
+
 -- the check still catches a fit that misses the response: Cnβ held wrong
 local _, bad = sid.msbs_yaw(dn, { input_draws = 0, restart = false, tare = false,
   estimate = { "Cn0", "Cnr", "psi0", "psi_dot0" }, fix = { Cnb = 0.1 } })
