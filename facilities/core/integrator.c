@@ -6,6 +6,7 @@
 */
 #include "integrator.h"
 
+#include <assert.h>
 #include <cvodes/cvodes.h>
 #include <math.h>
 #include <nvector/nvector_serial.h>
@@ -27,7 +28,7 @@ struct ds_integrator {
   int nroots;
   SUNContext sun;
   void *mem;
-  int mem_method;        /* method mem was created for, or −1 */
+  int mem_config;        /* mem_config() of the method, iteration and mode mem was created for, or −1 */
   int initialised;       /* CVodeInit done (later runs use CVodeReInit) */
   N_Vector y, dky, atol;
   SUNNonlinearSolver nls;
@@ -48,14 +49,20 @@ struct ds_integrator {
 };
 
 /* CVODES would print its messages to stderr; C code never prints, so keep
-** the text for the error message instead. */
+** the text of its last error (not its warnings) for the error message. */
 static void silent_handler(int code, const char *module, const char *function, char *msg, void *data) {
   ds_integrator *it = data;
-  snprintf(it->cvmsg, sizeof it->cvmsg, "%s", msg ? msg : "");
+  if (code < 0) snprintf(it->cvmsg, sizeof it->cvmsg, "%s: %s", function ? function : "?", msg ? msg : "");
 }
 
+/* A failure of the right-hand side sticks for the rest of the run: CVODES
+** treats a failed evaluation inside the corrector as recoverable and would
+** shrink the step towards the edge of the model's envelope for as long as
+** its step limit allows (minutes in CV_NORMAL mode, where the layer does not
+** see the steps); failing every later call ends the step at once. */
 static int rhs_wrap(realtype t, N_Vector y, N_Vector ydot, void *data) {
   ds_integrator *it = data;
+  if (it->rhs_failed) return -1;
   int rc = it->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), it->ctx);
   if (rc < 0 && !it->rhs_failed) {
     it->rhs_failed = 1;
@@ -152,7 +159,7 @@ ds_status ds_integrator_new(size_t n, int nroots, ds_integrator **out, ds_error 
   if (!it) return ds_fail(err, DS_ENOMEM, "out of memory for the integrator");
   it->n = n;
   it->nroots = nroots > 0 ? nroots : 0;
-  it->mem_method = -1;
+  it->mem_config = -1;
   if (SUNContext_Create(NULL, &it->sun) != 0) {
     ds_integrator_free(it);
     return ds_fail(err, DS_ENOMEM, "could not create a SUNDIALS context");
@@ -181,10 +188,19 @@ ds_status ds_integrator_new(size_t n, int nroots, ds_integrator **out, ds_error 
   return DS_OK;
 }
 
-/* (Re)creates the CVODES memory for `method` (only when it changes). */
-static ds_status ensure_memory(ds_integrator *it, ds_ode_method method, double t0, ds_error *err) {
+/* One number per CVODES set-up: the method, Newton or fixed point under
+** Adams, and whether the memory serves ds_integrate_at (CV_NORMAL, no stop
+** time: a stop time survives CVodeReInit, so the two modes never share). */
+static int mem_config(ds_ode_method method, int newton, int normal_mode) {
+  return (int)method + 3 * (newton != 0) + 6 * (normal_mode != 0);
+}
+
+/* (Re)creates the CVODES memory for the set-up (only when it changes). */
+static ds_status ensure_memory(ds_integrator *it, ds_ode_method method, int newton, int normal_mode, double t0,
+                               ds_error *err) {
   int flag;
-  if (it->mem && it->mem_method == (int)method) {
+  const int config = mem_config(method, newton, normal_mode);
+  if (it->mem && it->mem_config == config) {
     flag = CVodeReInit(it->mem, t0, it->y);
     return ds_cvode_check(flag, "CVodeReInit", t0, err);
   }
@@ -194,14 +210,14 @@ static ds_status ensure_memory(ds_integrator *it, ds_ode_method method, double t
   if (it->jac) SUNMatDestroy(it->jac), it->jac = NULL;
   it->mem = CVodeCreate(method == DS_ODE_BDF ? CV_BDF : CV_ADAMS, it->sun);
   if (!it->mem) return ds_fail(err, DS_ENOMEM, "CVODES: CVodeCreate failed (out of memory)");
-  it->mem_method = (int)method;
+  it->mem_config = config;
   flag = CVodeSetErrHandlerFn(it->mem, silent_handler, it);
   if (flag < 0) return ds_cvode_check(flag, "CVodeSetErrHandlerFn", t0, err);
   flag = CVodeInit(it->mem, rhs_wrap, t0, it->y);
   if (flag < 0) return ds_cvode_check(flag, "CVodeInit", t0, err);
   flag = CVodeSetUserData(it->mem, it);
   if (flag < 0) return ds_cvode_check(flag, "CVodeSetUserData", t0, err);
-  if (method == DS_ODE_ADAMS) {
+  if (method == DS_ODE_ADAMS && !newton) {
     /* Non-stiff: fixed-point iteration needs no Jacobian. */
     it->nls = SUNNonlinSol_FixedPoint(it->y, 0, it->sun);
     if (!it->nls) return ds_fail(err, DS_ENOMEM, "SUNDIALS: could not create the fixed-point solver");
@@ -259,7 +275,7 @@ ds_status ds_integrate(ds_integrator *it, const ds_ode_options *opt, ds_ode_rhs_
   if (opt->method == DS_ODE_DOP853)
     return ds_dop853_integrate(it->rk, opt, rhs, roots, ctx, t0, y0, dt, nsamples, out, rhs_err, res, err);
 
-  ds_status st = ensure_memory(it, opt->method, t0, err);
+  ds_status st = ensure_memory(it, opt->method, 0, 0, t0, err);
   if (st != DS_OK) return st;
   void *mem = it->mem;
   int flag;
@@ -420,6 +436,98 @@ ds_status ds_integrate(ds_integrator *it, const ds_ode_options *opt, ds_ode_rhs_
   long nfe = 0;
   CVodeGetNumRhsEvals(mem, &nfe);
   res->rhs_evals = nfe;
+  CVodeGetNumErrTestFails(mem, &res->error_test_failures);
+  CVodeGetNumNonlinSolvConvFails(mem, &res->convergence_failures);
+  CVodeGetLastOrder(mem, &res->last_order);
+  return DS_OK;
+}
+
+const double *ds_integrator_state(const ds_integrator *it) { return N_VGetArrayPointer(it->y); }
+
+ds_status ds_integrate_at(ds_integrator *it, const ds_ode_options *opt, ds_ode_rhs_fn rhs, void *ctx, double t0,
+                          const double *y0, const double *times, size_t nt, double *out, const ds_error *rhs_err,
+                          ds_ode_result *res, ds_error *err) {
+  ds_ode_options defaults;
+  if (!opt) {
+    ds_ode_options_default(&defaults);
+    opt = &defaults;
+  }
+  assert(it && rhs && y0 && res && (nt == 0 || (times && out)));
+  memset(res, 0, sizeof *res);
+  res->root = -1;
+  res->t_end = t0;
+  const size_t n = it->n;
+  if (opt->method != DS_ODE_ADAMS && opt->method != DS_ODE_BDF)
+    return ds_fail(err, DS_EINVAL, "ds_integrate_at: a CVODES method (Adams or BDF) is needed (got method %d)",
+                   (int)opt->method);
+  if (!(opt->rtol > 0) || !(opt->atol > 0 || opt->atol_vec))
+    return ds_fail(err, DS_EINVAL, "tolerances must be positive (rtol %g, atol %g)", opt->rtol, opt->atol);
+  if (opt->fixed_step != 0)
+    return ds_fail(err, DS_EINVAL, "ds_integrate_at: fixed_step needs method DOP853 (CVODES always controls its step)");
+  for (size_t k = 0; k < nt; k++)
+    if (!(times[k] >= (k ? times[k - 1] : t0)))
+      return ds_fail(err, DS_EINVAL, "ds_integrate_at: output time %zu (%g s) is before the one preceding it (%g s)", k,
+                     times[k], k ? times[k - 1] : t0);
+  it->rhs = rhs;
+  it->roots = NULL;
+  it->ctx = ctx;
+  it->cvmsg[0] = 0;
+  it->rhs_failed = 0;
+  double *y = N_VGetArrayPointer(it->y);
+  copy_out(y, y0, n);
+  if (nt == 0) return DS_OK;
+
+  ds_status st = ensure_memory(it, opt->method, opt->newton, 1, t0, err);
+  if (st != DS_OK) return st;
+  void *mem = it->mem;
+  int flag;
+  if (opt->atol_vec) {
+    copy_out(N_VGetArrayPointer(it->atol), opt->atol_vec, n);
+    flag = CVodeSVtolerances(mem, opt->rtol, it->atol);
+  } else {
+    flag = CVodeSStolerances(mem, opt->rtol, opt->atol);
+  }
+  if (flag < 0) return ds_cvode_check(flag, "CVodeSStolerances", t0, err);
+  /* 0 is CVODES's own default for each (no limit, its estimate, its order) */
+  if ((st = ds_cvode_check(CVodeSetMaxStep(mem, opt->max_step > 0 ? opt->max_step : 0.0), "CVodeSetMaxStep", t0, err)) ||
+      (st = ds_cvode_check(CVodeSetInitStep(mem, opt->initial_step > 0 ? opt->initial_step : 0.0), "CVodeSetInitStep",
+                           t0, err)) ||
+      (st = ds_cvode_check(CVodeSetMaxNumSteps(mem, opt->max_steps > 0 ? opt->max_steps : 10000000),
+                           "CVodeSetMaxNumSteps", t0, err)) ||
+      (st = ds_cvode_check(CVodeSetMaxOrd(mem, opt->max_order > 0 ? opt->max_order : (opt->method == DS_ODE_BDF ? 5 : 12)),
+                           "CVodeSetMaxOrd", t0, err)))
+    return st;
+
+  double t = t0;
+  for (size_t k = 0; k < nt; k++) {
+    /* every output: a CVode call can take long when the motion is stiff or
+    ** diverging, and Ctrl-C must answer within a second */
+    if (ds_interrupt_pending()) return ds_fail(err, DS_EINTERRUPTED, "interrupted at t=%.4g s", t);
+    if (times[k] > t) {
+      flag = CVode(mem, times[k], it->y, &t, CV_NORMAL);
+      if (flag < 0) {
+        CVodeGetNumSteps(mem, &res->steps);   /* statistics only */
+        if (rhs_err && rhs_err->status != DS_OK) return ds_fail(err, rhs_err->status, "%s", rhs_err->message);
+        if (it->rhs_failed) return ds_fail(err, DS_ESOLVER, "the equations of motion failed at t=%g s", it->rhs_fail_t);
+        sunrealtype tc = t;
+        if (CVodeGetCurrentTime(mem, &tc) != CV_SUCCESS) tc = t;
+        if (CVodeGetDky(mem, tc, 0, it->y) != CV_SUCCESS)
+          for (size_t i = 0; i < n; i++) y[i] = NAN;
+        res->t_end = tc;
+        res->solver_failed = 1;
+        res->step_failure = flag == CV_TOO_MUCH_WORK || flag == CV_ERR_FAILURE || flag == CV_CONV_FAILURE;
+        ds_error base;
+        ds_cvode_check(flag, "CVode", tc, &base);
+        return ds_fail(err, base.status, "%s%s%s", base.message, it->cvmsg[0] ? "; CVODES: " : "", it->cvmsg);
+      }
+    }
+    copy_out(out + k * n, y, n);
+  }
+  res->nsamples = nt;
+  res->t_end = t;
+  /* Statistics only (they cannot fail with valid memory); not checked. */
+  CVodeGetNumSteps(mem, &res->steps);
+  CVodeGetNumRhsEvals(mem, &res->rhs_evals);
   CVodeGetNumErrTestFails(mem, &res->error_test_failures);
   CVodeGetNumNonlinSolvConvFails(mem, &res->convergence_failures);
   CVodeGetLastOrder(mem, &res->last_order);

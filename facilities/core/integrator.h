@@ -60,6 +60,8 @@ typedef struct ds_ode_options {
   ds_ode_output output;   /* HERMITE (default), TAYLOR or DKY; CVODES only (DOP853 has its own interpolant) */
   double fixed_step;      /* s; > 0: DOP853 with this constant step and no error control (order studies,
                              fixed-rate runs); CVODES methods reject it */
+  int newton;             /* 1: Newton iteration on a dense difference-quotient Jacobian under Adams too
+                             (a stiff mechanism); 0: fixed point. BDF always uses Newton */
 } ds_ode_options;
 
 void ds_ode_options_default(ds_ode_options *o);
@@ -71,6 +73,10 @@ typedef struct ds_ode_result {
   long steps, rhs_evals;
   long error_test_failures, convergence_failures;   /* DOP853: rejected steps, 0 */
   int last_order;                                  /* DOP853: 8 */
+  int solver_failed;      /* ds_integrate_at: the run ended in a CVODES failure; t_end is the time CVODES
+                             reached and ds_integrator_state() the state there */
+  int step_failure;       /* ... because CVODES could not take a step (too much work, the error test or the
+                             corrector failed repeatedly), not a bad input or a failed right-hand side */
 } ds_ode_result;
 
 typedef struct ds_integrator ds_integrator;
@@ -88,6 +94,25 @@ void ds_integrator_free(ds_integrator *it);
 ds_status ds_integrate(ds_integrator *it, const ds_ode_options *opt, ds_ode_rhs_fn rhs, ds_ode_root_fn roots,
                        void *ctx, double t0, const double *y0, double dt, size_t nsamples, double *out,
                        const ds_error *rhs_err, ds_ode_result *res, ds_error *err);
+
+/* Integrates from (t0, y0) to each of the nt non-decreasing times[k] >= t0
+** and writes the state there into out[k*n .. k*n+n−1]: CVODES (Adams or BDF)
+** in CV_NORMAL mode, which steps past each time and interpolates, with no
+** stop time — for output times that are not a uniform grid from t0 (one
+** shooting period, a period's quadrature points) and for the TDT rigs,
+** whose records were made this way (tdt_rig.h). opt->max_steps is the limit
+** for each output interval (CVODES's mxstep); no roots. A right-hand side
+** failure reports rhs_err's message; a CVODES failure the translator's
+** sentence and CVODES's own words, with res->solver_failed set (the caller
+** may add what the state says about the cause). The memory is shared with
+** ds_integrate and recreated when the method or the mode changes. */
+ds_status ds_integrate_at(ds_integrator *it, const ds_ode_options *opt, ds_ode_rhs_fn rhs, void *ctx, double t0,
+                          const double *y0, const double *times, size_t nt, double *out, const ds_error *rhs_err,
+                          ds_ode_result *res, ds_error *err);
+
+/* The integrator's state vector (n values): after a failed ds_integrate_at,
+** the state at res->t_end (NAN where CVODES could not give it). */
+const double *ds_integrator_state(const ds_integrator *it);
 
 /* The translator: DS_OK for a non-negative flag, otherwise fills err with
 ** "CVODES: <what went wrong> at t=<t> s; <likely cause>". */

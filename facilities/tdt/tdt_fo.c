@@ -151,6 +151,7 @@ typedef struct torque_ctx {
   const double *gu, *gw;      /* gusts on the internal grid */
   double t0, dt;
   size_t n;
+  ds_integrator *ode;   /* one CVODES memory for the shooting, the trims and the record */
   ds_error err;
 } torque_ctx;
 
@@ -201,7 +202,7 @@ static int torque_rhs(double t, const double *y, double *ydot, void *user) {
   torque_ctx *c = user;
   double gu, gw, M;
   gust_at(c, t, &gu, &gw);
-  if (pivot_moment(c->s, y[0], y[1], gu, gw, &M, &c->err) != DS_OK) return 1;
+  if (pivot_moment(c->s, y[0], y[1], gu, gw, &M, &c->err) != DS_OK) return -1;   /* unrecoverable (integrator.h) */
   double cmd = c->tau0 + c->tauA * sin(c->s->omega * t);
   if (cmd > c->tlim) cmd = c->tlim;
   if (cmd < -c->tlim) cmd = -c->tlim;
@@ -240,14 +241,14 @@ static ds_status shoot_periodic(torque_ctx *c, double y0[3], double t0, const do
   ds_status st = DS_OK;
   for (int it = 0; it < 6; it++) {
     double P[3], Pj[3], J[9], r[3];
-    if ((st = ds_tdt_ode_solve(torque_rhs, c, &c->err, 3, y0, t0, &tT, 1, o, P, err)) != DS_OK) break;
+    if ((st = ds_tdt_ode_solve(c->ode, torque_rhs, c, &c->err, y0, t0, &tT, 1, o, P, err)) != DS_OK) break;
     double res = 0;
     for (int i = 0; i < 3; i++) r[i] = -(P[i] - y0[i]), res = fmax(res, fabs(r[i]) / scale[i]);
     if (res < 1e-11) break;
     for (int j = 0; j < 3; j++) {
       double yp[3] = { y0[0], y0[1], y0[2] }, h = 1e-6 * scale[j];
       yp[j] += h;
-      if ((st = ds_tdt_ode_solve(torque_rhs, c, &c->err, 3, yp, t0, &tT, 1, o, Pj, err)) != DS_OK) break;
+      if ((st = ds_tdt_ode_solve(c->ode, torque_rhs, c, &c->err, yp, t0, &tT, 1, o, Pj, err)) != DS_OK) break;
       for (int i = 0; i < 3; i++) J[i * 3 + j] = (Pj[i] - P[i]) / h - (i == j);
     }
     if (st != DS_OK) break;
@@ -269,7 +270,7 @@ static ds_status period_moments(torque_ctx *c, const double y0[3], double t0, co
   for (int k = 0; k < NP; k++) times[k] = t0 + T * (k + 1) / NP;   /* t0 + T ≡ t0 */
   const double *sgu = c->gu, *sgw = c->gw;
   c->gu = c->gw = NULL;
-  ds_status st = ds_tdt_ode_solve(torque_rhs, c, &c->err, 3, y0, t0, times, NP, o, ys, err);
+  ds_status st = ds_tdt_ode_solve(c->ode, torque_rhs, c, &c->err, y0, t0, times, NP, o, ys, err);
   c->gu = sgu, c->gw = sgw;
   if (st != DS_OK) return st;
   double m = 0, re = 0, im = 0;
@@ -282,13 +283,13 @@ static ds_status period_moments(torque_ctx *c, const double y0[3], double t0, co
   return DS_OK;
 }
 
-static ds_status simulate_torque(const fo_setup *s, const double *ti, size_t nint, const double *gu,
-                                 const double *gw, double *theta, double *q, double *qd, double *tau,
-                                 ds_error *err) {
+static ds_status torque_run(const fo_setup *s, ds_integrator *ode, const double *ti, size_t nint, const double *gu,
+                            const double *gw, double *theta, double *q, double *qd, double *tau, ds_error *err) {
   const ds_tdt_fo *f = s->f;
   torque_ctx c;
   memset(&c, 0, sizeof c);
   c.s = s;
+  c.ode = ode;
   c.IP = ds_tdt_pivot_inertia(s->b, &s->geo);
   c.Tm = f->motor_time_constant;
   c.gu = gu, c.gw = gw, c.t0 = ti[0], c.dt = ti[1] - ti[0], c.n = nint;
@@ -353,7 +354,7 @@ static ds_status simulate_torque(const fo_setup *s, const double *ti, size_t nin
   }
   double *ys = malloc(nint * 3 * sizeof *ys);
   if (!ys) return ds_fail(err, DS_ENOMEM, "out of memory for the torque-mode states");
-  st = ds_tdt_ode_solve(torque_rhs, &c, &c.err, 3, y0, ti[0], ti, nint, &o, ys, err);
+  st = ds_tdt_ode_solve(ode, torque_rhs, &c, &c.err, y0, ti[0], ti, nint, &o, ys, err);
   if (st == DS_OK) {
     for (size_t i = 0; i < nint; i++) {
       double yd[3];
@@ -368,6 +369,18 @@ static ds_status simulate_torque(const fo_setup *s, const double *ti, size_t nin
     }
   }
   free(ys);
+  return st;
+}
+
+/* The torque-driven run with its integrator (3 states: θ, q, the motor's
+** torque), made once for every integration of the run. */
+static ds_status simulate_torque(const fo_setup *s, const double *ti, size_t nint, const double *gu,
+                                 const double *gw, double *theta, double *q, double *qd, double *tau,
+                                 ds_error *err) {
+  ds_integrator *ode = NULL;
+  ds_status st = ds_integrator_new(3, 0, &ode, err);
+  if (st == DS_OK) st = torque_run(s, ode, ti, nint, gu, gw, theta, q, qd, tau, err);
+  ds_integrator_free(ode);
   return st;
 }
 

@@ -152,8 +152,9 @@ static int fto_rhs(double t, const double *y, double *ydot, void *user) {
   return 0;
 }
 
-/* fto_rhs for ds_integrate: a failure of the aerodynamic model (recorded in
-** c->err) is unrecoverable, not a reason to shorten the step. */
+/* fto_rhs for the integrators (DOP853 and the BDF fallback): a failure of
+** the aerodynamic model (recorded in c->err) is unrecoverable, not a reason
+** to shorten the step. */
 static int fto_rhs_dop853(double t, const double *y, double *ydot, void *user) {
   return fto_rhs(t, y, ydot, user) ? -1 : 0;
 }
@@ -194,7 +195,7 @@ static int may_touch_stop(const ds_tdt_fto *f, const double *ys, size_t nint) {
 ** 2π √(I_P/k_c), so that the contact is resolved. When DOP853 fails (its
 ** step limit: the problem has turned stiff, or the motion diverges) the
 ** release is integrated by CVODES's BDF, whose messages explain the cause
-** (tdt_rig.c). */
+** (ds_tdt_ode_solve, tdt_rig.h). */
 static ds_status release(fto_ctx *c, ds_integrator *it, const double *ti, size_t nint, double dti, double *theta,
                          double *ys, ds_error *err) {
   double y0[2] = { c->f->release_alpha, 0 };
@@ -233,7 +234,7 @@ static ds_status release(fto_ctx *c, ds_integrator *it, const double *ti, size_t
   }
   if (st == DS_ESOLVER && c->err.status == DS_OK) {
     ds_tdt_ode_opts bdf = { 1, 1e-9, 1e-11, tc / 20 };
-    st = ds_tdt_ode_solve(fto_rhs, c, &c->err, 2, y0, ti[0], ti, nint, &bdf, ys, err);
+    st = ds_tdt_ode_solve(it, fto_rhs_dop853, c, &c->err, y0, ti[0], ti, nint, &bdf, ys, err);
   }
   if (st == DS_OK)
     for (size_t i = 0; i < nint; i++) theta[i] = ys[2 * i];

@@ -1,10 +1,12 @@
 /*
 ** tdt_rig.c — gas, aerodynamic state, balance loads and pivot dynamics of
-** the TDT pitch rigs (tdt_rig.h). Pure functions of their arguments.
+** the TDT pitch rigs (tdt_rig.h). Pure functions of their arguments, and the
+** rigs' set-up of the shared ODE layer (ds_integrate_at, integrator.h).
 */
 #include "tdt_rig.h"
 
 #include <math.h>
+#include <stdio.h>
 
 static void cross(const double a[3], const double b[3], double c[3]) {
   double x = a[1] * b[2] - a[2] * b[1];
@@ -177,114 +179,38 @@ void ds_tdt_loads_to_coefficients(const ds_body *b, const ds_tdt_geometry *geo, 
   }
 }
 
-/* ------------------------------------------------------------ CVODES wrapper */
-#include <cvodes/cvodes.h>
-#include <nvector/nvector_serial.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
+/* ------------------------------------------------ pitch ODE (integrator.h) */
 
-#include <stdio.h>
-
-#include "integrator.h"
-#include "interrupt.h"
-
-typedef struct ode_ctx {
-  ds_tdt_rhs rhs;
-  void *user;
-  int n;
-  char message[256];   /* CVODES's own words for its last error (not on stderr) */
-} ode_ctx;
-
-static int cv_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud) {
-  ode_ctx *c = ud;
-  return c->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), c->user) ? -1 : 0;
-}
-
-/* SUNDIALS prints its errors on stderr unless given a handler: keep the
-** message for the ds_error instead. */
-static void cv_error_handler(int code, const char *module, const char *function, char *msg,
-                             void *ud) {
-  ode_ctx *c = ud;
-  if (code < 0) snprintf(c->message, sizeof c->message, "%s: %s", function, msg);
-}
-
-/* After a failed CVode call: the translator's sentence (integrator.h) with
-** the time CVODES reached, a hint that fits the rig and the state it was
-** in, and CVODES's own message. */
-static ds_status ode_failure(void *mem, int flag, const ode_ctx *c, const ds_tdt_ode_opts *opts,
-                             N_Vector y, double t_last, ds_error *err) {
-  sunrealtype tc = t_last;
-  if (CVodeGetCurrentTime(mem, &tc) != CV_SUCCESS) tc = t_last;
-  double th = NAN, q = NAN;
-  if (CVodeGetDky(mem, tc, 0, y) == CV_SUCCESS) th = NV_Ith_S(y, 0), q = NV_Ith_S(y, 1);
-  ds_error base;
-  ds_cvode_check(flag, "CVode", tc, &base);
+ds_status ds_tdt_ode_solve(ds_integrator *it, ds_ode_rhs_fn rhs, void *user, const ds_error *rhs_err,
+                           const double *y0, double t0, const double *times, size_t nt,
+                           const ds_tdt_ode_opts *opts, double *out, ds_error *err) {
+  ds_ode_options o;
+  ds_ode_options_default(&o);
+  o.method = opts->stiff ? DS_ODE_BDF : DS_ODE_ADAMS;
+  o.newton = 1;   /* a dense Newton iteration under Adams too: the stops and the Coulomb sign are stiff */
+  o.rtol = opts->rtol, o.atol = opts->atol;
+  o.max_step = opts->max_step;
+  o.max_steps = 2000000;   /* per output interval */
+  ds_ode_result res;
+  ds_status st = ds_integrate_at(it, &o, rhs, user, t0, y0, times, nt, out, rhs_err, &res, err);
+  if (st == DS_OK || !res.solver_failed) return st;
+  /* The layer's sentence (the cause, the time, CVODES's words) and what
+  ** the rig's state at that time says: a diverging motion, or a contact
+  ** too stiff for the tolerances. */
+  const double *y = ds_integrator_state(it);
+  const double th = y[0], q = y[1];
   char hint[200] = "";
   if (!isfinite(th) || fabs(th) > 1.0 || fabs(q) > 200.0)
     snprintf(hint, sizeof hint,
              "; the motion diverges (theta = %.3g rad, q = %.3g rad/s): an unstable aerodynamic "
              "stiffness (Cma > 0 about the pivot) or negative damping?", th, q);
-  else if (opts->stiff && (flag == CV_TOO_MUCH_WORK || flag == CV_ERR_FAILURE || flag == CV_CONV_FAILURE))
+  else if (opts->stiff && res.step_failure)
     snprintf(hint, sizeof hint,
              "; theta = %.3g rad: a stop contact or the friction too stiff for the tolerances?", th);
-  const char *when = tc < 0 ? " (during the settling before the record, which starts at t = 0)" : "";
-  return ds_fail(err, base.status, "%s%s%s%s%s", base.message, when, hint,
-                 c->message[0] ? "; CVODES: " : "", c->message);
-}
-
-ds_status ds_tdt_ode_solve(ds_tdt_rhs rhs, void *user, const ds_error *rhs_err, int n,
-                           const double *y0, double t0, const double *times, size_t nt,
-                           const ds_tdt_ode_opts *opts, double *out, ds_error *err) {
-  SUNContext sctx = NULL;
-  if (SUNContext_Create(NULL, &sctx) != 0) return ds_fail(err, DS_ENOMEM, "CVODES: cannot create a context");
-  ds_status st = DS_OK;
-  N_Vector y = N_VNew_Serial(n, sctx);
-  void *mem = CVodeCreate(opts->stiff ? CV_BDF : CV_ADAMS, sctx);
-  SUNMatrix A = SUNDenseMatrix(n, n, sctx);
-  SUNLinearSolver LS = y && A ? SUNLinSol_Dense(y, A, sctx) : NULL;
-  ode_ctx c = { rhs, user, n, "" };
-  if (!y || !mem || !A || !LS) {
-    st = ds_fail(err, DS_ENOMEM, "CVODES: out of memory setting up the pitch integrator");
-    goto done;
+  const char *when = res.t_end < 0 ? "; t < 0 is the settling before the record, which starts at t = 0" : "";
+  if (*when || *hint) {
+    ds_error base = *err;
+    ds_fail(err, st, "%s%s%s", base.message, when, hint);
   }
-  for (int i = 0; i < n; i++) NV_Ith_S(y, i) = y0[i];
-  /* every set-up call through the one translator (integrator.h) */
-  if ((st = ds_cvode_check(CVodeSetErrHandlerFn(mem, cv_error_handler, &c), "CVodeSetErrHandlerFn", t0, err)) ||
-      (st = ds_cvode_check(CVodeInit(mem, cv_rhs, t0, y), "CVodeInit", t0, err)) ||
-      (st = ds_cvode_check(CVodeSetUserData(mem, &c), "CVodeSetUserData", t0, err)) ||
-      (st = ds_cvode_check(CVodeSStolerances(mem, opts->rtol, opts->atol), "CVodeSStolerances", t0, err)) ||
-      (st = ds_cvode_check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver", t0, err)) ||
-      (st = ds_cvode_check(CVodeSetMaxNumSteps(mem, 2000000), "CVodeSetMaxNumSteps", t0, err)) ||
-      (opts->max_step > 0 &&
-       (st = ds_cvode_check(CVodeSetMaxStep(mem, opts->max_step), "CVodeSetMaxStep", t0, err))))
-    goto done;
-  double t = t0;
-  for (size_t k = 0; k < nt; k++) {
-    /* every output: a CVode call can take long when the motion is stiff or
-    ** diverging, and Ctrl-C must answer within a second */
-    if (ds_interrupt_pending()) {
-      st = ds_fail(err, DS_EINTERRUPTED, "interrupted at t=%.4g s", t);
-      goto done;
-    }
-    if (times[k] > t) {
-      int flag = CVode(mem, times[k], y, &t, CV_NORMAL);
-      if (flag < 0) {
-        if (rhs_err && rhs_err->status != DS_OK) {
-          ds_fail(err, rhs_err->status, "%s", rhs_err->message);
-          st = rhs_err->status;
-        } else {
-          st = ode_failure(mem, flag, &c, opts, y, t, err);
-        }
-        goto done;
-      }
-    }
-    for (int i = 0; i < n; i++) out[k * (size_t)n + (size_t)i] = NV_Ith_S(y, i);
-  }
-done:
-  if (LS) SUNLinSolFree(LS);
-  if (A) SUNMatDestroy(A);
-  if (mem) CVodeFree(&mem);
-  if (y) N_VDestroy(y);
-  SUNContext_Free(&sctx);
   return st;
 }

@@ -27,6 +27,7 @@
 #include "air.h"
 #include "body.h"
 #include "ds_status.h"
+#include "integrator.h"
 #include <stddef.h>
 
 #define DS_G0 9.80665   /* standard gravity, m/s² */
@@ -104,25 +105,23 @@ double ds_tdt_pivot_inertia(const ds_body *b, const ds_tdt_geometry *geo);
 void ds_tdt_loads_to_coefficients(const ds_body *b, const ds_tdt_geometry *geo, double qbar,
                                   const double tared[6], double coeff[6]);
 
-/* ---- pitch ODE integration (CVODES) shared by the torque-driven FO mode and
-** the free-to-oscillate rig. */
-
-/* ydot = f(t, y); returns 0, or nonzero after recording an error in its own
-** user data (the caller raises it after CVODES returns; nothing is thrown
-** through the solver frame). */
-typedef int (*ds_tdt_rhs)(double t, const double *y, double *ydot, void *user);
+/* ---- pitch ODE integration shared by the torque-driven FO mode and the
+** free-to-oscillate rig's stiff fallback: ds_integrate_at (integrator.h)
+** with the rig's set-up. */
 
 typedef struct ds_tdt_ode_opts {
-  int stiff;          /* 1: BDF + dense Newton (contact with the stops); 0: Adams */
+  int stiff;          /* 1: BDF (contact with the stops); 0: Adams; both with a dense Newton iteration */
   double rtol, atol;
   double max_step;    /* 0: unlimited; set below the shortest feature (stop contact) */
 } ds_tdt_ode_opts;
 
-/* Integrates n states from y0 at t0 and stores y at the nt increasing output
-** times `times` (>= t0) into out[k*n + i]. Solver failures become messages a
-** person understands; `rhs_err` (may be NULL) is consulted first when the RHS
-** reported the failure. */
-ds_status ds_tdt_ode_solve(ds_tdt_rhs rhs, void *user, const ds_error *rhs_err, int n,
+/* Integrates the integrator's n (>= 2: θ, θ̇ first) states from y0 at t0
+** and stores y at the nt non-decreasing output times `times` (>= t0) into
+** out[k*n + i]. rhs returns < 0 after recording its failure in rhs_err
+** (may be NULL), whose message is then the error. A solver failure is the
+** layer's message plus what the state says (a diverging motion, a stiff
+** contact) and, for t < 0, that the run was still settling. */
+ds_status ds_tdt_ode_solve(ds_integrator *it, ds_ode_rhs_fn rhs, void *user, const ds_error *rhs_err,
                            const double *y0, double t0, const double *times, size_t nt,
                            const ds_tdt_ode_opts *opts, double *out, ds_error *err);
 
