@@ -26,6 +26,7 @@
 */
 #include "store.h"
 
+#include <assert.h>
 #include <cJSON.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -602,11 +603,16 @@ rollback:
 
 void dsl_store_close(dsl_store *s) {
   if (!s) return;
+  /* sqlite3_finalize returns the statement's last step error, which its
+  ** caller has reported already; closing then succeeds because every
+  ** statement of the store is finalized (an invariant: asserted). */
   sqlite3_finalize(s->put_run);
   sqlite3_finalize(s->put_input);
   sqlite3_finalize(s->put_est);
   sqlite3_finalize(s->put_param);
-  sqlite3_close(s->db);
+  int close_rc = sqlite3_close(s->db);
+  assert(close_rc == SQLITE_OK);
+  (void)close_rc;
   if (s->lock_fd >= 0) close(s->lock_fd);   /* releases the flock */
   free(s->spec_json);
   free(s->est_json);
@@ -630,12 +636,13 @@ static int bind_double(sqlite3_stmt *st, int i, double v) {
   return isnan(v) ? sqlite3_bind_null(st, i) : sqlite3_bind_double(st, i, v);
 }
 
-/* Steps a bound insert and resets it; rc carries the first bind failure. */
+/* Steps a bound insert and resets it; rc carries the first bind failure.
+** sqlite3_reset repeats a failed step's code (already in rc) and fails on
+** its own only then; sqlite3_clear_bindings always succeeds: both checked. */
 static int step_reset(sqlite3_stmt *st, int rc) {
   if (rc == SQLITE_OK) rc = sqlite3_step(st);
-  sqlite3_reset(st);
-  sqlite3_clear_bindings(st);
-  return rc == SQLITE_DONE;
+  int reset_rc = sqlite3_reset(st), clear_rc = sqlite3_clear_bindings(st);
+  return rc == SQLITE_DONE && reset_rc == SQLITE_OK && clear_rc == SQLITE_OK;
 }
 
 #define BIND(call) (rc = rc == SQLITE_OK ? (call) : rc)

@@ -45,14 +45,34 @@ struct ds_integrator {
   double herm_t0;        /* time of the Hermite start values */
   int rhs_failed;        /* the rhs returned < 0 during this run */
   double rhs_fail_t;
-  char cvmsg[256];       /* CVODES's own last message (its error handler is silenced into this) */
+  char cvmsg[DS_CVODE_MESSAGE_MAX];   /* CVODES's own last error (ds_cvode_keep_message) */
 };
 
-/* CVODES would print its messages to stderr; C code never prints, so keep
-** the text of its last error (not its warnings) for the error message. */
-static void silent_handler(int code, const char *module, const char *function, char *msg, void *data) {
-  ds_integrator *it = data;
-  if (code < 0) snprintf(it->cvmsg, sizeof it->cvmsg, "%s: %s", function ? function : "?", msg ? msg : "");
+void ds_cvode_keep_message(int code, const char *module, const char *function, char *msg, void *buf) {
+  if (code < 0) snprintf(buf, DS_CVODE_MESSAGE_MAX, "%s: %s", function ? function : "?", msg ? msg : "");
+}
+
+ds_status ds_cvode_check_words(int flag, const char *call, double t, const char *words, ds_error *err) {
+  if (flag >= 0) return DS_OK;
+  ds_error base;
+  ds_cvode_check(flag, call, t, &base);
+  return ds_fail(err, base.status, "%s%s%s", base.message, words && words[0] ? "; CVODES: " : "",
+                 words ? words : "");
+}
+
+/* The counters of a run into res (the step count too when steps_too). The
+** getters fail only on NULL memory, which no caller passes; the first
+** failure's flag is returned, for the caller to report (or, on a path that
+** already reports a failure, to leave the counters it could not read at 0). */
+static int read_counters(void *mem, int steps_too, ds_ode_result *res) {
+  long nst = 0, nfe = 0, netf = 0, ncf = 0;
+  int q = 0, flag = 0;
+  if (steps_too && (flag = CVodeGetNumSteps(mem, &nst)) >= 0) res->steps = nst;
+  if (flag >= 0 && (flag = CVodeGetNumRhsEvals(mem, &nfe)) >= 0) res->rhs_evals = nfe;
+  if (flag >= 0 && (flag = CVodeGetNumErrTestFails(mem, &netf)) >= 0) res->error_test_failures = netf;
+  if (flag >= 0 && (flag = CVodeGetNumNonlinSolvConvFails(mem, &ncf)) >= 0) res->convergence_failures = ncf;
+  if (flag >= 0 && (flag = CVodeGetLastOrder(mem, &q)) >= 0) res->last_order = q;
+  return flag;
 }
 
 /* A failure of the right-hand side sticks for the rest of the run: CVODES
@@ -170,8 +190,10 @@ ds_status ds_integrator_new(size_t n, int nroots, ds_integrator **out, ds_error 
   /* Fused vector operations: one loop for a linear combination instead of a
   ** chain of N_VScale/N_VLinearSum calls (CVODES's vectors are clones of y,
   ** so they inherit it). For 13 states the call overhead is the cost. */
-  if (it->y) N_VEnableFusedOps_Serial(it->y, 1);
-  if (it->dky) N_VEnableFusedOps_Serial(it->dky, 1);
+  if ((it->y && N_VEnableFusedOps_Serial(it->y, 1) != 0) || (it->dky && N_VEnableFusedOps_Serial(it->dky, 1) != 0)) {
+    ds_integrator_free(it);
+    return ds_fail(err, DS_ESOLVER, "SUNDIALS: N_VEnableFusedOps_Serial refused the integrator's vectors");
+  }
   it->taylor = calloc((QMAX + 1) * n, sizeof *it->taylor);
   it->herm = calloc(6 * n, sizeof *it->herm);
   it->rootsfound = calloc(it->nroots ? (size_t)it->nroots : 1, sizeof *it->rootsfound);
@@ -211,7 +233,7 @@ static ds_status ensure_memory(ds_integrator *it, ds_ode_method method, int newt
   it->mem = CVodeCreate(method == DS_ODE_BDF ? CV_BDF : CV_ADAMS, it->sun);
   if (!it->mem) return ds_fail(err, DS_ENOMEM, "CVODES: CVodeCreate failed (out of memory)");
   it->mem_config = config;
-  flag = CVodeSetErrHandlerFn(it->mem, silent_handler, it);
+  flag = CVodeSetErrHandlerFn(it->mem, ds_cvode_keep_message, it->cvmsg);
   if (flag < 0) return ds_cvode_check(flag, "CVodeSetErrHandlerFn", t0, err);
   flag = CVodeInit(it->mem, rhs_wrap, t0, it->y);
   if (flag < 0) return ds_cvode_check(flag, "CVodeInit", t0, err);
@@ -306,22 +328,21 @@ ds_status ds_integrate(ds_integrator *it, const ds_ode_options *opt, ds_ode_rhs_
       /* CVODES treats a failed right-hand side inside the corrector as
       ** recoverable and shrinks the step, creeping towards the edge of the
       ** envelope forever; a failure of the physics ends the run instead. */
-      CVodeGetNumSteps(mem, &res->steps);
+      read_counters(mem, 1, res);   /* the failure below is what is reported */
       if (rhs_err && rhs_err->status != DS_OK)
         return ds_fail(err, rhs_err->status, "at t=%g s: %s", it->rhs_fail_t, rhs_err->message);
       return ds_fail(err, DS_ESOLVER, "the equations of motion failed at t=%g s", it->rhs_fail_t);
     }
     if (flag < 0) {
-      double tc = t0;
-      CVodeGetCurrentTime(mem, &tc);
-      st = ds_cvode_check(flag, "CVode", tc, err);
+      sunrealtype tc = tret;
+      if (CVodeGetCurrentTime(mem, &tc) < 0) tc = tret;   /* the time of the last return, then */
+      st = ds_cvode_check_words(flag, "CVode", tc, it->cvmsg, err);
       if ((flag == CV_RHSFUNC_FAIL || flag == CV_FIRST_RHSFUNC_ERR || flag == CV_REPTD_RHSFUNC_ERR ||
            flag == CV_UNREC_RHSFUNC_ERR) &&
           rhs_err && rhs_err->status != DS_OK) {
         st = ds_fail(err, rhs_err->status, "at t=%g s: %s", it->rhs_failed ? it->rhs_fail_t : tc, rhs_err->message);
       }
-      CVodeGetNumSteps(mem, &res->steps);
-      CVodeGetNumRhsEvals(mem, &res->rhs_evals);
+      read_counters(mem, 1, res);   /* the failure above is what is reported */
       return st;
     }
     res->steps++;
@@ -432,14 +453,8 @@ ds_status ds_integrate(ds_integrator *it, const ds_ode_options *opt, ds_ode_rhs_
                      max_steps, tcur);
   }
   res->nsamples = k;
-  /* Statistics only (they cannot fail with valid memory); not checked. */
-  long nfe = 0;
-  CVodeGetNumRhsEvals(mem, &nfe);
-  res->rhs_evals = nfe;
-  CVodeGetNumErrTestFails(mem, &res->error_test_failures);
-  CVodeGetNumNonlinSolvConvFails(mem, &res->convergence_failures);
-  CVodeGetLastOrder(mem, &res->last_order);
-  return DS_OK;
+  /* the steps were counted above */
+  return ds_cvode_check(read_counters(mem, 0, res), "CVodeGet* (the run's counters)", res->t_end, err);
 }
 
 const double *ds_integrator_state(const ds_integrator *it) { return N_VGetArrayPointer(it->y); }
@@ -506,7 +521,7 @@ ds_status ds_integrate_at(ds_integrator *it, const ds_ode_options *opt, ds_ode_r
     if (times[k] > t) {
       flag = CVode(mem, times[k], it->y, &t, CV_NORMAL);
       if (flag < 0) {
-        CVodeGetNumSteps(mem, &res->steps);   /* statistics only */
+        read_counters(mem, 1, res);   /* the failure below is what is reported */
         if (rhs_err && rhs_err->status != DS_OK) return ds_fail(err, rhs_err->status, "%s", rhs_err->message);
         if (it->rhs_failed) return ds_fail(err, DS_ESOLVER, "the equations of motion failed at t=%g s", it->rhs_fail_t);
         sunrealtype tc = t;
@@ -516,20 +531,12 @@ ds_status ds_integrate_at(ds_integrator *it, const ds_ode_options *opt, ds_ode_r
         res->t_end = tc;
         res->solver_failed = 1;
         res->step_failure = flag == CV_TOO_MUCH_WORK || flag == CV_ERR_FAILURE || flag == CV_CONV_FAILURE;
-        ds_error base;
-        ds_cvode_check(flag, "CVode", tc, &base);
-        return ds_fail(err, base.status, "%s%s%s", base.message, it->cvmsg[0] ? "; CVODES: " : "", it->cvmsg);
+        return ds_cvode_check_words(flag, "CVode", tc, it->cvmsg, err);
       }
     }
     copy_out(out + k * n, y, n);
   }
   res->nsamples = nt;
   res->t_end = t;
-  /* Statistics only (they cannot fail with valid memory); not checked. */
-  CVodeGetNumSteps(mem, &res->steps);
-  CVodeGetNumRhsEvals(mem, &res->rhs_evals);
-  CVodeGetNumErrTestFails(mem, &res->error_test_failures);
-  CVodeGetNumNonlinSolvConvFails(mem, &res->convergence_failures);
-  CVodeGetLastOrder(mem, &res->last_order);
-  return DS_OK;
+  return ds_cvode_check(read_counters(mem, 1, res), "CVodeGet* (the run's counters)", t, err);
 }

@@ -118,4 +118,15 @@ const double *ds_integrator_state(const ds_integrator *it);
 ** "CVODES: <what went wrong> at t=<t> s; <likely cause>". */
 ds_status ds_cvode_check(int flag, const char *call, double t, ds_error *err);
 
+/* CVODES's own words for its last error, kept for the ds_error instead of
+** printed on stderr: CVodeSetErrHandlerFn(mem, ds_cvode_keep_message, buf)
+** with buf a char[DS_CVODE_MESSAGE_MAX] (warnings are not kept). Every
+** CVODES user in the tree (this layer, output error's sensitivity path)
+** sets it. */
+#define DS_CVODE_MESSAGE_MAX 256
+void ds_cvode_keep_message(int code, const char *module, const char *function, char *msg, void *buf);
+
+/* ds_cvode_check, then "; CVODES: <words>" when the handler kept some. */
+ds_status ds_cvode_check_words(int flag, const char *call, double t, const char *words, ds_error *err);
+
 #endif

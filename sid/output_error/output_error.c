@@ -136,7 +136,7 @@ typedef struct oe_integrator {
   int sens_on;
   SUNMatrix A;
   SUNLinearSolver LS;
-  char message[256];         /* last CVODES error, for the report */
+  char message[DS_CVODE_MESSAGE_MAX];   /* last CVODES error, for the report (ds_cvode_keep_message) */
 } oe_integrator;
 
 struct sid_oe_problem {
@@ -171,6 +171,7 @@ struct sid_oe_problem {
   int cb_failed;
   ds_error cb_err;
   int interrupted;
+  int nl_stop_refused;       /* nlopt_force_stop failed inside the global search (nl_stop) */
   int timed_out;          /* the fit passed its time limit */
   int in_solver;          /* inside Ipopt or NLopt: the time limit may end a simulation */
   double deadline;        /* thread CPU seconds; 0: none */
@@ -400,12 +401,6 @@ static int cv_sens1(int Ns, realtype t, N_Vector y, N_Vector ydot, int iS, N_Vec
   return 0;
 }
 
-static void cv_error_handler(int code, const char *module, const char *function, char *msg,
-                             void *ud) {
-  oe_integrator *it = ud;
-  if (code < 0) snprintf(it->message, sizeof it->message, "%s: %s", function, msg);
-}
-
 /* The CVODES memory alone (the DOP853 path keeps running without it). */
 static void cv_release(oe_integrator *it) {
   if (it->cv) CVodeFree(&it->cv);
@@ -430,11 +425,7 @@ static void integ_free(oe_integrator *it) {
 /* A SUNDIALS return through the project's translator (integrator.h), with
 ** CVODES's own words when its error handler recorded some. */
 static ds_status cv_check(oe_integrator *it, int flag, const char *call, double t, ds_error *err) {
-  if (flag >= 0) return DS_OK;
-  ds_error base;
-  ds_cvode_check(flag, call, t, &base);
-  return ds_fail(err, base.status, "%s%s%s", base.message, it->message[0] ? "; CVODES: " : "",
-                 it->message);
+  return ds_cvode_check_words(flag, call, t, it->message, err);
 }
 
 /* CVODES: Adams (the pitch and 6DOF models are not stiff) with a Newton
@@ -452,10 +443,13 @@ static ds_status cv_setup(oe_integrator *it, ds_error *err) {
   it->y = N_VNew_Serial((sunindextype)nx, it->ctx);
   if (!it->y) goto nomem;
   N_VConst(0.0, it->y);
-  N_VEnableFusedOps_Serial(it->y, SUNTRUE);
+  if (N_VEnableFusedOps_Serial(it->y, SUNTRUE) != 0) {
+    st = ds_fail(err, DS_ESOLVER, "N_VEnableFusedOps_Serial refused the state vector");
+    goto fail;
+  }
   it->cv = CVodeCreate(CV_ADAMS, it->ctx);
   if (!it->cv) goto nomem;
-  if ((st = cv_check(it, CVodeSetErrHandlerFn(it->cv, cv_error_handler, it),
+  if ((st = cv_check(it, CVodeSetErrHandlerFn(it->cv, ds_cvode_keep_message, it->message),
                      "CVodeSetErrHandlerFn", 0.0, err)) ||
       (st = cv_check(it, CVodeInit(it->cv, cv_rhs, 0.0, it->y), "CVodeInit", 0.0, err)) ||
       (st = cv_check(it, CVodeSStolerances(it->cv, rtol, atol), "CVodeSStolerances", 0.0, err)))
@@ -1361,7 +1355,7 @@ ds_status sid_oe_problem_outputs(sid_oe_problem *p, const double *theta, double 
 
 /* R = residual covariance (diagonal or full), floored so that a noise-free
 ** fit does not divide by zero; W = R⁻¹. */
-static void update_noise(sid_oe_problem *p) {
+static ds_status update_noise(sid_oe_problem *p, ds_error *err) {
   size_t ny = p->ny;
   double R[NYMAX * NYMAX] = { 0 };
   size_t cnt = 0;
@@ -1389,6 +1383,9 @@ static void update_noise(sid_oe_problem *p) {
   memcpy(Wm, R, ny * ny * sizeof *Wm);
   lapack_int info = LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'L', (lapack_int)ny, Wm, (lapack_int)ny);
   if (info == 0) info = LAPACKE_dpotri(LAPACK_ROW_MAJOR, 'L', (lapack_int)ny, Wm, (lapack_int)ny);
+  if (info < 0)   /* LAPACK could not run (a missing library, a bad argument): not a property of the data */
+    return ds_fail(err, DS_ESOLVER, "output error: LAPACK dpotrf/dpotri failed (info %d) inverting the noise covariance",
+                   (int)info);
   if (info != 0) {
     /* residuals of two outputs exactly collinear: fall back to the diagonal */
     memset(Wm, 0, sizeof Wm);
@@ -1399,6 +1396,7 @@ static void update_noise(sid_oe_problem *p) {
   }
   memcpy(p->W, Wm, ny * ny * sizeof *Wm);
   p->cache_state = 0;
+  return DS_OK;
 }
 
 /* Adds Σ (Δ⁴z)² and its count over the samples phase, phase + s, ... to *ss, *cnt. */
@@ -1638,6 +1636,14 @@ static int ipopt_solve(sid_oe_problem *p, double *x, double *obj) {
 
 /* ------------------------------------------------------------------ NLopt */
 
+/* Asks NLopt to end the search after this evaluation; the cost to return.
+** nlopt_force_stop fails only for a NULL optimiser, which the search never
+** has; a refusal is still recorded and global_search reports it. */
+static double nl_stop(sid_oe_problem *p) {
+  if (nlopt_force_stop(p->nl) < 0) p->nl_stop_refused = 1;
+  return HUGE_VAL;
+}
+
 /* The global search moves only the dimensions in nl_dim (the shared
 ** parameters); the others stay at the start in nl_x. */
 static double nl_cost(unsigned nd, const double *xd, double *grad, void *ud) {
@@ -1646,19 +1652,14 @@ static double nl_cost(unsigned nd, const double *xd, double *grad, void *ud) {
   p->nl_evals++;
   if (ds_interrupt_pending()) {
     p->interrupted = 1;
-    nlopt_force_stop(p->nl);
-    return HUGE_VAL;
+    return nl_stop(p);
   }
-  if (out_of_time(p)) {
-    nlopt_force_stop(p->nl);
-    return HUGE_VAL;
-  }
+  if (out_of_time(p)) return nl_stop(p);
   for (unsigned i = 0; i < nd; i++) p->nl_x[p->nl_dim[i]] = xd[i];
   ds_status st = evaluate(p, p->nl_x, grad != NULL, &e);
   if (st == DS_EINTERRUPTED) {
     p->interrupted = 1;
-    nlopt_force_stop(p->nl);
-    return HUGE_VAL;
+    return nl_stop(p);
   }
   /* a simulation that fails is a bad point, not an error: the search goes on */
   if (st) return HUGE_VAL;
@@ -1739,6 +1740,7 @@ static ds_status global_search(sid_oe_problem *p, double *x, sid_oe_global algo_
                    nlopt_words(rs));
   }
   p->nl_evals = 0;
+  p->nl_stop_refused = 0;
   p->in_solver = 1;
   nlopt_result res = nlopt_optimize(p->nl, xg, &fg);
   p->in_solver = 0;
@@ -1751,6 +1753,8 @@ static ds_status global_search(sid_oe_problem *p, double *x, sid_oe_global algo_
              algo, nlopt_words(res), p->nl_evals);
   }
   if (p->interrupted) return ds_fail(err, DS_EINTERRUPTED, "interrupted during the global search");
+  if (p->nl_stop_refused)
+    return ds_fail(err, DS_ESOLVER, "output error: NLopt %s refused to stop (nlopt_force_stop failed)", algo);
   if (res < 0 && res != NLOPT_ROUNDOFF_LIMITED && res != NLOPT_FORCED_STOP && !(fg < HUGE_VAL))
     return ds_fail(err, DS_ESOLVER, "output error: NLopt %s %s", algo, nlopt_words(res));
   ds_error e;
@@ -2356,7 +2360,7 @@ static ds_status relax_solve(sid_oe_problem *p, double *x, oe_attempt *a, ds_err
       set_why(a->brief, sizeof a->brief, "its simulation failed");
       break;
     }
-    update_noise(p);
+    if ((st = update_noise(p, err))) return st;
     /* with one output and no prior, R only scales the cost: θ̂ is final */
     if (ny == 1 && !p->has_prior) {
       relax++;
@@ -2415,7 +2419,11 @@ static void unidentified_names(const sid_oe_problem *p, const double *H, char *b
   int shown = 0;
   for (size_t i = 0; i < n; i++)
     if (!(H[i * n + i] > 0)) append(buf, size, "%s%s", shown++ ? ", " : "", p->fr[i].name);
-  if (LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'V', 'L', (lapack_int)n, S, (lapack_int)n, lam) != 0) return;
+  lapack_int info = LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'V', 'L', (lapack_int)n, S, (lapack_int)n, lam);
+  if (info != 0) {   /* the names above stand; say why the null directions are missing */
+    append(buf, size, "%s(the null directions are unknown: LAPACK dsyev info %d)", shown ? " " : "", (int)info);
+    return;
+  }
   int named[NMAX] = { 0 };
   for (size_t k = 0; k < n; k++) {
     if (lam[k] > 1e-14 * lam[n - 1]) continue;

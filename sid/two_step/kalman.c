@@ -146,7 +146,11 @@ static ds_status kf_run(const sid_kf_model *m, size_t n, const double *t, const 
       for (size_t i = 0; i < nx; i++)
         for (size_t a = 0; a < nu_n; a++) K[i * nu_n + a] = Kt[a * nx + i];
       /* Normalised innovation squared and log-likelihood: S⁻¹ν with the factor in Sf. */
-      LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'L', (lapack_int)nu_n, 1, Sf, (lapack_int)nu_n, w, 1);
+      if (LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'L', (lapack_int)nu_n, 1, Sf, (lapack_int)nu_n, w, 1) != 0) {
+        st = ds_fail(err, DS_ESOLVER, "Kalman smoother: LAPACKE dpotrs failed on the innovation covariance at sample %zu",
+                     k);
+        goto cleanup;
+      }
       double q = 0, logdet = 0;
       for (size_t a = 0; a < nu_n; a++) q += nu[a] * w[a], logdet += 2 * log(Sf[a * nu_n + a]);
       nis += q, nupd += nu_n;
