@@ -249,41 +249,6 @@ int dsl_get_option(lua_State *L, int idx, const char *fname, const char *field,
   dsl_error(L, fname, "field '%s' must be one of %s (got '%s')", field, list, s);
 }
 
-double *dsl_get_number_array(lua_State *L, int idx, const char *fname, const char *field,
-                             size_t *n, int flags) {
-  int t = dsl_push_field(L, idx, field);           /* array */
-  *n = 0;
-  if (t == LUA_TNIL) {
-    lua_pop(L, 1);
-    if (flags & DSL_REQUIRED) missing(L, fname, field, "an array of numbers");
-    return NULL;
-  }
-  if (t != LUA_TTABLE && t != LUA_TUSERDATA)
-    dsl_error(L, fname, "field '%s' must be an array of numbers (got %s)", field, luaL_typename(L, -1));
-  lua_Integer len = luaL_len(L, -1);
-  double *v = malloc((size_t)(len > 0 ? len : 1) * sizeof *v);
-  if (!v) dsl_error(L, fname, "out of memory reading field '%s' (%lld values)", field, (long long)len);
-  for (lua_Integer i = 1; i <= len; i++) {
-    lua_geti(L, -1, i);                            /* array value */
-    int isnum = 0;
-    v[i - 1] = lua_tonumberx(L, -1, &isnum);
-    if (!isnum || lua_type(L, -1) != LUA_TNUMBER) {
-      const char *tn = luaL_typename(L, -1);
-      free(v);
-      dsl_error(L, fname, "field '%s' element %lld must be a number (got %s)", field, (long long)i, tn);
-    }
-    if (!(flags & DSL_ALLOW_NAN) && !isfinite(v[i - 1])) {
-      double bad = v[i - 1];
-      free(v);
-      dsl_error(L, fname, "field '%s' element %lld must be finite (got %g)", field, (long long)i, bad);
-    }
-    lua_pop(L, 1);                                 /* array */
-  }
-  lua_pop(L, 1);                                   /* (empty) */
-  *n = (size_t)len;
-  return v;
-}
-
 double *dsl_get_number_array_ud(lua_State *L, int idx, const char *fname, const char *field, size_t *n,
                                 int flags) {
   int t = dsl_push_field(L, idx, field);           /* array */

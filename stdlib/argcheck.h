@@ -81,13 +81,11 @@ const char *dsl_get_string(lua_State *L, int idx, const char *fname, const char 
 int dsl_get_option(lua_State *L, int idx, const char *fname, const char *field,
                    const char *const options[], int def);
 /* Reads a numeric array field (a Lua sequence or a data-set channel) into a
-** fresh malloc'ed buffer; *n gets its length. NULL when absent and optional. */
-double *dsl_get_number_array(lua_State *L, int idx, const char *fname, const char *field,
-                             size_t *n, int flags);
-/* The same into a userdata buffer left on the stack, made before the values
-** are read: Lua frees it, so an error in a later check leaks nothing and
-** the caller frees nothing. NULL, and nothing pushed, when absent and
-** optional. */
+** userdata buffer left on the stack (*n gets its length), made before the
+** values are read: Lua frees it, so an error in a later check leaks nothing
+** and the caller frees nothing (pop it when done). NULL, and nothing
+** pushed, when absent and optional. (There is no malloc'ed variant: any
+** error raised while such a buffer is held would leak it.) */
 double *dsl_get_number_array_ud(lua_State *L, int idx, const char *fname, const char *field, size_t *n, int flags);
 
 /* Positional argument checks with the same message style. */

@@ -77,15 +77,14 @@ static void read_fix(lua_State *L, int idx, const char *fname, const char *path,
 static void read_bounds(lua_State *L, int idx, const char *fname, const char *path, const char *name,
                         oe_args *a) {
   size_t n = 0;
-  double *b = dsl_get_number_array(L, idx, fname, path, &n, DSL_REQUIRED | DSL_ALLOW_NAN);
-  if (n != 2 || !(b[0] < b[1]) || isnan(b[0]) || isnan(b[1])) {
-    free(b);
+  /* in a buffer Lua owns: setting() may raise while it is held */
+  double *b = dsl_get_number_array_ud(L, idx, fname, path, &n, DSL_REQUIRED | DSL_ALLOW_NAN);   /* ... buf */
+  if (n != 2 || !(b[0] < b[1]) || isnan(b[0]) || isnan(b[1]))
     dsl_error(L, fname, "field '%s' must be { lo, hi } with lo < hi", path);
-  }
   sid_oe_setting *s = setting(L, fname, a, name);
   s->lo = b[0];
   s->hi = b[1];
-  free(b);
+  lua_pop(L, 1);                                      /* ... */
 }
 
 /* prior = { Cmq = { mean, sigma }, ... } (independent), or
@@ -94,15 +93,12 @@ static void read_prior_one(lua_State *L, int idx, const char *fname, const char 
                            const char *name, oe_args *a) {
   if (!strcmp(name, "names") || !strcmp(name, "mean") || !strcmp(name, "cov")) return;
   size_t n = 0;
-  double *b = dsl_get_number_array(L, idx, fname, path, &n, DSL_REQUIRED);
-  if (n != 2 || !(b[1] > 0)) {
-    free(b);
-    dsl_error(L, fname, "field '%s' must be { mean, sigma } with sigma > 0", path);
-  }
+  double *b = dsl_get_number_array_ud(L, idx, fname, path, &n, DSL_REQUIRED);   /* ... buf */
+  if (n != 2 || !(b[1] > 0)) dsl_error(L, fname, "field '%s' must be { mean, sigma } with sigma > 0", path);
   sid_oe_setting *s = setting(L, fname, a, name);
   s->prior_mean = b[0];
   s->prior_sigma = b[1];
-  free(b);
+  lua_pop(L, 1);                                      /* ... */
 }
 
 static void read_prior(lua_State *L, int idx, const char *fname, oe_args *a) {
@@ -118,39 +114,36 @@ static void read_prior(lua_State *L, int idx, const char *fname, oe_args *a) {
   lua_pop(L, 1);                                      /* ... */
   if (n < 1 || n > SID_MAX_PARAMS) dsl_error(L, fname, "field 'prior.names' must name 1..%d parameters", SID_MAX_PARAMS);
   size_t nm = 0;
-  double *mean = dsl_get_number_array(L, idx, fname, "prior.mean", &nm, DSL_REQUIRED);
-  if ((lua_Integer)nm != n) {
-    free(mean);
-    dsl_error(L, fname, "field 'prior.mean' has %zu values for %d names", nm, (int)n);
-  }
+  /* held by Lua while the names and the covariance are checked */
+  double *mean = dsl_get_number_array_ud(L, idx, fname, "prior.mean", &nm, DSL_REQUIRED);   /* ... mean */
+  if ((lua_Integer)nm != n) dsl_error(L, fname, "field 'prior.mean' has %zu values for %d names", nm, (int)n);
   /* the settings of the prior's parameters must come first, in its order,
   ** so that the covariance rows line up with them (output_error.h) */
   if (a->opt.nsettings)
     dsl_error(L, fname, "internal: the prior must be read before the other settings");
-  dsl_push_field(L, idx, "prior.names");              /* ... names */
-  dsl_push_field(L, idx, "prior.cov");                /* ... names cov */
+  dsl_push_field(L, idx, "prior.names");              /* ... mean names */
+  dsl_push_field(L, idx, "prior.cov");                /* ... mean names cov */
   if (!lua_istable(L, -1) || luaL_len(L, -1) != n)
     dsl_error(L, fname, "field 'prior.cov' must be a %d × %d table of tables", (int)n, (int)n);
   for (lua_Integer i = 1; i <= n; i++) {
-    lua_rawgeti(L, -2, i);                            /* ... names cov name */
+    lua_rawgeti(L, -2, i);                            /* ... mean names cov name */
     if (lua_type(L, -1) != LUA_TSTRING) dsl_error(L, fname, "field 'prior.names' must hold parameter names");
     sid_oe_setting *s = setting(L, fname, a, lua_tostring(L, -1));
-    lua_pop(L, 1);                                    /* ... names cov */
+    lua_pop(L, 1);                                    /* ... mean names cov */
     s->prior_mean = mean[i - 1];
-    lua_rawgeti(L, -1, i);                            /* ... names cov row */
+    lua_rawgeti(L, -1, i);                            /* ... mean names cov row */
     if (!lua_istable(L, -1) || luaL_len(L, -1) != n)
       dsl_error(L, fname, "field 'prior.cov' row %d must have %d numbers", (int)i, (int)n);
     for (lua_Integer j = 1; j <= n; j++) {
-      lua_rawgeti(L, -1, j);                          /* ... names cov row v */
+      lua_rawgeti(L, -1, j);                          /* ... mean names cov row v */
       if (lua_type(L, -1) != LUA_TNUMBER)
         dsl_error(L, fname, "field 'prior.cov[%d][%d]' must be a number", (int)i, (int)j);
       a->prior_cov[(i - 1) * n + (j - 1)] = lua_tonumber(L, -1);
-      lua_pop(L, 1);                                  /* ... names cov row */
+      lua_pop(L, 1);                                  /* ... mean names cov row */
     }
-    lua_pop(L, 1);                                    /* ... names cov */
+    lua_pop(L, 1);                                    /* ... mean names cov */
   }
-  lua_pop(L, 2);                                      /* ... */
-  free(mean);
+  lua_pop(L, 3);                                      /* ... */
   a->opt.prior_cov = a->prior_cov;
   a->opt.nprior_cov = (size_t)n;
 }
