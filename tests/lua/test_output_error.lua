@@ -60,6 +60,16 @@ check.raises(function() sid.output_error(ds, { estimate = { "Cmq" }, fix = { Cmq
 local p = sid.output_error(ds, { prior = { Cmq = { -0.03, 1e-9 } } })
 check.ok(p.Cmq.crb <= 1e-9)
 check.ok(p.Cmq.value < Cmq)
+-- the same prior as names, mean and covariance (the other reader, whose
+-- mean is held in a buffer while the names and rows are checked): the same
+-- cost, so the same estimate up to the fit's convergence, which stops far
+-- inside the prior's 1e-9 (a hundredth of it is asked)
+local pc = sid.output_error(ds, { prior = { names = { "Cmq" }, mean = { -0.03 }, cov = { { 1e-18 } } } })
+print(string.format("prior as cov: %.17g, as pair: %.17g", pc.Cmq.value, p.Cmq.value))
+check.near(pc.Cmq.value, p.Cmq.value, 0, 1e-11)
+check.ok(pc.Cmq.crb <= 1e-9)
+check.raises(function() sid.output_error(ds, { prior = { names = { "Cmq" }, mean = { -0.03 }, cov = { 1e-18 } } }) end,
+             "row 1 must have 1 numbers")
 
 -- two runs jointly: per-run initial states named by run
 local ds2 = decay(1001, 500)
