@@ -107,6 +107,7 @@
 #define DS_KEY_TWO_STEP_NIS_TRANS "two_step.nis_trans"
 /* a derived record (sid/free_flight/ff_reduce.c) */
 #define DS_KEY_TRIM "trim"                    /* s trimmed at each end */
+#define DS_KEY_CUTOFF_PREFIX "cutoff."              /* + a smoothed channel: sid.free_flight's Wiener cut-off, Hz */
 #define DS_KEY_QBAR_FROM "qbar_from"          /* text: "measured" or "scaled" */
 /* a loaded file (dataset_csv.c) */
 #define DS_KEY_LOAD_DROPPED_ROWS "load.dropped_rows"

@@ -366,7 +366,7 @@ ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds
   ds_record_text(&rec, DS_KEY_REDUCTION, "free_flight");
   for (int c = 0; c < SID_FF_NSMOOTH; c++) {
     char key[DS_NAME_MAX];
-    snprintf(key, sizeof key, "cutoff.%s", sid_ff_smoothed_names[c]);
+    snprintf(key, sizeof key, DS_KEY_CUTOFF_PREFIX "%s", sid_ff_smoothed_names[c]);
     ds_record_number(&rec, key, res->smooth[c].cutoff_hz);
   }
   double trim = o->trim_s;
