@@ -29,6 +29,7 @@ static void copy_name(char *dst, const char *src) {
 }
 
 const ds_channel *ds_dataset_find(const ds_dataset *ds, const char *name) {
+  assert(ds && name);
   for (size_t i = 0; i < ds->nchannels; i++)
     if (strcmp(ds->channels[i].name, name) == 0) return &ds->channels[i];
   return NULL;
@@ -121,6 +122,7 @@ static ds_meta *meta_slot(ds_dataset *ds, const char *key) {
 }
 
 ds_status ds_dataset_set_number(ds_dataset *ds, const char *key, double value) {
+  assert(ds && key);
   ds_meta *m = meta_slot(ds, key);
   if (!m) return DS_ENOMEM;
   free(m->text);
@@ -130,6 +132,7 @@ ds_status ds_dataset_set_number(ds_dataset *ds, const char *key, double value) {
 }
 
 ds_status ds_dataset_set_text(ds_dataset *ds, const char *key, const char *text) {
+  assert(ds && key);   /* text NULL is the empty text */
   char *copy = strdup(text ? text : "");
   if (!copy) return DS_ENOMEM;
   ds_meta *m = meta_slot(ds, key);
@@ -143,6 +146,7 @@ ds_status ds_dataset_set_text(ds_dataset *ds, const char *key, const char *text)
 }
 
 int ds_dataset_get_number(const ds_dataset *ds, const char *key, double *value) {
+  assert(ds && key);   /* value NULL: only whether the key is there */
   for (size_t i = 0; i < ds->nmeta; i++)
     if (!ds->meta[i].text && strcmp(ds->meta[i].key, key) == 0) {
       if (value) *value = ds->meta[i].number;
@@ -152,12 +156,14 @@ int ds_dataset_get_number(const ds_dataset *ds, const char *key, double *value) 
 }
 
 const char *ds_dataset_get_text(const ds_dataset *ds, const char *key) {
+  assert(ds && key);
   for (size_t i = 0; i < ds->nmeta; i++)
     if (ds->meta[i].text && strcmp(ds->meta[i].key, key) == 0) return ds->meta[i].text;
   return NULL;
 }
 
 ds_status ds_dataset_copy_meta(ds_dataset *dst, const ds_dataset *src) {
+  assert(dst && src && dst != src);
   for (size_t i = 0; i < src->nmeta; i++) {
     const ds_meta *m = &src->meta[i];
     ds_status st = m->text ? ds_dataset_set_text(dst, m->key, m->text)

@@ -270,6 +270,7 @@ ds_status ds_integrate(ds_integrator *it, const ds_ode_options *opt, ds_ode_rhs_
     opt = &defaults;
   }
   memset(res, 0, sizeof *res);
+  assert(it && rhs && y0 && res && (nsamples == 0 || out));
   res->root = -1;
   res->t_end = t0;
   const size_t n = it->n;

@@ -5,6 +5,7 @@
 */
 #include "tdt_rig.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 
@@ -18,6 +19,7 @@ static void cross(const double a[3], const double b[3], double c[3]) {
 ds_status ds_tdt_aero_loads(const ds_aero *aero, const ds_body *b, const ds_tdt_flow *flow,
                             double theta, double q, double force[3], double moment_cg[3],
                             ds_error *err) {
+  assert(b && flow && force && moment_cg);
   double V = flow->velocity + flow->gust_u;
   if (!(flow->velocity > 0) || !aero) {
     for (int i = 0; i < 3; i++) force[i] = moment_cg[i] = 0;
@@ -163,6 +165,7 @@ double ds_tdt_pivot_moment(const ds_body *b, const ds_tdt_geometry *geo, double 
 }
 
 double ds_tdt_pivot_inertia(const ds_body *b, const ds_tdt_geometry *geo) {
+  assert(b && geo);
   const double rx = b->cg_m[0] - geo->pivot_x, rz = b->cg_m[2];
   return b->inertia[1][1] + b->mass_kg * (rx * rx + rz * rz);
 }
@@ -184,6 +187,7 @@ void ds_tdt_loads_to_coefficients(const ds_body *b, const ds_tdt_geometry *geo, 
 ds_status ds_tdt_ode_solve(ds_integrator *it, ds_ode_rhs_fn rhs, void *user, const ds_error *rhs_err,
                            const double *y0, double t0, const double *times, size_t nt,
                            const ds_tdt_ode_opts *opts, double *out, ds_error *err) {
+  assert(it && rhs && y0 && opts && (nt == 0 || (times && out)));
   ds_ode_options o;
   ds_ode_options_default(&o);
   o.method = opts->stiff ? DS_ODE_BDF : DS_ODE_ADAMS;

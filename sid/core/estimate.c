@@ -3,6 +3,7 @@
 */
 #include "estimate.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,6 +28,7 @@ void sid_estimate_clear(sid_estimate *e) {
 }
 
 sid_param *sid_estimate_add(sid_estimate *e, const char *name) {
+  assert(e && name && e->nparams <= SID_MAX_PARAMS);
   if (e->nparams == SID_MAX_PARAMS) return NULL;
   sid_param *p = &e->param[e->nparams++];
   memset(p, 0, sizeof *p);

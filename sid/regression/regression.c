@@ -9,6 +9,7 @@
 */
 #include "regression.h"
 
+#include <assert.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -44,6 +45,7 @@ static const char *label_of(const char *const *labels, size_t j, char *buf, size
 /* QR solve; fills theta, xtx_inv and leverages h (n). */
 static ds_status solve_qr(const double *X, const double *y, size_t n, size_t p, const char *const *labels,
                           double rcond, double *theta, double *xtx_inv, double *h, ds_error *err) {
+  assert(X && y && theta && xtx_inv && p >= 1 && n > p);   /* sid_ls_fit refused the rest */
   ds_status st = DS_OK;
   double *A = malloc(n * p * sizeof *A);
   double *qty = malloc(n * sizeof *qty);
@@ -126,6 +128,7 @@ done:
 /* SVD solve (truncated at rcond·σ_max); *rank gets the rank kept. */
 static ds_status solve_svd(const double *X, const double *y, size_t n, size_t p, double rcond, double *theta,
                            double *xtx_inv, double *h, int *rank, ds_error *err) {
+  assert(X && y && theta && xtx_inv && rank && p >= 1 && n > p);
   ds_status st = DS_OK;
   double *A = malloc(n * p * sizeof *A);
   double *s = malloc(p * sizeof *s);
