@@ -261,6 +261,31 @@ static ds_status ensure_memory(ds_integrator *it, ds_ode_method method, int newt
 
 static void copy_out(double *dst, const double *src, size_t n) { memcpy(dst, src, n * sizeof *dst); }
 
+/* The options of one run on the CVODES memory, for both ways of sampling:
+** the tolerances (scalar or per state), the step bounds (0 is CVODES's own
+** default: no limit, its estimate of the first step), CVODES's step limit
+** per CVode call, the maximum order. Every return checked. */
+static ds_status set_run_options(ds_integrator *it, const ds_ode_options *opt, long mxstep, double t0, ds_error *err) {
+  void *mem = it->mem;
+  int flag;
+  if (opt->atol_vec) {
+    copy_out(N_VGetArrayPointer(it->atol), opt->atol_vec, it->n);
+    flag = CVodeSVtolerances(mem, opt->rtol, it->atol);
+  } else {
+    flag = CVodeSStolerances(mem, opt->rtol, opt->atol);
+  }
+  ds_status st;
+  if ((st = ds_cvode_check(flag, opt->atol_vec ? "CVodeSVtolerances" : "CVodeSStolerances", t0, err)) ||
+      (st = ds_cvode_check(CVodeSetMaxStep(mem, opt->max_step > 0 ? opt->max_step : 0.0), "CVodeSetMaxStep", t0, err)) ||
+      (st = ds_cvode_check(CVodeSetInitStep(mem, opt->initial_step > 0 ? opt->initial_step : 0.0), "CVodeSetInitStep",
+                           t0, err)) ||
+      (st = ds_cvode_check(CVodeSetMaxNumSteps(mem, mxstep), "CVodeSetMaxNumSteps", t0, err)) ||
+      (st = ds_cvode_check(CVodeSetMaxOrd(mem, opt->max_order > 0 ? opt->max_order : (opt->method == DS_ODE_BDF ? 5 : 12)),
+                           "CVodeSetMaxOrd", t0, err)))
+    return st;
+  return DS_OK;
+}
+
 ds_status ds_integrate(ds_integrator *it, const ds_ode_options *opt, ds_ode_rhs_fn rhs, ds_ode_root_fn roots,
                        void *ctx, double t0, const double *y0, double dt, size_t nsamples, double *out,
                        const ds_error *rhs_err, ds_ode_result *res, ds_error *err) {
@@ -302,20 +327,12 @@ ds_status ds_integrate(ds_integrator *it, const ds_ode_options *opt, ds_ode_rhs_
   if (st != DS_OK) return st;
   void *mem = it->mem;
   int flag;
-  if (opt->atol_vec) {
-    copy_out(N_VGetArrayPointer(it->atol), opt->atol_vec, n);
-    flag = CVodeSVtolerances(mem, opt->rtol, it->atol);
-  } else {
-    flag = CVodeSStolerances(mem, opt->rtol, opt->atol);
-  }
-  if (flag < 0) return ds_cvode_check(flag, "CVodeSStolerances", t0, err);
   double t_last = t0 + (double)(nsamples - 1) * dt;
-  flag = CVodeSetStopTime(mem, t_last);
-  if (flag >= 0) flag = CVodeSetMaxStep(mem, opt->max_step > 0 ? opt->max_step : 0.0);
-  if (flag >= 0) flag = CVodeSetInitStep(mem, opt->initial_step > 0 ? opt->initial_step : 0.0);
-  if (flag >= 0) flag = CVodeSetMaxNumSteps(mem, 100000);
-  if (flag >= 0) flag = CVodeSetMaxOrd(mem, opt->max_order > 0 ? opt->max_order : (opt->method == DS_ODE_BDF ? 5 : 12));
-  if (flag < 0) return ds_cvode_check(flag, "CVodeSet*", t0, err);
+  /* CVODES's step limit per CVode call: one step per call here (the run's
+  ** total is max_steps, counted below) */
+  if ((st = set_run_options(it, opt, 100000, t0, err)) ||
+      (st = ds_cvode_check(CVodeSetStopTime(mem, t_last), "CVodeSetStopTime", t0, err)))
+    return st;
 
   long max_steps = opt->max_steps > 0 ? opt->max_steps : 10000000;
   size_t k = 1;
@@ -497,22 +514,8 @@ ds_status ds_integrate_at(ds_integrator *it, const ds_ode_options *opt, ds_ode_r
   if (st != DS_OK) return st;
   void *mem = it->mem;
   int flag;
-  if (opt->atol_vec) {
-    copy_out(N_VGetArrayPointer(it->atol), opt->atol_vec, n);
-    flag = CVodeSVtolerances(mem, opt->rtol, it->atol);
-  } else {
-    flag = CVodeSStolerances(mem, opt->rtol, opt->atol);
-  }
-  if (flag < 0) return ds_cvode_check(flag, "CVodeSStolerances", t0, err);
-  /* 0 is CVODES's own default for each (no limit, its estimate, its order) */
-  if ((st = ds_cvode_check(CVodeSetMaxStep(mem, opt->max_step > 0 ? opt->max_step : 0.0), "CVodeSetMaxStep", t0, err)) ||
-      (st = ds_cvode_check(CVodeSetInitStep(mem, opt->initial_step > 0 ? opt->initial_step : 0.0), "CVodeSetInitStep",
-                           t0, err)) ||
-      (st = ds_cvode_check(CVodeSetMaxNumSteps(mem, opt->max_steps > 0 ? opt->max_steps : 10000000),
-                           "CVodeSetMaxNumSteps", t0, err)) ||
-      (st = ds_cvode_check(CVodeSetMaxOrd(mem, opt->max_order > 0 ? opt->max_order : (opt->method == DS_ODE_BDF ? 5 : 12)),
-                           "CVodeSetMaxOrd", t0, err)))
-    return st;
+  /* max_steps is the limit of each output interval: CVODES's own mxstep */
+  if ((st = set_run_options(it, opt, opt->max_steps > 0 ? opt->max_steps : 10000000, t0, err))) return st;
 
   double t = t0;
   for (size_t k = 0; k < nt; k++) {
