@@ -37,3 +37,16 @@ void ds_tdt_plausibility(const ds_body *b, int gas, double T, double p, double T
   double a = isnan(a_override) ? state.speed_of_sound_m_s : a_override;
   ds_note_tunnel("TDT", &tdt_range, b, V, rho, a, state.viscosity_Pa_s, frequency_hz, note, ctx);
 }
+
+ds_status ds_tdt_check_noise_kinds(const ds_noise_set *ns, const char *const channels[], const char *rig, ds_error *err) {
+  const unsigned white_or_tone = DS_NOISE_KIND(DS_NOISE_WHITE) | DS_NOISE_KIND(DS_NOISE_TONE);
+  ds_status st = DS_OK;
+  for (int c = 0; channels[c] && st == DS_OK; c++) {
+    st = ds_noise_check_kind(ns, channels[c], white_or_tone, rig, err);
+    const ds_noise_source *src = ds_noise_find(ns, channels[c]);
+    if (st == DS_OK && src && src->kind == DS_NOISE_TONE && (st = ds_noise_tone_check(src, 0, err)) != DS_OK)
+      ds_error_prefix(err, "%s: ", rig);
+  }
+  if (st == DS_OK) st = ds_noise_check_kind(ns, "turbulence", DS_NOISE_KIND(DS_NOISE_DRYDEN), rig, err);
+  return st;
+}

@@ -70,6 +70,13 @@ ds_status ds_tdt_check_filter_order(double filter_order, ds_error *err);
 ** above the temperature, or a dew point with R-134a, is refused. */
 ds_status ds_tdt_check_gas(int gas, double temperature_K, double pressure_Pa, double dewpoint_K, ds_error *err);
 
+/* Every noise source of a rig is read by its channel in the way its kind
+** says (a kind the channel cannot take would otherwise be silently
+** ignored): the NULL-ended `channels` (balance, q, encoder) take white
+** noise or a tone (a tone's own fields checked too), "turbulence" a Dryden
+** source. `rig` names the facility in the messages. */
+ds_status ds_tdt_check_noise_kinds(const ds_noise_set *ns, const char *const channels[], const char *rig, ds_error *err);
+
 /* The TDT's envelope warnings (ds_note_tunnel) for a run of either rig;
 ** frequency_hz = 0 when the rig has no drive frequency. */
 void ds_tdt_plausibility(const ds_body *b, int gas, double temperature_K, double pressure_Pa, double dewpoint_K,

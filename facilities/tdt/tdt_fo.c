@@ -384,21 +384,6 @@ static ds_status simulate_torque(const fo_setup *s, const double *ti, size_t nin
   return st;
 }
 
-/* Every source is read by its channel in the way its kind says: a kind the
-** channel cannot take would otherwise be silently ignored. */
-static ds_status check_noise_kinds(const ds_noise_set *ns, ds_error *err) {
-  const unsigned white_or_tone = DS_NOISE_KIND(DS_NOISE_WHITE) | DS_NOISE_KIND(DS_NOISE_TONE);
-  static const char *const channels[] = { "balance", "q", "encoder" };
-  ds_status st = DS_OK;
-  for (int c = 0; c < 3 && st == DS_OK; c++) {
-    st = ds_noise_check_kind(ns, channels[c], white_or_tone, "tdt_fo", err);
-    const ds_noise_source *src = ds_noise_find(ns, channels[c]);
-    if (st == DS_OK && src && src->kind == DS_NOISE_TONE && (st = ds_noise_tone_check(src, 0, err)) != DS_OK)
-      ds_error_prefix(err, "tdt_fo: ");
-  }
-  if (st == DS_OK) st = ds_noise_check_kind(ns, "turbulence", DS_NOISE_KIND(DS_NOISE_DRYDEN), "tdt_fo", err);
-  return st;
-}
 
 /* The balance rotates with the model: a rolled model's loads, computed in
 ** the rig frame, are recorded in body axes. */
@@ -419,7 +404,8 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   if (!req->body) return ds_fail(err, DS_EINVAL, "a run needs a body");
   if (!req->aero) return ds_fail(err, DS_EINVAL, "a run needs the truth aerodynamics (aero)");
   if ((st = ds_body_check(req->body, err)) != DS_OK) return st;
-  if ((st = check_noise_kinds(&f->base.noise, err)) != DS_OK) return st;
+  static const char *const noise_channels[] = { "balance", "q", "encoder", NULL };
+  if ((st = ds_tdt_check_noise_kinds(&f->base.noise, noise_channels, "tdt_fo", err)) != DS_OK) return st;
 
   fo_setup s;
   memset(&s, 0, sizeof s);

@@ -241,21 +241,6 @@ static ds_status release(fto_ctx *c, ds_integrator *it, const double *ti, size_t
   return st;
 }
 
-/* Every source is read by its channel in the way its kind says: a kind the
-** channel cannot take would otherwise be silently ignored. */
-static ds_status check_noise_kinds(const ds_noise_set *ns, ds_error *err) {
-  const unsigned white_or_tone = DS_NOISE_KIND(DS_NOISE_WHITE) | DS_NOISE_KIND(DS_NOISE_TONE);
-  static const char *const channels[] = { "q", "encoder" };
-  ds_status st = DS_OK;
-  for (int c = 0; c < 2 && st == DS_OK; c++) {
-    st = ds_noise_check_kind(ns, channels[c], white_or_tone, "tdt_fto", err);
-    const ds_noise_source *src = ds_noise_find(ns, channels[c]);
-    if (st == DS_OK && src && src->kind == DS_NOISE_TONE && (st = ds_noise_tone_check(src, 0, err)) != DS_OK)
-      ds_error_prefix(err, "tdt_fto: ");
-  }
-  if (st == DS_OK) st = ds_noise_check_kind(ns, "turbulence", DS_NOISE_KIND(DS_NOISE_DRYDEN), "tdt_fto", err);
-  return st;
-}
 
 static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_dataset **out, ds_error *err) {
   const ds_tdt_fto *f = (const ds_tdt_fto *)fac;
@@ -268,7 +253,8 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   if (!req->aero) return ds_fail(err, DS_EINVAL, "a run needs the truth aerodynamics (aero)");
   if ((st = ds_body_check(req->body, err)) != DS_OK) return st;
   if (!(f->velocity > 0)) return ds_fail(err, DS_EINVAL, "field 'velocity' must be positive for a wind-on run (got %g m/s)", f->velocity);
-  if ((st = check_noise_kinds(&f->base.noise, err)) != DS_OK) return st;
+  static const char *const noise_channels[] = { "q", "encoder", NULL };
+  if ((st = ds_tdt_check_noise_kinds(&f->base.noise, noise_channels, "tdt_fto", err)) != DS_OK) return st;
 
   fto_ctx c;
   memset(&c, 0, sizeof c);
