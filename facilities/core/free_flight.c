@@ -130,6 +130,110 @@ static ds_status check_spec(const ds_free_flight_spec *s, ds_error *err) {
   return DS_OK;
 }
 
+/* What the channel loop needs: the run, its states and the channels'
+** storage (NULL for a channel not asked for). */
+typedef struct sample_loop {
+  const ds_free_flight_spec *spec;
+  flight *f;
+  int aero_index;            /* the aerodynamic provider's index, or -1 */
+  const double *states;      /* n x DS_RB_NSTATE */
+  double dt;
+  double *const *ch;         /* CH_COUNT */
+} sample_loop;
+
+/* The channels of samples 0..n-1. `all` (a compile-time constant where it
+** is inlined): every channel is written, without a test per channel;
+** otherwise only those with storage and only the work they need
+** (need_eval: the equations of motion at the sample; need_air: the gas;
+** need_euler: the Euler angles). The arithmetic is the same either way, so
+** a channel has the same values whichever others are asked for. */
+static inline __attribute__((always_inline)) ds_status write_samples(const sample_loop *L, size_t n, const int all,
+                                                                    const int turbulence, int need_eval,
+                                                                    int need_air, int need_euler, ds_error *err) {
+  const ds_free_flight_spec *s = L->spec;
+  flight *f = L->f;
+  double *const *ch = L->ch;
+  if (all) need_eval = need_air = need_euler = 1;
+#define PUT(c, k, v)                 \
+  do {                               \
+    if (all || ch[c]) ch[c][k] = (v); \
+  } while (0)
+  ds_rb_eval ev;
+  const double S = s->body->area_m2, cbar = s->body->diameter_m;
+  const ds_rb_loads *la = L->aero_index >= 0 ? &ev.each[L->aero_index] : NULL;
+  double rho = f->aero.air.density_kg_m3, sound = f->aero.air.speed_of_sound_m_s;
+  ds_status st;
+  for (size_t k = 0; k < n; k++) {
+    const double *y = L->states + k * DS_RB_NSTATE;
+    double t = (double)k * L->dt;
+    ch[CH_T][k] = t;
+    for (int i = 0; i < 3; i++) {
+      PUT(CH_X + i, k, y[DS_RB_POS + i]);
+      PUT(CH_U + i, k, y[DS_RB_VEL + i]);
+      PUT(CH_P + i, k, y[DS_RB_RATE + i]);
+    }
+    if (need_euler) {
+      double e[3];
+      ds_quat_to_euler321(y + DS_RB_QUAT, &e[0], &e[1], &e[2]);
+      for (int i = 0; i < 3; i++) PUT(CH_PHI + i, k, e[i]);
+    }
+    if (!need_eval) continue;
+    /* kinematics and loads only: the state derivatives are the integrator's business */
+    if ((st = ds_rb_derivatives(&f->rb, t, y, NULL, &ev, err)) != DS_OK) return st;
+    const ds_rb_kin *kin = &ev.kin;
+    for (int i = 0; i < 3; i++) {
+      PUT(CH_FX + i, k, ev.force[i]);
+      PUT(CH_MX + i, k, ev.moment[i]);
+    }
+    const double V = kin->airspeed;
+    PUT(CH_ALPHA, k, kin->alpha);
+    PUT(CH_BETA, k, kin->beta);
+    PUT(CH_V, k, V);
+    PUT(CH_ADOT, k, kin->alpha_dot);
+    PUT(CH_BDOT, k, kin->beta_dot);
+    const double *va = kin->v_air_body;
+    if (all || ch[CH_AT]) ch[CH_AT][k] = ds_atan2(sqrt(va[1] * va[1] + va[2] * va[2]), va[0]);
+    if (all || ch[CH_PHIA]) ch[CH_PHIA][k] = ds_atan2(va[1], va[2]);
+    if (turbulence)
+      for (int i = 0; i < 3; i++) PUT(CH_UG + i, k, kin->wind_earth[i]);
+    if (!need_air) continue;
+    if (la && V > 0) {
+      /* the aerodynamic provider has just evaluated the gas at this sample */
+      rho = f->aero.last_density_kg_m3, sound = f->aero.last_speed_of_sound_m_s;
+    } else if (s->use_atmosphere &&
+               (st = ds_air_standard_flow(f->aero.altitude0_m - kin->pos_m[2], &rho, &sound, err)) != DS_OK) {
+      return st;
+    }
+    const double qbar = 0.5 * rho * V * V;
+    PUT(CH_QBAR, k, qbar);
+    PUT(CH_MACH, k, V / sound);
+    if (la && V > 0) {
+      /* The aerodynamic provider's loads (α̇, β̇ terms included) over q̄S and
+      ** q̄Sc̄: the coefficients the model produced, without evaluating it again. */
+      double iqS = 1 / (qbar * S), iqSc = iqS / cbar;
+      for (int i = 0; i < 3; i++) {
+        PUT(CH_CX + i, k, la->force[i] * iqS);
+        PUT(CH_CX + 3 + i, k, la->moment[i] * iqSc);
+      }
+    } else {
+      for (int i = 0; i < 6; i++) PUT(CH_CX + i, k, 0);
+    }
+  }
+#undef PUT
+  return DS_OK;
+}
+
+static ds_status write_samples_all(const sample_loop *L, size_t n, ds_error *err) {
+  return write_samples(L, n, 1, 0, 1, 1, 1, err);
+}
+static ds_status write_samples_all_turb(const sample_loop *L, size_t n, ds_error *err) {
+  return write_samples(L, n, 1, 1, 1, 1, 1, err);
+}
+static ds_status write_samples_some(const sample_loop *L, size_t n, int need_eval, int need_air, int need_euler,
+                                    ds_error *err) {
+  return write_samples(L, n, 0, L->spec->turbulence, need_eval, need_air, need_euler, err);
+}
+
 ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in, ds_dataset **out, ds_error *err) {
   *out = NULL;
   ds_status st = check_spec(s, err);
@@ -254,70 +358,14 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   ** kinematics (α, β, V, α̇, β̇), the total loads and the aerodynamic
   ** provider's own loads; the channels are arithmetic on it. Constant
   ** conditions are read once, the standard atmosphere per sample (its
-  ** density and speed of sound only). */
-  ds_rb_eval ev;
-  double ydot[DS_RB_NSTATE];
-  const double S = s->body->area_m2, cbar = s->body->diameter_m;
-  const ds_rb_loads *la = aero_index >= 0 ? &ev.each[aero_index] : NULL;
-  double rho = f->aero.air.density_kg_m3, sound = f->aero.air.speed_of_sound_m_s;
-  for (size_t k = 0; k < n; k++) {
-    const double *y = states + k * DS_RB_NSTATE;
-    double t = (double)k * dt;
-    ch[CH_T][k] = t;
-    for (int i = 0; i < 3; i++) {
-      if (ch[CH_X + i]) ch[CH_X + i][k] = y[DS_RB_POS + i];
-      if (ch[CH_U + i]) ch[CH_U + i][k] = y[DS_RB_VEL + i];
-      if (ch[CH_P + i]) ch[CH_P + i][k] = y[DS_RB_RATE + i];
-    }
-    if (need_euler) {
-      double e[3];
-      ds_quat_to_euler321(y + DS_RB_QUAT, &e[0], &e[1], &e[2]);
-      for (int i = 0; i < 3; i++)
-        if (ch[CH_PHI + i]) ch[CH_PHI + i][k] = e[i];
-    }
-    if (!need_eval) continue;
-    if ((st = ds_rb_derivatives(&f->rb, t, y, ydot, &ev, err)) != DS_OK) goto done;
-    const ds_rb_kin *kin = &ev.kin;
-    for (int i = 0; i < 3; i++) {
-      if (ch[CH_FX + i]) ch[CH_FX + i][k] = ev.force[i];
-      if (ch[CH_MX + i]) ch[CH_MX + i][k] = ev.moment[i];
-    }
-    const double V = kin->airspeed;
-    if (ch[CH_ALPHA]) ch[CH_ALPHA][k] = kin->alpha;
-    if (ch[CH_BETA]) ch[CH_BETA][k] = kin->beta;
-    if (ch[CH_V]) ch[CH_V][k] = V;
-    if (ch[CH_ADOT]) ch[CH_ADOT][k] = kin->alpha_dot;
-    if (ch[CH_BDOT]) ch[CH_BDOT][k] = kin->beta_dot;
-    const double *va = kin->v_air_body;
-    if (ch[CH_AT]) ch[CH_AT][k] = ds_atan2(sqrt(va[1] * va[1] + va[2] * va[2]), va[0]);
-    if (ch[CH_PHIA]) ch[CH_PHIA][k] = ds_atan2(va[1], va[2]);
-    if (s->turbulence)
-      for (int i = 0; i < 3; i++)
-        if (ch[CH_UG + i]) ch[CH_UG + i][k] = kin->wind_earth[i];
-    if (!need_air) continue;
-    if (la && V > 0) {
-      /* the aerodynamic provider has just evaluated the gas at this sample */
-      rho = f->aero.last_density_kg_m3, sound = f->aero.last_speed_of_sound_m_s;
-    } else if (s->use_atmosphere &&
-               (st = ds_air_standard_flow(f->aero.altitude0_m - kin->pos_m[2], &rho, &sound, err)) != DS_OK) {
-      goto done;
-    }
-    const double qbar = 0.5 * rho * V * V;
-    if (ch[CH_QBAR]) ch[CH_QBAR][k] = qbar;
-    if (ch[CH_MACH]) ch[CH_MACH][k] = V / sound;
-    if (la && V > 0) {
-      /* The aerodynamic provider's loads (α̇, β̇ terms included) over q̄S and
-      ** q̄Sc̄: the coefficients the model produced, without evaluating it again. */
-      double iqS = 1 / (qbar * S), iqSc = iqS / cbar;
-      for (int i = 0; i < 3; i++) {
-        if (ch[CH_CX + i]) ch[CH_CX + i][k] = la->force[i] * iqS;
-        if (ch[CH_CX + 3 + i]) ch[CH_CX + 3 + i][k] = la->moment[i] * iqSc;
-      }
-    } else {
-      for (int i = 0; i < 6; i++)
-        if (ch[CH_CX + i]) ch[CH_CX + i][k] = 0;
-    }
-  }
+  ** density and speed of sound only). The complete data set (every
+  ** channel asked for, the default) takes the loop without a test per
+  ** channel. */
+  const int all = (want & BITS(0, nch)) == BITS(0, nch);
+  sample_loop loop = { s, f, aero_index, states, dt, ch };
+  st = all ? (s->turbulence ? write_samples_all_turb(&loop, n, err) : write_samples_all(&loop, n, err))
+           : write_samples_some(&loop, n, need_eval, need_air, need_euler, err);
+  if (st != DS_OK) goto done;
 
   ds_record rec = { ds, DS_OK };
   ds_record_text(&rec, DS_KEY_FACILITY, "free_flight");

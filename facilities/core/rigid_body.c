@@ -6,6 +6,7 @@
 */
 #include "rigid_body.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
 
@@ -117,6 +118,7 @@ static void angle_gradients(const double va[3], double ga[3], double gb[3]) {
 
 ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, double *ydot, ds_rb_eval *ev,
                             ds_error *err) {
+  assert(ydot || ev);
   ds_rb_kin kb, *k = ev ? &ev->kin : &kb;
   k->t = t;
   k->body = &rb->body;
@@ -232,6 +234,9 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
   }
 
 motion:
+  /* Only the kinematics and loads asked for (output channels): the state
+  ** derivatives below are not needed. */
+  if (!ydot) return DS_OK;
   /* Translation. */
   memcpy(ydot + DS_RB_POS, k->vel_earth, 3 * sizeof(double));
   for (int i = 0; i < 3; i++) ydot[DS_RB_VEL + i] = (free_tr ? F[i] / m : 0) - wxv[i];

@@ -107,8 +107,10 @@ ds_status ds_rb_add_provider(ds_rigid_body *rb, const char *name, ds_rb_provider
 /* Applies fix_translation / lock_rotation after they are changed. */
 ds_status ds_rb_set_constraints(ds_rigid_body *rb, int fix_translation, const int lock_rotation[3], ds_error *err);
 
-/* ẏ at (t, y). ev (may be NULL) receives the kinematics and the loads. No
-** allocation. */
+/* ẏ at (t, y). ev (may be NULL) receives the kinematics and the loads. With
+** ev given, ydot may be NULL: only ev is filled (the kinematics with the
+** solved α̇, β̇ and the loads, the same numbers as with ydot), for output
+** code that evaluates the model at a sample. No allocation. */
 ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, double *ydot, ds_rb_eval *ev,
                             ds_error *err);
 
