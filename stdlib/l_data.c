@@ -8,6 +8,7 @@
 #include "l_data.h"
 
 #include <lauxlib.h>
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -38,6 +39,13 @@ static l_dataset *new_dataset_ud(lua_State *L) {
 
 ds_dataset **dsl_new_dataset(lua_State *L) {
   return &new_dataset_ud(L)->ds;                       /* ud */
+}
+
+void dsl_dataset_account(lua_State *L, const ds_dataset *ds) {
+  if (!ds) return;
+  double kb = (double)ds->nsamples * (double)ds->nchannels * sizeof(double) / 1024;
+  /* LUA_GCSTEP with n: one step of the collector, as after n KB allocated */
+  if (kb >= 1) lua_gc(L, LUA_GCSTEP, kb < INT_MAX ? (int)kb : INT_MAX);
 }
 
 ds_dataset *dsl_test_dataset(lua_State *L, int idx) {

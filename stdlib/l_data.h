@@ -18,6 +18,13 @@
 ** between (a failed run, out of memory in Lua) leaves nothing leaked; the
 ** object frees what the slot holds. */
 ds_dataset **dsl_new_dataset(lua_State *L);
+/* Tells Lua's collector about the memory of a data set a binding has just
+** filled (its channels are C memory the collector does not see): the
+** collector advances as if the script had allocated that much, so a loop
+** of simulations frees the data sets it no longer holds instead of each
+** one taking fresh pages (a 10 s, 1 kHz free flight is 2.7 MB; without
+** this, 30 flights grew the process by 80 MB, ~700 page faults a flight). */
+void dsl_dataset_account(lua_State *L, const ds_dataset *ds);
 /* The data set at argument idx, or a Lua error naming fname. */
 ds_dataset *dsl_check_dataset(lua_State *L, int idx, const char *fname);
 /* Same, NULL when the value is not a data set. */

@@ -186,6 +186,7 @@ static int l_facility_run(lua_State *L) {
   ds_error_clear(&err);
   ds_status st = ds_facility_run(u->f, &rq, ds, &err);
   if (st != DS_OK) dsl_raise(L, name, &err);
+  dsl_dataset_account(L, *ds);
   return 1;
 }
 

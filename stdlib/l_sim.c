@@ -207,6 +207,7 @@ static int l_sim_free_flight(lua_State *L) {
   ds_dataset **ds = dsl_new_dataset(L);              /* ... ds (empty until run) */
   ds_error err;
   if (ds_free_flight_run(&s, NULL, ds, &err) != DS_OK) dsl_raise(L, fname, &err);
+  dsl_dataset_account(L, *ds);
   return 1;
 }
 
