@@ -37,7 +37,7 @@ static int flight_rhs(double t, const double *y, double *ydot, void *ctx) {
 static int flight_roots(double t, const double *y, double *g, void *ctx) {
   (void)t;
   const vst_flight *fl = ctx;
-  vst_tunnel_clearances(fl->spec, fl->radius, y + DS_RB_POS, g);
+  vst_tunnel_clearances(fl->spec, &fl->walls, fl->radius, y + DS_RB_POS, g);
   return 0;
 }
 
@@ -48,6 +48,7 @@ ds_status vst_flight_init(vst_flight *fl, const ds_vst *f, const ds_run_request 
   fl->command = v_release;
   fl->v_tunnel = v_release;
   fl->radius = 0.5 * req->body->diameter_m;
+  vst_tunnel_walls(&fl->walls);
   ds_status st = ds_rb_init(&fl->rb, req->body, err);
   if (st != DS_OK) return st;
   fl->gravity.g_earth[0] = DS_VST_GRAVITY;

@@ -31,7 +31,14 @@ ds_status ds_vst_run(const ds_facility *f, const ds_run_request *req, ds_dataset
 ** and the top; each is the clearance (m) of a sphere of radius_m about the
 ** CG from that face, positive inside. */
 enum { VST_ROOT_WALL0 = 0, VST_ROOT_FLOOR = 12, VST_ROOT_TOP = 13, VST_NROOTS = 14 };
-void vst_tunnel_clearances(const ds_vst *f, double radius_m, const double cg_T[3], double g[VST_NROOTS]);
+/* The walls' inward normals (cos, sin of their azimuths), computed once per
+** run: the root functions are evaluated at every step end. */
+typedef struct vst_walls {
+  double cos_az[12], sin_az[12];
+} vst_walls;
+void vst_tunnel_walls(vst_walls *w);
+void vst_tunnel_clearances(const ds_vst *f, const vst_walls *w, double radius_m, const double cg_T[3],
+                           double g[VST_NROOTS]);
 /* Why a run ended at root `root` ("hit the wall", ...). */
 const char *vst_tunnel_event(int root);
 
@@ -85,6 +92,7 @@ typedef struct vst_flight {
   double command;      /* current fan command (m/s) */
   double v_tunnel;     /* tunnel speed of the state being evaluated */
   double radius;       /* clearance sphere about the CG */
+  vst_walls walls;
   ds_error err;
 } vst_flight;
 

@@ -12,12 +12,19 @@
 
 #include "vst_internal.h"
 
-void vst_tunnel_clearances(const ds_vst *f, double radius_m, const double cg[3], double g[VST_NROOTS]) {
-  const double inradius = 0.5 * f->across_flats;
+void vst_tunnel_walls(vst_walls *w) {
   for (int k = 0; k < 12; k++) {
     double az = k * M_PI / 6;
-    g[VST_ROOT_WALL0 + k] = inradius - radius_m - (cg[1] * cos(az) + cg[2] * sin(az));
+    w->cos_az[k] = cos(az);
+    w->sin_az[k] = sin(az);
   }
+}
+
+void vst_tunnel_clearances(const ds_vst *f, const vst_walls *w, double radius_m, const double cg[3],
+                           double g[VST_NROOTS]) {
+  const double inradius = 0.5 * f->across_flats;
+  for (int k = 0; k < 12; k++)
+    g[VST_ROOT_WALL0 + k] = inradius - radius_m - (cg[1] * w->cos_az[k] + cg[2] * w->sin_az[k]);
   g[VST_ROOT_FLOOR] = 0.5 * f->length - radius_m - cg[0];
   g[VST_ROOT_TOP] = cg[0] + 0.5 * f->length - radius_m;
 }
