@@ -242,8 +242,10 @@ static int nonlinear_damping(double C0, double alpha_z, double alpha_total, doub
   return 1;
 }
 
+/* (a struct assignment: six stores inline, where memset is a library call
+** in every model evaluation) */
 static void zero(ds_aero_coeffs *c) {
-  if (c) memset(c, 0, sizeof *c);
+  if (c) *c = (ds_aero_coeffs){ 0 };
 }
 
 static ds_status eval_linear(const ds_aero *a, const ds_aero_state *s, ds_aero_coeffs *c,

@@ -155,7 +155,7 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
   if (rb->nproviders == 0) memset(&tot, 0, sizeof tot);
   for (size_t j = 0; j < rb->nproviders; j++) {
     ds_rb_loads *l = ev ? &ev->each[j] : &lb;
-    memset(l, 0, sizeof *l);
+    *l = (ds_rb_loads){ .force = { 0 } };   /* inline stores, not a memset call per provider */
     ds_status st = rb->provider[j].fn(rb->provider[j].ctx, k, l, err);
     if (st != DS_OK) return st;
     if (j == 0) {
@@ -185,9 +185,9 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
   ** not depend on α̇, β̇: F and M are the sums as they stand, and α̇, β̇
   ** themselves are only needed when the caller asked for them (ev). */
   int implicit = 0;
-  for (int i = 0; i < 3; i++)
-    implicit |= tot.dforce_dadot[i] != 0 || tot.dforce_dbdot[i] != 0 || tot.dmoment_dadot[i] != 0 ||
-                tot.dmoment_dbdot[i] != 0;
+  for (int i = 0; i < 3; i++)   /* | not ||: twelve comparisons without a branch each */
+    implicit |= (tot.dforce_dadot[i] != 0) | (tot.dforce_dbdot[i] != 0) | (tot.dmoment_dadot[i] != 0) |
+                (tot.dmoment_dbdot[i] != 0);
   double F[3], M[3];
   if (!implicit && !ev) {
     memcpy(F, tot.force, sizeof F);
