@@ -355,6 +355,10 @@ typedef struct msbs_sim {
   double vib_amp, vib_w, vib_phase;
   double wind_x;                /* tunnel frame air velocity along x */
   int magnet_on;
+  /* 1 while the sample at a tick's start is evaluated: the currents are
+  ** der_now there (e = 1, target + difference), so the field is taken from
+  ** der_now alone and the tick's tables need not be set up for it */
+  int field_now;
 } msbs_sim;
 
 /* Frame displacement (the motor drive's vibration), tunnel z. */
@@ -399,7 +403,8 @@ static ds_status field_at(msbs_sim *s, double t, const double pos[3], ds_bfield 
                    "msbs: the core left the surveyed volume (±%g mm) at t = %.4f s, at (%.3f, %.3f, %.3f) mm: "
                    "the suspension lost the model",
                    ds_field_map_get_spec(s->map)->half_width_m * 1e3, t, x[0] * 1e3, x[1] * 1e3, x[2] * 1e3);
-  ds_field_map_eval_derivs(s->map, s->der_target, rip, s->der_decay, rip * e, x, v);
+  if (s->field_now) ds_field_map_eval_derivs(s->map, s->der_now, rip, NULL, 0, x, v);
+  else ds_field_map_eval_derivs(s->map, s->der_target, rip, s->der_decay, rip * e, x, v);
   return DS_OK;
 }
 
@@ -745,9 +750,16 @@ static ds_status simulate(const ds_msbs *f, const ds_run_request *req, int wind,
     /* the sample at t sees the currents I now; the tick's target is set
     ** below (without control, the currents stay: target = now) */
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) target[c] = I[c];
-    memcpy(s->der_target, s->der_now, nd * sizeof *s->der_now);
-    memset(s->der_decay, 0, nd * sizeof *s->der_decay);
-    if ((st = ds_rb_derivatives(&s->rb, t, y, ydot, &ev, err)) != DS_OK) goto done;
+    if (!f->control) {
+      /* held currents: the tick's stages see target = now, no decay (with
+      ** control the tick below writes both tables whole) */
+      memcpy(s->der_target, s->der_now, nd * sizeof *s->der_now);
+      memset(s->der_decay, 0, nd * sizeof *s->der_decay);
+    }
+    s->field_now = 1;
+    st = ds_rb_derivatives(&s->rb, t, y, ydot, &ev, err);
+    s->field_now = 0;
+    if (st != DS_OK) goto done;
     /* record the truth at t */
     const ds_rb_kin *kin = &ev.kin;
     ch[CH_T][k] = t;
