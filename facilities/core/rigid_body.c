@@ -6,6 +6,7 @@
 */
 #include "rigid_body.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
 
@@ -117,6 +118,7 @@ static void angle_gradients(const double va[3], double ga[3], double gb[3]) {
 
 ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, double *ydot, ds_rb_eval *ev,
                             ds_error *err) {
+  assert(ydot || ev);
   ds_rb_kin kb, *k = ev ? &ev->kin : &kb;
   k->t = t;
   k->body = &rb->body;
@@ -153,7 +155,7 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
   if (rb->nproviders == 0) memset(&tot, 0, sizeof tot);
   for (size_t j = 0; j < rb->nproviders; j++) {
     ds_rb_loads *l = ev ? &ev->each[j] : &lb;
-    memset(l, 0, sizeof *l);
+    *l = (ds_rb_loads){ .force = { 0 } };   /* inline stores, not a memset call per provider */
     ds_status st = rb->provider[j].fn(rb->provider[j].ctx, k, l, err);
     if (st != DS_OK) return st;
     if (j == 0) {
@@ -183,9 +185,9 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
   ** not depend on α̇, β̇: F and M are the sums as they stand, and α̇, β̇
   ** themselves are only needed when the caller asked for them (ev). */
   int implicit = 0;
-  for (int i = 0; i < 3; i++)
-    implicit |= tot.dforce_dadot[i] != 0 || tot.dforce_dbdot[i] != 0 || tot.dmoment_dadot[i] != 0 ||
-                tot.dmoment_dbdot[i] != 0;
+  for (int i = 0; i < 3; i++)   /* | not ||: twelve comparisons without a branch each */
+    implicit |= (tot.dforce_dadot[i] != 0) | (tot.dforce_dbdot[i] != 0) | (tot.dmoment_dadot[i] != 0) |
+                (tot.dmoment_dbdot[i] != 0);
   double F[3], M[3];
   if (!implicit && !ev) {
     memcpy(F, tot.force, sizeof F);
@@ -232,6 +234,9 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
   }
 
 motion:
+  /* Only the kinematics and loads asked for (output channels): the state
+  ** derivatives below are not needed. */
+  if (!ydot) return DS_OK;
   /* Translation. */
   memcpy(ydot + DS_RB_POS, k->vel_earth, 3 * sizeof(double));
   for (int i = 0; i < 3; i++) ydot[DS_RB_VEL + i] = (free_tr ? F[i] / m : 0) - wxv[i];
