@@ -445,6 +445,18 @@ static void test_implicit_alpha_dot(void) {
   CHECK_NEAR(ev.kin.alpha_dot, adot, 1e-12, 1e-12);
   CHECK_NEAR(ev.kin.beta_dot, bdot, 1e-12, 1e-12);
   CHECK(fabs(ev.kin.alpha_dot) > 0.1);
+  /* Output code asks for the kinematics and loads alone (ydot NULL): the
+  ** same numbers to the bit as with the state derivatives (it would catch
+  ** an early return before the α̇/β̇ solution or the per-provider α̇ terms). */
+  ds_rb_eval ev2;
+  CHECK_OK(ds_rb_derivatives(&pr.r.rb, 0, y0, NULL, &ev2, &err), err);
+  CHECK(ev2.kin.alpha_dot == ev.kin.alpha_dot && ev2.kin.beta_dot == ev.kin.beta_dot);
+  CHECK(ev2.kin.alpha == ev.kin.alpha && ev2.kin.beta == ev.kin.beta && ev2.kin.airspeed == ev.kin.airspeed);
+  for (int i = 0; i < 3; i++) {
+    CHECK(ev2.force[i] == ev.force[i] && ev2.moment[i] == ev.moment[i]);
+    for (size_t j = 0; j < pr.r.rb.nproviders; j++)
+      CHECK(ev2.each[j].force[i] == ev.each[j].force[i] && ev2.each[j].moment[i] == ev.each[j].moment[i]);
+  }
   ds_aero_free(a);
 }
 
