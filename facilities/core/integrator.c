@@ -261,6 +261,19 @@ static ds_status ensure_memory(ds_integrator *it, ds_ode_method method, int newt
 
 static void copy_out(double *dst, const double *src, size_t n) { memcpy(dst, src, n * sizeof *dst); }
 
+/* A run's callbacks and start: no failure and no CVODES message yet, y0 in
+** the state vector (returned). */
+static double *begin_run(ds_integrator *it, ds_ode_rhs_fn rhs, ds_ode_root_fn roots, void *ctx, const double *y0) {
+  it->rhs = rhs;
+  it->roots = roots;
+  it->ctx = ctx;
+  it->cvmsg[0] = 0;
+  it->rhs_failed = 0;
+  double *y = N_VGetArrayPointer(it->y);
+  copy_out(y, y0, it->n);
+  return y;
+}
+
 /* The options of one run on the CVODES memory, for both ways of sampling:
 ** the tolerances (scalar or per state), the step bounds (0 is CVODES's own
 ** default: no limit, its estimate of the first step), CVODES's step limit
@@ -310,13 +323,7 @@ ds_status ds_integrate(ds_integrator *it, const ds_ode_options *opt, ds_ode_rhs_
                    opt->fixed_step);
   if (opt->fixed_step > 0 && opt->method != DS_ODE_DOP853)
     return ds_fail(err, DS_EINVAL, "ds_integrate: fixed_step needs method DOP853 (CVODES always controls its step)");
-  it->rhs = rhs;
-  it->roots = roots;
-  it->ctx = ctx;
-  it->cvmsg[0] = 0;
-  it->rhs_failed = 0;
-  double *y = N_VGetArrayPointer(it->y);
-  copy_out(y, y0, n);
+  double *y = begin_run(it, rhs, roots, ctx, y0);
   copy_out(out, y0, n);
   res->nsamples = 1;
   if (nsamples == 1) return DS_OK;
@@ -501,13 +508,7 @@ ds_status ds_integrate_at(ds_integrator *it, const ds_ode_options *opt, ds_ode_r
     if (!(times[k] >= (k ? times[k - 1] : t0)))
       return ds_fail(err, DS_EINVAL, "ds_integrate_at: output time %zu (%g s) is before the one preceding it (%g s)", k,
                      times[k], k ? times[k - 1] : t0);
-  it->rhs = rhs;
-  it->roots = NULL;
-  it->ctx = ctx;
-  it->cvmsg[0] = 0;
-  it->rhs_failed = 0;
-  double *y = N_VGetArrayPointer(it->y);
-  copy_out(y, y0, n);
+  double *y = begin_run(it, rhs, NULL, ctx, y0);
   if (nt == 0) return DS_OK;
 
   ds_status st = ensure_memory(it, opt->method, opt->newton, 1, t0, err);
