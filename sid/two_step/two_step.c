@@ -186,6 +186,7 @@ typedef struct inputs {
   double *bmap[3];                /* the rig's field at the core (tunnel axes, T) for the MAPS moment, or NULL */
   double core_moment;             /* m̂ of the MAPS moment, A m² */
   int sequence, nose;
+  size_t angle_stride, angle_phase; /* the angles are measurements at k % stride = phase only */
   double g_dir[3], wind[3], g;
   double m, I[3][3], cg[3], d, S, rho;
   char angle_name[3][DS_NAME_MAX];
@@ -241,6 +242,40 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
     }
     if ((st = channel_si(ds, pos[i], "m", "a length (m, ft, inch, mm, cm)", col, err))) goto done;
     for (size_t k = 0; k < n; k++) in->z_trans[3 * k + i] = col[k];
+  }
+  /* The camera's angles: a frame every s samples, linearly interpolated
+  ** between frames in the record (the facility's post-processing). The
+  ** interpolated samples are not measurements: taken as such (each with
+  ** the frames' white noise) they tell the filter the angle moves on
+  ** straight lines with kinks at the frames, the likelihood's jerk density
+  ** rises to follow the kinks (10^7.5 against 10^4 with a 1 kHz camera) and
+  ** the smoothed angular acceleration with it — measured on MSBS releases
+  ** with the default 250 Hz camera: Cnβ +32 %, Cnr +17 % (truth magnetic
+  ** moment), against −2.6 % and +4.6 % with a 1 kHz camera and the truth
+  ** noise-free (docs/two_step.md). So only the frames are measurements;
+  ** their phase is where the second differences are largest (between
+  ** frames they vanish to rounding). */
+  in->angle_stride = o->angle_stride ? o->angle_stride : 1;
+  double frame_rate;
+  if (!o->angle_stride && !strncmp(ang[0], "cam_", 4) && !strncmp(ang[1], "cam_", 4) && !strncmp(ang[2], "cam_", 4) &&
+      ds_dataset_get_number(ds, DS_KEY_CAMERA_FRAME_RATE, &frame_rate) && frame_rate > 0 && in->t[1] > in->t[0]) {
+    double every = 1 / ((in->t[1] - in->t[0]) * frame_rate);
+    if (every > 1.5 && fabs(every - nearbyint(every)) < 1e-6 * every) in->angle_stride = (size_t)nearbyint(every);
+  }
+  if (in->angle_stride > n / 16) {
+    st = ds_fail(err, DS_EINVAL, "two-step: angles measured every %zu samples leave fewer than 16 of the %zu samples",
+                 in->angle_stride, n);
+    goto done;
+  }
+  if (in->angle_stride > 1) {
+    double best = -1;
+    for (size_t ph = 0; ph < in->angle_stride; ph++) {
+      double sum = 0;
+      for (size_t k = ph > 0 ? ph : in->angle_stride; k + 1 < n; k += in->angle_stride)
+        for (int i = 0; i < 3; i++)
+          sum += fabs(in->z_rot[3 * (k + 1) + i] - 2 * in->z_rot[3 * k + i] + in->z_rot[3 * (k - 1) + i]);
+      if (sum > best) best = sum, in->angle_phase = ph;
+    }
   }
   /* the magnetic moment: maps (an MSBS record's default), truth, or none */
   int magnetic = o->magnetic;
@@ -323,18 +358,21 @@ done:
   return st;
 }
 
-/* Noise level of each measured column from its spectrum (smooth.h). */
-static ds_status noise_levels(const inputs *in, const double *z, double out[3], ds_error *err) {
-  double *col = malloc(in->n * sizeof(double));
+/* Noise level of each measured column from its spectrum (smooth.h), on
+** the samples k = phase, phase + stride, ... (the measured ones). */
+static ds_status noise_levels(const inputs *in, const double *z, size_t stride, size_t phase, double out[3],
+                              ds_error *err) {
+  const size_t n = (in->n - phase + stride - 1) / stride;
+  double *col = malloc(n * sizeof(double));
   if (!col) return ds_fail(err, DS_ENOMEM, "two-step: out of memory");
-  double dt = (in->t[in->n - 1] - in->t[0]) / (double)(in->n - 1);
+  double dt = (double)stride * (in->t[in->n - 1] - in->t[0]) / (double)(in->n - 1);
   sid_smooth_options so;
   sid_smooth_defaults(&so);
   ds_status st = DS_OK;
   for (int i = 0; i < 3 && st == DS_OK; i++) {
-    for (size_t k = 0; k < in->n; k++) col[k] = z[3 * k + i];
+    for (size_t k = 0; k < n; k++) col[k] = z[3 * (phase + k * stride) + i];
     sid_smooth_result r;
-    st = sid_smooth(col, in->n, dt, &so, NULL, NULL, NULL, &r, err);
+    st = sid_smooth(col, n, dt, &so, NULL, NULL, NULL, &r, err);
     /* A noise-free channel still needs a positive variance for the filter:
     ** the rounding of the record's printed digits. */
     out[i] = st == DS_OK ? fmax(r.noise_std, 1e-9 * (fabs(col[0]) + 1e-6)) : NAN;
@@ -501,9 +539,9 @@ static ds_status run_step1(const ds_dataset *ds, const sid_two_step_options *o, 
   const size_t n = in->n;
   double sa[3], sp[3];
   if (isfinite(o->sigma_angle_rad)) sa[0] = sa[1] = sa[2] = o->sigma_angle_rad;
-  else if ((st = noise_levels(in, in->z_rot, sa, err))) goto fail;
+  else if ((st = noise_levels(in, in->z_rot, in->angle_stride, in->angle_phase, sa, err))) goto fail;
   if (isfinite(o->sigma_position_m)) sp[0] = sp[1] = sp[2] = o->sigma_position_m;
-  else if ((st = noise_levels(in, in->z_trans, sp, err))) goto fail;
+  else if ((st = noise_levels(in, in->z_trans, 1, 0, sp, err))) goto fail;
   double Rr[9] = { 0 }, Rt[9] = { 0 };
   for (int i = 0; i < 3; i++) Rr[4 * i] = sa[i] * sa[i], Rt[4 * i] = sp[i] * sp[i];
   /* Priors: the first sample, rates from the first few samples, wide. */
@@ -529,6 +567,12 @@ static ds_status run_step1(const ds_dataset *ds, const sid_two_step_options *o, 
     }
     for (int i = 0; i < 3; i++) m0r[3 + i] = w[i];
   }
+  /* (the prior above reads the interpolated samples too: it is wide) the
+  ** angles' samples between camera frames are missing measurements */
+  if (in->angle_stride > 1)
+    for (size_t k = 0; k < n; k++)
+      if (k % in->angle_stride != in->angle_phase)
+        for (int i = 0; i < 3; i++) s->in.z_rot[3 * k + i] = NAN;
   rot_model rm = { in->sequence, 1 };
   trans_model tm = { 1 };
   sid_kf_model mr = { 9, 3, rot_propagate, first3_measure, rot_Q, &rm };
@@ -539,6 +583,7 @@ static ds_status run_step1(const ds_dataset *ds, const sid_two_step_options *o, 
   if (!isfinite(qt) && (st = tune_q(&jt, &qt, err))) goto fail;
   if ((st = run_at(&jr, qr, &s->rot, err)) || (st = run_at(&jt, qt, &s->trans, err))) goto fail;
   s->info.q_rot = qr, s->info.q_trans = qt, s->info.sequence = in->sequence;
+  s->info.angle_stride = in->angle_stride, s->info.angle_phase = in->angle_phase;
   s->info.nis_rot = s->rot.nis_mean, s->info.nis_trans = s->trans.nis_mean;
   memcpy(s->info.sigma_angle_rad, sa, sizeof sa);
   memcpy(s->info.sigma_position_m, sp, sizeof sp);
@@ -670,8 +715,11 @@ ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_
     }
   }
   sid_estimate_set_truth(e, in);
-  snprintf(e->message, sizeof e->message, "step 1: EKF+RTS, q_rot %.3g, q_trans %.3g, NIS %.3g/%.3g; %zu posterior draws",
-           s.info.q_rot, s.info.q_trans, s.info.nis_rot, s.info.nis_trans, K);
+  char frames[64] = "";
+  if (s.info.angle_stride > 1)
+    snprintf(frames, sizeof frames, ", angles every %zu samples (camera frames)", s.info.angle_stride);
+  snprintf(e->message, sizeof e->message, "step 1: EKF+RTS, q_rot %.3g, q_trans %.3g, NIS %.3g/%.3g%s; %zu posterior draws",
+           s.info.q_rot, s.info.q_trans, s.info.nis_rot, s.info.nis_trans, frames, K);
   if (info) *info = s.info;
   if (states) {
     *states = smoothed;

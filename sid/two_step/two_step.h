@@ -55,6 +55,10 @@ typedef struct sid_two_step_options {
                                 ** record of facility.msbs unless known_moments are given, else NONE */
   double core_moment_Am2;       /* m̂ for MAPS; NaN: the record's metadata core_moment */
   double sigma_angle_rad, sigma_position_m;   /* NaN: estimated per channel */
+  size_t angle_stride;          /* the angles are measured every this many samples (camera frames, linearly
+                                ** interpolated between them in the record; the samples between are not
+                                ** measurements); 0 (default): the record's camera_frame_rate when the angles
+                                ** are its camera channels (cam_*), else 1; 1: every sample */
   double q_rot, q_trans;        /* jerk densities (rad²/s⁵, m²/s⁵); NaN: maximum likelihood */
   size_t samples;               /* posterior draws for the step-1 bounds (default 40; 0: none) */
   uint64_t seed;                /* for the draws (Philox stream "two_step") */
@@ -83,6 +87,7 @@ typedef struct sid_two_step_info {
   double q_rot, q_trans;                 /* the jerk densities used */
   double sigma_angle_rad[3], sigma_position_m[3];
   double nis_rot, nis_trans;             /* mean normalised innovation squared (≈ 1 when the models fit) */
+  size_t angle_stride, angle_phase;      /* the angles' samples used: those k with k % stride = phase */
   int sequence;
 } sid_two_step_info;
 

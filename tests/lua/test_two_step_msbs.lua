@@ -1,0 +1,79 @@
+-- test_two_step_msbs.lua — sid.two_step on facility.msbs records: the
+-- camera's angles are frames every 4 samples (250 Hz in a 1 kHz record),
+-- linearly interpolated between frames, and step 1 takes only the frames
+-- as measurements (sid/two_step/two_step.c, read_inputs). Noise-free, the
+-- regression on the smoothed states returns the truth; taking every
+-- interpolated sample as a measurement (angle_stride = 1, the old step 1)
+-- biases Cnβ by −4 % noise-free (+32 % with the default noise); step 1's
+-- smoothed yaw rate holds the 6DOF truth within its stated covariance;
+-- the option's mistakes are named. (The smoother against batch least
+-- squares: tests/c/test_kalman.c; VST records: test_two_step.lua.)
+local check = require("check")
+
+local capsule = model.body { diameter = 2*inch, mass = 0.1*kg,
+  inertia = { Ixx = 2.5e-5, Iyy = 2e-5, Izz = 2e-5 }, cg = { -0.015, 0, 0 } }
+local truth = aero.linear { CA = 1.05, Cnb = 0.2, Cnr = -0.5 }
+local ms = facility.msbs { velocity = 30*mps, release_yaw = 4*deg, duration = 3*sec, noise = noise.none() }
+local F = "Cn ~ 1 + beta + rhat"
+
+-- Noise-free, 250 Hz camera: the frames alone. What is left is the
+-- smoother's path between frames (measured: Cnβ 3e-4, Cnr 2e-4 relative;
+-- a 1 kHz camera gives 1e-5); 1.5e-3 catches the interpolated samples
+-- taken as measurements (Cnβ 4 % low).
+local ds = ms:run { body = capsule, aero = truth, seed = 1 }
+local fit, states, info = sid.two_step(ds, { formula = F, samples = 0, magnetic = "truth" })
+print(string.format("noise-free, 250 Hz camera: Cnb %.6f Cnr %.6f, angles every %d samples, q_rot %.3g, NIS %.3f",
+  fit.Cnb.value, fit.Cnr.value, info.angle_stride, info.q_rot, info.nis_rot))
+check.ok(info.angle_stride == 4, "the camera's frames: every 4 samples (" .. tostring(info.angle_stride) .. ")")
+check.near(fit.Cnb.value, 0.2, 1.5e-3, 0, "Cnb from the frames")
+check.near(fit.Cnr.value, -0.5, 1.5e-3, 0, "Cnr from the frames")
+check.ok(fit.message:find("every 4 samples", 1, true) ~= nil, "the estimate says so: " .. fit.message)
+-- the smoothed yaw rate against the 6DOF truth, within the stated σ
+local worst = 0
+for k = 101, #ds.t - 100 do worst = math.max(worst, math.abs(states.r[k] - ds.r[k]) / states.sigma_r[k]) end
+print(string.format("noise-free: max |r_s - r| / sigma_r %.3f (mid-record)", worst))
+check.ok(worst < 4, "noise-free smoothed r within 4 sigma of the truth: " .. worst)
+
+-- the old step 1: every interpolated sample a measurement
+local old, old_states = sid.two_step(ds, { formula = F, samples = 0, magnetic = "truth", angle_stride = 1 })
+-- (its smoothed r misses the truth by ~23 of its σ: 0.14 rad/s; the frames: 9e-8 rad/s)
+local old_worst = 0
+for k = 101, #ds.t - 100 do
+  old_worst = math.max(old_worst, math.abs(old_states.r[k] - ds.r[k]) / old_states.sigma_r[k])
+end
+check.ok(old_worst > 4, "every sample a measurement: smoothed r outside its covariance (" .. old_worst .. " sigma)")
+print(string.format("every sample a measurement (angle_stride = 1): Cnb %.6f Cnr %.6f", old.Cnb.value, old.Cnr.value))
+check.ok(math.abs(old.Cnb.value - 0.2) > 0.02 * 0.2, "the interpolated samples bias Cnb (the cause, kept visible)")
+
+-- a 1 kHz camera: every sample is a frame, nothing changes
+local fast = ms:with { camera = { frame_rate = 1000*Hz } }:run { body = capsule, aero = truth, seed = 1 }
+local ff, _, fi = sid.two_step(fast, { formula = F, samples = 0, magnetic = "truth" })
+check.ok(fi.angle_stride == 1, "1 kHz camera: every sample")
+check.near(ff.Cnb.value, 0.2, 1e-4, 0, "1 kHz camera: Cnb")
+check.near(ff.Cnr.value, -0.5, 1e-4, 0, "1 kHz camera: Cnr")
+
+-- With the default noise: the smoothed yaw rate against the truth, in
+-- units of step 1's σ over the middle of the record (the samples are
+-- correlated: a loose check that catches a covariance too small by 2×),
+-- and the estimates near the truth (one record: within 5 % and 25 %).
+local noisy = facility.msbs { velocity = 30*mps, release_yaw = 4*deg, duration = 3*sec }
+local dn = noisy:run { body = capsule, aero = truth, seed = 2026, run_index = 0 }
+local fn, sn, inf = sid.two_step(dn, { formula = F, samples = 0, magnetic = "truth" })
+local ss, cover, m = 0, 0, 0
+for k = 101, #dn.t - 100 do
+  local z = (sn.r[k] - dn.r[k]) / sn.sigma_r[k]
+  ss, m = ss + z * z, m + 1
+  if math.abs(z) <= 2 then cover = cover + 1 end
+end
+print(string.format("default noise: Cnb %.5f Cnr %.4f; smoothed r: rms z %.3f, |z| <= 2 on %.1f %% of the samples; "
+  .. "q_rot %.3g NIS %.3f", fn.Cnb.value, fn.Cnr.value, math.sqrt(ss / m), 100 * cover / m, inf.q_rot, inf.nis_rot))
+check.ok(math.sqrt(ss / m) < 1.5, "smoothed r within its stated covariance (rms z)")
+check.ok(cover / m > 0.9, "smoothed r within 2 sigma on most samples")
+check.near(fn.Cnb.value, 0.2, 0.05, 0, "default noise: Cnb")
+check.near(fn.Cnr.value, -0.5, 0.25, 0, "default noise: Cnr")
+
+-- the option's mistakes
+check.raises(function() return sid.two_step(ds, { formula = F, angle_stride = 0 }) end, "sid.two_step", "angle_stride")
+check.raises(function() return sid.two_step(ds, { formula = F, angle_stride = 1.5 }) end, "sid.two_step", "angle_stride")
+check.raises(function() return sid.two_step(ds, { formula = F, angle_stride = 1000 }) end, "sid.two_step", "fewer than 16")
+check.done()
