@@ -11,7 +11,8 @@
 -- workaround; the CPU of one reduction of a 10 s record. One HTML report.
 --
 --   dynstab scripts/msbs_yaw.lua [report.html] [--quick] [--runs N] [--tsv runs.tsv] [--facility-only]
---                                [--first N] [--table-only] [--from-tsv a.tsv,b.tsv] [--rank-runs N]
+--                                [--two-step-only] [--first N] [--table-only] [--from-tsv a.tsv,b.tsv]
+--                                [--rank-runs N]
 --
 -- --quick (and under ctest, DYNSTAB_TEST=1): 4 runs, 1 per ranking case, a
 -- 3 s benchmark record, the report's path and the checks below (about 30 s
@@ -19,7 +20,8 @@
 -- sets the number of Monte Carlo runs; --tsv writes every run's estimates
 -- and bounds (run, method, parameter, value, bound), one line each as the
 -- runs finish; --facility-only leaves out the two-step methods (the table's
--- expensive part: a study of the facility's bounds alone). --first N
+-- expensive part: a study of the facility's bounds alone), --two-step-only
+-- the facility's reduction (its 20 refits are the other). --first N
 -- starts at run index N (parts of one study in parallel processes);
 -- --table-only stops after the table (no ranking, needle, benchmark);
 -- --from-tsv a.tsv,b.tsv makes the table from such files instead of
@@ -29,13 +31,14 @@
 
 local quick = os.getenv("DYNSTAB_TEST") == "1"
 local out = "msbs_yaw.html"
-local runs_asked, tsv_path, facility_only, first, table_only, from_tsv, rank_asked
+local runs_asked, tsv_path, facility_only, two_step_only, first, table_only, from_tsv, rank_asked
 do
   local args, k = arg or {}, 1
   while args[k] do
     local a = args[k]
     if a == "--quick" then quick = true
     elseif a == "--facility-only" then facility_only = true
+    elseif a == "--two-step-only" then two_step_only = true
     elseif a == "--runs" then
       k = k + 1
       runs_asked = math.tointeger(tonumber(args[k]))
@@ -106,7 +109,9 @@ Methods:
   with the regression's own colour-corrected bounds: the smoothed states
   taken as exact.]], runs, seed))
 
+assert(not (facility_only and two_step_only), "msbs_yaw.lua: --facility-only and --two-step-only exclude each other")
 local methods = facility_only and { "facility", "facility, OE bounds" }
+  or two_step_only and { "two-step (maps)", "two-step (truth)", "least squares" }
   or { "facility", "facility, OE bounds", "two-step (maps)", "two-step (truth)", "least squares" }
 local est, sig = {}, {}
 for _, m in ipairs(methods) do
@@ -171,6 +176,7 @@ for i = first, from_tsv and -1 or first + runs - 1 do
     cpu.sim = cpu.sim + os.clock() - t0
     example = example or ds
     t0 = os.clock()
+    if not two_step_only then
     -- the defaults, as a user gets them: bounds that carry the input
     -- noise (20 bootstrap refits)
     local fit, rep = sid.msbs_yaw(ds)
@@ -185,10 +191,12 @@ for i = first, from_tsv and -1 or first + runs - 1 do
       oe[p] = { value = fit[p].value, std_error_colored = math.sqrt(math.max(total ^ 2 - inp ^ 2, 0)) }
     end
     keep("facility, OE bounds", oe)
+    end
     if facility_only then return end
     -- one step 1 serves the three: least squares is the regression on the
-    -- smoothed states (what samples = 0 computes, without a second
-    -- smoother), and the truth-moment diagnostic reuses step 1's jerk
+    -- smoothed states over step 2's window (the record's ends left out:
+    -- what samples = 0 computes, without a second smoother), and the
+    -- truth-moment diagnostic reuses step 1's jerk
     -- densities (the likelihood search is most of a two-step's CPU; the
     -- magnetic moment does not enter step 1's filter)
     t0 = os.clock()
@@ -196,7 +204,7 @@ for i = first, from_tsv and -1 or first + runs - 1 do
     cpu["two-step (maps)"] = cpu["two-step (maps)"] + os.clock() - t0
     keep("two-step (maps)", f2)
     t0 = os.clock()
-    keep("least squares", sid.regression(states, FORMULA))
+    keep("least squares", sid.regression(states:slice(info.fit_t0, info.fit_t1), FORMULA))
     cpu["least squares"] = cpu["least squares"] + os.clock() - t0
     t0 = os.clock()
     keep("two-step (truth)", sid.two_step(ds, { formula = FORMULA, samples = 20, seed = i + 1, magnetic = "truth",

@@ -49,7 +49,7 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
   static const char *const fields[] = { "formula", "angles", "sequence", "positions", "position_is", "gravity_direction",
                                         "wind", "known_moments", "sigma_angle", "sigma_position", "q_rot", "q_trans",
                                         "samples", "seed", "mass", "inertia", "cg", "diameter", "density", "magnetic",
-                                        "core_moment", "angle_stride", NULL };
+                                        "core_moment", "angle_stride", "trim", NULL };
   static const char *const inertia_keys[] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", NULL };
   static const char *const position_kinds[] = { "cg", "nose", NULL };
   sid_two_step_defaults(o);
@@ -75,6 +75,7 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
   get_vector(L, idx, fname, "wind", o->wind_m_s, "m/s in the record's frame");
   o->sigma_angle_rad = dsl_get_number(L, idx, fname, "sigma_angle", NAN, DSL_POSITIVE | DSL_ALLOW_NAN, "deg");
   o->sigma_position_m = dsl_get_number(L, idx, fname, "sigma_position", NAN, DSL_POSITIVE | DSL_ALLOW_NAN, "mm");
+  if (dsl_has_field(L, idx, "trim")) o->trim = dsl_get_boolean(L, idx, fname, "trim", 1);
   /* 0 (not given): the record's camera frames decide (two_step.h) */
   o->angle_stride = (size_t)dsl_get_integer(L, idx, fname, "angle_stride", 0, DSL_POSITIVE);
   o->q_rot = dsl_get_number(L, idx, fname, "q_rot", NAN, DSL_POSITIVE | DSL_ALLOW_NAN, NULL);
@@ -101,7 +102,7 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
 }
 
 static void push_info(lua_State *L, const sid_two_step_info *info) {
-  lua_createtable(L, 0, 6);                            /* ... info */
+  lua_createtable(L, 0, 11);                           /* ... info */
   lua_pushnumber(L, info->q_rot);                      /* ... info v */
   lua_setfield(L, -2, "q_rot");                        /* ... info */
   lua_pushnumber(L, info->q_trans);
@@ -112,6 +113,10 @@ static void push_info(lua_State *L, const sid_two_step_info *info) {
   lua_setfield(L, -2, "nis_trans");
   lua_pushinteger(L, (lua_Integer)info->angle_stride);
   lua_setfield(L, -2, "angle_stride");
+  lua_pushnumber(L, info->fit_t0);
+  lua_setfield(L, -2, "fit_t0");
+  lua_pushnumber(L, info->fit_t1);
+  lua_setfield(L, -2, "fit_t1");
   lua_pushinteger(L, info->sequence);
   lua_setfield(L, -2, "sequence");
   lua_createtable(L, 3, 0);                            /* ... info sa */

@@ -25,6 +25,7 @@ void sid_two_step_defaults(sid_two_step_options *o) {
   for (int i = 0; i < 3; i++) o->gravity_direction[i] = o->wind_m_s[i] = o->cg_m[i] = NAN;
   o->sigma_angle_rad = o->sigma_position_m = o->q_rot = o->q_trans = NAN;
   o->samples = 40;
+  o->trim = 1;
   o->seed = 1;
   o->mass_kg = o->diameter_m = o->density_kg_m3 = NAN;
   for (int i = 0; i < 6; i++) o->inertia[i] = NAN;
@@ -531,6 +532,56 @@ static void step1_free(step1 *s) {
   sid_kf_result_free(&s->trans);
 }
 
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* Step 2's window [*t0, *t1]: the record without its ends, where step 1's
+** σ of an angular acceleration (any axis) is above SID_TS_EDGE_RATIO
+** times its median. At the ends the smoother has data on one side only:
+** its σ there rises (2.3× at the first sample of an MSBS release) and its
+** accelerations are systematically off — measured on a default-noise MSBS
+** release: ṙ −94 rad/s² against the truth's −121…−103 over the first 15
+** samples (1.6–2.3 σ, all one sign), where the yaw amplitude is largest.
+** A regression that weighs every sample alike then takes Cnβ 4 % low and
+** Cnr 7 % high (16 records, magnetic moment from the simulator); without
+** the ends, within 0.5 % and 4 % (docs/two_step.md). */
+static ds_status edge_window(const step1 *s, double *t0, double *t1, ds_error *err) {
+  const size_t n = s->in.n;
+  *t0 = s->in.t[0], *t1 = s->in.t[n - 1];
+  double *sd = malloc(n * sizeof(double)), med[3];
+  if (!sd) return ds_fail(err, DS_ENOMEM, "two-step: out of memory");
+  for (int i = 0; i < 3; i++) {
+    for (size_t k = 0; k < n; k++) sd[k] = s->rot.P_smoothed[81 * k + 10 * (6 + i)];
+    qsort(sd, n, sizeof *sd, cmp_double);
+    med[i] = sd[n / 2];   /* variances: the ratio is squared below */
+  }
+  free(sd);
+  const double r2 = SID_TS_EDGE_RATIO * SID_TS_EDGE_RATIO;
+  size_t k0 = 0, k1 = n - 1;
+  for (;;) {
+    int edge = 0;
+    for (int i = 0; i < 3; i++) edge |= s->rot.P_smoothed[81 * k0 + 10 * (6 + i)] > r2 * med[i];
+    if (!edge || k0 + 1 >= n) break;
+    k0++;
+  }
+  for (;;) {
+    int edge = 0;
+    for (int i = 0; i < 3; i++) edge |= s->rot.P_smoothed[81 * k1 + 10 * (6 + i)] > r2 * med[i];
+    if (!edge || k1 == 0) break;
+    k1--;
+  }
+  /* the median is an interior sample, so a window is left; a record too
+  ** short to have an interior keeps half of it at least */
+  if (k1 < k0 || k1 - k0 + 1 < n / 2) {
+    size_t keep = n / 2, cut = (n - keep) / 2;
+    k0 = cut, k1 = cut + keep - 1;
+  }
+  *t0 = s->in.t[k0], *t1 = s->in.t[k1];
+  return DS_OK;
+}
+
 static ds_status run_step1(const ds_dataset *ds, const sid_two_step_options *o, step1 *s, ds_error *err) {
   memset(s, 0, sizeof *s);
   ds_status st = read_inputs(ds, o, &s->in, err);
@@ -639,6 +690,12 @@ ds_status sid_two_step_states(const ds_dataset *in, const sid_two_step_options *
   ds_status st = run_step1(in, o, &s, err);
   if (st) return st;
   st = states_dataset(in, &s, s.rot.x_smoothed, s.trans.x_smoothed, 1, states, err);
+  /* the window sid_two_step would regress on (info.fit_t0, fit_t1) */
+  s.info.fit_t0 = s.in.t[0], s.info.fit_t1 = s.in.t[s.in.n - 1];
+  if (st == DS_OK && o->trim && (st = edge_window(&s, &s.info.fit_t0, &s.info.fit_t1, err))) {
+    ds_dataset_free(*states);
+    *states = NULL;
+  }
   if (st == DS_OK && info) *info = s.info;
   if (st == DS_OK) {
     ds_record rec = { *states, DS_OK };
@@ -657,17 +714,26 @@ ds_status sid_two_step_states(const ds_dataset *in, const sid_two_step_options *
 
 static double rng_normal(void *r) { return ds_rng_normal((ds_rng *)r); }
 
+
+
 ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_step_options *o, sid_estimate *e,
                        ds_dataset **states, sid_two_step_info *info, ds_error *err) {
   step1 s;
   ds_status st = run_step1(in, o, &s, err);
   if (st) return st;
-  ds_dataset *smoothed = NULL, *draw_ds = NULL;
+  ds_dataset *smoothed = NULL, *fitted = NULL, *draw_ds = NULL, *draw_cut = NULL;
   double *xr = NULL, *xt = NULL, *draws = NULL;
   sid_regression_options ro;
   sid_regression_defaults(&ro);
   if ((st = states_dataset(in, &s, s.rot.x_smoothed, s.trans.x_smoothed, 1, &smoothed, err))) goto done;
-  const ds_dataset *runs[1] = { smoothed };
+  double t0 = s.in.t[0], t1 = s.in.t[s.in.n - 1];
+  if (o->trim && (st = edge_window(&s, &t0, &t1, err))) goto done;
+  s.info.fit_t0 = t0, s.info.fit_t1 = t1;
+  if (!(fitted = ds_dataset_slice(smoothed, t0, t1, err))) {
+    st = err->status ? err->status : DS_ENOMEM;
+    goto done;
+  }
+  const ds_dataset *runs[1] = { fitted };
   sid_estimate_init(e, "two_step");
   if ((st = sid_regression(runs, 1, formula, &ro, e, err))) goto done;
   snprintf(e->method, sizeof e->method, "two_step");
@@ -687,14 +753,19 @@ ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_
       if ((st = sid_kf_sample(&s.rot, rng_normal, &rng, xr, err)) || (st = sid_kf_sample(&s.trans, rng_normal, &rng, xt, err)))
         goto done;
       if ((st = states_dataset(NULL, &s, xr, xt, 0, &draw_ds, err))) goto done;
+      if (!(draw_cut = ds_dataset_slice(draw_ds, t0, t1, err))) {
+        st = err->status ? err->status : DS_ENOMEM;
+        goto done;
+      }
       sid_estimate ed;
       sid_regression_options rq = ro;
       rq.colored_bounds = 0;
-      const ds_dataset *dr[1] = { draw_ds };
+      const ds_dataset *dr[1] = { draw_cut };
       sid_estimate_init(&ed, "two_step_draw");
       st = sid_regression(dr, 1, formula, &rq, &ed, err);
       ds_dataset_free(draw_ds);
-      draw_ds = NULL;
+      ds_dataset_free(draw_cut);
+      draw_ds = draw_cut = NULL;
       if (st) {
         sid_estimate_clear(&ed);
         ds_error_prefix(err, "two-step posterior draw: ");
@@ -715,9 +786,12 @@ ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_
     }
   }
   sid_estimate_set_truth(e, in);
-  char frames[64] = "";
+  char frames[128] = "";
+  int used = 0;
   if (s.info.angle_stride > 1)
-    snprintf(frames, sizeof frames, ", angles every %zu samples (camera frames)", s.info.angle_stride);
+    used = snprintf(frames, sizeof frames, ", angles every %zu samples (camera frames)", s.info.angle_stride);
+  if (o->trim && used >= 0 && (size_t)used < sizeof frames)
+    snprintf(frames + used, sizeof frames - (size_t)used, ", regression on %.4g-%.4g s (ends left out)", t0, t1);
   snprintf(e->message, sizeof e->message, "step 1: EKF+RTS, q_rot %.3g, q_trans %.3g, NIS %.3g/%.3g%s; %zu posterior draws",
            s.info.q_rot, s.info.q_trans, s.info.nis_rot, s.info.nis_trans, frames, K);
   if (info) *info = s.info;
@@ -727,7 +801,9 @@ ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_
   }
 done:
   ds_dataset_free(smoothed);
+  ds_dataset_free(fitted);
   ds_dataset_free(draw_ds);
+  ds_dataset_free(draw_cut);
   free(xr), free(xt), free(draws);
   step1_free(&s);
   if (st != DS_OK) sid_estimate_clear(e);

@@ -61,6 +61,10 @@ typedef struct sid_two_step_options {
                                 ** are its camera channels (cam_*), else 1; 1: every sample */
   double q_rot, q_trans;        /* jerk densities (rad²/s⁵, m²/s⁵); NaN: maximum likelihood */
   size_t samples;               /* posterior draws for the step-1 bounds (default 40; 0: none) */
+  int trim;                     /* 1 (default): step 2 leaves out the record's ends, where step 1's σ of an
+                                ** angular acceleration is more than SID_TS_EDGE_RATIO times its median (the
+                                ** smoother has data on one side only there, and its accelerations are
+                                ** systematically off: two_step.c, edge_window); 0: every sample */
   uint64_t seed;                /* for the draws (Philox stream "two_step") */
   double mass_kg, inertia[6], cg_m[3], diameter_m, density_kg_m3;   /* NaN: the record's metadata */
 } sid_two_step_options;
@@ -75,6 +79,10 @@ typedef struct sid_two_step_options {
 **           mag_N): a diagnostic, free of the map, current, EPS and camera
 **           errors the rig's reduction has;
 **   NONE  — nothing subtracted (or the known_moments channels). */
+/* The edge trim's threshold: σ of an angular acceleration above this
+** many times its median marks a sample at the record's ends. */
+#define SID_TS_EDGE_RATIO 1.1
+
 enum sid_two_step_magnetic { SID_TS_MAGNETIC_AUTO, SID_TS_MAGNETIC_NONE, SID_TS_MAGNETIC_MAPS, SID_TS_MAGNETIC_TRUTH };
 
 /* An MSBS record (metadata facility = "msbs") also defaults to its
@@ -88,6 +96,7 @@ typedef struct sid_two_step_info {
   double sigma_angle_rad[3], sigma_position_m[3];
   double nis_rot, nis_trans;             /* mean normalised innovation squared (≈ 1 when the models fit) */
   size_t angle_stride, angle_phase;      /* the angles' samples used: those k with k % stride = phase */
+  double fit_t0, fit_t1;                 /* step 2's window (s): the record's ends left out (trim) */
   int sequence;
 } sid_two_step_info;
 

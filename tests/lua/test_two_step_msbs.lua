@@ -4,7 +4,9 @@
 -- as measurements (sid/two_step/two_step.c, read_inputs). Noise-free, the
 -- regression on the smoothed states returns the truth; taking every
 -- interpolated sample as a measurement (angle_stride = 1, the old step 1)
--- biases Cnβ by −4 % noise-free (+32 % with the default noise); step 1's
+-- biases Cnβ by −4 % noise-free (+32 % with the default noise); step 2
+-- leaves out the record's ends, where the smoother's accelerations are
+-- systematically off (trim); step 1's
 -- smoothed yaw rate holds the 6DOF truth within its stated covariance;
 -- the option's mistakes are named. (The smoother against batch least
 -- squares: tests/c/test_kalman.c; VST records: test_two_step.lua.)
@@ -16,17 +18,25 @@ local truth = aero.linear { CA = 1.05, Cnb = 0.2, Cnr = -0.5 }
 local ms = facility.msbs { velocity = 30*mps, release_yaw = 4*deg, duration = 3*sec, noise = noise.none() }
 local F = "Cn ~ 1 + beta + rhat"
 
--- Noise-free, 250 Hz camera: the frames alone. What is left is the
--- smoother's path between frames (measured: Cnβ 3e-4, Cnr 2e-4 relative;
--- a 1 kHz camera gives 1e-5); 1.5e-3 catches the interpolated samples
--- taken as measurements (Cnβ 4 % low).
+-- Noise-free, 250 Hz camera: the frames alone, the record's ends left out
+-- of step 2 (trim, the default). What is left is the smoother's path
+-- between frames (measured: Cnβ 5e-5, Cnr 4e-6 relative; 3e-4 and 2e-4
+-- with the ends in); 5e-4 catches the interpolated samples taken as
+-- measurements (Cnβ 2.4 % low with the ends trimmed, 4.3 % without).
 local ds = ms:run { body = capsule, aero = truth, seed = 1 }
 local fit, states, info = sid.two_step(ds, { formula = F, samples = 0, magnetic = "truth" })
 print(string.format("noise-free, 250 Hz camera: Cnb %.6f Cnr %.6f, angles every %d samples, q_rot %.3g, NIS %.3f",
   fit.Cnb.value, fit.Cnr.value, info.angle_stride, info.q_rot, info.nis_rot))
 check.ok(info.angle_stride == 4, "the camera's frames: every 4 samples (" .. tostring(info.angle_stride) .. ")")
-check.near(fit.Cnb.value, 0.2, 1.5e-3, 0, "Cnb from the frames")
-check.near(fit.Cnr.value, -0.5, 1.5e-3, 0, "Cnr from the frames")
+check.near(fit.Cnb.value, 0.2, 5e-4, 0, "Cnb from the frames")
+check.near(fit.Cnr.value, -0.5, 5e-4, 0, "Cnr from the frames")
+-- the ends left out: where step 1's σ of the angular accelerations rises
+-- (tens of samples at each end of this record)
+print(string.format("step 2 on %.3f-%.3f s of 0-3 s", info.fit_t0, info.fit_t1))
+check.ok(info.fit_t0 > 0 and info.fit_t0 < 0.1 and info.fit_t1 < 3 and info.fit_t1 > 2.9, "the ends trimmed, a little")
+local untrimmed, _, ui = sid.two_step(ds, { formula = F, samples = 0, magnetic = "truth", trim = false })
+check.ok(ui.fit_t0 == 0 and ui.fit_t1 == 3, "trim = false: every sample")
+check.near(untrimmed.Cnb.value, 0.2, 1.5e-3, 0, "untrimmed, noise-free: Cnb near the truth still")
 check.ok(fit.message:find("every 4 samples", 1, true) ~= nil, "the estimate says so: " .. fit.message)
 -- the smoothed yaw rate against the 6DOF truth, within the stated σ
 local worst = 0
@@ -35,7 +45,7 @@ print(string.format("noise-free: max |r_s - r| / sigma_r %.3f (mid-record)", wor
 check.ok(worst < 4, "noise-free smoothed r within 4 sigma of the truth: " .. worst)
 
 -- the old step 1: every interpolated sample a measurement
-local old, old_states = sid.two_step(ds, { formula = F, samples = 0, magnetic = "truth", angle_stride = 1 })
+local old, old_states = sid.two_step(ds, { formula = F, samples = 0, magnetic = "truth", angle_stride = 1, trim = false })
 -- (its smoothed r misses the truth by ~23 of its σ: 0.14 rad/s; the frames: 9e-8 rad/s)
 local old_worst = 0
 for k = 101, #ds.t - 100 do
@@ -76,4 +86,5 @@ check.near(fn.Cnr.value, -0.5, 0.25, 0, "default noise: Cnr")
 check.raises(function() return sid.two_step(ds, { formula = F, angle_stride = 0 }) end, "sid.two_step", "angle_stride")
 check.raises(function() return sid.two_step(ds, { formula = F, angle_stride = 1.5 }) end, "sid.two_step", "angle_stride")
 check.raises(function() return sid.two_step(ds, { formula = F, angle_stride = 1000 }) end, "sid.two_step", "fewer than 16")
+check.raises(function() return sid.two_step(ds, { formula = F, trim = 1 }) end, "sid.two_step", "trim")
 check.done()
