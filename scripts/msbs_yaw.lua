@@ -251,7 +251,7 @@ for _, m in ipairs(methods) do
       m, p, s.truth, s.mean, s.std, s.bias_pct, s.bias_sem, s.rmse, s.coverage))
   end
 end
-if from_tsv then runs = #est.facility.Cnb end
+if from_tsv then runs = #est[methods[1]].Cnb end
 local lo, hi = band(runs)
 r:text(string.format([[
 ## 2. Results
