@@ -84,9 +84,9 @@ reduced by:
   frequency);
 - **two-step**: extended Kalman filter and smoother on the least-squares
   pose, then regression; bounds from posterior draws (`sid.two_step`),
-  once over the whole record and once **trimmed** (`trim = "auto"`: the
-  regression leaves out one period of the smoother's crossover frequency
-  at each end, where its estimates are one-sided);
+  once over the whole record (`trim = false`) and once **trimmed**
+  (`trim = true`, the default: the regression leaves out the record's
+  ends, where the smoother's estimates are one-sided);
 - **output error on segments**: the 6DOF fitted to the measured angles
   and positions themselves (`sid.free_flight_oe`: the record cut into 7
   segments of 1.4 s fitted jointly, common derivatives, each segment its
@@ -217,7 +217,7 @@ for i = 0, runs - 1 do
   if ds_ls then
     ok, err = pcall(function()
       local t0 = os.clock()
-      local opts = { formula = "Cm ~ 1 + alpha + qhat", samples = 20, seed = i + 1 }
+      local opts = { formula = "Cm ~ 1 + alpha + qhat", samples = 20, seed = i + 1, trim = false }
       if q_two_step then opts.q_rot, opts.q_trans = q_two_step[1], q_two_step[2] end
       local fit, states, info = sid.two_step(ds_ls, opts)
       q_two_step = q_two_step or { info.q_rot, info.q_trans }
@@ -230,12 +230,11 @@ for i = 0, runs - 1 do
     -- regression (the Cn regression on the same window of the states).
     ok, err = pcall(function()
       local t0 = os.clock()
-      local opts = { formula = "Cm ~ 1 + alpha + qhat", samples = 20, seed = i + 1, trim = "auto",
+      local opts = { formula = "Cm ~ 1 + alpha + qhat", samples = 20, seed = i + 1, trim = true,
                      q_rot = q_two_step[1], q_trans = q_two_step[2] }
       local fit, states, info = sid.two_step(ds_ls, opts)
       keep(est.two_step_trim, i + 1, fit, { "Cma", "Cmq" })
-      local t = states:channel("t"):totable()
-      local window = states:slice(t[1] + info.trim, t[#t] - info.trim)
+      local window = states:slice(info.fit_t0, info.fit_t1)
       keep(est.two_step_trim, i + 1, sid.regression(window, "Cn ~ 1 + beta + rhat"), { "Cnb", "Cnr" })
       est.two_step_trim.cpu = est.two_step_trim.cpu + os.clock() - t0
     end)
