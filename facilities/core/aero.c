@@ -10,6 +10,7 @@
 */
 #include "aero.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -136,6 +137,7 @@ static long find_param(const ds_aero *a, const char *name) {
 }
 
 ds_status ds_aero_set(ds_aero *a, const char *name, double value, ds_error *err) {
+  assert(a && name);
   long i = find_param(a, name);
   if (i < 0) {
     char list[512] = "";
@@ -156,6 +158,7 @@ ds_status ds_aero_set(ds_aero *a, const char *name, double value, ds_error *err)
 }
 
 int ds_aero_get(const ds_aero *a, const char *name, double *value) {
+  assert(a && name);
   long i = find_param(a, name);
   if (i < 0) return 0;
   if (value) *value = a->p[i];
@@ -166,6 +169,7 @@ size_t ds_aero_param_count(const ds_aero *a) { return a->nparam; }
 const char *ds_aero_param_name(const ds_aero *a, size_t i) { return i < a->nparam ? a->names[i] : NULL; }
 
 void ds_aero_describe(const ds_aero *a, char *buf, size_t size) {
+  assert(a && buf && size > 0);
   size_t used = 0;
 #define PUT(...)                                                                  \
   do {                                                                            \

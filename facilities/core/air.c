@@ -3,6 +3,7 @@
 */
 #include "air.h"
 
+#include <assert.h>
 #include <math.h>
 
 double ds_saturation_vapour_pressure(double T) {
@@ -20,6 +21,7 @@ double ds_sutherland_viscosity(double T) {
 static double r134a_viscosity(double T) { return 1.19e-5 + 3.6e-8 * (T - 298.15); }
 
 ds_status ds_air_tunnel(ds_air *a, ds_gas gas, double T, double p, double Td, ds_error *err) {
+  assert(a);
   if (!(T > 0) || !isfinite(T)) return ds_fail(err, DS_EINVAL, "temperature must be positive (got %g K)", T);
   /* Sutherland's law and the ideal gas hold well below this; past it the
   ** viscosity overflows long before the model means anything */
@@ -96,6 +98,7 @@ static ds_status standard_tp(double h, double *T_out, double *p_out, ds_error *e
 }
 
 ds_status ds_air_standard(ds_air *a, double h, ds_error *err) {
+  assert(a);
   double T, p;
   ds_status st = standard_tp(h, &T, &p, err);
   if (st != DS_OK) return st;

@@ -3,11 +3,13 @@
 */
 #include "body.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 void ds_body_init(ds_body *b, const char *name, double diameter_m, double mass_kg) {
+  assert(b);
   memset(b, 0, sizeof *b);
   snprintf(b->name, sizeof b->name, "%s", name ? name : "body");
   b->diameter_m = diameter_m;
@@ -49,6 +51,7 @@ static void sym3_eigenvalues(const double a[3][3], double ev[3]) {
 }
 
 ds_status ds_body_check(const ds_body *b, ds_error *err) {
+  assert(b);
   if (!(b->mass_kg > 0)) return ds_fail(err, DS_EINVAL, "mass must be positive (got %g kg)", b->mass_kg);
   if (!(b->diameter_m > 0)) return ds_fail(err, DS_EINVAL, "diameter must be positive (got %g m)", b->diameter_m);
   if (!(b->area_m2 > 0)) return ds_fail(err, DS_EINVAL, "reference area must be positive (got %g m^2)", b->area_m2);

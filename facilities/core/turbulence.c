@@ -11,6 +11,7 @@
 */
 #include "turbulence.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,6 +19,7 @@
 #include "ds_limits.h"
 
 ds_status ds_dryden_resolve(const ds_dryden_spec *in, double sigma[3], double length[3], ds_error *err) {
+  assert(in && sigma && length);
   if (!(in->airspeed_m_s > 0))
     return ds_fail(err, DS_EINVAL, "turbulence needs a positive airspeed (got %g m/s)", in->airspeed_m_s);
   if (!(in->length_m[0] > 0))

@@ -4,6 +4,7 @@
 */
 #include "balance.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -13,6 +14,7 @@
 const char *const ds_balance_components[6] = { "FX", "FY", "FZ", "MX", "MY", "MZ" };
 
 void ds_balance_default_full_scale(const ds_body *b, double qbar_nominal, double fs[6]) {
+  assert(b && fs);
   const double g = 9.80665;
   double qS = qbar_nominal * b->area_m2, c = b->diameter_m, mg = b->mass_kg * g;
   for (int i = 0; i < 3; i++) {

@@ -4,6 +4,7 @@
 */
 #include "camera.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
 
@@ -47,6 +48,7 @@ ds_status ds_camera_look_at(ds_camera *c, const double pos[3], const double targ
 }
 
 ds_status ds_camera_check(const ds_camera *c, ds_error *err) {
+  assert(c);
   if (!optics_ok(c->focal_length_m, c->pixel_pitch_m, c->width_px, c->height_px, c->frame_rate_hz))
     return ds_fail(err, DS_EINVAL, "camera: focal length, pixel pitch, resolution and frame rate must be positive");
   for (int i = 0; i < 3; i++)
@@ -63,6 +65,7 @@ ds_status ds_camera_check(const ds_camera *c, ds_error *err) {
 }
 
 size_t ds_camera_vst_layout(ds_camera cams[DS_CAMERAS_MAX]) {
+  assert(cams);
   const double up[3] = { -1, 0, 0 }, origin[3] = { 0, 0, 0 };
   const double f = 0.012, pitch = 5.5e-6, res = 2048, rate = 100, radius = 2.9, below = 3.2;
   size_t n = 0;

@@ -4,6 +4,7 @@
 */
 #include "dot_pattern.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
 
@@ -26,6 +27,7 @@ ds_status ds_dot_pattern_add(ds_dot_pattern *p, const double pos_m[3], const dou
 }
 
 void ds_dot_pattern_default(ds_dot_pattern *p, double d) {
+  assert(p);
   memset(p, 0, sizeof *p);
   /* Forebody: a spherical cap of radius Rn = d centred on the axis at
   ** x = −Rn; a dot at radius ρ and azimuth χ (from +y towards +z) sits at
@@ -54,6 +56,7 @@ void ds_dot_pattern_default(ds_dot_pattern *p, double d) {
 }
 
 ds_status ds_dot_pattern_check(const ds_dot_pattern *p, ds_error *err) {
+  assert(p);
   if (p->n > DS_DOTS_MAX) return ds_fail(err, DS_EINVAL, "dot pattern: %zu dots (at most %d)", p->n, DS_DOTS_MAX);
   size_t nose = 0;
   double c[3] = { 0, 0, 0 };

@@ -5,6 +5,7 @@
 */
 #include "pose.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
 
@@ -351,6 +352,7 @@ static void angle_covariance(ds_pose *p) {
 
 ds_status ds_pose_estimate(ds_pose_method method, const ds_camera *cams, size_t ncams, const ds_dot_pattern *pattern,
                            const ds_dot_obs *obs, size_t nobs, double sigma_px, ds_pose *out, ds_error *err) {
+  assert(cams && pattern && out && (obs || nobs == 0));
   memset(out, 0, sizeof *out);
   for (size_t k = 0; k < nobs; k++)
     if (obs[k].camera < 0 || (size_t)obs[k].camera >= ncams || obs[k].dot < 0 || (size_t)obs[k].dot >= pattern->n)

@@ -6,6 +6,7 @@
 */
 #include "vst.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -181,6 +182,7 @@ const ds_facility_ops ds_vst_ops = {
 ds_vst *ds_vst_new(void) { return (ds_vst *)ds_facility_new(&ds_vst_ops); }
 
 ds_status ds_vst_trim_speed(const ds_body *body, const ds_aero *aero, double rho, double *v, ds_error *err) {
+  assert(body && aero && v);
   ds_aero_state s;
   memset(&s, 0, sizeof s);
   ds_aero_coeffs c;

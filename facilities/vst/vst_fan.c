@@ -9,8 +9,11 @@
 */
 #include "vst_internal.h"
 
+#include <assert.h>
+
 ds_status vst_probe_q(const ds_vst *f, const ds_run_request *req, double rho, const double *t, const double *v,
                       const double *rpm, size_t n, double *q, ds_error *err) {
+  assert(f && req && q && (v || n == 0));
   for (size_t k = 0; k < n; k++) q[k] = 0.5 * rho * v[k] * v[k];
   const ds_noise_source *tone = ds_noise_find(&f->base.noise, "fan_tone");
   if (tone && tone->scale != 0 && tone->amplitude != 0 && n > 1) {

@@ -8,6 +8,7 @@
 ** is a discontinuity in V̇, which a restart handles exactly). Root
 ** functions on the 14 faces of the test section end the run.
 */
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -43,6 +44,7 @@ static int flight_roots(double t, const double *y, double *g, void *ctx) {
 
 ds_status vst_flight_init(vst_flight *fl, const ds_vst *f, const ds_run_request *req, const ds_air *air,
                           double v_release, ds_error *err) {
+  assert(fl && f && req && air);
   memset(fl, 0, sizeof *fl);
   fl->spec = f;
   fl->command = v_release;

@@ -3,6 +3,7 @@
 */
 #include "stats.h"
 
+#include <assert.h>
 #include <math.h>
 
 void sid_running_init(sid_running *r) {
@@ -23,6 +24,7 @@ double sid_running_variance(const sid_running *r) {
 }
 
 double sid_mean(const double *x, size_t n) {
+  assert(x || n == 0);
   sid_running r;
   sid_running_init(&r);
   for (size_t i = 0; i < n; i++) sid_running_add(&r, x[i]);
@@ -30,6 +32,7 @@ double sid_mean(const double *x, size_t n) {
 }
 
 double sid_std(const double *x, size_t n) {
+  assert(x || n == 0);
   sid_running r;
   sid_running_init(&r);
   for (size_t i = 0; i < n; i++) sid_running_add(&r, x[i]);

@@ -3,6 +3,7 @@
 ** names, and doe_finish(), which every generator ends with: replicates,
 ** natural values, blocks and the seeded run-order shuffle.
 */
+#include <assert.h>
 #include <ctype.h>
 #include <math.h>
 #include <stdio.h>
@@ -164,6 +165,7 @@ int doe_valid_name(const char *s) {
 }
 
 ds_status doe_add_response(doe_design *d, const char *name, const double *values, ds_error *err) {
+  assert(d && name && values);
   if (strlen(name) >= DOE_NAME_MAX || !valid_name(name))
     return ds_fail(err, DS_EINVAL, "response name '%s' must be letters, digits, '_' or '.' (at most %d characters, not starting with a digit)",
                    name, DOE_NAME_MAX - 1);
@@ -222,6 +224,7 @@ void doe_two_level_rows(size_t k, double *rows) {
 ds_status doe_finish(doe_type type, const doe_factor *f, size_t k, const double *coded,
                      const double *natural, const int *pt_type, const int *block, size_t n0,
                      const doe_common *c, doe_design **out, ds_error *err) {
+  assert(f && coded && out);
   size_t reps = c->replicates ? c->replicates : 1;
   size_t n = n0 * reps;
   doe_design *d = doe_alloc(k, n, f);
@@ -287,6 +290,7 @@ ds_status doe_finish(doe_type type, const doe_factor *f, size_t k, const double 
 
 ds_status doe_run_points(const doe_design *d, size_t replicates, double **values, size_t *runs,
                          ds_error *err) {
+  assert(d && values && runs);
   if (replicates == 0) replicates = 1;
   if (d->n == 0 || d->k == 0) return ds_fail(err, DS_EINVAL, "the design has no runs");
   if (d->n > SIZE_MAX / replicates / d->k / sizeof(double)) return ds_fail(err, DS_EINVAL, "too many runs");
@@ -301,6 +305,7 @@ ds_status doe_run_points(const doe_design *d, size_t replicates, double **values
 }
 
 doe_design *doe_expand_replicates(const doe_design *s, size_t replicates) {
+  assert(s);
   if (replicates == 0) replicates = 1;
   size_t n = s->n * replicates;
   doe_design *d = doe_alloc(s->k, n, s->factors);

@@ -5,6 +5,7 @@
 ** confounding high-order interactions, and Plackett–Burman screening designs
 ** from the generating rows of Plackett & Burman (1946).
 */
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -221,6 +222,7 @@ ds_status doe_min_aberration(size_t k, size_t m, int min_resolution, doe_word *g
 
 ds_status doe_two_level_blocks(size_t k, size_t m, const uint32_t *colmask, size_t blocks,
                                int *block, char (*gen)[DOE_GEN_MAX], ds_error *err) {
+  assert(block);
   size_t b = 0;
   while (((size_t)1 << b) < blocks) b++;
   if (((size_t)1 << b) != blocks || b > 4)
@@ -315,6 +317,7 @@ assign:
 
 ds_status doe_full_factorial(const doe_factor *f, size_t k, const doe_common *c,
                              doe_design **out, ds_error *err) {
+  assert(f && out);
   ds_status st = doe_check_factors(f, k, "full factorial", err);
   if (st) return st;
   size_t n0 = 1, two_level = 1;
@@ -486,6 +489,7 @@ static ds_status resolve_fraction(size_t k, const char *const *generators, size_
 ds_status doe_fractional_factorial(const doe_factor *f, size_t k, const char *const *generators,
                                    size_t ngen, size_t runs, int resolution, const doe_common *c,
                                    doe_design **out, ds_error *err) {
+  assert(f && out);
   ds_status st = doe_check_factors(f, k, "fractional factorial", err);
   if (st) return st;
   if (k < 3) return ds_fail(err, DS_EINVAL, "a fractional factorial needs at least 3 factors (got %zu); use a full factorial", k);
@@ -562,6 +566,7 @@ static const struct { size_t n; const char *row; } pb_rows[] = {
 
 ds_status doe_plackett_burman(const doe_factor *f, size_t k, size_t runs, const doe_common *c,
                               doe_design **out, ds_error *err) {
+  assert(f && out);
   ds_status st = doe_check_factors(f, k, "Plackett-Burman", err);
   if (st) return st;
   const char *row = NULL;

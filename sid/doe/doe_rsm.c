@@ -4,6 +4,7 @@
 ** orthogonal or given alpha; full or fractional core; centre points; blocks)
 ** and Box–Behnken designs for 3 to 7 factors from Box & Behnken (1960).
 */
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +15,7 @@
 
 ds_status doe_central_composite(const doe_factor *f, size_t k, const doe_ccd_options *o,
                                 const doe_common *c, doe_design **out, ds_error *err) {
+  assert(f && out);
   ds_status st = doe_check_factors(f, k, "central composite", err);
   if (st) return st;
   if (k < 2) return ds_fail(err, DS_EINVAL, "a central composite design needs at least 2 factors (got %zu)", k);
@@ -148,6 +150,7 @@ static const int bb4_blocked[6][2] = { { 0, 1 }, { 2, 3 }, { 0, 3 }, { 1, 2 }, {
 
 ds_status doe_box_behnken(const doe_factor *f, size_t k, const doe_common *c, doe_design **out,
                           ds_error *err) {
+  assert(f && out);
   ds_status st = doe_check_factors(f, k, "Box-Behnken", err);
   if (st) return st;
   if (k < 3 || k > 7) return ds_fail(err, DS_EINVAL, "Box-Behnken designs are tabulated for 3 to 7 factors (got %zu)", k);

@@ -5,6 +5,7 @@
 ** over a candidate set); the response-surface model terms and model matrix
 ** they and the analysis share; determinant and D-efficiency.
 */
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,6 +34,7 @@ int doe_model_from_name(const char *s, doe_model_kind *m) {
 }
 
 ds_status doe_model_build(size_t k, doe_model_kind kind, doe_model *m, ds_error *err) {
+  assert(m);
   size_t p = 1 + k;
   if (kind == DOE_MODEL_INTERACTIONS || kind == DOE_MODEL_QUADRATIC) p += k * (k - 1) / 2;
   if (kind == DOE_MODEL_QUADRATIC) p += k;
@@ -58,6 +60,7 @@ void doe_model_free(doe_model *m) {
 }
 
 void doe_model_row(const doe_model *m, const double *x, double *row) {
+  assert(m && x && row);
   for (size_t t = 0; t < m->p; t++) {
     const doe_term *q = &m->terms[t];
     double v = 1.0;
@@ -201,6 +204,7 @@ double doe_min_distance(const doe_design *d) {
 ds_status doe_latin_hypercube(const doe_factor *f, size_t k, size_t n, size_t starts,
                               size_t iterations, int centred, const doe_common *c,
                               doe_design **out, ds_error *err) {
+  assert(f && out);
   ds_status st = doe_check_factors(f, k, "Latin hypercube", err);
   if (st) return st;
   if (n < 2) return ds_fail(err, DS_EINVAL, "a Latin hypercube needs at least 2 runs (got %zu)", n);
@@ -290,6 +294,7 @@ static int point_type(const double *x, size_t k) {
 ds_status doe_d_optimal(const doe_factor *f, size_t k, size_t n, doe_model_kind model,
                         const double *candidates, size_t ncand, size_t levels, size_t tries,
                         const doe_common *c, doe_design **out, ds_error *err) {
+  assert(f && out);
   ds_status st = doe_check_factors(f, k, "D-optimal", err);
   if (st) return st;
   doe_model m;

@@ -5,6 +5,7 @@
 */
 #include "response_surface.h"
 
+#include <assert.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -172,6 +173,7 @@ void sid_rs_fit_free(sid_rs_fit *f) {
 }
 
 double sid_rs_predict(const sid_rs_fit *f, const double *coded) {
+  assert(f && coded);
   double s = 0.0;
   for (size_t j = 0; j < f->p; j++) {
     const doe_term *q = &f->terms[j].term;
@@ -192,6 +194,7 @@ static int term_group(const doe_term *t) {
 
 ds_status sid_rs_fit_design(const doe_design *d, const double *y, doe_model_kind model,
                             double alpha_level, sid_rs_fit *f, ds_error *err) {
+  assert(d && y && f);
   memset(f, 0, sizeof *f);
   f->model = model;
   f->alpha_level = alpha_level > 0 && alpha_level < 1 ? alpha_level : 0.05;

@@ -4,6 +4,7 @@
 */
 #include "sobol.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,6 +24,7 @@ static void sample_row(uint64_t seed, const char *stream, size_t row, size_t k, 
 }
 
 ds_status sid_sobol_sample(size_t k, size_t n, uint64_t seed, double *u, ds_error *err) {
+  assert(u);
   if (k == 0) return ds_fail(err, DS_EINVAL, "Sobol indices need at least one factor");
   if (n < 2) return ds_fail(err, DS_EINVAL, "Sobol indices need a base sample of at least 2 rows (got %zu)", n);
   if (n > ((size_t)1 << 36)) return ds_fail(err, DS_EINVAL, "Sobol base sample of %zu rows is too large", n);
@@ -99,6 +101,7 @@ static double percentile(const double *v, size_t n, double q) {
 
 ds_status sid_sobol_indices(size_t k, size_t n, const double *y, size_t nboot, double confidence,
                             uint64_t seed, sid_sobol_result *res, ds_error *err) {
+  assert(y && res);
   memset(res, 0, sizeof *res);
   if (k == 0 || n < 2) return ds_fail(err, DS_EINVAL, "Sobol indices need k >= 1 factors and n >= 2 base rows");
   if (!(confidence > 0 && confidence < 1)) return ds_fail(err, DS_EINVAL, "confidence must be between 0 and 1 (got %g)", confidence);
@@ -156,6 +159,7 @@ ds_status sid_sobol_indices(size_t k, size_t n, const double *y, size_t nboot, d
 ds_status sid_sobol_run(size_t k, size_t n, const double *lo, const double *hi, sid_sobol_fn f,
                         void *ctx, uint64_t seed, size_t nboot, double confidence,
                         sid_sobol_result *res, ds_error *err) {
+  assert(lo && hi && f && res);
   memset(res, 0, sizeof *res);
   if (k == 0 || n < 2) return ds_fail(err, DS_EINVAL, "Sobol indices need k >= 1 factors and n >= 2 base rows");
   size_t np = sid_sobol_points(k, n);

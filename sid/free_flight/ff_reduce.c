@@ -49,6 +49,7 @@ static const char *const quantity_name[] = { "an angle (deg, rad, ...)", "a leng
 ** metres, and guessing SI would be silently wrong for a raw Table-1 file. */
 ds_status sid_ff_channel(const ds_dataset *in, const char *name, int kind, const double **values, double *scale,
                          ds_error *err) {
+  assert(in && name && values);
   const ds_channel *c = ds_dataset_find(in, name);
   if (!c) {
     ds_dataset_values(in, name, err);
@@ -89,6 +90,7 @@ static ds_status body_value(const ds_dataset *in, double option, const char *key
 }
 
 ds_status sid_ff_read_body(const ds_dataset *in, const sid_ff_options *o, sid_ff_result *r, ds_error *err) {
+  assert(in && o && r);
   sid_ff_options defaults;
   if (!o) {
     sid_ff_defaults(&defaults);
@@ -194,6 +196,7 @@ static void unwrap(double *a, size_t n) {
 
 ds_status sid_free_flight(const ds_dataset *in, const sid_ff_options *opt_in, ds_dataset **out, sid_ff_result *res_out,
                           ds_error *err) {
+  assert(in && out);
   *out = NULL;
   sid_ff_options defaults;
   if (!opt_in) {

@@ -5,6 +5,7 @@
 ** text and the options; the formula is re-parsed per run (microseconds)
 ** so that a spec shares nothing mutable between threads.
 */
+#include <assert.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -68,6 +69,7 @@ static sid_method *regression_clone(const sid_method *m) {
 }
 
 sid_method *sid_method_regression_new(const char *formula, const sid_regression_options *opt, ds_error *err) {
+  assert(formula);
   sid_formula *f = sid_formula_parse(formula, err);
   if (!f) return NULL;
   sid_formula_free(f);

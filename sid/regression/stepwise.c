@@ -6,6 +6,7 @@
 */
 #include "stepwise.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -96,6 +97,7 @@ static void model_text(const sid_formula *fo, const int *in, size_t p, char *buf
 
 ds_status sid_stepwise(const ds_dataset *const *runs, size_t nruns, const char *formula,
                        const sid_stepwise_options *opt, sid_estimate *e, char **trace, ds_error *err) {
+  assert((runs || nruns == 0) && formula && e);
   sid_stepwise_options defaults;
   if (!opt) {
     sid_stepwise_defaults(&defaults);

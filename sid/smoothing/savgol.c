@@ -6,6 +6,7 @@
 */
 #include "savgol.h"
 
+#include <assert.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
@@ -68,6 +69,10 @@ static ds_status check(size_t n, double dt, size_t window, int order, int deriv,
 
 ds_status sid_savgol(const double *z, size_t n, double dt, size_t window, int order, int deriv, double *out,
                      ds_error *err) {
+  assert(z && out);
+  /* check() skips the length test for n = 0 (the noise-gain call has no
+  ** record); an empty record here would index z[n - W] */
+  if (n == 0) return ds_fail(err, DS_EINVAL, "Savitzky-Golay smoothing of an empty record");
   ds_status st = check(n, dt, window, order, deriv, err);
   if (st) return st;
   size_t W = window, h = W / 2;

@@ -14,6 +14,7 @@
 */
 #include "smooth.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -403,6 +404,7 @@ static size_t end_zone(size_t N) { return (N + 99) / 100; }
 
 ds_status sid_smooth_run(sid_smooth_plan *plan, const double *z, double dt, const sid_smooth_options *opt,
                          double *smooth, double *dot, double *ddot, sid_smooth_result *res, ds_error *err) {
+  assert(plan && z);
   sid_smooth_options defaults;
   if (!opt) {
     sid_smooth_defaults(&defaults);
@@ -527,6 +529,7 @@ ds_status sid_smooth_channel(ds_dataset *ds, const char *name, const sid_smooth_
 
 ds_status sid_smooth_channels(ds_dataset *ds, const char *const *names, size_t count,
                               const sid_smooth_options *opt, sid_smooth_result *res, ds_error *err) {
+  assert(ds && (names || count == 0));
   double dt;
   ds_status st = ds_dataset_sample_interval(ds, &dt, err);
   if (st) return st;

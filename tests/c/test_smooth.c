@@ -386,6 +386,7 @@ static void test_savgol(void) {
   CHECK(sid_savgol(z, n, dt, 5, 5, 0, y, &err) == DS_EINVAL && strstr(err.message, "order must be"));
   CHECK(sid_savgol(z, n, dt, 5, 2, 3, y, &err) == DS_EINVAL && strstr(err.message, "derivative 3"));
   CHECK(sid_savgol(z, 4, dt, 5, 2, 0, y, &err) == DS_EINVAL && strstr(err.message, "longer than the record"));
+  CHECK(sid_savgol(z, 0, dt, 5, 2, 0, y, &err) == DS_EINVAL && strstr(err.message, "empty record"));
   free(z);
   free(y);
   free(e);
