@@ -90,7 +90,7 @@ static ds_status body_value(const ds_dataset *in, double option, const char *key
 }
 
 ds_status sid_ff_read_body(const ds_dataset *in, const sid_ff_options *o, sid_ff_result *r, ds_error *err) {
-  assert(in && o && r);
+  assert(in && r);
   sid_ff_options defaults;
   if (!o) {
     sid_ff_defaults(&defaults);
