@@ -5,7 +5,9 @@
 */
 #include "tdt_fto.h"
 
+#include <assert.h>
 #include <math.h>
+#include <pthread.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -240,6 +242,66 @@ static ds_status release(fto_ctx *c, ds_integrator *it, const double *ti, size_t
   return st;
 }
 
+/* The wind-off release (the tare) depends on the mechanism, the release,
+** the body's mass, CG and pivot inertia and the internal grid, but not on
+** the flow, the noise or the run's seed: in a campaign that varies none of
+** those it is the same in every run (half of a run's simulation). So the
+** last one is kept, process-wide (campaign workers run on their own copies
+** of the facility), under a lock, and reused when every input is equal
+** bit for bit; the stored θ(t) is the release the integration gave, so the
+** records are identical to integrating it again. One entry: a study that
+** alternates mechanisms integrates each time, as before. */
+enum { TARE_KEY_N = 18 };
+static struct {
+  double key[TARE_KEY_N];
+  size_t nint;
+  double *theta;   /* nint internal samples; NULL: empty */
+  size_t cap;
+} tare_cache;
+static pthread_mutex_t tare_cache_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static void tare_key(const fto_ctx *c, size_t nint, double dti, double key[TARE_KEY_N]) {
+  const ds_tdt_fto *f = c->f;
+  const double k[TARE_KEY_N] = { f->release_alpha, f->viscous, f->coulomb, f->coulomb_rate, f->spring,
+                                 f->spring_alpha, f->stop_low, f->stop_high, f->stop_stiffness, f->stop_damping,
+                                 c->b->mass_kg, c->b->cg_m[0], c->b->cg_m[2], c->geo.pivot_x, c->IP, dti,
+                                 (double)nint, (double)f->axis };
+  memcpy(key, k, sizeof k);
+}
+
+/* The wind-off release into theta: from the cache when its inputs match
+** (tare_key), else integrated (release) and stored. */
+static ds_status tare_release(fto_ctx *c, ds_integrator *it, const double *ti, size_t nint, double dti, double *theta,
+                              double *ys, ds_error *err) {
+  double key[TARE_KEY_N];
+  tare_key(c, nint, dti, key);
+  int rc = pthread_mutex_lock(&tare_cache_lock);
+  assert(rc == 0);
+  int hit = tare_cache.theta && tare_cache.nint == nint && memcmp(tare_cache.key, key, sizeof key) == 0;
+  if (hit) memcpy(theta, tare_cache.theta, nint * sizeof *theta);
+  rc = pthread_mutex_unlock(&tare_cache_lock);
+  assert(rc == 0);
+  if (hit) return DS_OK;
+  ds_status st = release(c, it, ti, nint, dti, theta, ys, err);
+  if (st != DS_OK) return st;
+  rc = pthread_mutex_lock(&tare_cache_lock);
+  assert(rc == 0);
+  if (tare_cache.cap < nint) {
+    /* a failed allocation leaves the cache empty: the next run integrates */
+    free(tare_cache.theta);
+    tare_cache.theta = malloc(nint * sizeof *tare_cache.theta);
+    tare_cache.cap = tare_cache.theta ? nint : 0;
+  }
+  if (tare_cache.theta) {
+    memcpy(tare_cache.theta, theta, nint * sizeof *theta);
+    memcpy(tare_cache.key, key, sizeof key);
+    tare_cache.nint = nint;
+  }
+  rc = pthread_mutex_unlock(&tare_cache_lock);
+  assert(rc == 0);
+  return DS_OK;
+}
+
 /* Every source is read by its channel in the way its kind says: a kind the
 ** channel cannot take would otherwise be silently ignored. */
 static ds_status check_noise_kinds(const ds_noise_set *ns, ds_error *err) {
@@ -321,7 +383,7 @@ static ds_status fto_run(const ds_facility *fac, const ds_run_request *req, ds_d
   if ((st = release(&c, integ, ti, nint, dti, th_on, states, err)) != DS_OK) goto fail;
   c.flow.velocity = 0;
   c.gu = c.gw = NULL;
-  if ((st = release(&c, integ, ti, nint, dti, th_off, states, err)) != DS_OK) {
+  if ((st = tare_release(&c, integ, ti, nint, dti, th_off, states, err)) != DS_OK) {
     ds_error_prefix(err, "wind-off tare: ");
     goto fail;
   }

@@ -76,6 +76,7 @@ typedef struct pitch_model {
   double k;       /* c̄ / (2V) */
   double inv_I;
   int has_torque;
+  int has_gravity;       /* gravity_sin_nm or gravity_cos_nm is not zero */
   double aero_sign[3];   /* of Cm0, Cma, Cmq: 1, 1, 1; yaw: −1, −1, 1 (Cn0, Cnb, Cnr) */
   sid_oe_param_info param[P_COUNT];   /* pitch_params or yaw_params with this model's free flags */
 } pitch_model;
@@ -168,8 +169,10 @@ static int pitch_rhs(const sid_oe_model *mm, double t, const double *x, const do
   if (!isfinite(a) || !isfinite(ad)) return 1;
   double eps = m->c.coulomb_epsilon;
   const double *sg = m->aero_sign;   /* ±1: exact, so a pitch model's sums are unchanged */
+  double sa = 0, ca = 1;   /* as in pitch_rhs_jac */
+  if (m->has_gravity) sa = sin(a), ca = cos(a);
   double moment = m->K * (sg[0] * th[P_CM0] + sg[1] * th[P_CMA] * a + sg[2] * th[P_CMQ] * m->k * ad) +
-                  m->c.gravity_sin_nm * sin(a) + m->c.gravity_cos_nm * cos(a) -
+                  m->c.gravity_sin_nm * sa + m->c.gravity_cos_nm * ca -
                   th[P_KS] * (a - th[P_AS]) - th[P_CV] * ad - th[P_CC] * tanh(ad / eps) +
                   (m->has_torque ? u[0] : 0.0);
   f[0] = ad;
@@ -204,7 +207,9 @@ static int pitch_jac(const sid_oe_model *mm, double t, const double *x, const do
                      const double *u, double *A, double *B) {
   const pitch_model *m = (const pitch_model *)mm;
   double a = x[0], ad = x[1];
-  pitch_jacobians(m, th, a, ad, sin(a), cos(a), tanh(ad / m->c.coulomb_epsilon), A, B);
+  double sa = 0, ca = 1;   /* as in pitch_rhs_jac */
+  if (m->has_gravity) sa = sin(a), ca = cos(a);
+  pitch_jacobians(m, th, a, ad, sa, ca, tanh(ad / m->c.coulomb_epsilon), A, B);
   return 0;
 }
 
@@ -215,7 +220,11 @@ static int pitch_rhs_jac(const sid_oe_model *mm, double t, const double *x, cons
   double a = x[0], ad = x[1];
   if (fabs(a) > PITCH_ALPHA_MAX_RAD) return -1;   /* as pitch_rhs */
   if (!isfinite(a) || !isfinite(ad)) return 1;
-  double sa = sin(a), ca = cos(a), th_ = tanh(ad / m->c.coulomb_epsilon);
+  /* sin α, cos α only when gravity acts (the pivot off the CG): they are
+  ** multiplied by zero otherwise, and were a sixth of the rhs */
+  double sa = 0, ca = 1;
+  if (m->has_gravity) sa = sin(a), ca = cos(a);
+  double th_ = tanh(ad / m->c.coulomb_epsilon);
   const double *sg = m->aero_sign;
   double moment = m->K * (sg[0] * th[P_CM0] + sg[1] * th[P_CMA] * a + sg[2] * th[P_CMQ] * m->k * ad) +
                   m->c.gravity_sin_nm * sa + m->c.gravity_cos_nm * ca -
@@ -360,6 +369,7 @@ sid_oe_model *sid_oe_pitch_new(const sid_oe_pitch_conditions *c, const ds_datase
   m->k = c->velocity_mps > 0 ? c->diameter_m / (2 * c->velocity_mps) : 0.0;
   m->inv_I = 1.0 / c->inertia_kgm2;
   m->has_torque = c->torque_channel[0] != '\0';
+  m->has_gravity = c->gravity_sin_nm != 0 || c->gravity_cos_nm != 0;
   m->aero_sign[0] = c->yaw ? -1 : 1;
   m->aero_sign[1] = c->yaw ? -1 : 1;
   m->aero_sign[2] = 1;

@@ -5,7 +5,8 @@
 ** envelope and the Coulomb-aware fit removes the bias; the stops hold the
 ** model; default noise keeps the mean Cmq within 5 % of the truth; the yaw
 ** axis (model rolled on the sting) records the pitch run's numbers and the
-** reductions give Cnb, Cnr.
+** reductions give Cnb, Cnr; the wind-off release reused across runs only
+** when its inputs are the same.
 */
 #include <math.h>
 #include <stdio.h>
@@ -150,6 +151,70 @@ done:
   ds_aero_free(yaw);
 }
 
+/* The wind-off release of the last run is reused when its inputs are the
+** same (tdt_fto.c, tare_release): a run after another mechanism, body or
+** release angle must get its own tare, never the stored one, and a run
+** whose tare inputs are those stored gets the tare integrated for them (bit
+** for bit; the wind-on flow is not one of them). Noise off, so equal inputs
+** mean equal records. Catches a cache key that misses an input (a stale
+** tare) and a hit that returns anything but the integrated release. */
+static ds_dataset *tare_run(ds_tdt_fto *f, const ds_body *b, const ds_aero *a) {
+  ds_run_request rq = { b, a, 5, 0 };
+  ds_dataset *ds = NULL;
+  ds_error err = { 0 };
+  CHECK_OK(ds_facility_run(&f->base, &rq, &ds, &err), err);
+  return ds;
+}
+
+static double tare_diff(const ds_dataset *x, const ds_dataset *y) {
+  if (!x || !y || x->nsamples != y->nsamples) return INFINITY;
+  const double *tx = ds_dataset_values(x, "tare_alpha", NULL), *ty = ds_dataset_values(y, "tare_alpha", NULL);
+  double d = 0;
+  for (size_t k = 0; k < x->nsamples; k++) d = fmax(d, fabs(tx[k] - ty[k]));
+  return d;
+}
+
+static void test_tare_cache(const ds_aero *a) {
+  ds_body b = capsule();
+  ds_tdt_fto *f = ds_tdt_fto_new();
+  memset(&f->base.noise, 0, sizeof f->base.noise);
+  f->duration = 2;
+  ds_dataset *ref = tare_run(f, &b, a);
+  /* each input changed in turn: a tare of its own (and the stored one
+  ** replaced), then the reference inputs again */
+  double *fields[] = { &f->spring, &f->viscous, &f->coulomb, &f->release_alpha, &f->spring_alpha };
+  for (size_t i = 0; i < sizeof fields / sizeof *fields; i++) {
+    double keep = *fields[i];
+    *fields[i] = keep * 1.2 + 1e-3;
+    ds_dataset *other = tare_run(f, &b, a);
+    *fields[i] = keep;
+    double d = tare_diff(ref, other);
+    printf("tare cache: field %zu changed: max |d tare_alpha| %.3g rad\n", i, d);
+    CHECK(d > 1e-6);
+    ds_dataset_free(other);
+  }
+  ds_body heavy = b;
+  heavy.inertia[1][1] *= 1.3;
+  ds_dataset *other = tare_run(f, &heavy, a);
+  CHECK(tare_diff(ref, other) > 1e-6);
+  ds_dataset_free(other);
+  f->duration = 3;   /* a longer grid: its own tare, equal to ref over ref's samples */
+  other = tare_run(f, &b, a);
+  f->duration = 2;
+  CHECK(other && other->nsamples > ref->nsamples);
+  ds_dataset_free(other);
+  /* the reference inputs, twice (a miss, then a hit), and once more with
+  ** another wind speed (the tare is wind-off: a hit) */
+  ds_dataset *again = tare_run(f, &b, a), *hit = tare_run(f, &b, a);
+  f->velocity = 45;
+  ds_dataset *windy = tare_run(f, &b, a);
+  CHECK(tare_diff(ref, again) == 0);
+  CHECK(tare_diff(ref, hit) == 0);
+  CHECK(tare_diff(ref, windy) == 0 && ds_dataset_values(windy, "alpha", NULL)[500] != ds_dataset_values(ref, "alpha", NULL)[500]);
+  ds_dataset_free(ref), ds_dataset_free(again), ds_dataset_free(hit), ds_dataset_free(windy);
+  ds_facility_destroy(&f->base);
+}
+
 int main(void) {
   test_yaw_axis();
   ds_body b = capsule();
@@ -158,6 +223,7 @@ int main(void) {
   ds_aero_set(a, "CNa", -0.1, NULL);
   ds_aero_set(a, "Cma", -0.17, NULL);
   ds_aero_set(a, "Cmq", -0.025, NULL);
+  test_tare_cache(a);
   ds_tdt_fto *f = ds_tdt_fto_new();
   memset(&f->base.noise, 0, sizeof f->base.noise);
   ds_error err = { 0 };
