@@ -77,6 +77,11 @@ typedef struct pitch_model {
   double inv_I;
   int has_torque;
   int has_gravity;       /* gravity_sin_nm or gravity_cos_nm is not zero */
+  double decay_sum[5];   /* the envelope's decay points (decay_rates): count, Σx, Σx², Σy, Σxy */
+  double decay_w;        /* and the record's frequency, rad/s, from interpolated crossings */
+  double decay_mean;     /* of this mean */
+  int osc_ok;            /* α0, α̇0 from the first period (first_period) */
+  double osc_alpha0, osc_alpha_dot0;
   double aero_sign[3];   /* of Cm0, Cma, Cmq: 1, 1, 1; yaw: −1, −1, 1 (Cn0, Cnb, Cnr) */
   sid_oe_param_info param[P_COUNT];   /* pitch_params or yaw_params with this model's free flags */
 } pitch_model;
@@ -269,6 +274,82 @@ static const sid_oe_model_ops pitch_ops = {
   .rhs_jac = pitch_rhs_jac,
 };
 
+/* The decay of the envelope of a free oscillation about `mean` (a record
+** of frequency w): the peak |α − mean| of every half cycle (the excursions
+** between crossings of ±h; the last one is left out, it may be cut short),
+** and over consecutive peaks the points x = (A_k + A_{k+1})/2,
+** y = (A_{k+1} − A_k)/(t_{k+1} − t_k), for which
+**     y = −(c/2I) x − 2 T_c/(π I w)
+** with c the viscous damping (mechanism and aerodynamics) and T_c the
+** Coulomb torque (which takes 2 T_c/(I w²) off the amplitude every half
+** cycle). The sums of x, x², y, x y are kept in the model for decay_start;
+** best effort (decay_n < 3: too few peaks). */
+static void decay_rates(pitch_model *m, const double *t, const double *z, size_t n, double mean, double h,
+                        double w) {
+  double *S = m->decay_sum;   /* count, Σx, Σx², Σy, Σxy */
+  memset(S, 0, sizeof m->decay_sum);
+  double prev_a = NAN, prev_t = NAN, peak = 0, t_peak = 0;
+  double t_up_first = NAN, t_up_last = NAN;
+  int state = 0, ups = 0;
+  size_t last_below = 0;   /* the last sample at or below the mean */
+  for (size_t i = 0; i < n; i++) {
+    if (!isfinite(z[i])) continue;
+    double d = z[i] - mean;
+    int s = d > h ? 1 : d < -h ? -1 : state;
+    if (state == -1 && s == 1 && last_below + 1 < n && isfinite(z[last_below + 1])) {
+      /* an upward crossing of the mean, interpolated between the samples
+      ** around it (the ±h crossings shift as the amplitude decays) */
+      size_t j = last_below;
+      double d0 = z[j] - mean, d1 = z[j + 1] - mean;
+      double tc = d1 > d0 ? t[j] + (t[j + 1] - t[j]) * (-d0) / (d1 - d0) : t[j];
+      if (ups == 0) t_up_first = tc;
+      t_up_last = tc;
+      ups++;
+    }
+    if (d <= 0) last_below = i;
+    if (s != state && state != 0) {
+      /* an excursion ended: its peak is one point of the envelope */
+      if (isfinite(prev_a) && t_peak > prev_t) {
+        double x = 0.5 * (prev_a + peak), y = (peak - prev_a) / (t_peak - prev_t);
+        S[0] += 1, S[1] += x, S[2] += x * x, S[3] += y, S[4] += x * y;
+      }
+      prev_a = peak, prev_t = t_peak;
+      peak = 0;
+    }
+    state = s;
+    if (state != 0 && fabs(d) > peak) peak = fabs(d), t_peak = t[i];
+  }
+  m->decay_mean = mean;
+  m->decay_w = ups >= 3 && t_up_last > t_up_first ? 2 * M_PI * (ups - 1) / (t_up_last - t_up_first) : w;
+}
+
+/* α0 and α̇0 from the first period of a free oscillation, for decay_start:
+** z − mean ≈ e^(−a τ) (A cos wτ + B sin wτ), τ = t − t0, by linear least
+** squares over one period of samples, with w the record's frequency and a
+** its envelope's decay rate (decay_rates: −Σxy/Σx², Coulomb neglected);
+** then α0 = mean + A, α̇0 = w B − a A. A period of samples averages the
+** noise that the first few samples' parabola (guess_from_data) cannot (the
+** anti-alias filter's lag, which the fitted α̇0 absorbs, is in both). */
+static void first_period(pitch_model *m, const double *t, const double *z, size_t n, double mean) {
+  m->osc_ok = 0;
+  const double *S = m->decay_sum, w = m->decay_w;
+  double a = S[0] >= 3 && S[2] > 0 ? -S[4] / S[2] : 0;
+  if (!isfinite(a) || !(w > 0)) return;
+  double scc = 0, scs = 0, sss = 0, szc = 0, szs = 0, span = 2 * M_PI / w;
+  for (size_t i = 0; i < n && t[i] - t[0] <= span; i++) {
+    if (!isfinite(z[i])) continue;
+    double tau = t[i] - t[0], e = exp(-a * tau), c = e * cos(w * tau), sn = e * sin(w * tau), d = z[i] - mean;
+    scc += c * c, scs += c * sn, sss += sn * sn, szc += d * c, szs += d * sn;
+  }
+  double det = scc * sss - scs * scs;
+  if (!(det > 0)) return;
+  double A = (szc * sss - scs * szs) / det, B = (scc * szs - scs * szc) / det;
+  if (!isfinite(A) || !isfinite(B)) return;
+  m->osc_alpha0 = mean + A;
+  m->osc_alpha_dot0 = w * B - a * A;
+  m->osc_ok = 1;
+}
+
 /* Start values from the data: α0 and α̇0 from a least-squares parabola
 ** through the first samples (a few percent of a period; Ipopt removes what
 ** error is left), and Cma from the oscillation frequency,
@@ -338,6 +419,10 @@ static void guess_from_data(pitch_model *m, const ds_dataset *ds) {
     }
   }
   if (ups >= 3 && t_last > t_first) {
+    decay_rates(m, t, z, n, mean, h, 2 * M_PI * (ups - 1) / (t_last - t_first));
+    first_period(m, t, z, n, mean);
+  }
+  if (ups >= 3 && t_last > t_first) {
     double w = 2 * M_PI * (ups - 1) / (t_last - t_first);
       double dmg = m->c.gravity_sin_nm * cos(mean) - m->c.gravity_cos_nm * sin(mean) -
                  m->base.theta[P_KS];
@@ -397,6 +482,75 @@ sid_oe_model *sid_oe_pitch_new(const sid_oe_pitch_conditions *c, const ds_datase
   return b;
 }
 
+/* Start values of an FTO fit with its tare from the two records' decay
+** envelopes (decay_rates): the bearing's viscous c_v and Coulomb T_c and
+** the wind-on record's Cmq by linear least squares over the peaks of both
+** records, the tare's y = −(c_v/2I) x − 2T_c/(πIw_off) and the wind-on
+** record's y = −((c_v − K k Cmq)/2I) x − 2T_c/(πIw_on) (yaw: Cnr, the same
+** sign): the first simulation then starts near the data instead of at zero
+** damping, and the fit needs fewer Gauss–Newton iterations, each one a
+** simulation with sensitivities. The estimate is the same minimum (the
+** start only moves where the iterations begin). On one record the
+** viscous and Coulomb parts hardly differ (the amplitude changes little):
+** when the three-term fit gives T_c < 0, T_c = 0 and the two others are
+** refitted; a c_v below zero or a singular fit leaves the default start. */
+static void decay_start(sid_oe_model *on_b, sid_oe_model *off_b) {
+  pitch_model *on = (pitch_model *)on_b, *off = (pitch_model *)off_b;
+  /* each record's initial state from its first period */
+  pitch_model *both[2] = { on, off };
+  for (int j = 0; j < 2; j++)
+    if (both[j]->osc_ok) {
+      both[j]->base.theta[P_ALPHADOT0] = both[j]->osc_alpha_dot0;
+    }
+  const double *Sf = off->decay_sum, *Sn = on->decay_sum;
+  if (Sf[0] < 3 || Sn[0] < 3 || !(on->K > 0) || !(on->k > 0)) return;
+  double I = 1.0 / on->inv_I;
+  /* unknowns (c_v, T_c, Cmq); per record the coefficients of x, 1, x */
+  const double *S[2] = { Sf, Sn };
+  double al = -1 / (2 * I), be[2] = { -2 / (M_PI * I * off->decay_w), -2 / (M_PI * I * on->decay_w) },
+         ga[2] = { 0, on->K * on->k * on->aero_sign[2] / (2 * I) };
+  double N[3][3] = { { 0 } }, r[3] = { 0 };
+  for (int j = 0; j < 2; j++) {
+    const double *q = S[j];
+    double b = be[j], g = ga[j];
+    N[0][0] += al * al * q[2], N[0][1] += al * b * q[1], N[0][2] += al * g * q[2];
+    N[1][1] += b * b * q[0], N[1][2] += b * g * q[1], N[2][2] += g * g * q[2];
+    r[0] += al * q[4], r[1] += b * q[3], r[2] += g * q[4];
+  }
+  N[1][0] = N[0][1], N[2][0] = N[0][2], N[2][1] = N[1][2];
+  double u[3];
+  double det = N[0][0] * (N[1][1] * N[2][2] - N[1][2] * N[2][1]) - N[0][1] * (N[1][0] * N[2][2] - N[1][2] * N[2][0]) +
+               N[0][2] * (N[1][0] * N[2][1] - N[1][1] * N[2][0]);
+  int ok = det != 0 && isfinite(det);
+  if (ok) {
+    for (int c = 0; c < 3; c++) {
+      double M[3][3];
+      memcpy(M, N, sizeof M);
+      for (int i = 0; i < 3; i++) M[i][c] = r[i];
+      u[c] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+              M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+    }
+  }
+  if (!ok || !(u[1] >= 0)) {
+    /* T_c = 0: the 2 × 2 system of (c_v, Cmq) */
+    double d2 = N[0][0] * N[2][2] - N[0][2] * N[2][0];
+    if (!(d2 != 0) || !isfinite(d2)) return;
+    u[0] = (r[0] * N[2][2] - N[0][2] * r[2]) / d2;
+    u[1] = 0;
+    u[2] = (N[0][0] * r[2] - r[0] * N[2][0]) / d2;
+  }
+  /* the stiffnesses from the frequencies of the interpolated crossings,
+  ** as guess_from_data does from the sampled ones */
+  double ks = off->decay_w * off->decay_w * I;
+  double dmg = on->c.gravity_sin_nm * cos(on->decay_mean) - on->c.gravity_cos_nm * sin(on->decay_mean) - ks;
+  double cma = -on->aero_sign[1] * (on->decay_w * on->decay_w * I + dmg) / on->K;
+  if (!off->has_gravity && isfinite(ks) && isfinite(cma)) on_b->theta[P_KS] = ks, on_b->theta[P_CMA] = cma;
+  if (!(u[0] >= 0) || !isfinite(u[1]) || !isfinite(u[2])) return;
+  on_b->theta[P_CV] = u[0];
+  on_b->theta[P_CC] = u[1];
+  on_b->theta[P_CMQ] = u[2];
+}
+
 /* The mechanism's spring and friction free by default (a pitch model made by
 ** sid_oe_pitch_new, whose table is its own copy). */
 static void free_mechanism(sid_oe_model *b) {
@@ -406,7 +560,7 @@ static void free_mechanism(sid_oe_model *b) {
 }
 
 static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_off,
-                               const sid_oe_model *on, ds_error *err) {
+                               sid_oe_model *on, ds_error *err) {
   if (strcmp(kind, "free_flight") == 0 || strcmp(kind, "vst") == 0) return sid_oe_free_flight_new(ds, err);
   sid_oe_pitch_conditions c;
   sid_oe_pitch_conditions_init(&c);
@@ -430,12 +584,15 @@ static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_
     snprintf(c.alpha_channel, sizeof c.alpha_channel, "tare_alpha");
   }
   /* the wind-on model starts its spring where the tare's frequency puts it,
-  ** so that its Cma guess does not absorb the mechanism's stiffness */
+  ** so that its Cma guess does not absorb the mechanism's stiffness (and
+  ** the friction and Cmq where the two decays put them: decay_start) */
   if (on) c.spring_nm_per_rad = on->theta[P_KS];
   sid_oe_model *m = sid_oe_pitch_new(&c, ds, err);
   if (!m) return NULL;
   /* the mechanism is free by default only when its tare is in the fit */
   if (strcmp(kind, "tdt_fto") == 0 && (wind_off || on)) free_mechanism(m);
+  /* the shared parameters start from the wind-on model's values */
+  if (strcmp(kind, "tdt_fto") == 0 && on) decay_start(m, on);
   if (wind_off) snprintf(m->label, sizeof m->label, "tare");
   return m;
 }
