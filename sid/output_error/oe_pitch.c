@@ -275,51 +275,75 @@ static const sid_oe_model_ops pitch_ops = {
 };
 
 /* The decay of the envelope of a free oscillation about `mean` (a record
-** of frequency w): the peak |α − mean| of every half cycle (the excursions
-** between crossings of ±h; the last one is left out, it may be cut short),
-** and over consecutive peaks the points x = (A_k + A_{k+1})/2,
-** y = (A_{k+1} − A_k)/(t_{k+1} − t_k), for which
+** of frequency w): the extreme of every half cycle (the excursions between
+** crossings of ±h; the last one is left out, it may be cut short), the
+** amplitude of each pair of consecutive extremes A = |e_k − e_{k+1}|/2 (at
+** the mean of their times: peak to peak, so that an error of `mean` —
+** the mean of the second half of a decay is not its trim — does not make
+** the amplitudes alternate), and over consecutive amplitudes the points
+** x = (A_j + A_{j+1})/2, y = (A_{j+1} − A_j)/(τ_{j+1} − τ_j), for which
 **     y = −(c/2I) x − 2 T_c/(π I w)
 ** with c the viscous damping (mechanism and aerodynamics) and T_c the
 ** Coulomb torque (which takes 2 T_c/(I w²) off the amplitude every half
-** cycle). The sums of x, x², y, x y are kept in the model for decay_start;
-** best effort (decay_n < 3: too few peaks). */
+** cycle). The sums of x, x², y, x y are kept in the model for decay_start,
+** with w from the upward crossings of the mean interpolated between the
+** samples; best effort (a count below 3: too few extremes). */
 static void decay_rates(pitch_model *m, const double *t, const double *z, size_t n, double mean, double h,
                         double w) {
   double *S = m->decay_sum;   /* count, Σx, Σx², Σy, Σxy */
   memset(S, 0, sizeof m->decay_sum);
-  double prev_a = NAN, prev_t = NAN, peak = 0, t_peak = 0;
-  double t_up_first = NAN, t_up_last = NAN;
-  int state = 0, ups = 0;
-  size_t last_below = 0;   /* the last sample at or below the mean */
+  double prev_e = NAN, prev_te = NAN, prev_a = NAN, prev_ta = NAN, ext = 0, t_ext = 0, e2 = NAN;
+  double csum = 0;
+  size_t ccnt = 0;
+  int state = 0;
   for (size_t i = 0; i < n; i++) {
     if (!isfinite(z[i])) continue;
     double d = z[i] - mean;
     int s = d > h ? 1 : d < -h ? -1 : state;
+    if (s != state && state != 0) {
+      /* an excursion ended at its extreme ext */
+      if (isfinite(prev_e)) {
+        double amp = 0.5 * fabs(ext - prev_e), ta = 0.5 * (t_ext + prev_te);
+        if (isfinite(prev_a) && ta > prev_ta) {
+          double x = 0.5 * (prev_a + amp), y = (amp - prev_a) / (ta - prev_ta);
+          S[0] += 1, S[1] += x, S[2] += x * x, S[3] += y, S[4] += x * y;
+        }
+        prev_a = amp, prev_ta = ta;
+        /* the centre from three consecutive extremes, (e1 + 2 e2 + e3)/4,
+        ** in which a linear decay of the amplitude cancels */
+        if (isfinite(e2)) csum += 0.25 * (e2 + 2 * prev_e + ext), ccnt++;
+      }
+      e2 = prev_e;
+      prev_e = ext, prev_te = t_ext;
+      ext = 0;
+    }
+    state = s;
+    if (state != 0 && fabs(d) > fabs(ext)) ext = d, t_ext = t[i];
+  }
+  double centre = ccnt ? mean + csum / (double)ccnt : mean;
+  /* the frequency from the upward crossings of the centre, each
+  ** interpolated between the samples around it (the ±h crossings move as
+  ** the amplitude decays, and so do a wrong centre's) */
+  double t_up_first = NAN, t_up_last = NAN;
+  int ups = 0;
+  size_t last_below = 0;
+  state = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (!isfinite(z[i])) continue;
+    double d = z[i] - centre;
+    int s = d > h ? 1 : d < -h ? -1 : state;
     if (state == -1 && s == 1 && last_below + 1 < n && isfinite(z[last_below + 1])) {
-      /* an upward crossing of the mean, interpolated between the samples
-      ** around it (the ±h crossings shift as the amplitude decays) */
       size_t j = last_below;
-      double d0 = z[j] - mean, d1 = z[j + 1] - mean;
+      double d0 = z[j] - centre, d1 = z[j + 1] - centre;
       double tc = d1 > d0 ? t[j] + (t[j + 1] - t[j]) * (-d0) / (d1 - d0) : t[j];
       if (ups == 0) t_up_first = tc;
       t_up_last = tc;
       ups++;
     }
     if (d <= 0) last_below = i;
-    if (s != state && state != 0) {
-      /* an excursion ended: its peak is one point of the envelope */
-      if (isfinite(prev_a) && t_peak > prev_t) {
-        double x = 0.5 * (prev_a + peak), y = (peak - prev_a) / (t_peak - prev_t);
-        S[0] += 1, S[1] += x, S[2] += x * x, S[3] += y, S[4] += x * y;
-      }
-      prev_a = peak, prev_t = t_peak;
-      peak = 0;
-    }
     state = s;
-    if (state != 0 && fabs(d) > peak) peak = fabs(d), t_peak = t[i];
   }
-  m->decay_mean = mean;
+  m->decay_mean = centre;
   m->decay_w = ups >= 3 && t_up_last > t_up_first ? 2 * M_PI * (ups - 1) / (t_up_last - t_up_first) : w;
 }
 
@@ -330,8 +354,9 @@ static void decay_rates(pitch_model *m, const double *t, const double *z, size_t
 ** then α0 = mean + A, α̇0 = w B − a A. A period of samples averages the
 ** noise that the first few samples' parabola (guess_from_data) cannot (the
 ** anti-alias filter's lag, which the fitted α̇0 absorbs, is in both). */
-static void first_period(pitch_model *m, const double *t, const double *z, size_t n, double mean) {
+static void first_period(pitch_model *m, const double *t, const double *z, size_t n) {
   m->osc_ok = 0;
+  const double mean = m->decay_mean;
   const double *S = m->decay_sum, w = m->decay_w;
   double a = S[0] >= 3 && S[2] > 0 ? -S[4] / S[2] : 0;
   if (!isfinite(a) || !(w > 0)) return;
@@ -420,7 +445,7 @@ static void guess_from_data(pitch_model *m, const ds_dataset *ds) {
   }
   if (ups >= 3 && t_last > t_first) {
     decay_rates(m, t, z, n, mean, h, 2 * M_PI * (ups - 1) / (t_last - t_first));
-    first_period(m, t, z, n, mean);
+    first_period(m, t, z, n);
   }
   if (ups >= 3 && t_last > t_first) {
     double w = 2 * M_PI * (ups - 1) / (t_last - t_first);

@@ -20,6 +20,7 @@
 #include "oe_model.h"
 #include "output_error.h"
 #include "tdt_fto.h"
+#include "record_keys.h"
 #include "unit.h"
 
 static ds_body capsule(void) {
@@ -316,12 +317,112 @@ static void test_yaw(void) {
   ds_aero_free(yaw);
 }
 
+static double start_of(const sid_oe_model *m, const char *name) {
+  int i = sid_oe_model_param_index(m, name);
+  CHECK(i >= 0);
+  return i >= 0 ? m->theta[i] : NAN;
+}
+
+/* The start of an FTO fit with its tare from the two records' decay
+** envelopes (oe_pitch.c, decay_start), on records that are exact damped
+** cosines α = A e^(−a t) cos(w t) of a linear oscillator (the metadata of a
+** default record, the channels replaced): the tare's rate a_off = c_v/2I and
+** w_off² = k_s/I − a_off², the wind-on record's a_on = (c_v − K k Cmq)/2I and
+** w_on² = (k_s − K Cma)/I − a_on². The envelope points of an exponential
+** give the rate to (aT)²/12 of itself (T a half period: < 2e-5) and the
+** sampled peaks to (w Δt/2)²/2 (2e-4 at 1 kHz), so c_v and Cmq to 1e-3,
+** the frequencies (interpolated crossings of the mean) Cma and the spring to
+** 1e-4, the Coulomb torque (none) to 1 % of the default 1e-4 N m, α̇0 to
+** 1e-3 of the release's rate scale A w. Catches a wrong sign or factor of
+** the envelope's least squares, of the stiffness or of the initial state. */
+static void test_decay_start(const ds_dataset *like) {
+  ds_dataset *ds = ds_dataset_copy(like);
+  CHECK(ds != NULL);
+  if (!ds) return;
+  /* the conditions as the pitch model reads them */
+  sid_oe_pitch_conditions c;
+  sid_oe_pitch_conditions_init(&c);
+  ds_error err = { 0 };
+  CHECK_OK(sid_oe_pitch_conditions_from_dataset(&c, ds, &err), err);
+  double I = c.inertia_kgm2, d = c.diameter_m, S = c.area_m2 > 0 ? c.area_m2 : M_PI * d * d / 4;
+  double K = c.qbar_pa * S * d, k = d / (2 * c.velocity_mps);
+  const double cv = 5e-5, ks = 0.5, cma = -0.17, cmq = -0.025, A = 0.2;
+  double a_off = cv / (2 * I), w_off = sqrt(ks / I - a_off * a_off);
+  double a_on = (cv - K * k * cmq) / (2 * I), w_on = sqrt((ks - K * cma) / I - a_on * a_on);
+  double *al = (double *)ds_dataset_values(ds, "alpha", NULL), *ta = (double *)ds_dataset_values(ds, "tare_alpha", NULL);
+  const double *t = ds_dataset_values(ds, "t", NULL);
+  for (size_t i = 0; i < ds->nsamples; i++) {
+    al[i] = A * exp(-a_on * t[i]) * cos(w_on * t[i]);
+    ta[i] = A * exp(-a_off * t[i]) * cos(w_off * t[i]);
+  }
+  sid_oe_model *m[2] = { NULL, NULL };
+  CHECK(sid_oe_models_for_dataset(NULL, ds, -1, m, &err) == 2);
+  if (m[0] && m[1]) {
+    double g_cv = start_of(m[0], "friction_viscous"), g_cc = start_of(m[0], "friction_coulomb");
+    double g_cmq = start_of(m[0], "Cmq"), g_cma = start_of(m[0], "Cma"), g_ks = start_of(m[0], "spring");
+    printf("decay start on exact cosines: friction_viscous %.6g (%.6g), friction_coulomb %.3g (0), Cmq %.6g (%.6g), "
+           "Cma %.7g (%.7g), spring %.7g (%.7g), alpha_dot0 %.4g (%.4g), alpha_dot0_tare %.4g (%.4g)\n",
+           g_cv, cv, g_cc, g_cmq, cmq, g_cma, cma, g_ks, ks, start_of(m[0], "alpha_dot0"), -a_on * A,
+           start_of(m[1], "alpha_dot0"), -a_off * A);
+    CHECK_NEAR(g_cv, cv, 1e-3, 0);
+    CHECK(fabs(g_cc) <= 1e-6);
+    CHECK_NEAR(g_cmq, cmq, 1e-3, 0);
+    CHECK_NEAR(g_cma, cma, 1e-4, 0);
+    CHECK_NEAR(g_ks, ks, 1e-4, 0);
+    CHECK_NEAR(start_of(m[0], "alpha_dot0"), -a_on * A, 0, 1e-3 * A * w_on);
+    CHECK_NEAR(start_of(m[1], "alpha_dot0"), -a_off * A, 0, 1e-3 * A * w_off);
+  }
+  sid_oe_model_free(m[0]);
+  sid_oe_model_free(m[1]);
+  ds_dataset_free(ds);
+}
+
+/* The decay start changes where the iterations begin, not the minimum:
+** the default fit of a default-noise record equals the fit started where
+** the engine started before (Cmq and friction at zero, the initial states
+** from the first samples' parabola, Cma and the spring from the sampled
+** crossings), each to the Gauss–Newton stopping rule (remaining step below
+** 1e-2 σ), so to 2e-2 σ of each other. Catches a start that leads to
+** another minimum or to a fit that ends elsewhere. */
+static void test_start_same_minimum(const ds_dataset *ds) {
+  sid_oe_options o;
+  sid_oe_options_init(&o);
+  sid_estimate e_new, e_old;
+  ds_error err = { 0 };
+  CHECK_OK(fit_record(ds, &o, &e_new, &err), err);
+  struct { const char *name; double v; } old[] = {
+    { "Cmq", 0 }, { "friction_viscous", 0 }, { "friction_coulomb", 0 },
+  };
+  o.restart = 0;   /* the given start, not the lower-cost one of the two */
+  for (size_t i = 0; i < sizeof old / sizeof *old; i++) {
+    sid_oe_setting *st = sid_oe_options_setting(&o, old[i].name);
+    CHECK(st != NULL);
+    if (st) st->start = old[i].v;
+  }
+  CHECK_OK(fit_record(ds, &o, &e_old, &err), err);
+  printf("  default fit: %d iterations (%s); from the zero-damping start: %d iterations (%s)\n", e_new.iterations,
+         e_new.message, e_old.iterations, e_old.message);
+  CHECK(e_new.converged && e_old.converged);
+  for (size_t i = 0; i < e_new.nparams; i++) {
+    const sid_param *a = &e_new.param[i], *b = sid_estimate_find(&e_old, a->name);
+    CHECK(b != NULL);
+    if (!b) continue;
+    double r = fabs(a->value - b->value) / a->std_error;
+    printf("  decay start vs zero-damping start: %-18s |d| = %.2e sigma\n", a->name, r);
+    CHECK(r < 2e-2);
+  }
+  sid_estimate_clear(&e_new);
+  sid_estimate_clear(&e_old);
+}
+
 int main(void) {
   test_yaw();
   ds_dataset *ds = fto_record();
   if (ds) {
     test_tolerances(ds);
     test_joint_sensitivities(ds);
+    test_decay_start(ds);
+    test_start_same_minimum(ds);
     ds_dataset_free(ds);
   }
   return unit_done();
