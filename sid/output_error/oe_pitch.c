@@ -12,7 +12,9 @@
 **
 ** Also here: the conditions read from a data set's metadata and the
 ** default start values guessed from the data (initial states from the first
-** samples, Cma from the oscillation frequency).
+** samples, Cma from the oscillation frequency; for an FTO record with its
+** tare also the friction, Cmq and the initial rates from the two decay
+** envelopes: decay_start).
 */
 #include "oe_model.h"
 #include "oe_yaw.h"
@@ -80,7 +82,8 @@ typedef struct pitch_model {
   double decay_sum[5];   /* the envelope's decay points (decay_rates): count, Σx, Σx², Σy, Σxy */
   double decay_w;        /* and the record's frequency, rad/s, from interpolated crossings */
   double decay_mean;     /* of this mean */
-  int osc_ok;            /* α0, α̇0 from the first period (first_period) */
+  int osc_ok;            /* α0, α̇0 from the first period (first_period; decay_start uses α̇0 only:
+                            the parabola's α0 is the better one, the period's carries the centre's error) */
   double osc_alpha0, osc_alpha_dot0;
   double aero_sign[3];   /* of Cm0, Cma, Cmq: 1, 1, 1; yaw: −1, −1, 1 (Cn0, Cnb, Cnr) */
   sid_oe_param_info param[P_COUNT];   /* pitch_params or yaw_params with this model's free flags */
@@ -286,8 +289,9 @@ static const sid_oe_model_ops pitch_ops = {
 ** with c the viscous damping (mechanism and aerodynamics) and T_c the
 ** Coulomb torque (which takes 2 T_c/(I w²) off the amplitude every half
 ** cycle). The sums of x, x², y, x y are kept in the model for decay_start,
-** with w from the upward crossings of the mean interpolated between the
-** samples; best effort (a count below 3: too few extremes). */
+** with the envelope's centre and w from the upward crossings of that centre
+** interpolated between the samples; best effort (a count below 3: too few
+** extremes). */
 static void decay_rates(pitch_model *m, const double *t, const double *z, size_t n, double mean, double h,
                         double w) {
   double *S = m->decay_sum;   /* count, Σx, Σx², Σy, Σxy */
