@@ -12,7 +12,9 @@
 **
 ** Also here: the conditions read from a data set's metadata and the
 ** default start values guessed from the data (initial states from the first
-** samples, Cma from the oscillation frequency).
+** samples, Cma from the oscillation frequency; for an FTO record with its
+** tare also the friction, Cmq and the initial rates from the two decay
+** envelopes: decay_start).
 */
 #include "oe_model.h"
 #include "oe_yaw.h"
@@ -76,6 +78,13 @@ typedef struct pitch_model {
   double k;       /* c̄ / (2V) */
   double inv_I;
   int has_torque;
+  int has_gravity;       /* gravity_sin_nm or gravity_cos_nm is not zero */
+  double decay_sum[5];   /* the envelope's decay points (decay_rates): count, Σx, Σx², Σy, Σxy */
+  double decay_w;        /* and the record's frequency, rad/s, from interpolated crossings */
+  double decay_mean;     /* of this mean */
+  int osc_ok;            /* α0, α̇0 from the first period (first_period; decay_start uses α̇0 only:
+                            the parabola's α0 is the better one, the period's carries the centre's error) */
+  double osc_alpha0, osc_alpha_dot0;
   double aero_sign[3];   /* of Cm0, Cma, Cmq: 1, 1, 1; yaw: −1, −1, 1 (Cn0, Cnb, Cnr) */
   sid_oe_param_info param[P_COUNT];   /* pitch_params or yaw_params with this model's free flags */
 } pitch_model;
@@ -168,8 +177,10 @@ static int pitch_rhs(const sid_oe_model *mm, double t, const double *x, const do
   if (!isfinite(a) || !isfinite(ad)) return 1;
   double eps = m->c.coulomb_epsilon;
   const double *sg = m->aero_sign;   /* ±1: exact, so a pitch model's sums are unchanged */
+  double sa = 0, ca = 1;   /* as in pitch_rhs_jac */
+  if (m->has_gravity) sa = sin(a), ca = cos(a);
   double moment = m->K * (sg[0] * th[P_CM0] + sg[1] * th[P_CMA] * a + sg[2] * th[P_CMQ] * m->k * ad) +
-                  m->c.gravity_sin_nm * sin(a) + m->c.gravity_cos_nm * cos(a) -
+                  m->c.gravity_sin_nm * sa + m->c.gravity_cos_nm * ca -
                   th[P_KS] * (a - th[P_AS]) - th[P_CV] * ad - th[P_CC] * tanh(ad / eps) +
                   (m->has_torque ? u[0] : 0.0);
   f[0] = ad;
@@ -204,7 +215,9 @@ static int pitch_jac(const sid_oe_model *mm, double t, const double *x, const do
                      const double *u, double *A, double *B) {
   const pitch_model *m = (const pitch_model *)mm;
   double a = x[0], ad = x[1];
-  pitch_jacobians(m, th, a, ad, sin(a), cos(a), tanh(ad / m->c.coulomb_epsilon), A, B);
+  double sa = 0, ca = 1;   /* as in pitch_rhs_jac */
+  if (m->has_gravity) sa = sin(a), ca = cos(a);
+  pitch_jacobians(m, th, a, ad, sa, ca, tanh(ad / m->c.coulomb_epsilon), A, B);
   return 0;
 }
 
@@ -215,7 +228,11 @@ static int pitch_rhs_jac(const sid_oe_model *mm, double t, const double *x, cons
   double a = x[0], ad = x[1];
   if (fabs(a) > PITCH_ALPHA_MAX_RAD) return -1;   /* as pitch_rhs */
   if (!isfinite(a) || !isfinite(ad)) return 1;
-  double sa = sin(a), ca = cos(a), th_ = tanh(ad / m->c.coulomb_epsilon);
+  /* sin α, cos α only when gravity acts (the pivot off the CG): they are
+  ** multiplied by zero otherwise, and were a sixth of the rhs */
+  double sa = 0, ca = 1;
+  if (m->has_gravity) sa = sin(a), ca = cos(a);
+  double th_ = tanh(ad / m->c.coulomb_epsilon);
   const double *sg = m->aero_sign;
   double moment = m->K * (sg[0] * th[P_CM0] + sg[1] * th[P_CMA] * a + sg[2] * th[P_CMQ] * m->k * ad) +
                   m->c.gravity_sin_nm * sa + m->c.gravity_cos_nm * ca -
@@ -259,6 +276,108 @@ static const sid_oe_model_ops pitch_ops = {
   .initial = pitch_initial,
   .rhs_jac = pitch_rhs_jac,
 };
+
+/* The decay of the envelope of a free oscillation about `mean` (a record
+** of frequency w): the extreme of every half cycle (the excursions between
+** crossings of ±h; the last one is left out, it may be cut short), the
+** amplitude of each pair of consecutive extremes A = |e_k − e_{k+1}|/2 (at
+** the mean of their times: peak to peak, so that an error of `mean` —
+** the mean of the second half of a decay is not its trim — does not make
+** the amplitudes alternate), and over consecutive amplitudes the points
+** x = (A_j + A_{j+1})/2, y = (A_{j+1} − A_j)/(τ_{j+1} − τ_j), for which
+**     y = −(c/2I) x − 2 T_c/(π I w)
+** with c the viscous damping (mechanism and aerodynamics) and T_c the
+** Coulomb torque (which takes 2 T_c/(I w²) off the amplitude every half
+** cycle). The sums of x, x², y, x y are kept in the model for decay_start,
+** with the envelope's centre and w from the upward crossings of that centre
+** interpolated between the samples; best effort (a count below 3: too few
+** extremes). */
+static void decay_rates(pitch_model *m, const double *t, const double *z, size_t n, double mean, double h,
+                        double w) {
+  double *S = m->decay_sum;   /* count, Σx, Σx², Σy, Σxy */
+  memset(S, 0, sizeof m->decay_sum);
+  double prev_e = NAN, prev_te = NAN, prev_a = NAN, prev_ta = NAN, ext = 0, t_ext = 0, e2 = NAN;
+  double csum = 0;
+  size_t ccnt = 0;
+  int state = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (!isfinite(z[i])) continue;
+    double d = z[i] - mean;
+    int s = d > h ? 1 : d < -h ? -1 : state;
+    if (s != state && state != 0) {
+      /* an excursion ended at its extreme ext */
+      if (isfinite(prev_e)) {
+        double amp = 0.5 * fabs(ext - prev_e), ta = 0.5 * (t_ext + prev_te);
+        if (isfinite(prev_a) && ta > prev_ta) {
+          double x = 0.5 * (prev_a + amp), y = (amp - prev_a) / (ta - prev_ta);
+          S[0] += 1, S[1] += x, S[2] += x * x, S[3] += y, S[4] += x * y;
+        }
+        prev_a = amp, prev_ta = ta;
+        /* the centre from three consecutive extremes, (e1 + 2 e2 + e3)/4,
+        ** in which a linear decay of the amplitude cancels */
+        if (isfinite(e2)) csum += 0.25 * (e2 + 2 * prev_e + ext), ccnt++;
+      }
+      e2 = prev_e;
+      prev_e = ext, prev_te = t_ext;
+      ext = 0;
+    }
+    state = s;
+    if (state != 0 && fabs(d) > fabs(ext)) ext = d, t_ext = t[i];
+  }
+  double centre = ccnt ? mean + csum / (double)ccnt : mean;
+  /* the frequency from the upward crossings of the centre, each
+  ** interpolated between the samples around it (the ±h crossings move as
+  ** the amplitude decays, and so do a wrong centre's) */
+  double t_up_first = NAN, t_up_last = NAN;
+  int ups = 0;
+  size_t last_below = 0;
+  state = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (!isfinite(z[i])) continue;
+    double d = z[i] - centre;
+    int s = d > h ? 1 : d < -h ? -1 : state;
+    if (state == -1 && s == 1 && last_below + 1 < n && isfinite(z[last_below + 1])) {
+      size_t j = last_below;
+      double d0 = z[j] - centre, d1 = z[j + 1] - centre;
+      double tc = d1 > d0 ? t[j] + (t[j + 1] - t[j]) * (-d0) / (d1 - d0) : t[j];
+      if (ups == 0) t_up_first = tc;
+      t_up_last = tc;
+      ups++;
+    }
+    if (d <= 0) last_below = i;
+    state = s;
+  }
+  m->decay_mean = centre;
+  m->decay_w = ups >= 3 && t_up_last > t_up_first ? 2 * M_PI * (ups - 1) / (t_up_last - t_up_first) : w;
+}
+
+/* α0 and α̇0 from the first period of a free oscillation, for decay_start:
+** z − mean ≈ e^(−a τ) (A cos wτ + B sin wτ), τ = t − t0, by linear least
+** squares over one period of samples, with w the record's frequency and a
+** its envelope's decay rate (decay_rates: −Σxy/Σx², Coulomb neglected);
+** then α0 = mean + A, α̇0 = w B − a A. A period of samples averages the
+** noise that the first few samples' parabola (guess_from_data) cannot (the
+** anti-alias filter's lag, which the fitted α̇0 absorbs, is in both). */
+static void first_period(pitch_model *m, const double *t, const double *z, size_t n) {
+  m->osc_ok = 0;
+  const double mean = m->decay_mean;
+  const double *S = m->decay_sum, w = m->decay_w;
+  double a = S[0] >= 3 && S[2] > 0 ? -S[4] / S[2] : 0;
+  if (!isfinite(a) || !(w > 0)) return;
+  double scc = 0, scs = 0, sss = 0, szc = 0, szs = 0, span = 2 * M_PI / w;
+  for (size_t i = 0; i < n && t[i] - t[0] <= span; i++) {
+    if (!isfinite(z[i])) continue;
+    double tau = t[i] - t[0], e = exp(-a * tau), c = e * cos(w * tau), sn = e * sin(w * tau), d = z[i] - mean;
+    scc += c * c, scs += c * sn, sss += sn * sn, szc += d * c, szs += d * sn;
+  }
+  double det = scc * sss - scs * scs;
+  if (!(det > 0)) return;
+  double A = (szc * sss - scs * szs) / det, B = (scc * szs - scs * szc) / det;
+  if (!isfinite(A) || !isfinite(B)) return;
+  m->osc_alpha0 = mean + A;
+  m->osc_alpha_dot0 = w * B - a * A;
+  m->osc_ok = 1;
+}
 
 /* Start values from the data: α0 and α̇0 from a least-squares parabola
 ** through the first samples (a few percent of a period; Ipopt removes what
@@ -329,6 +448,10 @@ static void guess_from_data(pitch_model *m, const ds_dataset *ds) {
     }
   }
   if (ups >= 3 && t_last > t_first) {
+    decay_rates(m, t, z, n, mean, h, 2 * M_PI * (ups - 1) / (t_last - t_first));
+    first_period(m, t, z, n);
+  }
+  if (ups >= 3 && t_last > t_first) {
     double w = 2 * M_PI * (ups - 1) / (t_last - t_first);
       double dmg = m->c.gravity_sin_nm * cos(mean) - m->c.gravity_cos_nm * sin(mean) -
                  m->base.theta[P_KS];
@@ -360,6 +483,7 @@ sid_oe_model *sid_oe_pitch_new(const sid_oe_pitch_conditions *c, const ds_datase
   m->k = c->velocity_mps > 0 ? c->diameter_m / (2 * c->velocity_mps) : 0.0;
   m->inv_I = 1.0 / c->inertia_kgm2;
   m->has_torque = c->torque_channel[0] != '\0';
+  m->has_gravity = c->gravity_sin_nm != 0 || c->gravity_cos_nm != 0;
   m->aero_sign[0] = c->yaw ? -1 : 1;
   m->aero_sign[1] = c->yaw ? -1 : 1;
   m->aero_sign[2] = 1;
@@ -387,6 +511,75 @@ sid_oe_model *sid_oe_pitch_new(const sid_oe_pitch_conditions *c, const ds_datase
   return b;
 }
 
+/* Start values of an FTO fit with its tare from the two records' decay
+** envelopes (decay_rates): the bearing's viscous c_v and Coulomb T_c and
+** the wind-on record's Cmq by linear least squares over the peaks of both
+** records, the tare's y = −(c_v/2I) x − 2T_c/(πIw_off) and the wind-on
+** record's y = −((c_v − K k Cmq)/2I) x − 2T_c/(πIw_on) (yaw: Cnr, the same
+** sign): the first simulation then starts near the data instead of at zero
+** damping, and the fit needs fewer Gauss–Newton iterations, each one a
+** simulation with sensitivities. The estimate is the same minimum (the
+** start only moves where the iterations begin). On one record the
+** viscous and Coulomb parts hardly differ (the amplitude changes little):
+** when the three-term fit gives T_c < 0, T_c = 0 and the two others are
+** refitted; a c_v below zero or a singular fit leaves the default start. */
+static void decay_start(sid_oe_model *on_b, sid_oe_model *off_b) {
+  pitch_model *on = (pitch_model *)on_b, *off = (pitch_model *)off_b;
+  /* each record's initial state from its first period */
+  pitch_model *both[2] = { on, off };
+  for (int j = 0; j < 2; j++)
+    if (both[j]->osc_ok) {
+      both[j]->base.theta[P_ALPHADOT0] = both[j]->osc_alpha_dot0;
+    }
+  const double *Sf = off->decay_sum, *Sn = on->decay_sum;
+  if (Sf[0] < 3 || Sn[0] < 3 || !(on->K > 0) || !(on->k > 0)) return;
+  double I = 1.0 / on->inv_I;
+  /* unknowns (c_v, T_c, Cmq); per record the coefficients of x, 1, x */
+  const double *S[2] = { Sf, Sn };
+  double al = -1 / (2 * I), be[2] = { -2 / (M_PI * I * off->decay_w), -2 / (M_PI * I * on->decay_w) },
+         ga[2] = { 0, on->K * on->k * on->aero_sign[2] / (2 * I) };
+  double N[3][3] = { { 0 } }, r[3] = { 0 };
+  for (int j = 0; j < 2; j++) {
+    const double *q = S[j];
+    double b = be[j], g = ga[j];
+    N[0][0] += al * al * q[2], N[0][1] += al * b * q[1], N[0][2] += al * g * q[2];
+    N[1][1] += b * b * q[0], N[1][2] += b * g * q[1], N[2][2] += g * g * q[2];
+    r[0] += al * q[4], r[1] += b * q[3], r[2] += g * q[4];
+  }
+  N[1][0] = N[0][1], N[2][0] = N[0][2], N[2][1] = N[1][2];
+  double u[3];
+  double det = N[0][0] * (N[1][1] * N[2][2] - N[1][2] * N[2][1]) - N[0][1] * (N[1][0] * N[2][2] - N[1][2] * N[2][0]) +
+               N[0][2] * (N[1][0] * N[2][1] - N[1][1] * N[2][0]);
+  int ok = det != 0 && isfinite(det);
+  if (ok) {
+    for (int c = 0; c < 3; c++) {
+      double M[3][3];
+      memcpy(M, N, sizeof M);
+      for (int i = 0; i < 3; i++) M[i][c] = r[i];
+      u[c] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+              M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+    }
+  }
+  if (!ok || !(u[1] >= 0)) {
+    /* T_c = 0: the 2 × 2 system of (c_v, Cmq) */
+    double d2 = N[0][0] * N[2][2] - N[0][2] * N[2][0];
+    if (!(d2 != 0) || !isfinite(d2)) return;
+    u[0] = (r[0] * N[2][2] - N[0][2] * r[2]) / d2;
+    u[1] = 0;
+    u[2] = (N[0][0] * r[2] - r[0] * N[2][0]) / d2;
+  }
+  /* the stiffnesses from the frequencies of the interpolated crossings,
+  ** as guess_from_data does from the sampled ones */
+  double ks = off->decay_w * off->decay_w * I;
+  double dmg = on->c.gravity_sin_nm * cos(on->decay_mean) - on->c.gravity_cos_nm * sin(on->decay_mean) - ks;
+  double cma = -on->aero_sign[1] * (on->decay_w * on->decay_w * I + dmg) / on->K;
+  if (!off->has_gravity && isfinite(ks) && isfinite(cma)) on_b->theta[P_KS] = ks, on_b->theta[P_CMA] = cma;
+  if (!(u[0] >= 0) || !isfinite(u[1]) || !isfinite(u[2])) return;
+  on_b->theta[P_CV] = u[0];
+  on_b->theta[P_CC] = u[1];
+  on_b->theta[P_CMQ] = u[2];
+}
+
 /* The mechanism's spring and friction free by default (a pitch model made by
 ** sid_oe_pitch_new, whose table is its own copy). */
 static void free_mechanism(sid_oe_model *b) {
@@ -396,7 +589,7 @@ static void free_mechanism(sid_oe_model *b) {
 }
 
 static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_off,
-                               const sid_oe_model *on, ds_error *err) {
+                               sid_oe_model *on, ds_error *err) {
   if (strcmp(kind, "free_flight") == 0 || strcmp(kind, "vst") == 0) return sid_oe_free_flight_new(ds, err);
   sid_oe_pitch_conditions c;
   sid_oe_pitch_conditions_init(&c);
@@ -420,12 +613,15 @@ static sid_oe_model *model_for(const char *kind, const ds_dataset *ds, int wind_
     snprintf(c.alpha_channel, sizeof c.alpha_channel, "tare_alpha");
   }
   /* the wind-on model starts its spring where the tare's frequency puts it,
-  ** so that its Cma guess does not absorb the mechanism's stiffness */
+  ** so that its Cma guess does not absorb the mechanism's stiffness (and
+  ** the friction and Cmq where the two decays put them: decay_start) */
   if (on) c.spring_nm_per_rad = on->theta[P_KS];
   sid_oe_model *m = sid_oe_pitch_new(&c, ds, err);
   if (!m) return NULL;
   /* the mechanism is free by default only when its tare is in the fit */
   if (strcmp(kind, "tdt_fto") == 0 && (wind_off || on)) free_mechanism(m);
+  /* the shared parameters start from the wind-on model's values */
+  if (strcmp(kind, "tdt_fto") == 0 && on) decay_start(m, on);
   if (wind_off) snprintf(m->label, sizeof m->label, "tare");
   return m;
 }
