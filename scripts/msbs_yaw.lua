@@ -34,27 +34,25 @@ local out = "msbs_yaw.html"
 local runs_asked, tsv_path, facility_only, two_step_only, first, table_only, from_tsv, rank_asked
 do
   local args, k = arg or {}, 1
+  -- the value after option `a`, a whole number of at least `least`
+  local function whole_after(a, least, wants)
+    k = k + 1
+    local v = math.tointeger(tonumber(args[k]))
+    assert(v and v >= least, "msbs_yaw.lua: " .. a .. " wants " .. wants)
+    return v
+  end
   while args[k] do
     local a = args[k]
     if a == "--quick" then quick = true
     elseif a == "--facility-only" then facility_only = true
     elseif a == "--two-step-only" then two_step_only = true
-    elseif a == "--runs" then
-      k = k + 1
-      runs_asked = math.tointeger(tonumber(args[k]))
-      assert(runs_asked and runs_asked >= 2, "msbs_yaw.lua: --runs wants a whole number of at least 2")
+    elseif a == "--runs" then runs_asked = whole_after(a, 2, "a whole number of at least 2")
     elseif a == "--tsv" then
       k = k + 1
       tsv_path = assert(args[k], "msbs_yaw.lua: --tsv wants a file name")
-    elseif a == "--first" then
-      k = k + 1
-      first = math.tointeger(tonumber(args[k]))
-      assert(first and first >= 0, "msbs_yaw.lua: --first wants a run index >= 0")
+    elseif a == "--first" then first = whole_after(a, 0, "a run index >= 0")
     elseif a == "--table-only" then table_only = true
-    elseif a == "--rank-runs" then
-      k = k + 1
-      rank_asked = math.tointeger(tonumber(args[k]))
-      assert(rank_asked and rank_asked >= 1, "msbs_yaw.lua: --rank-runs wants a whole number of at least 1")
+    elseif a == "--rank-runs" then rank_asked = whole_after(a, 1, "a whole number of at least 1")
     elseif a == "--from-tsv" then
       k = k + 1
       from_tsv = assert(args[k], "msbs_yaw.lua: --from-tsv wants file names, comma-separated")
