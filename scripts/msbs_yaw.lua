@@ -12,7 +12,7 @@
 --
 --   dynstab scripts/msbs_yaw.lua [report.html] [--quick] [--runs N] [--tsv runs.tsv] [--facility-only]
 --                                [--two-step-only] [--first N] [--table-only] [--from-tsv a.tsv,b.tsv]
---                                [--rank-runs N]
+--                                [--rank-runs N] [--rank-only]
 --
 -- --quick (and under ctest, DYNSTAB_TEST=1): 4 runs, 1 per ranking case, a
 -- 3 s benchmark record, the report's path and the checks below (about 30 s
@@ -25,13 +25,20 @@
 -- starts at run index N (parts of one study in parallel processes);
 -- --table-only stops after the table (no ranking, needle, benchmark);
 -- --from-tsv a.tsv,b.tsv makes the table from such files instead of
--- running; --rank-runs N sets the runs per noise-ranking case (25).
+-- running; --rank-runs N sets the runs per noise-ranking case (25);
+-- --rank-only runs the noise-source ranking alone (no table, needle or
+-- benchmark), with --tsv writing each ranking fit as it finishes (method
+-- "ranking: <case>") and --from-tsv taking the fits already there (a
+-- stopped ranking resumes where it was). The ranking's fits are
+-- sid.msbs_yaw with input_draws = 0: it compares the estimates' errors,
+-- which the input-noise refits do not change (they widen the bounds only),
+-- so it costs a fit per run and case, not 21.
 -- Cmα and Cmq: a yaw release does not excite pitch (θ stays within 1 mrad,
 -- the pitch compass needle is not released), so they are not estimated.
 
 local quick = os.getenv("DYNSTAB_TEST") == "1"
 local out = "msbs_yaw.html"
-local runs_asked, tsv_path, facility_only, two_step_only, first, table_only, from_tsv, rank_asked
+local runs_asked, tsv_path, facility_only, two_step_only, first, table_only, from_tsv, rank_asked, rank_only
 do
   local args, k = arg or {}, 1
   -- the value after option `a`, a whole number of at least `least`
@@ -46,12 +53,13 @@ do
     if a == "--quick" then quick = true
     elseif a == "--facility-only" then facility_only = true
     elseif a == "--two-step-only" then two_step_only = true
-    elseif a == "--runs" then runs_asked = whole_after(a, 2, "a whole number of at least 2")
+    elseif a == "--runs" then runs_asked = whole_after(a, 1, "a whole number of at least 1")
     elseif a == "--tsv" then
       k = k + 1
       tsv_path = assert(args[k], "msbs_yaw.lua: --tsv wants a file name")
     elseif a == "--first" then first = whole_after(a, 0, "a run index >= 0")
     elseif a == "--table-only" then table_only = true
+    elseif a == "--rank-only" then rank_only = true
     elseif a == "--rank-runs" then rank_asked = whole_after(a, 1, "a whole number of at least 1")
     elseif a == "--from-tsv" then
       k = k + 1
@@ -108,6 +116,7 @@ Methods:
   taken as exact.]], runs, seed))
 
 assert(not (facility_only and two_step_only), "msbs_yaw.lua: --facility-only and --two-step-only exclude each other")
+assert(not (table_only and rank_only), "msbs_yaw.lua: --table-only and --rank-only exclude each other")
 local methods = facility_only and { "facility", "facility, OE bounds" }
   or two_step_only and { "two-step (maps)", "two-step (truth)", "least squares" }
   or { "facility", "facility, OE bounds", "two-step (maps)", "two-step (truth)", "least squares" }
@@ -138,13 +147,20 @@ local example
 -- e.g. of parallel parts run with --first/--runs), instead of running; a
 -- run counts for a method when both parameters are there
 local from_rows = {}
+local rank_done = {}   -- [case][run] = { Cnb = value, Cnr = value }: ranking fits of --from-tsv files
 if from_tsv then
   local seen = {}
   for path in from_tsv:gmatch("[^,]+") do
     local f = assert(io.open(path, "r"))
     for line in f:lines() do
       local run, m, p, v, b = line:match("^(%d+)\t([^\t]+)\t([^\t]+)\t([^\t]+)\t([^\t]+)$")
-      if run and est[m] then
+      local case = m and m:match("^ranking: (.+)$")
+      if run and case then
+        rank_done[case] = rank_done[case] or {}
+        local row = rank_done[case][tonumber(run)] or {}
+        row[p] = tonumber(v)
+        rank_done[case][tonumber(run)] = row
+      elseif run and est[m] then
         local key = m .. "\0" .. run
         seen[key] = seen[key] or {}
         seen[key][p] = { tonumber(v), tonumber(b) }
@@ -166,7 +182,7 @@ if from_tsv then
   end
 end
 
-for i = first, from_tsv and -1 or first + runs - 1 do
+for i = first, (from_tsv or rank_only) and -1 or first + runs - 1 do
   run_now = i
   local ok, err = pcall(function()
     local t0 = os.clock()
@@ -180,6 +196,9 @@ for i = first, from_tsv and -1 or first + runs - 1 do
     local fit, rep = sid.msbs_yaw(ds)
     if not rep.converged then not_converged = not_converged + 1 end
     cpu.facility = cpu.facility + os.clock() - t0
+    -- one line per run: a slow run shows itself (its simulations say why)
+    print(string.format("run %d: facility %.2f s CPU, %d simulations, converged %s, %d of %d refits cut", i,
+      os.clock() - t0, rep.simulations or -1, tostring(rep.converged), rep.input_cut or 0, (rep.input_draws or 0) + (rep.input_cut or 0)))
     keep("facility", fit)
     -- the same estimates with the output-error bounds alone (what the
     -- bootstrap's scatter was added to): the errors-in-variables shortfall
@@ -239,6 +258,7 @@ local function band(n)
 end
 
 local rows = {}
+if not rank_only then
 for _, m in ipairs(methods) do
   for _, p in ipairs { "Cnb", "Cnr" } do
     local s = stats(m, p)
@@ -271,6 +291,7 @@ if example then
     { caption = "The compass needle wind on and wind off; below, the field the reduction's magnetic moment uses." })
 end
 
+end   -- not rank_only
 if table_only then
   r:save(out)
   print("wrote " .. out)
@@ -278,33 +299,102 @@ if table_only then
 end
 
 -- 3. Noise-source ranking ----------------------------------------------------
+-- Each case's fits are kept per run (the same seeds in every case, and
+-- every source draws from its own stream, so the cases are paired run by
+-- run): the share of a source, 1 − B/A with A, B the mean squared errors
+-- with all sources and without it, then has a standard error from the
+-- paired runs, √(Σ(bᵢ − R aᵢ)² / (n(n−1))) / A with R = B/A (the ratio
+-- estimator's delta method), and so has the difference of two shares.
 local sources = facility.msbs_noise():sources()
-local rank_rows = {}
-local function facility_rmse(spec)
-  local e2 = { Cnb = 0, Cnr = 0 }
-  local n = 0
+local rank_tsv = rank_only and tsv
+local function rank_case(case, spec)
+  local done, fits = rank_done[case] or {}, {}
   for i = 0, rank_runs - 1 do
-    local ok, fit = pcall(function()
-      return (sid.msbs_yaw(spec:run { body = capsule, aero = truth, seed = seed + 1, run_index = i }, { input_draws = 0 }))
-    end)
-    if ok then
-      n = n + 1
-      for _, p in ipairs { "Cnb", "Cnr" } do e2[p] = e2[p] + (fit[p].value - TRUTH[p]) ^ 2 end
+    local row = done[i]
+    if not (row and row.Cnb and row.Cnr) then
+      local ok, fit = pcall(function()
+        return (sid.msbs_yaw(spec:run { body = capsule, aero = truth, seed = seed + 1, run_index = i }, { input_draws = 0 }))
+      end)
+      row = ok and { Cnb = fit.Cnb.value, Cnr = fit.Cnr.value } or nil
+      if row and rank_tsv then
+        for _, p in ipairs { "Cnb", "Cnr" } do
+          rank_tsv:write(string.format("%d\tranking: %s\t%s\t%.17g\tnan\n", i, case, p, row[p]))
+        end
+        rank_tsv:flush()
+      end
+      if not ok then failed[#failed + 1] = string.format("ranking %s, run %d: %s", case, i, tostring(fit)) end
     end
+    fits[i] = row
   end
-  return math.sqrt(e2.Cnb / math.max(n, 1)), math.sqrt(e2.Cnr / math.max(n, 1)), n
+  return fits
 end
-local all_b, all_r = facility_rmse(ms)
-rank_rows[1] = { case = "all sources", ["Cnb rmse"] = all_b, ["Cnr rmse"] = all_r }
-print(string.format("ranking: all sources              Cnb rmse %.5f  Cnr rmse %.4f", all_b, all_r))
+local cases = { { name = "all sources", spec = ms } }
 for _, src in ipairs(sources) do
-  local b, rr, n = facility_rmse(ms:with { noise = facility.msbs_noise():scaled { [src] = 0 } })
-  rank_rows[#rank_rows + 1] = { case = "without " .. src, ["Cnb rmse"] = b, ["Cnr rmse"] = rr,
-    ["Cnb share %"] = 100 * (1 - (b / all_b) ^ 2), ["Cnr share %"] = 100 * (1 - (rr / all_r) ^ 2), runs = n }
-  print(string.format("ranking: without %-17s Cnb rmse %.5f (share %6.1f %%)  Cnr rmse %.4f (share %6.1f %%)  %d runs", src, b,
-    rank_rows[#rank_rows]["Cnb share %"], rr, rank_rows[#rank_rows]["Cnr share %"], n))
+  cases[#cases + 1] = { name = "without " .. src, src = src, spec = ms:with { noise = facility.msbs_noise():scaled { [src] = 0 } } }
 end
-table.sort(rank_rows, function(a, b) return (a["Cnr share %"] or 1e9) > (b["Cnr share %"] or 1e9) end)
+for _, c in ipairs(cases) do c.fits = rank_case(c.name, c.spec) end
+-- the runs every case fitted (the pairs)
+local paired = {}
+for i = 0, rank_runs - 1 do
+  local all_there = true
+  for _, c in ipairs(cases) do all_there = all_there and c.fits[i] ~= nil end
+  if all_there then paired[#paired + 1] = i end
+end
+local npair = #paired
+local function sq(c, p, i) return (c.fits[i][p] - TRUTH[p]) ^ 2 end
+local function mean_sq(c, p)
+  local s2 = 0
+  for _, i in ipairs(paired) do s2 = s2 + sq(c, p, i) end
+  return s2 / math.max(npair, 1)
+end
+-- share of case c, and of c minus that of d (d optional), with standard errors
+local function share(c, p, d)
+  local A, B = mean_sq(cases[1], p), mean_sq(c, p)
+  local R = B / A
+  local Rd = d and mean_sq(d, p) / A or 0
+  local ss = 0
+  for _, i in ipairs(paired) do
+    local a, b = sq(cases[1], p, i), sq(c, p, i)
+    local e = b - R * sq(cases[1], p, i)
+    if d then e = e - (sq(d, p, i) - Rd * a) end
+    ss = ss + e * e
+  end
+  local se = npair > 1 and math.sqrt(ss / (npair * (npair - 1))) / A or 0 / 0
+  -- share(c) − share(d) = R_d − R_c
+  return d and 100 * (Rd - R) or 100 * (1 - R), 100 * se
+end
+-- a standard error for print ("n/a" from a single run)
+local function se_text(se) return se == se and string.format("%4.1f", se) or "n/a" end
+local rank_rows = {}
+local all_b, all_r = math.sqrt(mean_sq(cases[1], "Cnb")), math.sqrt(mean_sq(cases[1], "Cnr"))
+print(string.format("ranking: %d runs per case paired (input-noise refits off: input_draws = 0; the ranking compares "
+  .. "the estimates, which they do not change)", npair))
+print(string.format("ranking: all sources              Cnb rmse %.5f  Cnr rmse %.4f", all_b, all_r))
+for k = 2, #cases do
+  local c = cases[k]
+  local b, rr = math.sqrt(mean_sq(c, "Cnb")), math.sqrt(mean_sq(c, "Cnr"))
+  local sb, seb = share(c, "Cnb")
+  local sr, ser = share(c, "Cnr")
+  c.share = { Cnb = sb, Cnr = sr }
+  rank_rows[#rank_rows + 1] = { case = c.name, ["Cnb rmse"] = b, ["Cnr rmse"] = rr, ["Cnb share %"] = sb,
+    ["Cnb share se"] = seb, ["Cnr share %"] = sr, ["Cnr share se"] = ser, runs = npair }
+  print(string.format("ranking: without %-17s Cnb rmse %.5f (share %6.1f ± %s %%)  Cnr rmse %.4f (share %6.1f ± %s %%)  %d runs",
+    c.src, b, sb, se_text(seb), rr, sr, se_text(ser), npair))
+end
+table.sort(rank_rows, function(a, b) return a["Cnr share %"] > b["Cnr share %"] end)
+table.insert(rank_rows, 1, { case = "all sources", ["Cnb rmse"] = all_b, ["Cnr rmse"] = all_r, runs = npair })
+-- neighbours in each parameter's ranking: is their order resolved (the
+-- difference of their shares over 2 of its standard errors)?
+for _, p in ipairs { "Cnb", "Cnr" } do
+  local order = {}
+  for k = 2, #cases do order[#order + 1] = cases[k] end
+  table.sort(order, function(a, b) return a.share[p] > b.share[p] end)
+  for k = 1, #order - 1 do
+    local d, se = share(order[k], p, order[k + 1])
+    print(string.format("ranking: %s: %-17s - %-17s share difference %6.1f ± %s %% (%s)", p, order[k].src,
+      order[k + 1].src, d, se_text(se), math.abs(d) > 2 * se and "resolved" or "not resolved"))
+  end
+end
 r:text(string.format([[
 ## 3. Which noise source drives the error?
 
@@ -312,10 +402,19 @@ The facility reduction over %d runs (the same seeds) with every source,
 then with each source switched off in turn (`facility.msbs_noise():scaled
 { source = 0 }`); the share is 1 − (RMSE without / RMSE with all)², the
 fraction of the mean squared error that source carries (variance-based,
-one at a time: interactions are not separated).%s]], rank_runs,
+one at a time: interactions are not separated), with its standard error
+from the paired runs. The fits have the input-noise refits off
+(`input_draws = 0`): the ranking compares the estimates, which the refits
+do not change.%s]], npair,
   quick and " **Quick run: one run per case, the ranking is not significant.**" or ""))
 r:table(rank_rows, { caption = "MSBS noise sources ranked by their share of Cnr's mean squared error.",
-  columns = { "case", "Cnb rmse", "Cnr rmse", "Cnb share %", "Cnr share %", "runs" } })
+  columns = { "case", "Cnb rmse", "Cnr rmse", "Cnb share %", "Cnb share se", "Cnr share %", "Cnr share se", "runs" } })
+if rank_only then
+  r:save(out)
+  print("wrote " .. out)
+  assert(#failed == 0, "a ranking fit failed: " .. (failed[1] or ""))
+  return
+end
 
 -- 5 (before the benchmark). The compass-needle mode --------------------------
 local needle_runs = facility_only and 0 or quick and 2 or 25

@@ -183,7 +183,9 @@ struct sid_oe_problem {
   size_t nhist, hist_cap;
   int iterations, iter_this_solve, simulations;
   int gn_converged;
+  int gn_stalled;        /* gn_converged by the stalled-line-search rule: take gn_step */
   int gn_active[NMAX];   /* at the last test: held on a bound (-1 lower, +1 upper) */
+  double gn_step[NMAX];  /* at the last test: the Gauss–Newton step (0 for the held) */
   double last[NMAX];
   int have_last;
   /* global search */
@@ -193,7 +195,17 @@ struct sid_oe_problem {
   double nl_x[NMAX];
 };
 
-static int gn_step_negligible(sid_oe_problem *p);
+/* The Gauss–Newton test's threshold, in standard errors of each parameter:
+** a step below it is negligible. GN_STALL_SIGMA: the largest step taken when
+** Ipopt's line search has just failed to lower the cost along it (see
+** ip_intermediate): one standard error, inside the region where the bounds
+** themselves take the model as linear in the parameters. GN_STALL_SOLVES:
+** how many times a solve may end so before its end point is left as it is. */
+#define GN_NEGLIGIBLE_SIGMA 1e-2
+#define GN_STALL_SIGMA 1.0
+#define GN_STALL_SOLVES 3
+
+static int gn_step_negligible(sid_oe_problem *p, double sigma_fraction);
 
 static double thread_seconds(void) {
   struct timespec ts;
@@ -1569,8 +1581,27 @@ static Bool ip_intermediate(Index alg_mod, Index iter, Number obj, Number inf_pr
   if (out_of_time(p)) return FALSE;
   /* the iterate's gradient and Hessian are in the cache (evaluate always
   ** computes them with the cost) */
+  /* A stalled line search: Ipopt backtracked (ls_trials > 1) to a step of
+  ** under 1e-8 of the Gauss–Newton one, so the iterate did not move. Near
+  ** the minimum a Gauss–Newton step of a few hundredths of σ lowers the
+  ** cost by ~½(step/σ)² ~ 1e-3, less than the cost's own integration error
+  ** there; the step itself comes from the sensitivities, integrated with
+  ** their own error control, and stays good. Left to itself Ipopt repeats
+  ** the failed search from the same point, 45 trials of a simulation with
+  ** sensitivities each, until its watchdog accepts the trial step after 10
+  ** such iterations (measured on an MSBS yaw record, seed 2026 run 45: 900
+  ** of the fit's 920 simulations, 18 s of its 18.5 s CPU, and the end point
+  ** the Gauss–Newton step from the stalled one). So when the step the line
+  ** search cannot realise is below GN_STALL_SIGMA standard errors in every
+  ** parameter the solve stops and takes it (ipopt_solve): the watchdog's
+  ** point without the 900 simulations; relax_solve checks the Gauss–Newton
+  ** test there and solves again from it if it fails. A larger step is left
+  ** to Ipopt as before. (tests/lua/test_msbs_reduce.lua: that record's end
+  ** point against a fit whose integration resolves the cost.) */
+  const int stalled = alg_mod == 0 && iter > 0 && ls_trials > 1 && alpha_pr < 1e-8;
   IPOPT_CALLBACK_ENTER();
-  int done = gn_step_negligible(p);
+  int done = gn_step_negligible(p, GN_NEGLIGIBLE_SIGMA);
+  if (!done && stalled && gn_step_negligible(p, GN_STALL_SIGMA)) done = p->gn_stalled = 1;
   IPOPT_CALLBACK_LEAVE();
   if (done) {
     p->gn_converged = 1;
@@ -1614,7 +1645,7 @@ static int ipopt_solve(sid_oe_problem *p, double *x, double *obj) {
     return Invalid_Option;
   }
   p->iter_this_solve = 0;
-  p->gn_converged = 0;
+  p->gn_converged = p->gn_stalled = 0;
   p->best_cost = INFINITY;
   enum ApplicationReturnStatus st = IpoptSolve(ip, x, NULL, obj, NULL, NULL, NULL, p);
   FreeIpoptProblem(ip);
@@ -1628,6 +1659,13 @@ static int ipopt_solve(sid_oe_problem *p, double *x, double *obj) {
     memcpy(x, p->xc, p->nfree * sizeof *x);
     for (size_t i = 0; i < p->nfree; i++)
       if (p->gn_active[i]) x[i] = p->gn_active[i] < 0 ? p->fr[i].lo : p->fr[i].hi;
+    /* by the stalled-line-search rule: the step the line search could not
+    ** realise, taken (kept inside the bounds; the caller evaluates there) */
+    if (p->gn_stalled)
+      for (size_t i = 0; i < p->nfree; i++) {
+        double v = x[i] + p->gn_step[i];
+        x[i] = v < p->fr[i].lo ? p->fr[i].lo : v > p->fr[i].hi ? p->fr[i].hi : v;
+      }
     *obj = p->cost;
     return Solve_Succeeded;
   }
@@ -2185,7 +2223,7 @@ static int ipopt_converged(int st) {
 ** 1e-8 of the parameter's size (the precision the simulation supports).
 ** Ipopt's own tests act on the scaled gradient, which near an exact fit sits
 ** at round-off and makes its line search wander. Needs the full cache. */
-static int gn_step_negligible(sid_oe_problem *p) {
+static int gn_step_negligible(sid_oe_problem *p, double sigma_fraction) {
   size_t n = p->nfree;
   if (p->cache_state != 2) return 0;
   double Hinv[NMAX * NMAX], cond, sig[NMAX];
@@ -2216,6 +2254,7 @@ static int gn_step_negligible(sid_oe_problem *p) {
     if (isfinite(f->lo) && p->xc[i] - f->lo <= tol && p->grad[i] > 0) p->gn_active[i] = -1;
     else if (isfinite(f->hi) && f->hi - p->xc[i] <= tol && p->grad[i] < 0) p->gn_active[i] = 1;
     else free_idx[nf++] = i;
+    p->gn_step[i] = 0;
   }
   double Hf[NMAX * NMAX], Hfinv[NMAX * NMAX];
   const double *Hi = Hinv;
@@ -2229,8 +2268,9 @@ static int gn_step_negligible(sid_oe_problem *p) {
     size_t i = free_idx[a];
     double step = 0;
     for (size_t b = 0; b < nf; b++) step -= Hi[a * nf + b] * p->grad[free_idx[b]];
+    p->gn_step[i] = step;
     double size = fabs(p->xc[i]) > p->fr[i].scale ? fabs(p->xc[i]) : p->fr[i].scale;
-    if (!(fabs(step) <= 1e-2 * sig[i] || fabs(step) <= 1e-8 * size)) return 0;
+    if (!(fabs(step) <= sigma_fraction * sig[i] || fabs(step) <= 1e-8 * size)) return 0;
   }
   return 1;
 }
@@ -2300,6 +2340,14 @@ static ds_status relax_solve(sid_oe_problem *p, double *x, oe_attempt *a, ds_err
     memcpy(Rold, p->R, sizeof Rold);
     p->cb_failed = 0;
     status = ipopt_solve(p, x, &obj);
+    /* a solve ended by the stalled-line-search rule took an untested step:
+    ** the Gauss–Newton test there, and another solve from it if it fails
+    ** (a failed simulation there is left to the checks below) */
+    for (int again = 1; again < GN_STALL_SOLVES && status == Solve_Succeeded && p->gn_stalled; again++) {
+      if (evaluate(p, x, 1, &e2) != DS_OK || gn_step_negligible(p, GN_NEGLIGIBLE_SIGMA)) break;
+      p->cb_failed = 0;
+      status = ipopt_solve(p, x, &obj);
+    }
     if (p->interrupted) {
       last_values(p, p->have_last ? p->last : x, vals, sizeof vals);
       return ds_fail(err, DS_EINTERRUPTED,
@@ -2332,7 +2380,7 @@ static ds_status relax_solve(sid_oe_problem *p, double *x, oe_attempt *a, ds_err
         break;
       }
       if (status == Search_Direction_Becomes_Too_Small || status == Maximum_Iterations_Exceeded) {
-        converged = gn_step_negligible(p);
+        converged = gn_step_negligible(p, GN_NEGLIGIBLE_SIGMA);
         for (size_t i = 0; i < n && converged; i++)
           if (p->gn_active[i]) x[i] = p->gn_active[i] < 0 ? p->fr[i].lo : p->fr[i].hi;
       }
