@@ -190,6 +190,29 @@ static void dense_eval(const ds_dop853 *w, double th, double *o) {
            th * (c[5 * n + i] + t1 * (c[6 * n + i] + th * c[7 * n + i]))))));
 }
 
+/* The last step's interpolant at m samples at once: sample j at
+** θ = th[j] into out + j n. Each value is dense_eval's expression with the
+** same θ and 1 − θ (bit for bit); only the loop order differs: per state
+** the eight coefficients are loaded once for all the step's samples, and
+** the inner loop over samples vectorises (measured: ~2.5× fewer
+** instructions a sample than one dense_eval call per sample for 13 states). */
+enum { DENSE_BLOCK = 64 };
+static void dense_eval_block(const ds_dop853 *w, const double *restrict th, size_t m, double *restrict out) {
+  const size_t n = w->n;
+  const double *c = w->cont;
+  double t1[DENSE_BLOCK];
+  assert(m <= DENSE_BLOCK);
+  for (size_t j = 0; j < m; j++) t1[j] = 1 - th[j];
+  for (size_t i = 0; i < n; i++) {
+    const double c0 = c[i], c1 = c[n + i], c2 = c[2 * n + i], c3 = c[3 * n + i], c4 = c[4 * n + i],
+                 c5 = c[5 * n + i], c6 = c[6 * n + i], c7 = c[7 * n + i];
+    for (size_t j = 0; j < m; j++) {
+      const double a = th[j], b = t1[j];
+      out[j * n + i] = c0 + a * (c1 + b * (c2 + a * (c3 + b * (c4 + a * (c5 + b * (c6 + a * c7))))));
+    }
+  }
+}
+
 /* The run's callbacks and the message of a failed rhs. */
 typedef struct run {
   ds_ode_rhs_fn rhs;
@@ -464,6 +487,21 @@ static ds_status core(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs
     }
     if (root >= 0 && (st = locate_root(w, &r, t, h, &root, &t_root, err)) != DS_OK) goto done;
     double tlimit = root >= 0 ? t_root : tnew;
+    if (dst->out && !dst->fn) {
+      /* into the array: the samples strictly inside the step in blocks
+      ** (dense_eval_block); one on the step's end is taken below */
+      while (k < nsamples) {
+        double th[DENSE_BLOCK];
+        size_t m = 0, k0 = k;
+        for (; k < nsamples && m < DENSE_BLOCK; k++, m++) {
+          double tk = sample_time(dst, k);
+          if (tk > tlimit + fuzz || tk >= tend_fuzz) break;
+          th[m] = (tk - t) / h;
+        }
+        if (m) dense_eval_block(w, th, m, dst->out + k0 * n);
+        if (m < DENSE_BLOCK) break;
+      }
+    }
     for (; k < nsamples; k++) {
       double tk = sample_time(dst, k);
       if (tk > tlimit + fuzz) break;
