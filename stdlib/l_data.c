@@ -41,22 +41,50 @@ ds_dataset **dsl_new_dataset(lua_State *L) {
   return &new_dataset_ud(L)->ds;                       /* ud */
 }
 
-void dsl_dataset_account(lua_State *L, const ds_dataset *ds) {
-  if (!ds) return;
-  double kb = (double)ds->nsamples * (double)ds->nchannels * sizeof(double) / 1024;
+/* One collector step as for `bytes` of new allocation. */
+static void account_bytes(lua_State *L, size_t bytes) {
+  double kb = (double)bytes / 1024;
   /* LUA_GCSTEP with n: one step of the collector, as after n KB allocated */
   if (kb >= 1) lua_gc(L, LUA_GCSTEP, kb < INT_MAX ? (int)kb : INT_MAX);
 }
 
+void dsl_dataset_account(lua_State *L, const ds_dataset *ds) {
+  if (ds) account_bytes(L, ds_dataset_bytes(ds));
+}
+
+/* Pending channels (dataset.h): channel i, or every one (i ==
+** DS_DATASET_ALL_PENDING), computed now; a failure is fname's error. The
+** memory they take is accounted as for a new data set. */
+static void fill_channels(lua_State *L, ds_dataset *ds, size_t i, const char *fname) {
+  if (!ds->fill) return;
+  size_t before = ds_dataset_bytes(ds);
+  ds_error err;
+  ds_status st = i == DS_DATASET_ALL_PENDING ? ds_dataset_fill_all(ds, &err) : ds_dataset_fill(ds, i, &err);
+  if (st != DS_OK) dsl_raise(L, fname, &err);
+  size_t after = ds_dataset_bytes(ds);
+  if (after > before) account_bytes(L, after - before);
+}
+
+/* The data set at idx as it stands, pending channels and all: for the
+** methods here that read names, units, metadata or one channel. */
+static ds_dataset *check_dataset_as_is(lua_State *L, int idx, const char *fname) {
+  l_dataset *u = dsl_check_object(L, idx, DSL_DATASET, fname, "a data set");
+  if (!u->ds) dsl_error(L, fname, "the data set has been closed");
+  return u->ds;
+}
+
+/* Every other binding reads channels[i].values directly: it gets the data
+** set complete. */
 ds_dataset *dsl_test_dataset(lua_State *L, int idx) {
   l_dataset *u = luaL_testudata(L, idx, DSL_DATASET);
+  if (u && u->ds) fill_channels(L, u->ds, DS_DATASET_ALL_PENDING, "data set");
   return u ? u->ds : NULL;
 }
 
 ds_dataset *dsl_check_dataset(lua_State *L, int idx, const char *fname) {
-  l_dataset *u = dsl_check_object(L, idx, DSL_DATASET, fname, "a data set");
-  if (!u->ds) dsl_error(L, fname, "the data set has been closed");
-  return u->ds;
+  ds_dataset *ds = check_dataset_as_is(L, idx, fname);
+  fill_channels(L, ds, DS_DATASET_ALL_PENDING, fname);
+  return ds;
 }
 
 static int l_dataset_gc(lua_State *L) {
@@ -83,13 +111,14 @@ static const ds_channel *check_channel(lua_State *L, int idx, const ds_dataset *
   lua_pop(L, 1);                                      /* ... */
   if (!u || !u->ds || c->index >= u->ds->nchannels || strcmp(u->ds->channels[c->index].name, c->name) != 0)
     dsl_error(L, "channel", "channel '%s' no longer exists in its data set", c->name);
+  fill_channels(L, u->ds, c->index, "channel");   /* a pending channel: computed on its first read */
   if (out) *out = u->ds;
   return &u->ds->channels[c->index];
 }
 
 /* Pushes the channel view for `name`, or nil. */
 static int push_named_channel(lua_State *L, int ds_idx, const char *name) {
-  ds_dataset *ds = dsl_check_dataset(L, ds_idx, "data set");
+  ds_dataset *ds = check_dataset_as_is(L, ds_idx, "data set");
   for (size_t i = 0; i < ds->nchannels; i++)
     if (strcmp(ds->channels[i].name, name) == 0) {
       push_channel(L, ds_idx, i, name);
@@ -115,7 +144,7 @@ static void push_meta_table(lua_State *L, const ds_dataset *ds, const char *pref
 /* __complete: the names ds.<name> reads, for the REPL's completion
 ** (interp/repl_complete.c): the channels, then truth, meta and n. */
 static int l_dataset_complete(lua_State *L) {
-  ds_dataset *ds = dsl_check_dataset(L, 1, "data set");
+  ds_dataset *ds = check_dataset_as_is(L, 1, "data set");
   static const char *const extra[] = { "truth", "meta", "n" };
   lua_createtable(L, (int)ds->nchannels + 3, 0);     /* ds names */
   for (size_t i = 0; i < ds->nchannels; i++) {
@@ -130,7 +159,7 @@ static int l_dataset_complete(lua_State *L) {
 }
 
 static int l_dataset_index(lua_State *L) {
-  ds_dataset *ds = dsl_check_dataset(L, 1, "data set");
+  ds_dataset *ds = check_dataset_as_is(L, 1, "data set");
   if (lua_type(L, 2) == LUA_TSTRING) {
     const char *key = lua_tostring(L, 2);
     if (push_named_channel(L, 1, key)) return 1;
@@ -154,7 +183,7 @@ static int l_dataset_index(lua_State *L) {
 }
 
 static int l_dataset_channel(lua_State *L) {
-  ds_dataset *ds = dsl_check_dataset(L, 1, "ds:channel");
+  ds_dataset *ds = check_dataset_as_is(L, 1, "ds:channel");
   const char *name = dsl_check_string_arg(L, 2, "ds:channel", "channel name");
   if (push_named_channel(L, 1, name)) return 1;
   ds_error err;
@@ -163,7 +192,7 @@ static int l_dataset_channel(lua_State *L) {
 }
 
 static int l_dataset_channels(lua_State *L) {
-  ds_dataset *ds = dsl_check_dataset(L, 1, "ds:channels");
+  ds_dataset *ds = check_dataset_as_is(L, 1, "ds:channels");
   lua_createtable(L, (int)ds->nchannels, 0);          /* names */
   for (size_t i = 0; i < ds->nchannels; i++) {
     lua_pushstring(L, ds->channels[i].name);          /* names name */
@@ -173,7 +202,7 @@ static int l_dataset_channels(lua_State *L) {
 }
 
 static int l_dataset_unit(lua_State *L) {
-  ds_dataset *ds = dsl_check_dataset(L, 1, "ds:unit");
+  ds_dataset *ds = check_dataset_as_is(L, 1, "ds:unit");
   const char *name = dsl_check_string_arg(L, 2, "ds:unit", "channel name");
   const ds_channel *c = ds_dataset_find(ds, name);
   if (!c) {
@@ -186,7 +215,7 @@ static int l_dataset_unit(lua_State *L) {
 }
 
 static int l_dataset_len(lua_State *L) {
-  ds_dataset *ds = dsl_check_dataset(L, 1, "#ds");
+  ds_dataset *ds = check_dataset_as_is(L, 1, "#ds");
   lua_pushinteger(L, (lua_Integer)ds->nsamples);
   return 1;
 }
@@ -205,7 +234,7 @@ static int l_dataset_tostring(lua_State *L) {
                   (int)ds->nsamples);
   luaL_addvalue(&b);
   const ds_channel *t = ds_dataset_find(ds, "t");
-  if (t && ds->nsamples >= 2) {
+  if (t && t->values && ds->nsamples >= 2) {   /* (a producer's t is never pending: see l_sim.c) */
     char span[128];
     double dt = (t->values[ds->nsamples - 1] - t->values[0]) / (double)(ds->nsamples - 1);
     snprintf(span, sizeof span, ", t = %.6g to %.6g s (%.6g Hz)", t->values[0], t->values[ds->nsamples - 1],
@@ -240,7 +269,7 @@ static int l_dataset_slice(lua_State *L) {
 
 /* ds:add(name, values [, unit]): adds or replaces a channel. */
 static int l_dataset_add(lua_State *L) {
-  ds_dataset *ds = dsl_check_dataset(L, 1, "ds:add");
+  ds_dataset *ds = check_dataset_as_is(L, 1, "ds:add");
   const char *name = dsl_check_string_arg(L, 2, "ds:add", "channel name");
   const char *unit = dsl_opt_string_arg(L, 4, "ds:add", "unit", "");
   lua_settop(L, 4);
@@ -259,7 +288,7 @@ static int l_dataset_add(lua_State *L) {
 
 /* ds:set_meta(key, value) */
 static int l_dataset_set_meta(lua_State *L) {
-  ds_dataset *ds = dsl_check_dataset(L, 1, "ds:set_meta");
+  ds_dataset *ds = check_dataset_as_is(L, 1, "ds:set_meta");
   const char *key = dsl_check_string_arg(L, 2, "ds:set_meta", "key");
   if (lua_type(L, 3) != LUA_TNUMBER && lua_type(L, 3) != LUA_TSTRING)
     dsl_error(L, "ds:set_meta", "argument #3 (value) must be a number or a string (got %s)", luaL_typename(L, 3));

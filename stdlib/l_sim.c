@@ -204,6 +204,11 @@ static int l_sim_free_flight(lua_State *L) {
     }
   }
   if (dsl_has_field(L, 1, "channels")) get_channels(L, fname, s.turbulence, &s.channels);
+  /* The channels other than t are computed when the script first reads
+  ** them (l_data.c fills pending channels): a script that reads four
+  ** channels pays for four, and one that reads them all gets the same
+  ** values, to the bit, as if they had been written at once. */
+  s.lazy = 1;
   ds_dataset **ds = dsl_new_dataset(L);              /* ... ds (empty until run) */
   ds_error err;
   if (ds_free_flight_run(&s, NULL, ds, &err) != DS_OK) dsl_raise(L, fname, &err);

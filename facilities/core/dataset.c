@@ -15,8 +15,17 @@ ds_dataset *ds_dataset_new(size_t nsamples) {
   return ds;
 }
 
+static void release_filler(ds_dataset *ds) {
+  if (ds->fill_free) ds->fill_free(ds->fill_ctx);
+  ds->fill = NULL;
+  ds->fill_free = NULL;
+  ds->fill_ctx = NULL;
+  ds->fill_bytes = 0;
+}
+
 void ds_dataset_free(ds_dataset *ds) {
   if (!ds) return;
+  release_filler(ds);
   for (size_t i = 0; i < ds->nchannels; i++) free(ds->channels[i].values);
   for (size_t i = 0; i < ds->nmeta; i++) free(ds->meta[i].text);
   free(ds->channels);
@@ -41,6 +50,12 @@ static double *add_channel(ds_dataset *ds, const char *name, const char *unit, i
     return NULL;
   }
   ds_channel *c = (ds_channel *)ds_dataset_find(ds, name);
+  if (c && !c->values) {
+    /* a pending channel being replaced: it gets its own storage now */
+    size_t nv = ds->nsamples ? ds->nsamples : 1;
+    c->values = zero ? calloc(nv, sizeof *c->values) : malloc(nv * sizeof *c->values);
+    if (!c->values) goto nomem;
+  }
   if (c) {
     copy_name(c->unit, unit);
     return c->values;
@@ -63,6 +78,68 @@ static double *add_channel(ds_dataset *ds, const char *name, const char *unit, i
 nomem:
   ds_fail(err, DS_ENOMEM, "out of memory adding channel '%s' (%zu samples)", name, ds->nsamples);
   return NULL;
+}
+
+ds_status ds_dataset_add_pending(ds_dataset *ds, const char *name, const char *unit, ds_error *err) {
+  if (!name || !*name || strlen(name) >= DS_NAME_MAX)
+    return ds_fail(err, DS_EINVAL, "channel name must be 1 to %d characters", DS_NAME_MAX - 1);
+  if (ds_dataset_find(ds, name)) return ds_fail(err, DS_EINVAL, "channel '%s' exists already", name);
+  if (ds->nchannels == ds->channel_capacity) {
+    size_t cap = ds->channel_capacity ? 2 * ds->channel_capacity : 16;
+    ds_channel *grown = realloc(ds->channels, cap * sizeof *grown);
+    if (!grown) return ds_fail(err, DS_ENOMEM, "out of memory adding channel '%s'", name);
+    ds->channels = grown;
+    ds->channel_capacity = cap;
+  }
+  ds_channel *c = &ds->channels[ds->nchannels++];
+  copy_name(c->name, name);
+  copy_name(c->unit, unit);
+  c->values = NULL;
+  return DS_OK;
+}
+
+void ds_dataset_set_filler(ds_dataset *ds, ds_dataset_fill_fn fn, void (*free_fn)(void *ctx), void *ctx,
+                           size_t bytes) {
+  assert(ds && fn && !ds->fill);
+  ds->fill = fn;
+  ds->fill_free = free_fn;
+  ds->fill_ctx = ctx;
+  ds->fill_bytes = bytes;
+}
+
+static int any_pending(const ds_dataset *ds) {
+  for (size_t i = 0; i < ds->nchannels; i++)
+    if (!ds->channels[i].values) return 1;
+  return 0;
+}
+
+ds_status ds_dataset_fill(ds_dataset *ds, size_t i, ds_error *err) {
+  assert(i < ds->nchannels);
+  if (ds->channels[i].values) return DS_OK;
+  assert(ds->fill);   /* a pending channel has a filler */
+  ds_status st = ds->fill(ds, ds->fill_ctx, i, err);
+  if (st != DS_OK) return st;
+  assert(ds->channels[i].values);
+  if (!any_pending(ds)) release_filler(ds);
+  return DS_OK;
+}
+
+ds_status ds_dataset_fill_all(ds_dataset *ds, ds_error *err) {
+  if (!ds->fill) return DS_OK;
+  if (any_pending(ds)) {
+    ds_status st = ds->fill(ds, ds->fill_ctx, DS_DATASET_ALL_PENDING, err);
+    if (st != DS_OK) return st;
+    assert(!any_pending(ds));
+  }
+  release_filler(ds);
+  return DS_OK;
+}
+
+size_t ds_dataset_bytes(const ds_dataset *ds) {
+  size_t b = ds->fill_bytes;
+  for (size_t i = 0; i < ds->nchannels; i++)
+    if (ds->channels[i].values) b += ds->nsamples * sizeof(double);
+  return b;
 }
 
 double *ds_dataset_add(ds_dataset *ds, const char *name, const char *unit, ds_error *err) {
@@ -174,6 +251,7 @@ ds_status ds_dataset_copy_meta(ds_dataset *dst, const ds_dataset *src) {
 }
 
 static ds_dataset *copy_range(const ds_dataset *ds, size_t first, size_t count, ds_error *err) {
+  assert(!ds->fill);   /* completed by its reader (ds_dataset_fill_all) */
   ds_dataset *out = ds_dataset_new(count);
   if (!out) goto nomem;
   for (size_t c = 0; c < ds->nchannels; c++) {
@@ -238,6 +316,7 @@ ds_status ds_dataset_sample_interval(const ds_dataset *ds, double *dt, ds_error 
 }
 
 ds_dataset *ds_dataset_resample(const ds_dataset *ds, double dt, ds_error *err) {
+  assert(!ds->fill);
   const double *t = ds_dataset_values(ds, "t", err);
   if (!t) return NULL;
   size_t n = ds->nsamples;

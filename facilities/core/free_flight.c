@@ -5,6 +5,7 @@
 */
 #include "free_flight.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -36,7 +37,27 @@ typedef struct flight {
   ds_turbulence turb;
   const ds_free_flight_spec *spec;
   ds_error err;
+  double *states;            /* nsamples x DS_RB_NSTATE, the integrator's output */
+  size_t nsamples;
+  double dt;
+  int aero_index;            /* the aerodynamic provider's index, or -1 */
+  int nch;                   /* channels the run can write (CH_UG, or CH_COUNT with turbulence) */
+  /* A flight whose channels are pending (spec.lazy): what it needs after
+  ** ds_free_flight_run has returned, copied, since the caller's spec, body
+  ** and model may be gone by the time a channel is read. */
+  ds_free_flight_spec spec_copy;
+  ds_body body_copy;
+  ds_aero *aero_copy;
 } flight;
+
+static void flight_free(void *ctx) {
+  flight *f = ctx;
+  if (!f) return;
+  ds_turbulence_free(&f->turb);
+  free(f->states);
+  ds_aero_free(f->aero_copy);
+  free(f);
+}
 
 /* The air: the constant wind plus the gusts when turbulence is on. */
 static void flight_wind(void *ctx, double t, const double pos_m[3], double wind[3], double wind_rate[3]) {
@@ -111,6 +132,7 @@ uint64_t ds_free_flight_channel_bit(const char *name) {
 static const uint64_t NEED_EVAL = BITS(CH_ALPHA, CH_UG + 3 - CH_ALPHA);
 static const uint64_t NEED_AIR = BITS(CH_QBAR, 1) | BITS(CH_MACH, 1) | BITS(CH_CX, 6);
 static const uint64_t NEED_EULER = BITS(CH_PHI, 3);
+static const uint64_t NEED_STATES = BITS(CH_X, 6) | BITS(CH_P, 3);
 
 static ds_status check_spec(const ds_free_flight_spec *s, ds_error *err) {
   if (!s->body) return ds_fail(err, DS_EINVAL, "free flight needs a body");
@@ -130,48 +152,45 @@ static ds_status check_spec(const ds_free_flight_spec *s, ds_error *err) {
   return DS_OK;
 }
 
-/* What the channel loop needs: the run, its states and the channels'
-** storage (NULL for a channel not asked for). */
-typedef struct sample_loop {
-  const ds_free_flight_spec *spec;
-  flight *f;
-  int aero_index;            /* the aerodynamic provider's index, or -1 */
-  const double *states;      /* n x DS_RB_NSTATE */
-  double dt;
-  double *const *ch;         /* CH_COUNT */
-} sample_loop;
+/* The sample times: t = k dt (every writer of the t channel uses this). */
+static void write_times(const flight *f, double *t) {
+  for (size_t k = 0; k < f->nsamples; k++) t[k] = (double)k * f->dt;
+}
 
-/* The channels of samples 0..n-1. `all` (a compile-time constant where it
-** is inlined): every channel is written, without a test per channel;
-** otherwise only those with storage and only the work they need
-** (need_eval: the equations of motion at the sample; need_air: the gas;
-** need_euler: the Euler angles). The arithmetic is the same either way, so
-** a channel has the same values whichever others are asked for. */
-static inline __attribute__((always_inline)) ds_status write_samples(const sample_loop *L, size_t n, const int all,
-                                                                    const int turbulence, int need_eval,
-                                                                    int need_air, int need_euler, ds_error *err) {
-  const ds_free_flight_spec *s = L->spec;
-  flight *f = L->f;
-  double *const *ch = L->ch;
-  if (all) need_eval = need_air = need_euler = 1;
-#define PUT(c, k, v)                 \
-  do {                               \
-    if (all || ch[c]) ch[c][k] = (v); \
+/* The channels other than t of every sample into ch[] (CH_COUNT entries,
+** NULL for a channel not asked for): only those with storage and only the
+** work they need (need_states: the state channels; need_eval: the
+** equations of motion at the sample; need_air: the gas; need_euler: the
+** Euler angles). `full` (a compile-time constant where it is inlined, as
+** are the needs): channels known to have storage, written without a test
+** per channel and sample. The arithmetic is the same either way, so a
+** channel has the same values whichever others are asked for, and
+** whenever (pending channels). */
+static inline __attribute__((always_inline)) ds_status write_samples(flight *f, double *const *ch, const uint64_t full,
+                                                                    const int turbulence, const int need_states,
+                                                                    const int need_eval, const int need_air,
+                                                                    const int need_euler, ds_error *err) {
+  const ds_free_flight_spec *s = f->spec;
+  const size_t n = f->nsamples;
+#define HAS(c) ((full >> (c) & 1) || ch[c])
+#define PUT(c, k, v)            \
+  do {                          \
+    if (HAS(c)) ch[c][k] = (v); \
   } while (0)
   ds_rb_eval ev;
   const double S = s->body->area_m2, cbar = s->body->diameter_m;
-  const ds_rb_loads *la = L->aero_index >= 0 ? &ev.each[L->aero_index] : NULL;
+  const ds_rb_loads *la = f->aero_index >= 0 ? &ev.each[f->aero_index] : NULL;
   double rho = f->aero.air.density_kg_m3, sound = f->aero.air.speed_of_sound_m_s;
   ds_status st;
   for (size_t k = 0; k < n; k++) {
-    const double *y = L->states + k * DS_RB_NSTATE;
-    double t = (double)k * L->dt;
-    ch[CH_T][k] = t;
-    for (int i = 0; i < 3; i++) {
-      PUT(CH_X + i, k, y[DS_RB_POS + i]);
-      PUT(CH_U + i, k, y[DS_RB_VEL + i]);
-      PUT(CH_P + i, k, y[DS_RB_RATE + i]);
-    }
+    const double *y = f->states + k * DS_RB_NSTATE;
+    double t = (double)k * f->dt;
+    if (need_states)
+      for (int i = 0; i < 3; i++) {
+        PUT(CH_X + i, k, y[DS_RB_POS + i]);
+        PUT(CH_U + i, k, y[DS_RB_VEL + i]);
+        PUT(CH_P + i, k, y[DS_RB_RATE + i]);
+      }
     if (need_euler) {
       double e[3];
       ds_quat_to_euler321(y + DS_RB_QUAT, &e[0], &e[1], &e[2]);
@@ -192,8 +211,8 @@ static inline __attribute__((always_inline)) ds_status write_samples(const sampl
     PUT(CH_ADOT, k, kin->alpha_dot);
     PUT(CH_BDOT, k, kin->beta_dot);
     const double *va = kin->v_air_body;
-    if (all || ch[CH_AT]) ch[CH_AT][k] = ds_atan2(sqrt(va[1] * va[1] + va[2] * va[2]), va[0]);
-    if (all || ch[CH_PHIA]) ch[CH_PHIA][k] = ds_atan2(va[1], va[2]);
+    if (HAS(CH_AT)) ch[CH_AT][k] = ds_atan2(sqrt(va[1] * va[1] + va[2] * va[2]), va[0]);
+    if (HAS(CH_PHIA)) ch[CH_PHIA][k] = ds_atan2(va[1], va[2]);
     if (turbulence)
       for (int i = 0; i < 3; i++) PUT(CH_UG + i, k, kin->wind_earth[i]);
     if (!need_air) continue;
@@ -220,18 +239,131 @@ static inline __attribute__((always_inline)) ds_status write_samples(const sampl
     }
   }
 #undef PUT
+#undef HAS
   return DS_OK;
 }
 
-static ds_status write_samples_all(const sample_loop *L, size_t n, ds_error *err) {
-  return write_samples(L, n, 1, 0, 1, 1, 1, err);
+#define EVERY(turbulence) BITS(1, (turbulence) ? CH_COUNT - 1 : CH_UG - 1)
+static ds_status write_samples_all(flight *f, double *const *ch, ds_error *err) {
+  return write_samples(f, ch, EVERY(0), 0, 1, 1, 1, 1, err);
 }
-static ds_status write_samples_all_turb(const sample_loop *L, size_t n, ds_error *err) {
-  return write_samples(L, n, 1, 1, 1, 1, 1, err);
+static ds_status write_samples_all_turb(flight *f, double *const *ch, ds_error *err) {
+  return write_samples(f, ch, EVERY(1), 1, 1, 1, 1, 1, err);
 }
-static ds_status write_samples_some(const sample_loop *L, size_t n, int need_eval, int need_air, int need_euler,
-                                    ds_error *err) {
-  return write_samples(L, n, 0, L->spec->turbulence, need_eval, need_air, need_euler, err);
+/* the channels of the equations of motion at the sample, all of them */
+static ds_status write_samples_eval(flight *f, double *const *ch, ds_error *err) {
+  return write_samples(f, ch, NEED_EVAL & EVERY(0), 0, 0, 1, 1, 0, err);
+}
+static ds_status write_samples_eval_turb(flight *f, double *const *ch, ds_error *err) {
+  return write_samples(f, ch, NEED_EVAL & EVERY(1), 1, 0, 1, 1, 0, err);
+}
+static ds_status write_samples_some(flight *f, double *const *ch, int need_states, int need_eval, int need_air,
+                                    int need_euler, ds_error *err) {
+  return write_samples(f, ch, 0, f->spec->turbulence, need_states, need_eval, need_air, need_euler, err);
+}
+
+/* The channels of mask `want` (bits of the channel enum, t excluded) into
+** ch[]: a whole group (all, the equations of motion's, the Euler angles, a
+** state) by its own loop without a test per channel, else only the work
+** those channels need. */
+static ds_status write_channels(flight *f, double *const *ch, uint64_t want, ds_error *err) {
+  const int turb = f->spec->turbulence;
+  const uint64_t every = EVERY(turb);
+  assert(!(want & ~every));
+  if (want == every) return turb ? write_samples_all_turb(f, ch, err) : write_samples_all(f, ch, err);
+  if (want == (NEED_EVAL & every)) return turb ? write_samples_eval_turb(f, ch, err) : write_samples_eval(f, ch, err);
+  if (want == NEED_EULER) {
+    for (size_t k = 0; k < f->nsamples; k++)
+      ds_quat_to_euler321(f->states + k * DS_RB_NSTATE + DS_RB_QUAT, &ch[CH_PHI][k], &ch[CH_PHI + 1][k],
+                          &ch[CH_PHI + 2][k]);
+    return DS_OK;
+  }
+  if ((want & (want - 1)) == 0 && (want & NEED_STATES)) {
+    /* one state: a column of the states */
+    int c = __builtin_ctzll(want), j = c < CH_PHI ? c - CH_X : DS_RB_RATE + c - CH_P;
+    for (size_t k = 0; k < f->nsamples; k++) ch[c][k] = f->states[k * DS_RB_NSTATE + j];
+    return DS_OK;
+  }
+  const int need_states = (want & NEED_STATES) != 0, need_eval = (want & NEED_EVAL) != 0;
+  const int need_air = (want & NEED_AIR) != 0, need_euler = (want & NEED_EULER) != 0;
+  return write_samples_some(f, ch, need_states, need_eval, need_air, need_euler, err);
+}
+
+/* Channel id (the enum) of a name, or -1. */
+static int channel_id(const char *name) {
+  for (int c = 0; c < CH_COUNT; c++)
+    if (strcmp(name, channel_names[c]) == 0) return c;
+  return -1;
+}
+
+/* Filler of a flight's pending channels (dataset.h): a state channel
+** alone; an Euler angle with the other two (one quaternion conversion);
+** any channel of the equations of motion at the sample (air data, loads,
+** coefficients, gusts) with all of them, since that evaluation is most of
+** their cost and the rest is arithmetic on it. Only channels still pending
+** are written (one the script replaced with ds:add stays as it is). */
+static ds_status flight_fill(ds_dataset *ds, void *ctx, size_t channel, ds_error *err) {
+  flight *f = ctx;
+  size_t index[CH_COUNT];
+  uint64_t pending = 0;
+  for (size_t i = 0; i < ds->nchannels; i++) {
+    int c = ds->channels[i].values ? -1 : channel_id(ds->channels[i].name);
+    if (c > 0 && c < f->nch) pending |= (uint64_t)1 << c, index[c] = i;
+  }
+  uint64_t want = pending;
+  if (channel != DS_DATASET_ALL_PENDING) {
+    int c = channel_id(ds->channels[channel].name);
+    assert(c > 0 && (pending >> c & 1));
+    uint64_t bit = (uint64_t)1 << c;
+    want = bit & NEED_EULER ? NEED_EULER & pending : bit & NEED_EVAL ? NEED_EVAL & pending : bit;
+  }
+  double *ch[CH_COUNT] = { NULL };
+  ds_status st = DS_OK;
+  for (int c = 1; c < f->nch; c++) {
+    if (!(want >> c & 1)) continue;
+    if (!(ch[c] = malloc(f->nsamples * sizeof *ch[c]))) {
+      st = ds_fail(err, DS_ENOMEM, "out of memory for channel '%s' (%zu samples)", channel_names[c], f->nsamples);
+      goto done;
+    }
+  }
+  if ((st = write_channels(f, ch, want, err)) != DS_OK) {
+    ds_error_prefix(err, "sim.free_flight: ");
+    goto done;
+  }
+  /* complete: the storage becomes the channels' */
+  for (int c = 1; c < f->nch; c++)
+    if (ch[c]) ds->channels[index[c]].values = ch[c], ch[c] = NULL;
+done:
+  for (int c = 1; c < f->nch; c++) free(ch[c]);
+  return st;
+}
+
+/* Can every sample's channels be computed? The integrator has evaluated
+** the model only at its stages, so a sample could still fail where the
+** model has a range: an aerodynamic table without extrapolation, the
+** standard atmosphere's altitudes, α̇/β̇ force terms (their 2×2 solution
+** may be singular). Such flights are written at once, as before, so that
+** an error comes from sim.free_flight itself, never from a later read. */
+static int channels_cannot_fail(const flight *f) {
+  const ds_aero *a = f->spec->aero;
+  if (a) {
+    double v;
+    if (ds_aero_kind_of(a) == DS_AERO_TABLE && !ds_aero_table_extrapolates(a)) return 0;
+    if ((ds_aero_get(a, "CNadot", &v) && v != 0) || (ds_aero_get(a, "CYbdot", &v) && v != 0)) return 0;
+  }
+  if (f->spec->use_atmosphere) {
+    double zmin = INFINITY, zmax = -INFINITY, rho, sound;
+    for (size_t k = 0; k < f->nsamples; k++) {
+      double z = f->states[k * DS_RB_NSTATE + DS_RB_POS + 2];
+      if (!isfinite(z)) return 0;
+      zmin = fmin(zmin, z), zmax = fmax(zmax, z);
+    }
+    /* the atmosphere's range is an interval of altitude: its two ends decide */
+    if (ds_air_standard_flow(f->aero.altitude0_m - zmin, &rho, &sound, NULL) != DS_OK ||
+        ds_air_standard_flow(f->aero.altitude0_m - zmax, &rho, &sound, NULL) != DS_OK)
+      return 0;
+  }
+  return 1;
 }
 
 ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in, ds_dataset **out, ds_error *err) {
@@ -245,10 +377,11 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   if (!f) return ds_fail(err, DS_ENOMEM, "out of memory");
   f->spec = s;
   ds_integrator *it = it_in;
-  double *states = NULL;
   ds_dataset *ds = NULL;
+  int f_in_ds = 0;
   size_t ns = (size_t)floor(s->duration_s * s->sample_rate_hz + 1e-9) + 1;
   double dt = 1.0 / s->sample_rate_hz;
+  f->dt = dt;
 
   if ((st = ds_rb_init(&f->rb, s->body, err)) != DS_OK) goto done;
   double gdir[3];
@@ -265,9 +398,9 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
     double z0 = s->position_m[2];
     if ((st = ds_air_standard(&f->aero.air, s->altitude_m - z0, err)) != DS_OK) goto done;
   }
-  int aero_index = -1;
+  f->aero_index = -1;
   if (s->aero) {
-    aero_index = (int)f->rb.nproviders;
+    f->aero_index = (int)f->rb.nproviders;
     if ((st = ds_rb_add_provider(&f->rb, "aero", ds_rb_aero_provider, &f->aero, err)) != DS_OK) goto done;
   }
 
@@ -319,20 +452,21 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   if (!it) {
     if ((st = ds_free_flight_integrator(&it, err)) != DS_OK) goto done;
   }
-  states = malloc(ns * DS_RB_NSTATE * sizeof *states);
-  if (!states) {
+  f->states = malloc(ns * DS_RB_NSTATE * sizeof *f->states);
+  if (!f->states) {
     st = ds_fail(err, DS_ENOMEM, "out of memory for %zu samples", ns);
     goto done;
   }
   ds_ode_result res;
   ds_error_clear(&f->err);
-  st = ds_integrate(it, &s->ode, flight_rhs, flight_roots, f, 0.0, y0, dt, ns, states, &f->err, &res, err);
+  st = ds_integrate(it, &s->ode, flight_rhs, flight_roots, f, 0.0, y0, dt, ns, f->states, &f->err, &res, err);
   if (st != DS_OK) {
     ds_error_prefix(err, "free flight: ");
     goto done;
   }
 
-  size_t n = res.nsamples;
+  size_t n = f->nsamples = res.nsamples;
+  f->nch = s->turbulence ? CH_COUNT : CH_UG;
   ds = ds_dataset_new(n);
   if (!ds) {
     st = ds_fail(err, DS_ENOMEM, "out of memory for the data set");
@@ -340,32 +474,50 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   }
   /* Only the channels asked for (t always): a script that reads four
   ** channels does not pay for 34. */
-  const uint64_t want = (s->channels ? s->channels : ~(uint64_t)0) | 1;
-  double *ch[CH_COUNT] = { NULL };
-  int nch = s->turbulence ? CH_COUNT : CH_UG;
-  for (int c = 0; c < nch; c++) {
-    if (!(want >> c & 1)) continue;
-    /* every sample of every channel is written below: no zeroing pass */
-    ch[c] = ds_dataset_add_unset(ds, channel_names[c], channel_units[c], err);
-    if (!ch[c]) {
-      st = err ? err->status : DS_ENOMEM;
+  const uint64_t want = (s->channels ? s->channels : ~(uint64_t)0) & BITS(1, f->nch - 1);
+  double *t = ds_dataset_add_unset(ds, channel_names[CH_T], channel_units[CH_T], err);
+  if (!t) {
+    st = err ? err->status : DS_ENOMEM;
+    goto done;
+  }
+  write_times(f, t);
+  if (s->lazy && channels_cannot_fail(f)) {
+    /* Pending: computed from the states when first read (flight_fill).
+    ** The flight keeps copies of what the caller lent it. */
+    f->spec_copy = *s;
+    f->body_copy = *s->body;
+    f->spec_copy.body = &f->body_copy;
+    if (s->aero && !(f->aero_copy = ds_aero_clone(s->aero))) {
+      st = ds_fail(err, DS_ENOMEM, "out of memory for the aerodynamic model");
       goto done;
     }
+    f->spec_copy.aero = f->aero_copy;
+    f->aero.aero = f->aero_copy;
+    f->spec = &f->spec_copy;
+    for (int c = 1; c < f->nch; c++)
+      if ((want >> c & 1) && (st = ds_dataset_add_pending(ds, channel_names[c], channel_units[c], err)) != DS_OK)
+        goto done;
+    size_t bytes = sizeof *f + n * DS_RB_NSTATE * sizeof *f->states + 3 * f->turb.n * sizeof(double);
+    ds_dataset_set_filler(ds, flight_fill, flight_free, f, bytes);
+    f_in_ds = 1;   /* the data set frees it */
+  } else {
+    double *ch[CH_COUNT] = { NULL };
+    for (int c = 1; c < f->nch; c++) {
+      if (!(want >> c & 1)) continue;
+      /* every sample of every channel is written below: no zeroing pass */
+      ch[c] = ds_dataset_add_unset(ds, channel_names[c], channel_units[c], err);
+      if (!ch[c]) {
+        st = err ? err->status : DS_ENOMEM;
+        goto done;
+      }
+    }
+    /* One evaluation of the equations of motion per sample gives the
+    ** kinematics (α, β, V, α̇, β̇), the total loads and the aerodynamic
+    ** provider's own loads; the channels are arithmetic on it. Constant
+    ** conditions are read once, the standard atmosphere per sample (its
+    ** density and speed of sound only). */
+    if (want && (st = write_channels(f, ch, want, err)) != DS_OK) goto done;
   }
-  const int need_eval = (want & NEED_EVAL & BITS(0, nch)) != 0, need_air = (want & NEED_AIR) != 0;
-  const int need_euler = (want & NEED_EULER) != 0;
-  /* One evaluation of the equations of motion per sample gives the
-  ** kinematics (α, β, V, α̇, β̇), the total loads and the aerodynamic
-  ** provider's own loads; the channels are arithmetic on it. Constant
-  ** conditions are read once, the standard atmosphere per sample (its
-  ** density and speed of sound only). The complete data set (every
-  ** channel asked for, the default) takes the loop without a test per
-  ** channel. */
-  const int all = (want & BITS(0, nch)) == BITS(0, nch);
-  sample_loop loop = { s, f, aero_index, states, dt, ch };
-  st = all ? (s->turbulence ? write_samples_all_turb(&loop, n, err) : write_samples_all(&loop, n, err))
-           : write_samples_some(&loop, n, need_eval, need_air, need_euler, err);
-  if (st != DS_OK) goto done;
 
   ds_record rec = { ds, DS_OK };
   ds_record_text(&rec, DS_KEY_FACILITY, "free_flight");
@@ -394,9 +546,7 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   st = DS_OK;
 done:
   ds_dataset_free(ds);
-  free(states);
-  ds_turbulence_free(&f->turb);
+  if (!f_in_ds) flight_free(f);
   if (it != it_in) ds_integrator_free(it);
-  free(f);
   return st;
 }

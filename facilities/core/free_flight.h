@@ -62,6 +62,11 @@ typedef struct ds_free_flight_spec {
   int has_volume;             /* the run ends when the CG leaves this box (earth frame) */
   double volume_min_m[3], volume_max_m[3];
   uint64_t channels;          /* channels to compute, an OR of ds_free_flight_channel_bit(); 0: all. t always */
+  int lazy;                   /* 1: the channels other than t are pending (dataset.h), computed from the
+                                 stored states when first read, the same values to the bit; a flight whose
+                                 channels could fail at a sample (a table without extrapolation, α̇/β̇ force
+                                 terms, samples outside the standard atmosphere) is written at once anyway.
+                                 0 (default): every channel written before the run returns */
 } ds_free_flight_spec;
 
 /* The channel names in data-set order, NULL-terminated (ug vg wg are
