@@ -200,7 +200,7 @@ struct sid_oe_problem {
 ** Ipopt's line search has just failed to lower the cost along it (see
 ** ip_intermediate): one standard error, inside the region where the bounds
 ** themselves take the model as linear in the parameters. GN_STALL_SOLVES:
-** how many times a solve may end so before its end point is left as it is. */
+** how many solves may end so before the fit is not converged. */
 #define GN_NEGLIGIBLE_SIGMA 1e-2
 #define GN_STALL_SIGMA 1.0
 #define GN_STALL_SOLVES 3
@@ -2342,9 +2342,16 @@ static ds_status relax_solve(sid_oe_problem *p, double *x, oe_attempt *a, ds_err
     status = ipopt_solve(p, x, &obj);
     /* a solve ended by the stalled-line-search rule took an untested step:
     ** the Gauss–Newton test there, and another solve from it if it fails
-    ** (a failed simulation there is left to the checks below) */
-    for (int again = 1; again < GN_STALL_SOLVES && status == Solve_Succeeded && p->gn_stalled; again++) {
+    ** (a failed simulation there is left to the checks below); after
+    ** GN_STALL_SOLVES such solves the point is not converged — the line
+    ** search could not realise the steps, Ipopt's "search direction too
+    ** small", which the checks below report as not converged */
+    for (int solves = 1; status == Solve_Succeeded && p->gn_stalled; solves++) {
       if (evaluate(p, x, 1, &e2) != DS_OK || gn_step_negligible(p, GN_NEGLIGIBLE_SIGMA)) break;
+      if (solves == GN_STALL_SOLVES) {
+        status = Search_Direction_Becomes_Too_Small;
+        break;
+      }
       p->cb_failed = 0;
       status = ipopt_solve(p, x, &obj);
     }
