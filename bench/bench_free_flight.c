@@ -7,7 +7,9 @@
 ** data set (all channels); how far the two methods' states are apart and
 ** from a tight-tolerance reference (so that speed is not bought with
 ** accuracy); the CVODES output paths; and what the channel computation
-** costs piece by piece (the floor of the complete run). Target: >= 10,000x
+** costs piece by piece (the floor of the complete run); and with lazy
+** channels (spec.lazy, as sim.free_flight runs it) the time until the data
+** set is returned and with every channel then computed. Target: >= 10,000x
 ** real time for the complete data set.
 */
 #include <malloc.h>
@@ -171,6 +173,21 @@ int main(void) {
     ds_dataset_get_number(last[m], DS_KEY_RHS_EVALS, &nfe);
     printf("  %-12s %-34s: %5.0f steps, %6.0f rhs, %7.3f ms -> %6.0fx real time\n", mname[m],
            "complete data set (34 channels)", steps, nfe, 1e3 * c, 10.0 / c);
+    if (methods[m] != DS_ODE_DOP853) continue;
+    /* lazy channels (sim.free_flight's way): until the data set is
+    ** returned, and when every channel is then computed */
+    ds_free_flight_spec lz = s;
+    lz.lazy = 1;
+    for (int all = 0; all < 2; all++) {
+      TIMED(c, {
+        ds_dataset *ds = NULL;
+        if (ds_free_flight_run(&lz, it, &ds, &err) != DS_OK) return fprintf(stderr, "%s\n", err.message), 1;
+        if (all && ds_dataset_fill_all(ds, &err) != DS_OK) return fprintf(stderr, "%s\n", err.message), 1;
+        ds_dataset_free(ds);
+      });
+      printf("  %-12s %-34s: %7.3f ms -> %6.0fx real time\n", mname[m],
+             all ? "lazy, then every channel computed" : "lazy channels, until returned", 1e3 * c, 10.0 / c);
+    }
   }
 
   /* Accuracy: the two methods against each other and against DOP853 at

@@ -356,7 +356,8 @@ static int channels_cannot_fail(const flight *f) {
     for (size_t k = 0; k < f->nsamples; k++) {
       double z = f->states[k * DS_RB_NSTATE + DS_RB_POS + 2];
       if (!isfinite(z)) return 0;
-      zmin = fmin(zmin, z), zmax = fmax(zmax, z);
+      if (z < zmin) zmin = z;   /* (comparisons: fmin/fmax are calls here) */
+      if (z > zmax) zmax = z;
     }
     /* the atmosphere's range is an interval of altitude: its two ends decide */
     if (ds_air_standard_flow(f->aero.altitude0_m - zmin, &rho, &sound, NULL) != DS_OK ||
