@@ -20,6 +20,7 @@
 
 typedef struct l_dataset {
   ds_dataset *ds;
+  size_t unaccounted;      /* bytes of channels filled since the collector was last told */
 } l_dataset;
 
 typedef struct l_channel {
@@ -33,6 +34,7 @@ typedef struct l_channel {
 static l_dataset *new_dataset_ud(lua_State *L) {
   l_dataset *u = lua_newuserdatauv(L, sizeof *u, 0);   /* ud */
   u->ds = NULL;
+  u->unaccounted = 0;
   luaL_setmetatable(L, DSL_DATASET);
   return u;
 }
@@ -54,15 +56,22 @@ void dsl_dataset_account(lua_State *L, const ds_dataset *ds) {
 
 /* Pending channels (dataset.h): channel i, or every one (i ==
 ** DS_DATASET_ALL_PENDING), computed now; a failure is fname's error. The
-** memory they take is accounted as for a new data set. */
-static void fill_channels(lua_State *L, ds_dataset *ds, size_t i, const char *fname) {
+** memory they take is accounted as for a new data set, in steps of at
+** least a megabyte or when the data set is complete: a collector step per
+** channel read (a script reading all 34) cost 0.6 M instructions a flight. */
+static void fill_channels(lua_State *L, l_dataset *u, size_t i, const char *fname) {
+  ds_dataset *ds = u->ds;
   if (!ds->fill) return;
   size_t before = ds_dataset_bytes(ds);
   ds_error err;
   ds_status st = i == DS_DATASET_ALL_PENDING ? ds_dataset_fill_all(ds, &err) : ds_dataset_fill(ds, i, &err);
   if (st != DS_OK) dsl_raise(L, fname, &err);
   size_t after = ds_dataset_bytes(ds);
-  if (after > before) account_bytes(L, after - before);
+  if (after > before) u->unaccounted += after - before;
+  if (u->unaccounted >= ((size_t)1 << 20) || (!ds->fill && u->unaccounted)) {
+    account_bytes(L, u->unaccounted);
+    u->unaccounted = 0;
+  }
 }
 
 /* The data set at idx as it stands, pending channels and all: for the
@@ -77,13 +86,13 @@ static ds_dataset *check_dataset_as_is(lua_State *L, int idx, const char *fname)
 ** set complete. */
 ds_dataset *dsl_test_dataset(lua_State *L, int idx) {
   l_dataset *u = luaL_testudata(L, idx, DSL_DATASET);
-  if (u && u->ds) fill_channels(L, u->ds, DS_DATASET_ALL_PENDING, "data set");
+  if (u && u->ds) fill_channels(L, u, DS_DATASET_ALL_PENDING, "data set");
   return u ? u->ds : NULL;
 }
 
 ds_dataset *dsl_check_dataset(lua_State *L, int idx, const char *fname) {
   ds_dataset *ds = check_dataset_as_is(L, idx, fname);
-  fill_channels(L, ds, DS_DATASET_ALL_PENDING, fname);
+  fill_channels(L, lua_touserdata(L, idx), DS_DATASET_ALL_PENDING, fname);
   return ds;
 }
 
@@ -111,7 +120,7 @@ static const ds_channel *check_channel(lua_State *L, int idx, const ds_dataset *
   lua_pop(L, 1);                                      /* ... */
   if (!u || !u->ds || c->index >= u->ds->nchannels || strcmp(u->ds->channels[c->index].name, c->name) != 0)
     dsl_error(L, "channel", "channel '%s' no longer exists in its data set", c->name);
-  fill_channels(L, u->ds, c->index, "channel");   /* a pending channel: computed on its first read */
+  fill_channels(L, u, c->index, "channel");   /* a pending channel: computed on its first read */
   if (out) *out = u->ds;
   return &u->ds->channels[c->index];
 }
