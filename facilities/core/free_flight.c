@@ -30,6 +30,10 @@ ds_status ds_free_flight_integrator(ds_integrator **it, ds_error *err) {
   return ds_integrator_new(DS_RB_NSTATE, 1, it, err);
 }
 
+/* The channels in data-set order (ds_free_flight_channel_names below). */
+enum { CH_T, CH_X, CH_U = 4, CH_PHI = 7, CH_P = 10, CH_ALPHA = 13, CH_BETA, CH_V, CH_QBAR, CH_AT, CH_PHIA, CH_MACH,
+       CH_ADOT, CH_BDOT, CH_FX, CH_MX = 25, CH_CX = 28, CH_UG = 34, CH_COUNT = 37 };
+
 typedef struct flight {
   ds_rigid_body rb;
   ds_rb_gravity gravity;
@@ -48,6 +52,7 @@ typedef struct flight {
   ds_free_flight_spec spec_copy;
   ds_body body_copy;
   ds_aero *aero_copy;
+  size_t channel_index[CH_COUNT];   /* each channel's index in the data set, as the run added them */
 } flight;
 
 static void flight_free(void *ctx) {
@@ -116,8 +121,6 @@ static const char *const channel_units[] = {
   "rad", "rad", "", "rad/s", "rad/s", "N", "N", "N", "N m", "N m", "N m",
   "", "", "", "", "", "", "m/s", "m/s", "m/s",
 };
-enum { CH_T, CH_X, CH_U = 4, CH_PHI = 7, CH_P = 10, CH_ALPHA = 13, CH_BETA, CH_V, CH_QBAR, CH_AT, CH_PHIA, CH_MACH,
-       CH_ADOT, CH_BDOT, CH_FX, CH_MX = 25, CH_CX = 28, CH_UG = 34, CH_COUNT = 37 };
 
 uint64_t ds_free_flight_channel_bit(const char *name) {
   for (int c = 0; c < CH_COUNT; c++)
@@ -273,15 +276,18 @@ static ds_status write_channels(flight *f, double *const *ch, uint64_t want, ds_
   if (want == every) return turb ? write_samples_all_turb(f, ch, err) : write_samples_all(f, ch, err);
   if (want == (NEED_EVAL & every)) return turb ? write_samples_eval_turb(f, ch, err) : write_samples_eval(f, ch, err);
   if (want == NEED_EULER) {
-    for (size_t k = 0; k < f->nsamples; k++)
-      ds_quat_to_euler321(f->states + k * DS_RB_NSTATE + DS_RB_QUAT, &ch[CH_PHI][k], &ch[CH_PHI + 1][k],
-                          &ch[CH_PHI + 2][k]);
+    const double *q = f->states + DS_RB_QUAT;
+    double *phi = ch[CH_PHI], *theta = ch[CH_PHI + 1], *psi = ch[CH_PHI + 2];
+    for (size_t k = 0, n = f->nsamples; k < n; k++)
+      ds_quat_to_euler321(q + k * DS_RB_NSTATE, &phi[k], &theta[k], &psi[k]);
     return DS_OK;
   }
   if ((want & (want - 1)) == 0 && (want & NEED_STATES)) {
     /* one state: a column of the states */
     int c = __builtin_ctzll(want), j = c < CH_PHI ? c - CH_X : DS_RB_RATE + c - CH_P;
-    for (size_t k = 0; k < f->nsamples; k++) ch[c][k] = f->states[k * DS_RB_NSTATE + j];
+    const double *restrict from = f->states + j;
+    double *restrict to = ch[c];
+    for (size_t k = 0, n = f->nsamples; k < n; k++) to[k] = from[k * DS_RB_NSTATE];
     return DS_OK;
   }
   const int need_states = (want & NEED_STATES) != 0, need_eval = (want & NEED_EVAL) != 0;
@@ -304,11 +310,16 @@ static int channel_id(const char *name) {
 ** are written (one the script replaced with ds:add stays as it is). */
 static ds_status flight_fill(ds_dataset *ds, void *ctx, size_t channel, ds_error *err) {
   flight *f = ctx;
-  size_t index[CH_COUNT];
+  size_t *index = f->channel_index;
   uint64_t pending = 0;
-  for (size_t i = 0; i < ds->nchannels; i++) {
-    int c = ds->channels[i].values ? -1 : channel_id(ds->channels[i].name);
-    if (c > 0 && c < f->nch) pending |= (uint64_t)1 << c, index[c] = i;
+  for (int c = 1; c < f->nch; c++) {
+    /* where the run put it, unless the data set's channels have moved since */
+    size_t i = index[c];
+    if (i >= ds->nchannels || strcmp(ds->channels[i].name, channel_names[c]) != 0) {
+      for (i = 0; i < ds->nchannels && strcmp(ds->channels[i].name, channel_names[c]) != 0; i++) continue;
+      index[c] = i;
+    }
+    if (i < ds->nchannels && !ds->channels[i].values) pending |= (uint64_t)1 << c;
   }
   uint64_t want = pending;
   if (channel != DS_DATASET_ALL_PENDING) {
@@ -495,9 +506,11 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
     f->spec_copy.aero = f->aero_copy;
     f->aero.aero = f->aero_copy;
     f->spec = &f->spec_copy;
-    for (int c = 1; c < f->nch; c++)
+    for (int c = 1; c < f->nch; c++) {
+      f->channel_index[c] = ds->nchannels;
       if ((want >> c & 1) && (st = ds_dataset_add_pending(ds, channel_names[c], channel_units[c], err)) != DS_OK)
         goto done;
+    }
     size_t bytes = sizeof *f + n * DS_RB_NSTATE * sizeof *f->states + 3 * f->turb.n * sizeof(double);
     ds_dataset_set_filler(ds, flight_fill, flight_free, f, bytes);
     f_in_ds = 1;   /* the data set frees it */
