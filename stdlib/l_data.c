@@ -3,7 +3,9 @@
 ** ds.alpha / ds:channel("alpha") (channel views indexing like arrays),
 ** ds:channels(), ds:slice(t0, t1), #ds, ds.truth, ds.meta, ds:add(name,
 ** values, unit), printing; files: ds:save(path, opts), data.load(path,
-** opts) through facilities/dataset_csv.h.
+** opts) through facilities/dataset_csv.h. Pending channels (dataset.h,
+** sim.free_flight's lazy channels) are computed here: a channel when a view
+** first reads it, every one before another binding gets the data set.
 */
 #include "l_data.h"
 

@@ -1,5 +1,6 @@
 /*
-** dataset.c — storage and metadata of the data set (dataset.h).
+** dataset.c — storage and metadata of the data set (dataset.h), and its
+** pending channels (computed by a producer's filler when first read).
 */
 #include "dataset.h"
 

@@ -1,7 +1,9 @@
 /*
 ** free_flight.c — the plain-C free flight (free_flight.h): composes the
 ** rigid body with gravity and aerodynamic providers and optional Dryden
-** wind, integrates, and turns the state samples into data-set channels.
+** wind, integrates, and turns the state samples into data-set channels:
+** at once, or (spec.lazy) pending, computed from the kept states when first
+** read (flight_fill), by the same code and so to the same bits.
 */
 #include "free_flight.h"
 
