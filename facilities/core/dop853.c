@@ -190,26 +190,55 @@ static void dense_eval(const ds_dop853 *w, double th, double *o) {
            th * (c[5 * n + i] + t1 * (c[6 * n + i] + th * c[7 * n + i]))))));
 }
 
-/* The last step's interpolant at m samples at once: sample j at
-** θ = th[j] into out + j n. Each value is dense_eval's expression with the
-** same θ and 1 − θ (bit for bit); only the loop order differs: per state
-** the eight coefficients are loaded once for all the step's samples, and
-** the inner loop over samples vectorises (measured: ~2.5× fewer
-** instructions a sample than one dense_eval call per sample for 13 states). */
+/* An interpolant c (8 × n, a step's cont) at m samples at once: sample j
+** at θ = th[j] into out + j n, components i0..i1-1. Each value is
+** dense_eval's expression with the same θ and 1 − θ (bit for bit); only
+** the loop order differs: per state the eight coefficients are loaded once
+** for all the step's samples, and the inner loop over samples vectorises
+** (measured: ~160 instructions a sample for 13 states, against ~258 for
+** one dense_eval call per sample). */
 enum { DENSE_BLOCK = 64 };
-static void dense_eval_block(const ds_dop853 *w, const double *restrict th, size_t m, double *restrict out) {
-  const size_t n = w->n;
-  const double *c = w->cont;
+static void dense_block(size_t n, const double *c, const double *restrict th, size_t m, double *restrict out,
+                        size_t i0, size_t i1) {
   double t1[DENSE_BLOCK];
-  assert(m <= DENSE_BLOCK);
+  assert(m <= DENSE_BLOCK && i1 <= n);
   for (size_t j = 0; j < m; j++) t1[j] = 1 - th[j];
-  for (size_t i = 0; i < n; i++) {
+  for (size_t i = i0; i < i1; i++) {
     const double c0 = c[i], c1 = c[n + i], c2 = c[2 * n + i], c3 = c[3 * n + i], c4 = c[4 * n + i],
                  c5 = c[5 * n + i], c6 = c[6 * n + i], c7 = c[7 * n + i];
     for (size_t j = 0; j < m; j++) {
       const double a = th[j], b = t1[j];
       out[j * n + i] = c0 + a * (c1 + b * (c2 + a * (c3 + b * (c4 + a * (c5 + b * (c6 + a * c7))))));
     }
+  }
+}
+
+/* Samples k0..k0+count-1 of the uniform grid t0 + k dt, inside the step
+** [t, t + h] whose interpolant is c, into out (rows k, components
+** i0..i1-1), DENSE_BLOCK at a time; θ = (t_k − t)/h as the sample loop
+** computes it. */
+static void dense_samples(size_t n, const double *c, double t, double h, double t0, double dt, size_t k0,
+                          size_t count, double *out, size_t i0, size_t i1) {
+  for (size_t j0 = 0; j0 < count; j0 += DENSE_BLOCK) {
+    double th[DENSE_BLOCK];
+    size_t m = count - j0 < DENSE_BLOCK ? count - j0 : DENSE_BLOCK;
+    for (size_t j = 0; j < m; j++) th[j] = (t0 + (double)(k0 + j0 + j) * dt - t) / h;
+    dense_block(n, c, th, m, out + (k0 + j0) * n, i0, i1);
+  }
+}
+
+/* A deferred step (ds_dop853_deferred): t, h, the first sample, the number
+** of samples, then the interpolant. */
+enum { REC_T, REC_H, REC_K0, REC_COUNT, REC_CONT };
+static size_t record_size(size_t n) { return REC_CONT + 8 * n; }
+
+void ds_dop853_deferred_eval(const ds_dop853_deferred *rec, double *out, int component) {
+  const size_t n = rec->n, size = record_size(n);
+  const size_t i0 = component < 0 ? 0 : (size_t)component, i1 = component < 0 ? n : i0 + 1;
+  for (size_t at = 0; at + size <= rec->used; at += size) {
+    const double *r = rec->buf + at;
+    dense_samples(n, r + REC_CONT, r[REC_T], r[REC_H], rec->t0, rec->dt, (size_t)r[REC_K0], (size_t)r[REC_COUNT],
+                  out, i0, i1);
   }
 }
 
@@ -348,6 +377,7 @@ typedef struct sink {
   double *out;           /* NULL: the callback */
   ds_dop853_sample_fn fn;
   void *fn_ctx;
+  ds_dop853_deferred *rec;   /* uniform into out only: the samples inside a step deferred */
 } sink;
 
 static double sample_time(const sink *sk, size_t k) {
@@ -368,6 +398,7 @@ static ds_status core(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs
   const int fixed = opt->fixed_step > 0;
   const int use_roots = roots && w->nroots > 0;
   const double fuzz = 1e-9 * dt;
+  ds_dop853_deferred *rec = dst->rec;   /* NULL once full */
   ds_status st = DS_OK;
   res->last_order = 8;
 
@@ -488,18 +519,29 @@ static ds_status core(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs
     if (root >= 0 && (st = locate_root(w, &r, t, h, &root, &t_root, err)) != DS_OK) goto done;
     double tlimit = root >= 0 ? t_root : tnew;
     if (dst->out && !dst->fn) {
-      /* into the array: the samples strictly inside the step in blocks
-      ** (dense_eval_block); one on the step's end is taken below */
+      /* into the array: the samples strictly inside the step at once
+      ** (dense_samples), or their step kept for later (deferred); one on
+      ** the step's end is taken below */
+      assert(!dst->times);
+      size_t k0 = k;
       while (k < nsamples) {
-        double th[DENSE_BLOCK];
-        size_t m = 0, k0 = k;
-        for (; k < nsamples && m < DENSE_BLOCK; k++, m++) {
-          double tk = sample_time(dst, k);
-          if (tk > tlimit + fuzz || tk >= tend_fuzz) break;
-          th[m] = (tk - t) / h;
-        }
-        if (m) dense_eval_block(w, th, m, dst->out + k0 * n);
-        if (m < DENSE_BLOCK) break;
+        double tk = sample_time(dst, k);
+        if (tk > tlimit + fuzz || tk >= tend_fuzz) break;
+        k++;
+      }
+      if (k > k0 && rec && rec->capacity - rec->used < record_size(n)) {
+        /* no room for another step: the kept ones now, and no more deferring */
+        ds_dop853_deferred_eval(rec, dst->out, -1);
+        rec->used = 0;
+        rec = NULL;
+      }
+      if (k > k0 && rec) {
+        double *slot = rec->buf + rec->used;
+        slot[REC_T] = t, slot[REC_H] = h, slot[REC_K0] = (double)k0, slot[REC_COUNT] = (double)(k - k0);
+        memcpy(slot + REC_CONT, w->cont, 8 * n * sizeof *slot);
+        rec->used += record_size(n);
+      } else if (k > k0) {
+        dense_samples(n, w->cont, t, h, dst->t0, dst->dt, k0, k - k0, dst->out, 0, n);
       }
     }
     for (; k < nsamples; k++) {
@@ -560,7 +602,18 @@ done_count:
 ds_status ds_dop853_integrate(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs, ds_ode_root_fn roots,
                               void *ctx, double t0, const double *y0, double dt, size_t nsamples, double *out,
                               const ds_error *rhs_err, ds_ode_result *res, ds_error *err) {
-  sink sk = { t0, dt, NULL, out, NULL, NULL };
+  sink sk = { t0, dt, NULL, out, NULL, NULL, NULL };
+  return core(w, opt, rhs, roots, ctx, y0, nsamples, &sk, rhs_err, res, err);
+}
+
+ds_status ds_dop853_integrate_deferred(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs,
+                                       ds_ode_root_fn roots, void *ctx, double t0, const double *y0, double dt,
+                                       size_t nsamples, double *out, ds_dop853_deferred *rec,
+                                       const ds_error *rhs_err, ds_ode_result *res, ds_error *err) {
+  assert(rec && rec->n == w->n && rec->buf);
+  rec->used = 0;
+  rec->t0 = t0, rec->dt = dt;
+  sink sk = { t0, dt, NULL, out, NULL, NULL, rec };
   return core(w, opt, rhs, roots, ctx, y0, nsamples, &sk, rhs_err, res, err);
 }
 
@@ -579,6 +632,6 @@ ds_status ds_dop853_integrate_samples(ds_dop853 *w, const ds_ode_options *opt, d
     res->nsamples = st == DS_OK ? nsamples : 0;
     return st;
   }
-  sink sk = { times[0], 0, times, NULL, sample, sample_ctx };
+  sink sk = { times[0], 0, times, NULL, sample, sample_ctx, NULL };
   return core(w, opt, rhs, NULL, ctx, y0, nsamples, &sk, rhs_err, res, err);
 }

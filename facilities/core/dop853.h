@@ -38,6 +38,30 @@ ds_status ds_dop853_integrate(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rh
                               void *ctx, double t0, const double *y0, double dt, size_t nsamples, double *out,
                               const ds_error *rhs_err, ds_ode_result *res, ds_error *err);
 
+/* Samples deferred: a caller that may never need most of its samples (the
+** free flight's lazy channels) keeps, for every step, the step's
+** interpolant instead of its samples inside it, and evaluates them when it
+** needs them — the same values to the bit as ds_dop853_integrate's.
+** buf (capacity doubles) is the caller's; 4 + 8 n doubles a step that holds
+** samples. When it is full the run evaluates the kept steps into out and
+** goes on without deferring (used = 0: nothing deferred). */
+typedef struct ds_dop853_deferred {
+  double *buf;
+  size_t capacity, used;   /* doubles */
+  size_t n;                /* states (the workspace's) */
+  double t0, dt;           /* the sample grid (set by the run) */
+} ds_dop853_deferred;
+
+/* ds_dop853_integrate, except that the samples strictly inside a step are
+** not written to out but kept in rec (those on a step's end are written). */
+ds_status ds_dop853_integrate_deferred(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs,
+                                       ds_ode_root_fn roots, void *ctx, double t0, const double *y0, double dt,
+                                       size_t nsamples, double *out, ds_dop853_deferred *rec,
+                                       const ds_error *rhs_err, ds_ode_result *res, ds_error *err);
+/* The deferred samples into out (n per sample, row k for sample k): every
+** component (component < 0), or only that one (the others untouched). */
+void ds_dop853_deferred_eval(const ds_dop853_deferred *rec, double *out, int component);
+
 /* Takes sample k of a run (its time t and state y, which is valid only
 ** during the call); returns DS_OK to go on, anything else (with err
 ** filled) to end the run with that status. */

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "angles.h"
+#include "dop853.h"
 #include "ds_limits.h"
 #include "quaternion.h"
 #include "record_keys.h"
@@ -44,6 +45,7 @@ typedef struct flight {
   const ds_free_flight_spec *spec;
   ds_error err;
   double *states;            /* nsamples x DS_RB_NSTATE, the integrator's output */
+  ds_dop853_deferred rec;    /* lazy DOP853 runs: the samples inside steps, not yet in states (rec.used > 0) */
   size_t nsamples;
   double dt;
   int aero_index;            /* the aerodynamic provider's index, or -1 */
@@ -62,6 +64,7 @@ static void flight_free(void *ctx) {
   if (!f) return;
   ds_turbulence_free(&f->turb);
   free(f->states);
+  free(f->rec.buf);
   ds_aero_free(f->aero_copy);
   free(f);
 }
@@ -155,6 +158,14 @@ static ds_status check_spec(const ds_free_flight_spec *s, ds_error *err) {
     if (!isfinite(s->gravity_direction[i]) || !isfinite(s->wind_m_s[i]))
       return ds_fail(err, DS_EINVAL, "gravity_direction and wind must be finite");
   return DS_OK;
+}
+
+/* The states of every sample: those a deferred run kept as its steps'
+** interpolants evaluated now (dop853.h; the same values as at once). */
+static void complete_states(flight *f) {
+  if (!f->rec.used) return;
+  ds_dop853_deferred_eval(&f->rec, f->states, -1);
+  f->rec.used = 0;
 }
 
 /* The sample times: t = k dt (every writer of the t channel uses this). */
@@ -330,6 +341,7 @@ static ds_status flight_fill(ds_dataset *ds, void *ctx, size_t channel, ds_error
     uint64_t bit = (uint64_t)1 << c;
     want = bit & NEED_EULER ? NEED_EULER & pending : bit & NEED_EVAL ? NEED_EVAL & pending : bit;
   }
+  complete_states(f);
   double *ch[CH_COUNT] = { NULL };
   ds_status st = DS_OK;
   for (int c = 1; c < f->nch; c++) {
@@ -365,6 +377,8 @@ static int channels_cannot_fail(const flight *f) {
     if ((ds_aero_get(a, "CNadot", &v) && v != 0) || (ds_aero_get(a, "CYbdot", &v) && v != 0)) return 0;
   }
   if (f->spec->use_atmosphere) {
+    /* the heights of the samples a deferred run kept inside its steps */
+    if (f->rec.used) ds_dop853_deferred_eval(&f->rec, f->states, DS_RB_POS + 2);
     double zmin = INFINITY, zmax = -INFINITY, rho, sound;
     for (size_t k = 0; k < f->nsamples; k++) {
       double z = f->states[k * DS_RB_NSTATE + DS_RB_POS + 2];
@@ -463,7 +477,14 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
     f->rb.wind_ctx = f;
   }
 
-  if (!it) {
+  /* A lazy DOP853 run keeps its steps' interpolants instead of the samples
+  ** inside them (dop853.h, deferred), evaluated when a channel is first
+  ** read: the run itself then costs little more than the integration.
+  ** Options ds_integrate would refuse go to it for its message. */
+  const ds_ode_options *o = &s->ode;
+  const int defer = s->lazy && o->method == DS_ODE_DOP853 && ns >= 2 && o->rtol > 0 && (o->atol > 0 || o->atol_vec) &&
+                    o->fixed_step >= 0 && isfinite(o->fixed_step);
+  if (!it && !defer) {
     if ((st = ds_free_flight_integrator(&it, err)) != DS_OK) goto done;
   }
   f->states = malloc(ns * DS_RB_NSTATE * sizeof *f->states);
@@ -473,7 +494,28 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
   }
   ds_ode_result res;
   ds_error_clear(&f->err);
-  st = ds_integrate(it, &s->ode, flight_rhs, flight_roots, f, 0.0, y0, dt, ns, f->states, &f->err, &res, err);
+  if (defer) {
+    /* as much room as the states take (untouched pages cost nothing): ~8
+    ** samples a step or more fit, fewer make the run write them at once */
+    f->rec.n = DS_RB_NSTATE;
+    f->rec.capacity = ns * DS_RB_NSTATE;
+    if (!(f->rec.buf = malloc(f->rec.capacity * sizeof *f->rec.buf))) {
+      st = ds_fail(err, DS_ENOMEM, "out of memory for %zu samples", ns);
+      goto done;
+    }
+    ds_dop853 *w = NULL;
+    if ((st = ds_dop853_new(DS_RB_NSTATE, 1, &w, err)) != DS_OK) goto done;
+    /* what ds_integrate does before it hands a run to DOP853 */
+    memset(&res, 0, sizeof res);
+    res.root = -1;
+    memcpy(f->states, y0, sizeof y0);
+    res.nsamples = 1;
+    st = ds_dop853_integrate_deferred(w, o, flight_rhs, flight_roots, f, 0.0, y0, dt, ns, f->states, &f->rec,
+                                      &f->err, &res, err);
+    ds_dop853_free(w);
+  } else {
+    st = ds_integrate(it, o, flight_rhs, flight_roots, f, 0.0, y0, dt, ns, f->states, &f->err, &res, err);
+  }
   if (st != DS_OK) {
     ds_error_prefix(err, "free flight: ");
     goto done;
@@ -513,7 +555,7 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
       if ((want >> c & 1) && (st = ds_dataset_add_pending(ds, channel_names[c], channel_units[c], err)) != DS_OK)
         goto done;
     }
-    size_t bytes = sizeof *f + n * DS_RB_NSTATE * sizeof *f->states + 3 * f->turb.n * sizeof(double);
+    size_t bytes = sizeof *f + (n * DS_RB_NSTATE + f->rec.used + 3 * f->turb.n) * sizeof(double);
     ds_dataset_set_filler(ds, flight_fill, flight_free, f, bytes);
     f_in_ds = 1;   /* the data set frees it */
   } else {
@@ -532,6 +574,7 @@ ds_status ds_free_flight_run(const ds_free_flight_spec *s, ds_integrator *it_in,
     ** provider's own loads; the channels are arithmetic on it. Constant
     ** conditions are read once, the standard atmosphere per sample (its
     ** density and speed of sound only). */
+    complete_states(f);
     if (want && (st = write_channels(f, ch, want, err)) != DS_OK) goto done;
   }
 

@@ -7,7 +7,8 @@
 ** same sample count as CVODES), bit-identical reruns of a reused
 ** integrator, the error paths, and the sample-callback form at irregular
 ** times (ds_dop853_integrate_samples, output_error.c's integrator): the
-** same states as the uniform form at shared times, the callback's stop.
+** same states as the uniform form at shared times, the callback's stop;
+** deferred samples (ds_dop853_integrate_deferred) equal to the bit.
 ** (The NESC tumbling brick and the
 ** conservation checks run through DOP853 in test_rigid_body.c.)
 */
@@ -348,6 +349,63 @@ static void test_samples_callback(ds_integrator *it) {
   free(c.y);
 }
 
+/* ------------------------------------------------- deferred samples */
+
+/* ds_dop853_integrate_deferred + ds_dop853_deferred_eval give the samples
+** of ds_integrate to the bit: with room for every step, with room for a
+** few (the run evaluates the kept steps and goes on without deferring),
+** with many samples a step (more than one block of 64), with an event
+** ending the run inside a step, and one component alone. */
+static void test_deferred(void) {
+  ds_error err;
+  ds_integrator *it = NULL;
+  ds_dop853 *w = NULL;
+  CHECK_OK(ds_integrator_new(2, 3, &it, &err), err);
+  CHECK_OK(ds_dop853_new(2, 3, &w, &err), err);
+  ds_ode_options o;
+  ds_ode_options_default(&o);
+  o.method = DS_ODE_DOP853;
+  o.rtol = 1e-9;
+  o.atol = 1e-12;
+  const size_t ns = 20001;
+  double *ref = malloc(ns * 2 * sizeof *ref), *out = malloc(ns * 2 * sizeof *out);
+  double *buf = malloc(ns * 2 * sizeof *buf);
+  const double dts[] = { 1e-4, 1e-3 };
+  const size_t rooms[] = { ns * 2, 3 * (4 + 16), 4 + 16 - 1 };   /* every step, three steps, none */
+  for (int roots = 0; roots < 2; roots++)
+    for (int d = 0; d < 2; d++)
+      for (int r = 0; r < 3; r++) {
+        double y0[2] = { 1, 0 };
+        ds_ode_result a, b;
+        ds_ode_root_fn fn = roots ? osc_roots : NULL;
+        CHECK_OK(ds_integrate(it, &o, osc_rhs, fn, NULL, 0, y0, dts[d], ns, ref, NULL, &a, &err), err);
+        ds_dop853_deferred rec = { buf, rooms[r], 0, 2, 0, 0 };
+        memset(&b, 0, sizeof b);
+        b.root = -1;
+        for (size_t i = 0; i < ns * 2; i++) out[i] = NAN;
+        memcpy(out, y0, sizeof y0);
+        b.nsamples = 1;
+        CHECK_OK(ds_dop853_integrate_deferred(w, &o, osc_rhs, fn, NULL, 0, y0, dts[d], ns, out, &rec, NULL, &b, &err),
+                 err);
+        CHECK(b.nsamples == a.nsamples && b.steps == a.steps && b.rhs_evals == a.rhs_evals && b.root == a.root);
+        CHECK(r == 0 ? rec.used > 0 : rec.used == 0);   /* deferred / given up (then everything is in out) */
+        if (rec.used) {
+          /* one component first, as the free flight reads its heights */
+          ds_dop853_deferred_eval(&rec, out, 1);
+          int x_pending = 0;
+          for (size_t k = 0; k < b.nsamples; k++) x_pending |= isnan(out[2 * k]);
+          CHECK(x_pending);   /* some samples were deferred, and component 0 left alone */
+          ds_dop853_deferred_eval(&rec, out, -1);
+        }
+        CHECK(memcmp(out, ref, b.nsamples * 2 * sizeof *out) == 0);
+      }
+  free(ref);
+  free(out);
+  free(buf);
+  ds_dop853_free(w);
+  ds_integrator_free(it);
+}
+
 int main(void) {
   ds_error err;
   ds_integrator *it = NULL;
@@ -357,6 +415,7 @@ int main(void) {
   test_events();
   test_reuse_and_errors(it);
   test_samples_callback(it);
+  test_deferred();
   ds_integrator_free(it);
   return unit_done();
 }

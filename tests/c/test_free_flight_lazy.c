@@ -8,7 +8,9 @@
 **  - a lazy flight equals the eager one to the bit, channel by channel,
 **    whichever channel is read first (a state, an Euler angle, an air-data
 **    or load channel) and when completed at once, with turbulence and wind,
-**    in tunnel air and in the standard atmosphere, for a channel subset;
+**    in tunnel air and in the standard atmosphere, for a channel subset, at
+**    100 Hz, 500 Hz and 5 kHz (the run's deferred samples: dop853.h), and
+**    for a run the test volume ends;
 **  - the flight keeps its own copies: the caller's body and model can be
 **    freed before the channels are read;
 **  - flights whose channels could fail at a sample are written at once: a
@@ -209,6 +211,21 @@ static void test_flights(void) {
   t = s;
   t.aero = NULL;
   check_lazy_equals_eager(&t, "no aerodynamics");
+  /* the lazy DOP853 run keeps its steps' interpolants (dop853.h, deferred):
+  ** ~5 samples a step do not fit its buffer (the run writes them at once),
+  ** ~250 do (several blocks of 64 a step), and a run the test volume ends
+  ** inside a step */
+  t = s;
+  t.sample_rate_hz = 100;
+  check_lazy_equals_eager(&t, "100 Hz");
+  t = s;
+  t.sample_rate_hz = 5000;
+  check_lazy_equals_eager(&t, "5 kHz");
+  t = s;
+  t.has_volume = 1;
+  for (int i = 0; i < 3; i++) t.volume_min_m[i] = -INFINITY, t.volume_max_m[i] = INFINITY;
+  t.volume_max_m[0] = 12.3;   /* about 0.4 s at 30 m/s */
+  check_lazy_equals_eager(&t, "leaving the test volume");
   t = s;
   t.channels = ds_free_flight_channel_bit("theta") | ds_free_flight_channel_bit("q") |
                ds_free_flight_channel_bit("alpha") | ds_free_flight_channel_bit("Cm");
