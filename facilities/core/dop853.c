@@ -606,6 +606,34 @@ ds_status ds_dop853_integrate(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rh
   return core(w, opt, rhs, roots, ctx, y0, nsamples, &sk, rhs_err, res, err);
 }
 
+void ds_dop853_deferred_range(const ds_dop853_deferred *rec, const double *out, size_t nsamples, int component,
+                              double *lo, double *hi) {
+  const size_t n = rec->n, size = record_size(n), i = (size_t)component;
+  assert(component >= 0 && i < n);
+  double mn = INFINITY, mx = -INFINITY;
+  int finite = 1;
+#define TAKE(lo_, hi_)                       \
+  do {                                       \
+    finite &= isfinite(lo_) && isfinite(hi_); \
+    if ((lo_) < mn) mn = (lo_);              \
+    if ((hi_) > mx) mx = (hi_);              \
+  } while (0)
+  size_t k = 0;
+  for (size_t at = 0; at + size <= rec->used; at += size) {
+    const double *r = rec->buf + at, *c = r + REC_CONT;
+    const size_t k0 = (size_t)r[REC_K0], count = (size_t)r[REC_COUNT];
+    for (; k < k0 && k < nsamples; k++) TAKE(out[k * n + i], out[k * n + i]);
+    /* θ and 1 − θ lie in [0, 1], so |interpolant − c0| <= Σ |c_j| */
+    double spread = 0;
+    for (int j = 1; j < 8; j++) spread += fabs(c[(size_t)j * n + i]);
+    TAKE(c[i] - spread, c[i] + spread);
+    k = k0 + count;
+  }
+  for (; k < nsamples; k++) TAKE(out[k * n + i], out[k * n + i]);
+#undef TAKE
+  *lo = finite ? mn : NAN, *hi = finite ? mx : NAN;
+}
+
 ds_status ds_dop853_integrate_deferred(ds_dop853 *w, const ds_ode_options *opt, ds_ode_rhs_fn rhs,
                                        ds_ode_root_fn roots, void *ctx, double t0, const double *y0, double dt,
                                        size_t nsamples, double *out, ds_dop853_deferred *rec,

@@ -62,6 +62,15 @@ ds_status ds_dop853_integrate_deferred(ds_dop853 *w, const ds_ode_options *opt, 
 ** component (component < 0), or only that one (the others untouched). */
 void ds_dop853_deferred_eval(const ds_dop853_deferred *rec, double *out, int component);
 
+/* Bounds of state component `component` over samples 0..nsamples-1 of a
+** deferred run: the written samples exactly, the deferred ones by their
+** step's interpolant (its value c0 ± the sum of its other coefficients'
+** magnitudes, which holds for every θ in [0, 1]), so *lo <= every sample
+** <= *hi; NaN when a value is not finite. For a range check that need not
+** evaluate the samples. */
+void ds_dop853_deferred_range(const ds_dop853_deferred *rec, const double *out, size_t nsamples, int component,
+                              double *lo, double *hi);
+
 /* Takes sample k of a run (its time t and state y, which is valid only
 ** during the call); returns DS_OK to go on, anything else (with err
 ** filled) to end the run with that status. */

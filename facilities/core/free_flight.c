@@ -377,9 +377,19 @@ static int channels_cannot_fail(const flight *f) {
     if ((ds_aero_get(a, "CNadot", &v) && v != 0) || (ds_aero_get(a, "CYbdot", &v) && v != 0)) return 0;
   }
   if (f->spec->use_atmosphere) {
-    /* the heights of the samples a deferred run kept inside its steps */
-    if (f->rec.used) ds_dop853_deferred_eval(&f->rec, f->states, DS_RB_POS + 2);
-    double zmin = INFINITY, zmax = -INFINITY, rho, sound;
+    double zmin, zmax, rho, sound;
+    /* A deferred run: bounds of the heights from its steps' interpolants
+    ** decide without evaluating them, unless they come near a limit; then
+    ** the heights themselves. */
+    if (f->rec.used) {
+      ds_dop853_deferred_range(&f->rec, f->states, f->nsamples, DS_RB_POS + 2, &zmin, &zmax);
+      if (isfinite(zmin) && isfinite(zmax) &&
+          ds_air_standard_flow(f->aero.altitude0_m - zmin, &rho, &sound, NULL) == DS_OK &&
+          ds_air_standard_flow(f->aero.altitude0_m - zmax, &rho, &sound, NULL) == DS_OK)
+        return 1;   /* (the last check) */
+      ds_dop853_deferred_eval(&f->rec, f->states, DS_RB_POS + 2);
+    }
+    zmin = INFINITY, zmax = -INFINITY;
     for (size_t k = 0; k < f->nsamples; k++) {
       double z = f->states[k * DS_RB_NSTATE + DS_RB_POS + 2];
       if (!isfinite(z)) return 0;

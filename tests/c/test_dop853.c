@@ -390,6 +390,11 @@ static void test_deferred(void) {
         CHECK(b.nsamples == a.nsamples && b.steps == a.steps && b.rhs_evals == a.rhs_evals && b.root == a.root);
         CHECK(r == 0 ? rec.used > 0 : rec.used == 0);   /* deferred / given up (then everything is in out) */
         if (rec.used) {
+          /* bounds without evaluating: they hold every sample, and are close */
+          double lo, hi, xmin = INFINITY, xmax = -INFINITY;
+          ds_dop853_deferred_range(&rec, out, b.nsamples, 0, &lo, &hi);
+          for (size_t k = 0; k < b.nsamples; k++) xmin = fmin(xmin, ref[2 * k]), xmax = fmax(xmax, ref[2 * k]);
+          CHECK(lo <= xmin && hi >= xmax && lo > xmin - 1 && hi < xmax + 1);
           /* one component first, as the free flight reads its heights */
           ds_dop853_deferred_eval(&rec, out, 1);
           int x_pending = 0;
