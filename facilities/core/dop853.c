@@ -623,9 +623,12 @@ void ds_dop853_deferred_range(const ds_dop853_deferred *rec, const double *out, 
     const double *r = rec->buf + at, *c = r + REC_CONT;
     const size_t k0 = (size_t)r[REC_K0], count = (size_t)r[REC_COUNT];
     for (; k < k0 && k < nsamples; k++) TAKE(out[k * n + i], out[k * n + i]);
-    /* θ and 1 − θ lie in [0, 1], so |interpolant − c0| <= Σ |c_j| */
+    /* θ and 1 − θ lie in [0, 1], so |interpolant − c0| <= Σ |c_j|; widened
+    ** by 1e-12 of the magnitudes, far more than the rounding of the
+    ** interpolant's evaluation (a few ulps of them) */
     double spread = 0;
     for (int j = 1; j < 8; j++) spread += fabs(c[(size_t)j * n + i]);
+    spread += 1e-12 * (spread + fabs(c[i]));
     TAKE(c[i] - spread, c[i] + spread);
     k = k0 + count;
   }

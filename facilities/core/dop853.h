@@ -67,7 +67,8 @@ void ds_dop853_deferred_eval(const ds_dop853_deferred *rec, double *out, int com
 ** step's interpolant (its value c0 ± the sum of its other coefficients'
 ** magnitudes, which holds for every θ in [0, 1]), so *lo <= every sample
 ** <= *hi; NaN when a value is not finite. For a range check that need not
-** evaluate the samples. */
+** evaluate the samples. (Widened by 1e-12 of the magnitudes for the
+** rounding of the interpolant's evaluation.) */
 void ds_dop853_deferred_range(const ds_dop853_deferred *rec, const double *out, size_t nsamples, int component,
                               double *lo, double *hi);
 
