@@ -167,6 +167,7 @@ int ds_aero_get(const ds_aero *a, const char *name, double *value) {
 
 size_t ds_aero_param_count(const ds_aero *a) { return a->nparam; }
 const char *ds_aero_param_name(const ds_aero *a, size_t i) { return i < a->nparam ? a->names[i] : NULL; }
+double ds_aero_param_value(const ds_aero *a, size_t i) { return i < a->nparam ? a->p[i] : NAN; }
 
 void ds_aero_describe(const ds_aero *a, char *buf, size_t size) {
   assert(a && buf && size > 0);

@@ -47,6 +47,9 @@ ds_status ds_aero_set(ds_aero *a, const char *name, double value, ds_error *err)
 int ds_aero_get(const ds_aero *a, const char *name, double *value);
 size_t ds_aero_param_count(const ds_aero *a);
 const char *ds_aero_param_name(const ds_aero *a, size_t i);
+/* Value of parameter i (NaN past the end): with the names, every number the
+** model computes from (a cache's key). */
+double ds_aero_param_value(const ds_aero *a, size_t i);
 
 /* Coefficients at s. d_dadot and d_dbdot (either may be NULL) receive the
 ** partials with respect to alpha_dot_hat and beta_dot_hat; c includes the

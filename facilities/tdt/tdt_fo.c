@@ -5,8 +5,10 @@
 */
 #include "tdt_fo.h"
 
+#include <assert.h>
 #include <complex.h>
 #include <math.h>
+#include <pthread.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,6 +19,7 @@
 #include "record_keys.h"
 #include "rng.h"
 #include "sensors.h"
+#include "text_buf.h"
 #include "tdt_fields.h"
 #include "turbulence.h"
 #include "tdt_reduce.h"
@@ -394,6 +397,197 @@ static void to_body_axes(double L6[6]) {
   for (int i = 0; i < 3; i++) L6[i] = f[i], L6[3 + i] = m[i];
 }
 
+/* The internal and output grids of a run (fo_run). */
+typedef struct fo_grid {
+  const ds_aa_filter *flt;
+  size_t M, npre, nint, nout;   /* oversampling, pre-roll samples, internal and output samples */
+  double dti;                   /* internal step, s */
+} fo_grid;
+
+/* The noise-free record's channels: encoder α, the wind-on balance
+** (6), the wind-off balance (6), the drive torque (torque mode; NULL
+** otherwise). */
+enum { CLEAN_NCHAN = 14, CLEAN_DRIVE = 13 };
+
+/* The noise-free record: the motion (prescribed, or the torque-driven rig
+** integrated), the gusts when the turbulence source is on, the balance
+** loads wind on and wind off at the internal rate, every channel through
+** the anti-alias filter and sampled into out[] (nout each). */
+static ds_status simulate_record(const fo_setup *sp, const ds_run_request *req, const fo_grid *g,
+                                 double *const out[CLEAN_NCHAN], ds_error *err) {
+  const fo_setup s = *sp;
+  const ds_tdt_fo *f = s.f;
+  const size_t nint = g->nint, npre = g->npre, M = g->M, nout = g->nout;
+  const double dti = g->dti;
+  ds_status st = DS_OK;
+  /* One allocation for all internal-rate signals. */
+  enum { TI, TH, Q, QD, TAU, GU, GW, ON0, OFF0 = ON0 + 6, NSIG = OFF0 + 6 };
+  double *work = malloc((size_t)NSIG * nint * sizeof *work);
+  if (!work) return ds_fail(err, DS_ENOMEM, "out of memory for %zu internal samples", nint);
+  double *sig[NSIG];
+  for (int i = 0; i < NSIG; i++) sig[i] = work + (size_t)i * nint;
+  for (size_t i = 0; i < nint; i++) sig[TI][i] = ((double)i - (double)npre) * dti;
+
+  /* Turbulence: gusts on the internal grid from the "turbulence" stream. */
+  const ds_noise_source *turb = ds_noise_find(&f->base.noise, "turbulence");
+  double intensity = turb ? turb->scale * turb->intensity : 0;
+  int gusty = intensity > 0;
+  if (gusty) {
+    ds_rng r;
+    ds_rng_init_named(&r, req->seed, req->run_index, "turbulence");
+    double L = turb->length_scale_m > 0 ? turb->length_scale_m : f->turbulence_length;
+    ds_gust_generate(&r, intensity, f->velocity, L, dti, nint, sig[GU], sig[GW]);
+  } else {
+    memset(sig[GU], 0, nint * sizeof(double));
+    memset(sig[GW], 0, nint * sizeof(double));
+  }
+
+  if (f->mode == DS_FO_MOTION) {
+    const double A = f->amplitude, w = s.omega;
+    /* sin/cos of ωt by rotating the phasor one internal step at a time,
+    ** re-anchored on the exact values every 64 steps (rounding stays
+    ** ~1e-15). */
+    const double cd = cos(w * dti), sd = sin(w * dti);
+    double sn = 0, cs = 1;
+    for (size_t i = 0; i < nint; i++) {
+      if ((i & 63) == 0) {
+        sn = sin(w * sig[TI][i]), cs = cos(w * sig[TI][i]);
+      } else {
+        double s2 = sn * cd + cs * sd;
+        cs = cs * cd - sn * sd;
+        sn = s2;
+      }
+      sig[TH][i] = f->mean_alpha + A * sn;
+      sig[Q][i] = A * w * cs;
+      sig[QD][i] = -A * w * w * sn;
+      sig[TAU][i] = 0;
+    }
+  } else {
+    st = simulate_torque(&s, sig[TI], nint, gusty ? sig[GU] : NULL, gusty ? sig[GW] : NULL, sig[TH], sig[Q],
+                         sig[QD], sig[TAU], err);
+    if (st != DS_OK) goto done;
+  }
+
+  /* Balance loads, wind on (aero + gravity + inertia) and wind off (the
+  ** same motion, no flow: gravity + inertia). */
+  const int rolled = f->axis == DS_TDT_AXIS_YAW;
+  ds_tdt_flow on = { s.rho, f->velocity, s.a, 0, 0, rolled };
+  for (size_t i = 0; i < nint; i++) {
+    double F[3], Mc[3], L6on[6], L6off[6];
+    on.gust_u = sig[GU][i], on.gust_w = sig[GW][i];
+    if ((st = ds_tdt_aero_loads(s.aero, s.b, &on, sig[TH][i], sig[Q][i], F, Mc, err)) != DS_OK) goto done;
+    double sth = sin(sig[TH][i]), cth = cos(sig[TH][i]);
+    /* the wind-off record: the same motion without flow (no aerodynamic load) */
+    ds_tdt_balance_loads_pair(s.b, &s.geo, sth, cth, sig[Q][i], sig[QD][i], F, Mc, L6on, L6off);
+    if (rolled) to_body_axes(L6on), to_body_axes(L6off);
+    for (int c = 0; c < 6; c++) sig[ON0 + c][i] = L6on[c], sig[OFF0 + c][i] = L6off[c];
+  }
+
+  /* Every analogue channel through the same anti-alias filter, then
+  ** sampled: the wind-on and wind-off encoder see the same motion. */
+  ds_aa_filter_decimate(g->flt, sig[TH], nint, npre, M, nout, out[0]);
+  for (int c = 0; c < 6; c++) {
+    ds_aa_filter_decimate(g->flt, sig[ON0 + c], nint, npre, M, nout, out[1 + c]);
+    ds_aa_filter_decimate(g->flt, sig[OFF0 + c], nint, npre, M, nout, out[7 + c]);
+  }
+  if (out[CLEAN_DRIVE]) ds_aa_filter_decimate(g->flt, sig[TAU], nint, npre, M, nout, out[CLEAN_DRIVE]);
+done:
+  free(work);
+  return st;
+}
+
+/* Everything the noise-free record is computed from, as bytes: every
+** declared field of the spec (the declaration lists them all, so a field
+** added later is in the key without touching this), the body's mass
+** properties and reference geometry, and the truth model (kind, every
+** named parameter with its value, the table's angles). 0 when the record
+** cannot be reused: with gusts it depends on the run's turbulence stream,
+** and when the key could not be built (out of memory). */
+static int clean_key(const ds_tdt_fo *f, const ds_body *b, const ds_aero *a, ds_buf *key) {
+  const ds_noise_source *turb = ds_noise_find(&f->base.noise, "turbulence");
+  if (turb && turb->scale * turb->intensity > 0) return 0;
+  const ds_facility_ops *ops = f->base.ops;
+  for (size_t i = 0; i < ops->ndecl; i++) {
+    double v = ds_field_value(&f->base, &ops->decl[i]);
+    ds_buf_add(key, &v, sizeof v);
+  }
+  const double body[] = { b->diameter_m, b->area_m2, b->mass_kg, b->inertia[0][0], b->inertia[0][1],
+                          b->inertia[0][2], b->inertia[1][0], b->inertia[1][1], b->inertia[1][2],
+                          b->inertia[2][0], b->inertia[2][1], b->inertia[2][2], b->cg_m[0], b->cg_m[1], b->cg_m[2] };
+  ds_buf_add(key, body, sizeof body);
+  const size_t np = ds_aero_param_count(a), nt = ds_aero_table_size(a);
+  const double shape[] = { (double)ds_aero_kind_of(a), (double)np, (double)nt, (double)ds_aero_table_extrapolates(a) };
+  ds_buf_add(key, shape, sizeof shape);
+  for (size_t i = 0; i < np; i++) {
+    double v = ds_aero_param_value(a, i);
+    ds_buf_add(key, &v, sizeof v);
+    ds_buf_add(key, ds_aero_param_name(a, i), strlen(ds_aero_param_name(a, i)) + 1);
+  }
+  if (nt) ds_buf_add(key, ds_aero_table_alpha(a), nt * sizeof(double));
+  return !key->oom;
+}
+
+/* The noise-free record is the same in every run of a campaign that varies
+** none of its inputs (clean_key) — the measurement noise, drawn afterwards
+** from the run's own streams, is all that differs — and computing it is
+** two thirds of a motion-mode run (the loads at the internal rate and the
+** anti-alias filters) and nearly all of a torque-mode run (the shooting
+** and trims). So the last one is kept, process-wide (campaign workers run
+** on their own copies of the facility), under a lock, and copied when the
+** key is equal byte for byte: the copy is the record the simulation gave,
+** so the run is identical to simulating it again. One entry: a campaign
+** that varies a field simulates every run, as before. */
+static struct {
+  ds_buf key;
+  size_t nout;
+  double *chan;   /* CLEAN_NCHAN × nout; NULL: empty */
+  size_t cap;
+} clean_cache;
+static pthread_mutex_t clean_cache_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static ds_status clean_record(const fo_setup *s, const ds_run_request *req, const fo_grid *g,
+                              double *const out[CLEAN_NCHAN], ds_error *err) {
+  const size_t nout = g->nout;
+  ds_buf key;
+  ds_buf_init(&key);
+  int cacheable = clean_key(s->f, req->body, s->aero, &key), hit = 0, rc;
+  if (cacheable) {
+    rc = pthread_mutex_lock(&clean_cache_lock);
+    assert(rc == 0);
+    hit = clean_cache.chan && clean_cache.nout == nout && clean_cache.key.len == key.len &&
+          memcmp(clean_cache.key.data, key.data, key.len) == 0;
+    if (hit)
+      for (int c = 0; c < CLEAN_NCHAN; c++)
+        if (out[c]) memcpy(out[c], clean_cache.chan + (size_t)c * nout, nout * sizeof(double));
+    rc = pthread_mutex_unlock(&clean_cache_lock);
+    assert(rc == 0);
+  }
+  ds_status st = DS_OK;
+  if (!hit && (st = simulate_record(s, req, g, out, err)) == DS_OK && cacheable) {
+    rc = pthread_mutex_lock(&clean_cache_lock);
+    assert(rc == 0);
+    if (clean_cache.cap < CLEAN_NCHAN * nout) {
+      /* a failed allocation leaves the cache empty: the next run simulates */
+      free(clean_cache.chan);
+      clean_cache.chan = malloc(CLEAN_NCHAN * nout * sizeof *clean_cache.chan);
+      clean_cache.cap = clean_cache.chan ? CLEAN_NCHAN * nout : 0;
+    }
+    ds_buf_free(&clean_cache.key);
+    ds_buf_add(&clean_cache.key, key.data, key.len);
+    if (clean_cache.chan && !clean_cache.key.oom) {
+      for (int c = 0; c < CLEAN_NCHAN; c++)
+        if (out[c]) memcpy(clean_cache.chan + (size_t)c * nout, out[c], nout * sizeof(double));
+      clean_cache.nout = nout;
+    } else {
+      clean_cache.nout = 0;   /* matches no record */
+    }
+    rc = pthread_mutex_unlock(&clean_cache_lock);
+    assert(rc == 0);
+  }
+  ds_buf_free(&key);
+  return st;
+}
+
 static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_dataset **out, ds_error *err) {
   const ds_tdt_fo *f = (const ds_tdt_fo *)fac;
   *out = NULL;
@@ -446,74 +640,8 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   const size_t npre = (size_t)ceil(pre * fi);
   const size_t nint = npre + (nout - 1) * M + 1;
 
-  /* One allocation for all internal-rate signals. */
-  enum { TI, TH, Q, QD, TAU, GU, GW, ON0, OFF0 = ON0 + 6, NSIG = OFF0 + 6 };
-  double *work = malloc((size_t)NSIG * nint * sizeof *work);
-  if (!work) return ds_fail(err, DS_ENOMEM, "out of memory for %zu internal samples", nint);
-  double *sig[NSIG];
-  for (int i = 0; i < NSIG; i++) sig[i] = work + (size_t)i * nint;
-  for (size_t i = 0; i < nint; i++) sig[TI][i] = ((double)i - (double)npre) * dti;
-
-  /* Turbulence: gusts on the internal grid from the "turbulence" stream. */
-  const ds_noise_source *turb = ds_noise_find(&f->base.noise, "turbulence");
-  double intensity = turb ? turb->scale * turb->intensity : 0;
-  int gusty = intensity > 0;
-  if (gusty) {
-    ds_rng r;
-    ds_rng_init_named(&r, req->seed, req->run_index, "turbulence");
-    double L = turb->length_scale_m > 0 ? turb->length_scale_m : f->turbulence_length;
-    ds_gust_generate(&r, intensity, f->velocity, L, dti, nint, sig[GU], sig[GW]);
-  } else {
-    memset(sig[GU], 0, nint * sizeof(double));
-    memset(sig[GW], 0, nint * sizeof(double));
-  }
-
-  if (f->mode == DS_FO_MOTION) {
-    const double A = f->amplitude, w = s.omega;
-    /* sin/cos of ωt by rotating the phasor one internal step at a time,
-    ** re-anchored on the exact values every 64 steps (rounding stays
-    ** ~1e-15). */
-    const double cd = cos(w * dti), sd = sin(w * dti);
-    double sn = 0, cs = 1;
-    for (size_t i = 0; i < nint; i++) {
-      if ((i & 63) == 0) {
-        sn = sin(w * sig[TI][i]), cs = cos(w * sig[TI][i]);
-      } else {
-        double s2 = sn * cd + cs * sd;
-        cs = cs * cd - sn * sd;
-        sn = s2;
-      }
-      sig[TH][i] = f->mean_alpha + A * sn;
-      sig[Q][i] = A * w * cs;
-      sig[QD][i] = -A * w * w * sn;
-      sig[TAU][i] = 0;
-    }
-  } else {
-    st = simulate_torque(&s, sig[TI], nint, gusty ? sig[GU] : NULL, gusty ? sig[GW] : NULL, sig[TH], sig[Q],
-                         sig[QD], sig[TAU], err);
-    if (st != DS_OK) goto fail;
-  }
-
-  /* Balance loads, wind on (aero + gravity + inertia) and wind off (the
-  ** same motion, no flow: gravity + inertia). */
-  const int rolled = f->axis == DS_TDT_AXIS_YAW;
-  ds_tdt_flow on = { s.rho, f->velocity, s.a, 0, 0, rolled };
-  for (size_t i = 0; i < nint; i++) {
-    double F[3], Mc[3], L6on[6], L6off[6];
-    on.gust_u = sig[GU][i], on.gust_w = sig[GW][i];
-    if ((st = ds_tdt_aero_loads(s.aero, s.b, &on, sig[TH][i], sig[Q][i], F, Mc, err)) != DS_OK) goto fail;
-    double sth = sin(sig[TH][i]), cth = cos(sig[TH][i]);
-    /* the wind-off record: the same motion without flow (no aerodynamic load) */
-    ds_tdt_balance_loads_pair(s.b, &s.geo, sth, cth, sig[Q][i], sig[QD][i], F, Mc, L6on, L6off);
-    if (rolled) to_body_axes(L6on), to_body_axes(L6off);
-    for (int c = 0; c < 6; c++) sig[ON0 + c][i] = L6on[c], sig[OFF0 + c][i] = L6off[c];
-  }
-
   ds_dataset *ds = ds_dataset_new(nout);
-  if (!ds) {
-    st = ds_fail(err, DS_ENOMEM, "out of memory for the data set");
-    goto fail;
-  }
+  if (!ds) return ds_fail(err, DS_ENOMEM, "out of memory for the data set");
   /* every sample of these is written below (t, the filter outputs, q̄): no zeroing pass */
   double *t = ds_dataset_add_unset(ds, "t", "s", err);
   double *alpha = ds_dataset_add_unset(ds, "alpha", "rad", err);
@@ -529,21 +657,17 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   if (ok && f->mode == DS_FO_TORQUE) ok = (drive = ds_dataset_add_unset(ds, "drive_torque", "N m", err)) != NULL;
   if (!ok) {
     ds_dataset_free(ds);
-    st = DS_ENOMEM;
-    goto fail;
+    return DS_ENOMEM;
   }
   for (size_t k = 0; k < nout; k++) t[k] = (double)k / fsr;
-  /* Every analogue channel through the same anti-alias filter, then
-  ** sampled: the wind-on and wind-off encoder see the same motion. */
-  ds_aa_filter_decimate(&flt, sig[TH], nint, npre, M, nout, alpha);
-  memcpy(tare_alpha, alpha, nout * sizeof *alpha);
-  for (int c = 0; c < 6; c++) {
-    ds_aa_filter_decimate(&flt, sig[ON0 + c], nint, npre, M, nout, chon[c]);
-    ds_aa_filter_decimate(&flt, sig[OFF0 + c], nint, npre, M, nout, choff[c]);
+  double *clean[CLEAN_NCHAN] = { alpha, chon[0], chon[1], chon[2], chon[3], chon[4], chon[5],
+                                 choff[0], choff[1], choff[2], choff[3], choff[4], choff[5], drive };
+  const fo_grid grid = { &flt, M, npre, nint, nout, dti };
+  if ((st = clean_record(&s, req, &grid, clean, err)) != DS_OK) {
+    ds_dataset_free(ds);
+    return st;
   }
-  if (drive) ds_aa_filter_decimate(&flt, sig[TAU], nint, npre, M, nout, drive);
-  free(work);
-  work = NULL;
+  memcpy(tare_alpha, alpha, nout * sizeof *alpha);
 
   /* Measurement noise, each source from its own stream (wind-on and tare
   ** records draw separately). */
@@ -630,9 +754,6 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   }
   *out = ds;
   return DS_OK;
-fail:
-  free(work);
-  return st;
 }
 
 const ds_facility_ops ds_tdt_fo_ops = {

@@ -74,9 +74,70 @@ static void reduce_all(const ds_dataset *ds, three *r) {
   sid_estimate_clear(&e);
 }
 
+
+/* Largest |difference| over every channel of two records of the same
+** facility (the same channels in the same order); 1e300 when they differ
+** in shape. */
+static double record_diff(const ds_dataset *x, const ds_dataset *y) {
+  if (!x || !y || x->nsamples != y->nsamples || x->nchannels != y->nchannels) return 1e300;
+  double d = 0;
+  for (size_t c = 0; c < x->nchannels; c++) {
+    if (strcmp(x->channels[c].name, y->channels[c].name) != 0) return 1e300;
+    for (size_t k = 0; k < x->nsamples; k++) d = fmax(d, fabs(x->channels[c].values[k] - y->channels[c].values[k]));
+  }
+  return d;
+}
+
+/* The noise-free record is reused across runs whose inputs are equal
+** (tdt_fo.c, clean_record). Wrong code this catches: an input missing from
+** the key (a changed field, body or truth model would be given the old
+** record: the difference below would be 0), a hit that is not the record a
+** simulation gives (the re-simulated run after a replacement would differ
+** from the hit), noise that leaked into the stored record (runs with other
+** seeds would carry the first run's noise). */
+static void test_clean_cache(const ds_body *b, const ds_aero *a) {
+  ds_tdt_fo *f = ds_tdt_fo_new();
+  f->cycles = 2;
+  ds_dataset *ref = run(f, b, a, 7, 0), *hit = run(f, b, a, 7, 1);
+  CHECK(record_diff(ref, hit) > 0);   /* another run index: other noise */
+  /* every input changed in turn: a record of its own */
+  const char *fields[] = { "amplitude", "mean_alpha", "frequency", "velocity", "pivot", "filter_order", "temperature" };
+  const double values[] = { 5 * M_PI / 180, 2 * M_PI / 180, 2.5, 50, -0.05, 8, 300 };
+  ds_error err = { 0 };
+  for (size_t i = 0; i < sizeof fields / sizeof *fields; i++) {
+    ds_tdt_fo *g = (ds_tdt_fo *)ds_facility_clone(&f->base);
+    CHECK_OK(ds_facility_set(&g->base, fields[i], values[i], 0, &err), err);
+    ds_dataset *other = run(g, b, a, 7, 1);
+    const double *m0 = ds_dataset_values(hit, "bal_MY", NULL), *m1 = ds_dataset_values(other, "bal_MY", NULL);
+    printf("clean-record cache: %s changed: bal_MY[100] %.9g -> %.9g\n", fields[i], m0[100], m1[100]);
+    CHECK(m0[100] != m1[100]);
+    ds_dataset_free(other);
+    ds_facility_destroy(&g->base);
+  }
+  ds_body heavy = *b;
+  heavy.mass_kg *= 1.2;
+  ds_dataset *other = run(f, &heavy, a, 7, 1);
+  CHECK(ds_dataset_values(other, "tare_MY", NULL)[100] != ds_dataset_values(hit, "tare_MY", NULL)[100]);
+  ds_dataset_free(other);
+  ds_aero *a2 = ds_aero_clone(a);
+  ds_aero_set(a2, "Cmq", -0.03, NULL);
+  other = run(f, b, a2, 7, 1);
+  CHECK(ds_dataset_values(other, "bal_MY", NULL)[100] != ds_dataset_values(hit, "bal_MY", NULL)[100]);
+  ds_dataset_free(other);
+  ds_aero_free(a2);
+  /* the reference inputs again after the replacements: simulated afresh,
+  ** then a hit; both the records the first runs gave */
+  ds_dataset *again = run(f, b, a, 7, 1), *again0 = run(f, b, a, 7, 0);
+  CHECK(record_diff(hit, again) == 0);
+  CHECK(record_diff(ref, again0) == 0);
+  ds_dataset_free(ref), ds_dataset_free(hit), ds_dataset_free(again), ds_dataset_free(again0);
+  ds_facility_destroy(&f->base);
+}
+
 int main(void) {
   ds_body b = capsule();
   ds_aero *a = truth();
+  test_clean_cache(&b, a);
 
   /* 1. Noise-free motion mode: all three methods to 1e-6 relative. */
   ds_tdt_fo *f = ds_tdt_fo_new();
