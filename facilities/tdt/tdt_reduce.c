@@ -4,7 +4,9 @@
 */
 #include "tdt_reduce.h"
 
+#include <assert.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -42,62 +44,191 @@ ds_status ds_small_solve(double *A, double *b, int n, ds_error *err) {
   return DS_OK;
 }
 
-/* The normal equations' sums over the samples for H harmonics: A's upper
-** triangle (m = 2H + 1) and b. Inlined with H a constant (the switch in
-** ds_harmonic_fit), so the compiler unrolls the products over a basis of
-** known length: each sum is still added sample by sample in the same order
-** (the results are those of the plain loop to the bit), at a third of the
-** instructions. Harmonics by the recurrence of sin/cos multiples to avoid
-** 2H trig calls per sample, the fundamental's phase in turns (angles.h). */
-static inline __attribute__((always_inline)) void harmonic_sums(const double *t, const double *x, size_t n,
-                                                                double omega, const int H, double *A, double *b) {
+/* The harmonic basis of a time grid: row k of phi holds 1, sin ωt_k,
+** cos ωt_k, ..., sin Hωt_k, cos Hωt_k (m = 2H + 1), and A = Σ_k φ_k φ_kᵀ is
+** the normal-equations matrix. Neither depends on the record fitted, only
+** on the times and ω — and a campaign fits the encoder of every run on the
+** same grid, three times a run (the reduction over the record, the
+** integration and specific point methods over their whole-cycle window).
+** So the bases are kept, process-wide, in a few slots under a lock, keyed
+** on (ω, H, n, the n times byte for byte), and a fit is then only the m
+** sums Σ_k φ_k x_k and an m × m solve. The numbers are those of the fused
+** loop this replaced to the bit: φ by the same recurrence from the same
+** ds_sincos_turn, and A and the sums accumulated sample by sample in the
+** same order. A basis in use when its slot is taken stays alive until its
+** last user lets it go (refs). */
+typedef struct hbasis {
+  size_t refs;
+  int live;            /* still in a slot */
+  unsigned long used;  /* last use, for the slot to replace */
+  double omega;
+  int H;
+  size_t n;
+  double *t;           /* n times: the key */
+  double *phi;         /* n × m */
+  double A[15 * 15];   /* m × m, both triangles */
+} hbasis;
+
+enum { HBASIS_SLOTS = 4 };
+static hbasis *hbasis_slot[HBASIS_SLOTS];
+static unsigned long hbasis_clock;
+static pthread_mutex_t hbasis_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static void hbasis_free(hbasis *b) {
+  if (!b) return;
+  free(b->t);
+  free(b->phi);
+  free(b);
+}
+
+static hbasis *hbasis_build(const double *t, size_t n, double omega, int H) {
   const int m = 2 * H + 1;
-  double phi[15];
+  hbasis *b = calloc(1, sizeof *b);
+  if (!b) return NULL;
+  b->t = malloc(n * sizeof *b->t);
+  b->phi = malloc(n * (size_t)m * sizeof *b->phi);
+  if (!b->t || !b->phi) {
+    hbasis_free(b);
+    return NULL;
+  }
+  memcpy(b->t, t, n * sizeof *t);
+  b->omega = omega, b->H = H, b->n = n, b->refs = 1;
+  /* Harmonics by the recurrence of sin/cos multiples (no 2H trig calls per
+  ** sample), the fundamental's phase in turns (angles.h). */
   const double turns_per_s = omega / (2 * M_PI);
+  double *A = b->A;
   for (size_t k = 0; k < n; k++) {
+    double *phi = b->phi + k * (size_t)m;
     double s1, c1;
     ds_sincos_turn(turns_per_s * t[k], &s1, &c1);
     double s = s1, c = c1;
     phi[0] = 1;
-#pragma GCC unroll 8
     for (int h = 1; h <= H; h++) {
       phi[2 * h - 1] = s;
       phi[2 * h] = c;
       double sn = s * c1 + c * s1, cn = c * c1 - s * s1;
       s = sn, c = cn;
     }
-#pragma GCC unroll 16
-    for (int i = 0; i < m; i++) {
-      b[i] += phi[i] * x[k];
-#pragma GCC unroll 16
+    for (int i = 0; i < m; i++)
       for (int j = i; j < m; j++) A[i * m + j] += phi[i] * phi[j];
-    }
-  }
-}
-
-ds_status ds_harmonic_fit(const double *t, const double *x, size_t n, double omega, int H,
-                          double *coef, ds_error *err) {
-  if (H < 1 || H > 7) return ds_fail(err, DS_EINVAL, "harmonics must be 1..7 (got %d)", H);
-  int m = 2 * H + 1;
-  if (n < (size_t)m) return ds_fail(err, DS_EINVAL, "harmonic fit needs at least %d samples (got %zu)", m, n);
-  double A[15 * 15] = { 0 }, b[15] = { 0 };
-  /* Normal equations; the basis is well conditioned over whole or nearly
-  ** whole cycles. */
-  switch (H) {
-  case 1: harmonic_sums(t, x, n, omega, 1, A, b); break;
-  case 2: harmonic_sums(t, x, n, omega, 2, A, b); break;
-  case 3: harmonic_sums(t, x, n, omega, 3, A, b); break;
-  case 4: harmonic_sums(t, x, n, omega, 4, A, b); break;
-  case 5: harmonic_sums(t, x, n, omega, 5, A, b); break;
-  case 6: harmonic_sums(t, x, n, omega, 6, A, b); break;
-  default: harmonic_sums(t, x, n, omega, 7, A, b); break;
   }
   for (int i = 0; i < m; i++)
     for (int j = 0; j < i; j++) A[i * m + j] = A[j * m + i];
+  return b;
+}
+
+/* The basis of (t, n, ω, H), from a slot or built (and put in the least
+** recently used slot); NULL when out of memory. Give it back with
+** hbasis_release. */
+static hbasis *hbasis_acquire(const double *t, size_t n, double omega, int H) {
+  int rc = pthread_mutex_lock(&hbasis_lock);
+  assert(rc == 0);
+  hbasis *found = NULL;
+  for (int i = 0; i < HBASIS_SLOTS && !found; i++) {
+    hbasis *b = hbasis_slot[i];
+    if (b && b->n == n && b->H == H && b->omega == omega && memcmp(b->t, t, n * sizeof *t) == 0) {
+      b->refs++;
+      b->used = ++hbasis_clock;
+      found = b;
+    }
+  }
+  rc = pthread_mutex_unlock(&hbasis_lock);
+  assert(rc == 0);
+  if (found) return found;
+  hbasis *b = hbasis_build(t, n, omega, H);
+  if (!b) return NULL;
+  rc = pthread_mutex_lock(&hbasis_lock);
+  assert(rc == 0);
+  int victim = 0;
+  for (int i = 0; i < HBASIS_SLOTS; i++) {
+    if (!hbasis_slot[i]) {
+      victim = i;
+      break;
+    }
+    if (hbasis_slot[i]->used < hbasis_slot[victim]->used) victim = i;
+  }
+  hbasis *old = hbasis_slot[victim];
+  if (old) {
+    old->live = 0;
+    if (old->refs == 0) hbasis_free(old);
+  }
+  b->live = 1;
+  b->used = ++hbasis_clock;
+  hbasis_slot[victim] = b;
+  rc = pthread_mutex_unlock(&hbasis_lock);
+  assert(rc == 0);
+  return b;
+}
+
+static void hbasis_release(hbasis *b) {
+  int rc = pthread_mutex_lock(&hbasis_lock);
+  assert(rc == 0);
+  assert(b->refs > 0);
+  b->refs--;
+  if (b->refs == 0 && !b->live) hbasis_free(b);
+  rc = pthread_mutex_unlock(&hbasis_lock);
+  assert(rc == 0);
+}
+
+/* The fit on a basis: coef from A coef = Σ_k φ_k x_k. */
+static ds_status basis_fit(const hbasis *hb, const double *x, double *coef, ds_error *err) {
+  const int m = 2 * hb->H + 1;
+  double A[15 * 15], b[15] = { 0 };
+  memcpy(A, hb->A, (size_t)(m * m) * sizeof *A);
+  for (size_t k = 0; k < hb->n; k++) {
+    const double *phi = hb->phi + k * (size_t)m;
+    for (int i = 0; i < m; i++) b[i] += phi[i] * x[k];
+  }
   ds_status st = ds_small_solve(A, b, m, err);
   if (st != DS_OK) return ds_error_prefix(err, "harmonic fit: "), st;
   memcpy(coef, b, (size_t)m * sizeof *coef);
   return DS_OK;
+}
+
+static ds_status check_fit(size_t n, int H, ds_error *err) {
+  if (H < 1 || H > 7) return ds_fail(err, DS_EINVAL, "harmonics must be 1..7 (got %d)", H);
+  int m = 2 * H + 1;
+  if (n < (size_t)m) return ds_fail(err, DS_EINVAL, "harmonic fit needs at least %d samples (got %zu)", m, n);
+  return DS_OK;
+}
+
+ds_status ds_harmonic_fit(const double *t, const double *x, size_t n, double omega, int H,
+                          double *coef, ds_error *err) {
+  ds_status st = check_fit(n, H, err);
+  if (st != DS_OK) return st;
+  /* Normal equations; the basis is well conditioned over whole or nearly
+  ** whole cycles. */
+  hbasis *hb = hbasis_acquire(t, n, omega, H);
+  if (!hb) return ds_fail(err, DS_ENOMEM, "out of memory for a harmonic fit of %zu samples", n);
+  st = basis_fit(hb, x, coef, err);
+  hbasis_release(hb);
+  return st;
+}
+
+ds_status ds_harmonic_fit_rates(const double *t, const double *x, size_t n, double omega, int H, double *coef,
+                                double *rate, double *accel, ds_error *err) {
+  ds_status st = check_fit(n, H, err);
+  if (st != DS_OK) return st;
+  hbasis *hb = hbasis_acquire(t, n, omega, H);
+  if (!hb) return ds_fail(err, DS_ENOMEM, "out of memory for a harmonic fit of %zu samples", n);
+  if ((st = basis_fit(hb, x, coef, err)) == DS_OK) {
+    /* ds_harmonic_eval's sums on the basis' sines and cosines (the same
+    ** numbers: the same recurrence from the same fundamental) */
+    const int m = 2 * H + 1;
+    for (size_t k = 0; k < n; k++) {
+      const double *phi = hb->phi + k * (size_t)m;
+      double d1 = 0, d2 = 0;
+      for (int h = 1; h <= H; h++) {
+        double w = h * omega, s = phi[2 * h - 1], c = phi[2 * h];
+        double a = coef[2 * h - 1], bb = coef[2 * h];
+        d1 += w * (a * c - bb * s);
+        d2 += -w * w * (a * s + bb * c);
+      }
+      rate[k] = d1, accel[k] = d2;
+    }
+  }
+  hbasis_release(hb);
+  return st;
 }
 
 void ds_harmonic_eval(const double *coef, int H, double omega, double t, double d[3]) {
@@ -188,14 +319,8 @@ ds_status ds_tdt_fo_reduce(ds_dataset *ds, ds_error *err) {
   }
   int nh = (int)H;
   double coef[15];
-  if ((st = ds_harmonic_fit(t, alpha, n, 2 * M_PI * freq, nh, coef, err)) != DS_OK) return st;
-  for (size_t k = 0; k < n; k++) {
-    double d[3];
-    ds_harmonic_eval(coef, nh, 2 * M_PI * freq, t[k], d);
-    ad[k] = d[1];
-    add[k] = d[2];
-    qh[k] = d[1] * b.diameter_m / (2 * V);
-  }
+  if ((st = ds_harmonic_fit_rates(t, alpha, n, 2 * M_PI * freq, nh, coef, ad, add, err)) != DS_OK) return st;
+  for (size_t k = 0; k < n; k++) qh[k] = ad[k] * b.diameter_m / (2 * V);
   /* A model rolled 90° on the sting (tdt_rig.h): the sting's angle and
   ** rate are the model's sideslip and yaw rate, β = θ, r = −θ̇. */
   const char *axis = ds_dataset_get_text(ds, DS_KEY_AXIS);

@@ -30,6 +30,12 @@
 ** coef[0] = c0, coef[2h-1] = a_h, coef[2h] = b_h. */
 ds_status ds_harmonic_fit(const double *t, const double *x, size_t n, double omega, int H,
                           double *coef, ds_error *err);
+/* The fit, and the series' first and second derivatives at every t_k into
+** rate[k] and accel[k] (what ds_harmonic_eval gives at t_k, to the bit).
+** The sines and cosines of a grid are computed once per process and
+** reused (tdt_reduce.c), so a fit on a grid seen before costs 2H + 1 sums. */
+ds_status ds_harmonic_fit_rates(const double *t, const double *x, size_t n, double omega, int H, double *coef,
+                                double *rate, double *accel, ds_error *err);
 /* Value, first and second derivative of the fitted series at t. */
 void ds_harmonic_eval(const double *coef, int H, double omega, double t, double d[3]);
 

@@ -200,6 +200,59 @@ static size_t auto_lag(const double *v, const size_t *run_start, size_t nruns) {
   return m;
 }
 
+/* One run's middle matrix Σ_{|k|≤m} R_vv(k) C(k) in the time domain: R_vv
+** at lags 0..m, each column filtered by the even kernel R_vv(|k|) (u_b(i) =
+** Σ_k R_vv(k) x_b(i+k), zero outside the run), then M_ab += Σ_i x_a(i)
+** u_b(i). The same double sum as the FFTs' (Parseval), in O(N m p) instead
+** of p + 3 transforms of length L ≥ N + m: for the automatic window (m ≈ 8
+** on white residuals) a tenth of the work. r and u are scratch (m + 1 and
+** N). The two agree to rounding (relative ~1e-15, tests/c/test_regression.c). */
+static void middle_direct(const double *X, const double *v, size_t n, size_t p, size_t a0, size_t nr, size_t m,
+                          double *r, double *restrict u, double *M) {
+  assert(m < nr);
+  for (size_t k = 0; k <= m; k++) {
+    double acc = 0;
+    for (size_t i = 0; i + k < nr; i++) acc += v[a0 + i] * v[a0 + i + k];
+    r[k] = acc / (double)nr;
+  }
+  for (size_t b = 0; b < p; b++) {
+    const double *restrict xb = X + b * n + a0;
+    for (size_t i = 0; i < nr; i++) u[i] = r[0] * xb[i];
+    /* lag by lag (each u(i) still sums its lags in increasing order), so
+    ** the loop over the samples vectorises; inside the run both sides of a
+    ** lag share R(k) */
+    for (size_t k = 1; k <= m; k++) {
+      const double rk = r[k];
+      size_t lo = k < nr ? k : nr, hi = nr > k ? nr - k : 0;   /* i − k ≥ 0 and i + k < nr */
+      for (size_t i = 0; i < lo && i < hi; i++) u[i] += rk * xb[i + k];
+      for (size_t i = lo; i < hi; i++) u[i] += rk * (xb[i + k] + xb[i - k]);
+      for (size_t i = hi > lo ? hi : lo; i < nr; i++) u[i] += rk * xb[i - k];
+      /* a run shorter than 2k: samples with neither or only one side */
+      for (size_t i = hi; i < lo; i++) {
+        if (i + k < nr) u[i] += rk * xb[i + k];
+        if (i >= k) u[i] += rk * xb[i - k];
+      }
+    }
+    for (size_t a = 0; a <= b; a++) {
+      const double *xa = X + a * n + a0;
+      double acc = 0;
+      for (size_t i = 0; i < nr; i++) acc += xa[i] * u[i];
+      M[b * p + a] += acc;
+      if (a != b) M[a * p + b] += acc;
+    }
+  }
+}
+
+/* Rough operation counts of the two ways to one run's middle matrix: the
+** time domain's (m + 1) N + p N (m + 1) + p² N / 2 multiply-adds against
+** p + 3 real FFTs of length L (~2.5 L log2 L each, kissfft's radix-4/2
+** work measured by callgrind) plus the p² L / 4 spectral products. */
+static int direct_is_cheaper(size_t nr, size_t m, size_t p, int L) {
+  double direct = (double)(m + 1) * (double)nr * (1.0 + (double)p) + 0.5 * (double)(p * p) * (double)nr;
+  double fft = (double)(p + 3) * 2.5 * L * log2((double)L) + 0.25 * (double)(p * p) * L;
+  return direct < fft;
+}
+
 ds_status sid_colored_covariance(const double *X, const double *v, size_t n, size_t p,
                                  const size_t *run_start, size_t nruns, const double *xtx_inv,
                                  size_t max_lag, double *cov, size_t *lag_used, ds_error *err) {
@@ -223,18 +276,34 @@ ds_status sid_colored_covariance(const double *X, const double *v, size_t n, siz
   ** suffices (about N, not 2N, for the automatic window). */
   int L = kiss_fftr_next_fast_size_real((int)(maxrun + max_lag + 1));
   size_t nf = (size_t)L / 2 + 1;
-  kiss_fftr_cfg cfg = kiss_fftr_alloc(L, 0, NULL, NULL);
+  kiss_fftr_cfg cfg = NULL;
   double *buf = malloc((size_t)L * sizeof *buf);
   double *pv = malloc(nf * sizeof *pv);                      /* |V(f)|² × weight */
-  kiss_fft_cpx *F = malloc(nf * p * sizeof *F);              /* column spectra */
+  kiss_fft_cpx *F = NULL;                                    /* column spectra */
   kiss_fft_cpx *tmp = malloc(nf * sizeof *tmp);
-  if (!cfg || !buf || !pv || !F || !tmp) {
+  if (!buf || !pv || !tmp) {
     st = ds_fail(err, DS_ENOMEM, "out of memory in the colour correction (FFT length %d)", L);
     goto done;
   }
   for (size_t r = 0; r < nruns; r++) {
     size_t a0 = run_start[r], nr = run_start[r + 1] - a0;
     if (nr == 0) continue;
+    size_t m = max_lag < nr - 1 ? max_lag : nr - 1;
+    if (direct_is_cheaper(nr, m, p, L)) {
+      /* buf (L ≥ N + m) holds the filtered column, pv (≥ m + 1 when the
+      ** direct way is cheaper, which needs m < L / 2) the correlations */
+      assert(m + 1 <= nf);
+      middle_direct(X, v, n, p, a0, nr, m, pv, buf, M);
+      continue;
+    }
+    if (!cfg) {
+      cfg = kiss_fftr_alloc(L, 0, NULL, NULL);
+      F = malloc(nf * p * sizeof *F);
+      if (!cfg || !F) {
+        st = ds_fail(err, DS_ENOMEM, "out of memory in the colour correction (FFT length %d)", L);
+        goto done;
+      }
+    }
     memset(buf, 0, (size_t)L * sizeof *buf);
     memcpy(buf, v + a0, nr * sizeof *buf);
     kiss_fftr(cfg, buf, tmp);

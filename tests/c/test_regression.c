@@ -196,7 +196,11 @@ static void test_statistics(void) {
   sid_regression_options o;
   sid_regression_defaults(&o);
   for (int pass = 0; pass < 2; pass++) {
-  /* pass 0: every lag (SIDPAC's sum); pass 1: lag window of 5 */
+  /* pass 0: every lag (SIDPAC's sum), which sid_colored_covariance sums by
+  ** FFT; pass 1: lag window of 5, summed in the time domain (the cheaper
+  ** way for a short window, regression.c middle_direct). Both are the
+  ** double sum below reordered: they agree with it to the rounding of N²
+  ** terms of mixed sign (~1e-13 relative here), so 1e-11. */
   size_t window = pass == 0 ? n - 1 : 5;
   o.max_lag = pass == 0 ? SID_ALL_LAGS : window;
   CHECK_OK(sid_ls_fit(X, cm, n, 2, NULL, 0, 1, NULL, &o, &res, &err), err);
@@ -221,7 +225,7 @@ static void test_statistics(void) {
     for (int w = 0; w < 2; w++)
       for (int k = 0; k < 2; k++)
         for (int l = 0; l < 2; l++) C[u * 2 + w] += P[u * 2 + k] * M[k * 2 + l] * P[l * 2 + w];
-  for (int k = 0; k < 4; k++) CHECK_NEAR(res.cov_colored[k], C[k], 1e-9, 1e-18);
+  for (int k = 0; k < 4; k++) CHECK_NEAR(res.cov_colored[k], C[k], 1e-11, 1e-18);
   sid_ls_result_free(&res);
   }
   free(X);
