@@ -5,7 +5,9 @@
 
 #include "angles.h"
 
+#include <assert.h>
 #include <math.h>
+#include <pthread.h>
 #include <Random123/philox.h>
 
 uint64_t ds_rng_source_id(const char *name) {
@@ -33,17 +35,24 @@ void ds_rng_init_named(ds_rng *r, uint64_t seed, uint64_t run_index, const char 
   ds_rng_init(r, seed, run_index, ds_rng_source_id(source));
 }
 
-uint64_t ds_rng_u64(ds_rng *r) {
-  if (r->used == 4) {
-    philox4x64_ctr_t c = { { r->ctr[0], r->ctr[1], r->ctr[2], r->ctr[3] } };
-    philox4x64_key_t k = { { r->key[0], r->key[1] } };
-    philox4x64_ctr_t o = philox4x64(c, k);
-    for (int i = 0; i < 4; i++) r->out[i] = o.v[i];
-    r->ctr[2]++;
-    r->used = 0;
-  }
+/* The next block of four outputs. Inlined into the samplers' loops (the
+** Philox rounds are ~150 instructions a block; a call and the buffer
+** bookkeeping were another ~15 a draw). */
+static inline __attribute__((always_inline)) void refill(ds_rng *r) {
+  philox4x64_ctr_t c = { { r->ctr[0], r->ctr[1], r->ctr[2], r->ctr[3] } };
+  philox4x64_key_t k = { { r->key[0], r->key[1] } };
+  philox4x64_ctr_t o = philox4x64(c, k);
+  for (int i = 0; i < 4; i++) r->out[i] = o.v[i];
+  r->ctr[2]++;
+  r->used = 0;
+}
+
+static inline __attribute__((always_inline)) uint64_t next_u64(ds_rng *r) {
+  if (r->used == 4) refill(r);
   return r->out[r->used++];
 }
+
+uint64_t ds_rng_u64(ds_rng *r) { return next_u64(r); }
 
 double ds_rng_uniform(ds_rng *r) {
   /* (k + 0.5) / 2^53: never 0 or 1, so log() below is always finite */
@@ -61,4 +70,87 @@ double ds_rng_normal(ds_rng *r) {
   r->spare = rad * s;
   r->has_spare = 1;
   return rad * c;
+}
+
+/* ---------------------------------------------------------------- ziggurat */
+
+/* 256 layers of equal area V under f(x) = exp(−x²/2): the base layer (the
+** rectangle [0, r] × [0, f(r)] and the tail beyond r) and 255 rectangles
+** stacked on it. r and V are the pair for which the top layer closes at
+** x = 0 (NumPy's ziggurat constants; tests/c/test_rng.c checks that the
+** recursion below closes). */
+#define ZIG_R 3.6541528853610088
+#define ZIG_V 4.92867323399e-3
+static uint64_t zig_k[256];   /* accept the 52-bit abscissa j of layer i at once when j < zig_k[i] */
+static double zig_w[256];     /* x = j · zig_w[i] */
+static double zig_f[256];     /* f at the layer's right edge x_i */
+static pthread_once_t zig_once = PTHREAD_ONCE_INIT;
+
+/* Marsaglia & Tsang's zigset for 256 layers and 52-bit abscissae: from the
+** base layer up, x_{i−1} solves f(x_{i−1}) = f(x_i) + V / x_i. */
+static void zig_init(void) {
+  const double m1 = 0x1p52;
+  double dn = ZIG_R, tn = dn;
+  const double q = ZIG_V / exp(-0.5 * dn * dn);
+  zig_k[0] = (uint64_t)((dn / q) * m1);
+  zig_k[1] = 0;
+  zig_w[0] = q / m1;
+  zig_w[255] = dn / m1;
+  zig_f[0] = 1;
+  zig_f[255] = exp(-0.5 * dn * dn);
+  for (int i = 254; i >= 1; i--) {
+    dn = sqrt(-2 * log(ZIG_V / dn + exp(-0.5 * dn * dn)));
+    zig_k[i + 1] = (uint64_t)((dn / tn) * m1);
+    tn = dn;
+    zig_f[i] = exp(-0.5 * dn * dn);
+    zig_w[i] = dn / m1;
+  }
+}
+
+double ds_rng_ziggurat_top_area(void) {
+  int rc = pthread_once(&zig_once, zig_init);
+  assert(rc == 0);
+  (void)rc;
+  return zig_w[1] * 0x1p52 * (1 - zig_f[1]);
+}
+
+/* A draw that fell outside its layer's inner rectangle (1.2 % of them):
+** the tail (layer 0) or a wedge, by exact rejection; retries with new
+** draws until one is accepted. */
+static double zig_slow(ds_rng *r, uint64_t u) {
+  for (;;) {
+    const int i = (int)(u & 0xff);
+    const int negative = (int)((u >> 8) & 1);
+    const uint64_t j = (u >> 9) & 0x000fffffffffffffULL;
+    double x = (double)j * zig_w[i];
+    if (j < zig_k[i]) return negative ? -x : x;   /* a retry's draw inside its rectangle */
+    if (i == 0) {
+      /* the tail beyond r: x = r + E1/r accepted when 2 E2 > (E1/r)², E exponential */
+      for (;;) {
+        double xx = -log(ds_rng_uniform(r)) / ZIG_R, yy = -log(ds_rng_uniform(r));
+        if (yy + yy > xx * xx) return negative ? -(ZIG_R + xx) : ZIG_R + xx;
+      }
+    }
+    /* the wedge: y uniform between f(x_i) and f(x_{i−1}) */
+    if (zig_f[i] + ds_rng_uniform(r) * (zig_f[i - 1] - zig_f[i]) < exp(-0.5 * x * x)) return negative ? -x : x;
+    u = next_u64(r);
+  }
+}
+
+void ds_rng_normals(ds_rng *r, double *out, size_t n) {
+  int rc = pthread_once(&zig_once, zig_init);
+  assert(rc == 0);
+  (void)rc;
+  for (size_t k = 0; k < n; k++) {
+    const uint64_t u = next_u64(r);
+    const int i = (int)(u & 0xff);
+    const uint64_t j = (u >> 9) & 0x000fffffffffffffULL;
+    if (j < zig_k[i]) {
+      /* j < 2^52: the signed conversion is exact (and one instruction) */
+      const double x = (double)(int64_t)j * zig_w[i];
+      out[k] = u & 0x100 ? -x : x;
+    } else {
+      out[k] = zig_slow(r, u);
+    }
+  }
 }

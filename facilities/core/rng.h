@@ -8,6 +8,7 @@
 #ifndef DS_RNG_H
 #define DS_RNG_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 typedef struct ds_rng {
@@ -31,5 +32,22 @@ uint64_t ds_rng_u64(ds_rng *r);
 double ds_rng_uniform(ds_rng *r);
 /* Standard normal (Box–Muller on two uniforms). */
 double ds_rng_normal(ds_rng *r);
+
+/* n standard normals into out, by the ziggurat (Marsaglia & Tsang 2000,
+** J. Stat. Softw. 5(8); 256 layers on one 64-bit draw per normal: 8 bits
+** pick the layer, 1 the sign, 52 the abscissa, as in Doornik 2005 and
+** NumPy's Generator). The same distribution as ds_rng_normal from other
+** numbers of the stream, at about a third of the cost: 98.8 % of the draws
+** are one multiplication and one comparison (no logarithm, no sine), the
+** rest an exact rejection step (the wedges, and the tail beyond r =
+** 3.654 by Marsaglia's exponential method). For the sources that draw
+** tens of thousands of normals a run (tdt_fo's balance, encoder and q̄
+** noise). A stream is read by one of the two samplers, not both (the
+** Box–Muller spare is not consumed here). */
+void ds_rng_normals(ds_rng *r, double *out, size_t n);
+/* The area of the ziggurat's top layer, [0, x_1] × [f(x_1), 1] after the
+** recursion from the base: equal to every layer's area V exactly when the
+** constants r and V belong together (a check for tests/c/test_rng.c). */
+double ds_rng_ziggurat_top_area(void);
 
 #endif

@@ -51,18 +51,47 @@ void ds_balance_draw_errors(const ds_noise_set *ns, const double fs[6], uint64_t
 void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_balance_errors *e,
                         ds_rng *white, const double *t, size_t n, double *ch[6]) {
   double sig[6];
-  for (int i = 0; i < 6; i++) sig[i] = ds_noise_magnitude(ns, "balance", fs[i]);
-  for (size_t k = 0; k < n; k++) {
-    double x[6], y[6];
-    for (int i = 0; i < 6; i++) x[i] = ch[i][k];
-    for (int i = 0; i < 6; i++) {
-      y[i] = x[i];
-      if (e->has_interaction)
+  size_t nnoisy = 0;
+  for (int i = 0; i < 6; i++) {
+    sig[i] = ds_noise_magnitude(ns, "balance", fs[i]);
+    nnoisy += sig[i] > 0;
+  }
+  /* The white noise by the ziggurat (rng.h), a block of samples at a time:
+  ** sample by sample, the components with noise in order, as drawn one by
+  ** one. */
+  enum { BLOCK = 64 };
+  double z[6 * BLOCK];
+  for (size_t k0 = 0; k0 < n; k0 += BLOCK) {
+    const size_t kend = k0 + BLOCK < n ? k0 + BLOCK : n;
+    ds_rng_normals(white, z, (kend - k0) * nnoisy);
+    if (!e->has_interaction) {
+      /* component by component (the same arithmetic as below without the
+      ** interaction sum): the inner loop runs over samples */
+      size_t slot = 0;
+      for (int i = 0; i < 6; i++) {
+        double *c = ch[i];
+        const double bias = e->bias[i], drift = e->drift_rate[i], s = sig[i];
+        if (s > 0) {
+          for (size_t k = k0; k < kend; k++) c[k] = (c[k] + (bias + drift * (t[k] - t[0]))) + s * z[(k - k0) * nnoisy + slot];
+          slot++;
+        } else {
+          for (size_t k = k0; k < kend; k++) c[k] = (c[k] + (bias + drift * (t[k] - t[0]))) + 0;
+        }
+      }
+      continue;
+    }
+    const double *zk = z;
+    for (size_t k = k0; k < kend; k++) {
+      double x[6], y[6];
+      for (int i = 0; i < 6; i++) x[i] = ch[i][k];
+      for (int i = 0; i < 6; i++) {
+        y[i] = x[i];
         /* E is in full-scale units: a load of one FS on component j leaks
         ** E_ij FS_i into component i. */
         for (int j = 0; j < 6; j++) y[i] += e->E[i][j] * fs[i] * x[j] / fs[j];
-      y[i] += e->bias[i] + e->drift_rate[i] * (t[k] - t[0]);
+        y[i] += e->bias[i] + e->drift_rate[i] * (t[k] - t[0]);
+      }
+      for (int i = 0; i < 6; i++) ch[i][k] = y[i] + (sig[i] > 0 ? sig[i] * *zk++ : 0);
     }
-    for (int i = 0; i < 6; i++) ch[i][k] = y[i] + (sig[i] > 0 ? sig[i] * ds_rng_normal(white) : 0);
   }
 }

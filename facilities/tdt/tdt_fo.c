@@ -588,6 +588,18 @@ static ds_status clean_record(const fo_setup *s, const ds_run_request *req, cons
   return st;
 }
 
+/* x[k] += sigma · z_k, z the stream's standard normals (the ziggurat of
+** rng.h), drawn a block at a time. */
+static void add_white(ds_rng *r, double sigma, double *x, size_t n) {
+  enum { BLOCK = 256 };
+  double z[BLOCK];
+  for (size_t k0 = 0; k0 < n; k0 += BLOCK) {
+    const size_t m = n - k0 < BLOCK ? n - k0 : BLOCK;
+    ds_rng_normals(r, z, m);
+    for (size_t k = 0; k < m; k++) x[k0 + k] += sigma * z[k];
+  }
+}
+
 static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_dataset **out, ds_error *err) {
   const ds_tdt_fo *f = (const ds_tdt_fo *)fac;
   *out = NULL;
@@ -676,13 +688,16 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   double enc = ds_noise_magnitude(ns, "encoder", 0);
   if (enc > 0) {
     ds_rng_init_named(&r, req->seed, req->run_index, "encoder");
-    for (size_t k = 0; k < nout; k++) alpha[k] += enc * ds_rng_normal(&r);
+    add_white(&r, enc, alpha, nout);
     ds_rng_init_named(&r, req->seed, req->run_index, "encoder:tare");
-    for (size_t k = 0; k < nout; k++) tare_alpha[k] += enc * ds_rng_normal(&r);
+    add_white(&r, enc, tare_alpha, nout);
   }
   double qs = ds_noise_magnitude(ns, "q", s.qfs);
-  ds_rng_init_named(&r, req->seed, req->run_index, "q");
-  for (size_t k = 0; k < nout; k++) qbar[k] = s.qbar + (qs > 0 ? qs * ds_rng_normal(&r) : 0);
+  for (size_t k = 0; k < nout; k++) qbar[k] = s.qbar;
+  if (qs > 0) {
+    ds_rng_init_named(&r, req->seed, req->run_index, "q");
+    add_white(&r, qs, qbar, nout);
+  }
   ds_balance_errors be;
   ds_balance_draw_errors(ns, s.fs, req->seed, req->run_index, "on", &be);
   ds_rng_init_named(&r, req->seed, req->run_index, "balance");

@@ -17,8 +17,19 @@
 -- much and Cmq — the out-of-phase part, k·Cmq/Cma ≈ 2e-3 of the in-phase
 -- moment — by up to ~5e-7 relative: 2e-6 relative.
 --
--- The reference was written by the code before the speed work of issue 20
--- (commit 3c56f4d): `dynstab tests/lua/test_fo_reference.lua --write FILE`.
+-- The reference pins the noise draws, not physics: its values are one set of
+-- noisy estimates. It was written by the code before the speed work of
+-- issue 20 (commit 3c56f4d) and written again when the balance, encoder and
+-- q̄ noise moved from Box–Muller to the ziggurat sampler (rng.h
+-- ds_rng_normals: the same distribution, other numbers from the same
+-- streams). Why the new values are right: the noise-free runs still give
+-- the truth (tests/c/test_tdt_fo.c, test_tdt.lua, to 1e-6 and better), the
+-- sampler passes its distribution tests (tests/c/test_rng.c), and 4,500
+-- campaign runs before and after agree in mean, std and coverage of every
+-- estimate within their standard errors (docs/campaigns.md); here, each
+-- run's new estimate differs from its old one by ~√2 of its σ, as two
+-- independent draws do, and the regression/integration bounds by ~2 %.
+-- Regenerate: `dynstab tests/lua/test_fo_reference.lua --write FILE`.
 local check = require("check")
 
 local capsule = model.body { name = "Stardust 8-in", diameter = 8*inch, mass = 0.953*kg,
