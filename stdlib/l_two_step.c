@@ -49,7 +49,7 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
   static const char *const fields[] = { "formula", "angles", "sequence", "positions", "position_is", "gravity_direction",
                                         "wind", "known_moments", "sigma_angle", "sigma_position", "q_rot", "q_trans",
                                         "samples", "seed", "mass", "inertia", "cg", "diameter", "density", "magnetic",
-                                        "core_moment", "angle_stride", "trim", NULL };
+                                        "core_moment", "angle_stride", "trim", "dynamics", "passes", NULL };
   static const char *const inertia_keys[] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", NULL };
   static const char *const position_kinds[] = { "cg", "nose", NULL };
   sid_two_step_defaults(o);
@@ -66,6 +66,10 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
   static const char *const magnetic_kinds[] = { "none", "maps", "truth", NULL };
   /* (the enum's AUTO is 0, the options' "none" is its NONE = 1) */
   if (dsl_has_field(L, idx, "magnetic")) o->magnetic = 1 + dsl_get_option(L, idx, fname, "magnetic", magnetic_kinds, 0);
+  static const char *const dynamics_kinds[] = { "kinematic", "known_moments", NULL };
+  /* (the enum's AUTO is 0, "kinematic" its KINEMATIC = 1) */
+  if (dsl_has_field(L, idx, "dynamics")) o->dynamics = 1 + dsl_get_option(L, idx, fname, "dynamics", dynamics_kinds, 0);
+  o->passes = (size_t)dsl_get_integer(L, idx, fname, "passes", 0, DSL_POSITIVE);
   o->core_moment_Am2 = dsl_get_number(L, idx, fname, "core_moment", NAN, DSL_POSITIVE | DSL_ALLOW_NAN, NULL);
   o->sequence = (int)dsl_get_integer(L, idx, fname, "sequence", 0, DSL_NONNEGATIVE);
   if (o->sequence && o->sequence != 123 && o->sequence != 321)
@@ -102,7 +106,7 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
 }
 
 static void push_info(lua_State *L, const sid_two_step_info *info) {
-  lua_createtable(L, 0, 11);                           /* ... info */
+  lua_createtable(L, 0, 14);                           /* ... info */
   lua_pushnumber(L, info->q_rot);                      /* ... info v */
   lua_setfield(L, -2, "q_rot");                        /* ... info */
   lua_pushnumber(L, info->q_trans);
@@ -119,6 +123,22 @@ static void push_info(lua_State *L, const sid_two_step_info *info) {
   lua_setfield(L, -2, "fit_t1");
   lua_pushinteger(L, info->sequence);
   lua_setfield(L, -2, "sequence");
+  lua_pushstring(L, info->dynamics == SID_TS_DYNAMICS_KNOWN ? "known_moments" : "kinematic");
+  lua_setfield(L, -2, "dynamics");
+  lua_pushinteger(L, (lua_Integer)info->passes);
+  lua_setfield(L, -2, "passes");
+  lua_createtable(L, 3, 0);                            /* ... info prior */
+  for (int i = 0; i < 3; i++) {
+    lua_createtable(L, 0, 3);                          /* ... info prior axis */
+    lua_pushnumber(L, info->prior[i][0]);
+    lua_setfield(L, -2, "c0");
+    lua_pushnumber(L, info->prior[i][1]);
+    lua_setfield(L, -2, "stiffness");
+    lua_pushnumber(L, info->prior[i][2]);
+    lua_setfield(L, -2, "damping");
+    lua_rawseti(L, -2, i + 1);                         /* ... info prior */
+  }
+  lua_setfield(L, -2, "prior");                        /* ... info */
   lua_createtable(L, 3, 0);                            /* ... info sa */
   for (int i = 0; i < 3; i++) lua_pushnumber(L, info->sigma_angle_rad[i]), lua_rawseti(L, -2, i + 1);
   lua_setfield(L, -2, "sigma_angle");                  /* ... info */

@@ -72,12 +72,87 @@ static ds_status meta_or(const ds_dataset *in, double option, const char *key, d
   return ds_fail(err, DS_ENOTFOUND, "two-step: the record has no metadata '%s' (give it as an option)", key);
 }
 
+/* ------------------------------------------------------- the inputs */
+
+typedef struct inputs {
+  size_t n;
+  const double *t;
+  double *z_rot, *z_trans;        /* n×3 each, SI */
+  double *V;                      /* measured airspeed, or NULL */
+  double *known[3];               /* known moments, or NULL */
+  double *bmap[3];                /* the rig's field at the core (tunnel axes, T) for the MAPS moment, or NULL */
+  double core_moment;             /* m̂ of the MAPS moment, A m² */
+  int sequence, nose;
+  size_t angle_stride, angle_phase; /* the angles are measurements at k % stride = phase only */
+  double g_dir[3], wind[3], g;
+  double m, I[3][3], Iinv[3][3], cg[3], d, S, rho;
+  int dynamics;                   /* sid_two_step_dynamics, resolved (KINEMATIC or KNOWN) */
+  size_t passes;                  /* the rotational model's passes (1 with KINEMATIC) */
+  double osc[3][3];               /* KNOWN: the aerodynamic prior of each axis, osc[i][0] + osc[i][1] angle_i +
+                                  ** osc[i][2] ω_i (rad/s²), fitted by the previous pass (zero on the first) */
+  char angle_name[3][DS_NAME_MAX];
+} inputs;
+
+static void inputs_free(inputs *in) {
+  free(in->z_rot);
+  free(in->z_trans);
+  free(in->V);
+  for (int i = 0; i < 3; i++) free(in->known[i]), free(in->bmap[i]);
+}
+
 /* ------------------------------------------------- rotational model */
 
 typedef struct rot_model {
   int sequence;
-  double q;            /* jerk density */
+  double q;            /* jerk density (of ω̇, or of its aerodynamic part with KNOWN dynamics) */
+  const inputs *in;    /* the known moments, for KNOWN dynamics */
 } rot_model;
+
+static void dcm(int seq, const double *a, double C[3][3]) {
+  if (seq == 123)
+    sid_ff_dcm123(a[0], a[1], a[2], C);
+  else
+    sid_ff_dcm321(a[0], a[1], a[2], C);
+}
+
+/* A channel between samples k and k + 1 (frac in [0, 1]): the cubic
+** Catmull–Rom curve through k − 1 … k + 2 (clamped at the record's ends).
+** Linear interpolation of the known moment inside a step is a model error
+** of (ω Δt)²/12 per step in phase with the stiffness — 3e-4 of Cnβ and 5e-4
+** of Cnr on a noise-free MSBS record, whatever the jerk density; the cubic
+** is good to (ω Δt)⁴. At frac = 0 it is the sample itself. */
+static double interp_cubic(const double *v, size_t n, size_t k, double f) {
+  if (f == 0) return v[k];
+  const size_t km = k > 0 ? k - 1 : k, k1 = k + 1 < n ? k + 1 : k, k2 = k1 + 1 < n ? k1 + 1 : k1;
+  const double p0 = v[km], p1 = v[k], p2 = v[k1], p3 = v[k2];
+  return p1 + 0.5 * f * (p2 - p0 + f * (2 * p0 - 5 * p1 + 4 * p2 - p3 + f * (3 * (p1 - p2) + p3 - p0)));
+}
+
+/* The known (non-aerodynamic) moment, body axes, N m, at the time
+** t[k] + frac (t[k+1] − t[k]) (the channels interpolated by interp_cubic) and
+** attitude `ang`: the known_moments channels, or the core's torque
+** m̂ x_b × B_b with B_b = C_bT(ang) B, B the rig's field from the maps. */
+static void known_moment(const inputs *in, size_t k, double frac, const double *ang, double T[3]) {
+  for (int i = 0; i < 3; i++) T[i] = in->known[i] ? interp_cubic(in->known[i], in->n, k, frac) : 0;
+  if (in->bmap[0]) {
+    double C[3][3], B[3], Bb[3];
+    dcm(in->sequence, ang, C);
+    for (int i = 0; i < 3; i++) B[i] = interp_cubic(in->bmap[i], in->n, k, frac);
+    for (int i = 0; i < 3; i++) Bb[i] = C[i][0] * B[0] + C[i][1] * B[1] + C[i][2] * B[2];
+    T[1] += -in->core_moment * Bb[2];
+    T[2] += in->core_moment * Bb[1];
+  }
+}
+
+/* The modelled part of ω̇ with KNOWN dynamics: I⁻¹ times the known
+** moment, plus the previous pass's aerodynamic prior. */
+static void model_accel(const inputs *in, size_t k, double frac, const double *ang, const double *w, double acc[3]) {
+  double T[3];
+  known_moment(in, k, frac, ang, T);
+  for (int i = 0; i < 3; i++)
+    acc[i] = in->Iinv[i][0] * T[0] + in->Iinv[i][1] * T[1] + in->Iinv[i][2] * T[2] + in->osc[i][0] +
+             in->osc[i][1] * ang[i] + in->osc[i][2] * w[i];
+}
 
 /* Angle rates of the sequence from body rates; nonzero at the singularity. */
 static int angle_rates(int seq, const double *ang, const double *w, double *d) {
@@ -97,6 +172,7 @@ static int angle_rates(int seq, const double *ang, const double *w, double *d) {
 typedef struct rot_step {
   const rot_model *m;
   double dt;
+  size_t k;            /* the step runs from sample k to k + 1 */
 } rot_step;
 
 /* One step: ω̇ constant, ω linear in time, the angles by one RK4 step. */
@@ -123,9 +199,49 @@ static int rot_advance(void *u, const double *x, double *y) {
   return 0;
 }
 
+/* KNOWN dynamics: the state's last three components are the aerodynamic
+** part a of ω̇ (constant across the step, a random walk like ω̇ above);
+** ω̇ = a + I⁻¹ T_known(attitude, t), the angles and rates by one RK4 step
+** of the coupled equations. With the magnetic moment from the maps this is
+** the compass needle's stiffness, in the model: the smoother no longer has
+** to follow the oscillation with a random walk, which is what left its ṙ
+** systematically off at the record's ends (docs/two_step.md). */
+static int rot_advance_known(void *u, const double *x, double *y) {
+  const rot_step *s = u;
+  const inputs *in = s->m->in;
+  const double dt = s->dt;
+  double k[4][6], y6[6], acc[3];
+  for (int st = 0; st < 4; st++) {
+    const double h = st == 0 ? 0 : st == 3 ? dt : dt / 2, frac = st == 0 ? 0 : st == 3 ? 1 : 0.5;
+    for (int i = 0; i < 6; i++) y6[i] = x[i] + (st ? h * k[st - 1][i] : 0);
+    if (angle_rates(s->m->sequence, y6, y6 + 3, k[st])) return -1;
+    model_accel(in, s->k, frac, y6, y6 + 3, acc);
+    for (int i = 0; i < 3; i++) k[st][3 + i] = x[6 + i] + acc[i];
+  }
+  for (int i = 0; i < 6; i++) y[i] = x[i] + dt / 6 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+  for (int i = 0; i < 3; i++) y[6 + i] = x[6 + i];
+  return 0;
+}
+
+/* The sample whose time is t (the filter steps from sample to sample). */
+static size_t sample_at(const inputs *in, double t) {
+  size_t lo = 0, hi = in->n - 1;
+  while (lo < hi) {
+    size_t mid = lo + (hi - lo + 1) / 2;
+    if (in->t[mid] <= t) lo = mid;
+    else hi = mid - 1;
+  }
+  return lo;
+}
+
 static int rot_propagate(void *u, double t, double dt, const double *x, double *xn, double *F) {
-  (void)t;
-  rot_step s = { u, dt };
+  const rot_model *m = u;
+  if (m->in->dynamics == SID_TS_DYNAMICS_KNOWN) {
+    rot_step s = { m, dt, sample_at(m->in, t) };
+    if (rot_advance_known(&s, x, xn)) return -1;
+    return sid_kf_numeric_jacobian(rot_advance_known, &s, 9, 9, x, F);
+  }
+  rot_step s = { m, dt, 0 };
   if (rot_advance(&s, x, xn)) return -1;
   return sid_kf_numeric_jacobian(rot_advance, &s, 9, 9, x, F);
 }
@@ -175,30 +291,6 @@ static int trans_propagate(void *u, double t, double dt, const double *x, double
 }
 
 static void trans_Q(void *u, double dt, double *Q) { triple_Q(((trans_model *)u)->q, dt, Q); }
-
-/* ------------------------------------------------------- step 1 core */
-
-typedef struct inputs {
-  size_t n;
-  const double *t;
-  double *z_rot, *z_trans;        /* n×3 each, SI */
-  double *V;                      /* measured airspeed, or NULL */
-  double *known[3];               /* known moments, or NULL */
-  double *bmap[3];                /* the rig's field at the core (tunnel axes, T) for the MAPS moment, or NULL */
-  double core_moment;             /* m̂ of the MAPS moment, A m² */
-  int sequence, nose;
-  size_t angle_stride, angle_phase; /* the angles are measurements at k % stride = phase only */
-  double g_dir[3], wind[3], g;
-  double m, I[3][3], cg[3], d, S, rho;
-  char angle_name[3][DS_NAME_MAX];
-} inputs;
-
-static void inputs_free(inputs *in) {
-  free(in->z_rot);
-  free(in->z_trans);
-  free(in->V);
-  for (int i = 0; i < 3; i++) free(in->known[i]), free(in->bmap[i]);
-}
 
 static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o, inputs *in, ds_error *err) {
   memset(in, 0, sizeof *in);
@@ -351,8 +443,36 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
   double I[3][3] = { { Iv[0], Iv[3], Iv[4] }, { Iv[3], Iv[1], Iv[5] }, { Iv[4], Iv[5], Iv[2] } };
   memcpy(in->I, I, sizeof I);
   in->S = M_PI * in->d * in->d / 4;
-  if (!(in->m > 0 && in->d > 0 && in->rho > 0 && Iv[0] > 0 && Iv[1] > 0 && Iv[2] > 0))
+  if (!(in->m > 0 && in->d > 0 && in->rho > 0 && Iv[0] > 0 && Iv[1] > 0 && Iv[2] > 0)) {
     st = ds_fail(err, DS_EINVAL, "two-step: mass, diameter, density and the principal inertias must be positive");
+    goto done;
+  }
+  /* I⁻¹ by cofactors (the inertia tensor is symmetric positive definite) */
+  double det = I[0][0] * (I[1][1] * I[2][2] - I[1][2] * I[2][1]) - I[0][1] * (I[1][0] * I[2][2] - I[1][2] * I[2][0]) +
+               I[0][2] * (I[1][0] * I[2][1] - I[1][1] * I[2][0]);
+  if (!(det > 0)) {
+    st = ds_fail(err, DS_EINVAL, "two-step: the inertia tensor is not positive definite (determinant %g)", det);
+    goto done;
+  }
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) {
+      const int i1 = (j + 1) % 3, i2 = (j + 2) % 3, j1 = (i + 1) % 3, j2 = (i + 2) % 3;
+      in->Iinv[i][j] = (I[i1][j1] * I[i2][j2] - I[i1][j2] * I[i2][j1]) / det;
+    }
+  /* the rotational model: the known moments in its dynamics when there are any */
+  const int have_known = in->bmap[0] || in->known[0] || in->known[1] || in->known[2];
+  in->dynamics = o->dynamics != SID_TS_DYNAMICS_AUTO ? o->dynamics : have_known ? SID_TS_DYNAMICS_KNOWN : SID_TS_DYNAMICS_KINEMATIC;
+  if (in->dynamics == SID_TS_DYNAMICS_KNOWN && !have_known) {
+    st = ds_fail(err, DS_EINVAL, "two-step: dynamics = \"known_moments\" needs known moments (an MSBS record's magnetic "
+                 "moment, or known_moments)");
+    goto done;
+  }
+  in->passes = o->passes ? o->passes : in->dynamics == SID_TS_DYNAMICS_KNOWN ? SID_TS_KNOWN_PASSES : 1;
+  if (in->passes > 1 && in->dynamics != SID_TS_DYNAMICS_KNOWN)
+    st = ds_fail(err, DS_EINVAL, "two-step: passes = %zu needs dynamics = \"known_moments\" (the aerodynamic prior is "
+                 "part of that model)", in->passes);
+  else if (in->passes > 20)
+    st = ds_fail(err, DS_EINVAL, "two-step: passes = %zu (at most 20)", in->passes);
 done:
   free(col);
   if (st != DS_OK) inputs_free(in);
@@ -402,15 +522,21 @@ static ds_status likelihood_at(const smooth_job *j, double q, sid_kf_result *res
   return sid_kf_filter(j->m, j->in->n, j->in->t, j->z, j->R, j->m0, j->P0, res, err);
 }
 
-/* Maximum-likelihood jerk density: a scan in log10 q, then golden section. */
-static ds_status tune_q(const smooth_job *j, double *q_best, ds_error *err) {
+/* Maximum-likelihood jerk density: a scan in log10 q, then golden section;
+** with a finite `near` (a previous pass's q) the golden section alone, in
+** the two decades about it. */
+static ds_status tune_q(const smooth_job *j, double near, double *q_best, ds_error *err) {
   double best = -INFINITY, lq_best = 0;
-  for (double lq = -4; lq <= 10.01; lq += 1) {
-    sid_kf_result r;
-    ds_error e2;
-    if (likelihood_at(j, pow(10, lq), &r, &e2) != DS_OK) continue;
-    if (r.log_likelihood > best) best = r.log_likelihood, lq_best = lq;
-    sid_kf_result_free(&r);
+  if (isfinite(near) && near > 0) {
+    best = 0, lq_best = log10(near);   /* (best: only that a centre is known) */
+  } else {
+    for (double lq = -4; lq <= 10.01; lq += 1) {
+      sid_kf_result r;
+      ds_error e2;
+      if (likelihood_at(j, pow(10, lq), &r, &e2) != DS_OK) continue;
+      if (r.log_likelihood > best) best = r.log_likelihood, lq_best = lq;
+      sid_kf_result_free(&r);
+    }
   }
   if (!isfinite(best)) return ds_fail(err, DS_ESOLVER, "two-step: no process-noise level gave a usable Kalman smoother");
   double a = lq_best - 1, b = lq_best + 1, gr = (sqrt(5) - 1) / 2;
@@ -457,12 +583,16 @@ static const char *const out_units[C_COUNT] = {
 ** trajectories xr, xt (n×9) into the channel arrays ch. */
 static ds_status compose(const inputs *in, const double *xr, const double *xt, double *const *ch, ds_error *err) {
   for (size_t k = 0; k < in->n; k++) {
-    const double *a = xr + 9 * k, *w = a + 3, *wd = a + 6, *p = xt + 9 * k, *v = p + 3, *acc = p + 6;
+    const double *a = xr + 9 * k, *w = a + 3, *p = xt + 9 * k, *v = p + 3, *acc = p + 6;
+    /* ω̇: the state, or with KNOWN dynamics its aerodynamic part plus the known moments' */
+    double wd[3] = { a[6], a[7], a[8] };
+    if (in->dynamics == SID_TS_DYNAMICS_KNOWN) {
+      double kn[3];
+      model_accel(in, k, 0, a, w, kn);
+      for (int i = 0; i < 3; i++) wd[i] += kn[i];
+    }
     double C[3][3];   /* C_bT */
-    if (in->sequence == 123)
-      sid_ff_dcm123(a[0], a[1], a[2], C);
-    else
-      sid_ff_dcm321(a[0], a[1], a[2], C);
+    dcm(in->sequence, a, C);
     /* CG velocity and acceleration in the frame: the tracked point's plus
     ** the rigid-body terms of the CG offset r (C_Tb r_cg). */
     double r[3] = { 0, 0, 0 }, wT[3], wdT[3];
@@ -523,10 +653,12 @@ static ds_status compose(const inputs *in, const double *xr, const double *xt, d
 typedef struct step1 {
   inputs in;
   sid_kf_result rot, trans;
+  double *wd_var;      /* n×3: the smoother's variance of ω̇ (p q r dot) */
   sid_two_step_info info;
 } step1;
 
 static void step1_free(step1 *s) {
+  free(s->wd_var);
   inputs_free(&s->in);
   sid_kf_result_free(&s->rot);
   sid_kf_result_free(&s->trans);
@@ -535,6 +667,47 @@ static void step1_free(step1 *s) {
 static int cmp_double(const void *a, const void *b) {
   double x = *(const double *)a, y = *(const double *)b;
   return (x > y) - (x < y);
+}
+
+typedef struct accel_at {
+  const inputs *in;
+  size_t k;
+} accel_at;
+
+static int accel_of_state(void *u, const double *x, double *acc) {
+  const accel_at *a = u;
+  model_accel(a->in, a->k, 0, x, x + 3, acc);
+  return 0;
+}
+
+/* The smoother's variance of ω̇ at every sample: the state's own
+** (KINEMATIC), or that of a + I⁻¹ T_known(attitude) linearised in the
+** attitude (KNOWN: the magnetic stiffness carries the attitude's
+** uncertainty into ω̇, though little — its σ is 1e-3 of a's on MSBS
+** records). */
+static ds_status wdot_variances(step1 *s, ds_error *err) {
+  const size_t n = s->in.n;
+  if (!(s->wd_var = malloc(3 * n * sizeof(double)))) return ds_fail(err, DS_ENOMEM, "two-step: out of memory");
+  for (size_t k = 0; k < n; k++) {
+    const double *P = s->rot.P_smoothed + 81 * k;
+    if (s->in.dynamics != SID_TS_DYNAMICS_KNOWN) {
+      for (int i = 0; i < 3; i++) s->wd_var[3 * k + i] = P[10 * (6 + i)];
+      continue;
+    }
+    double J[18];   /* ∂(modelled ω̇)/∂(angles, ω) */
+    accel_at at = { &s->in, k };
+    if (sid_kf_numeric_jacobian(accel_of_state, &at, 6, 3, s->rot.x_smoothed + 9 * k, J))
+      return ds_fail(err, DS_ERANGE, "two-step: the known moments' Jacobian failed at sample %zu", k + 1);
+    for (int i = 0; i < 3; i++) {
+      double v = P[10 * (6 + i)];
+      for (int j = 0; j < 6; j++) {
+        v += 2 * J[6 * i + j] * P[9 * j + 6 + i];
+        for (int l = 0; l < 6; l++) v += J[6 * i + j] * J[6 * i + l] * P[9 * j + l];
+      }
+      s->wd_var[3 * k + i] = v;
+    }
+  }
+  return DS_OK;
 }
 
 /* Step 2's window [*t0, *t1]: the record without its ends, where step 1's
@@ -547,13 +720,12 @@ static int cmp_double(const void *a, const void *b) {
 ** A regression that weighs every sample alike then takes Cnβ 4 % low and
 ** Cnr 7 % high (16 records, magnetic moment from the simulator); without
 ** the ends, within 0.5 % and 4 % (docs/two_step.md). */
-static ds_status edge_window(const step1 *s, double *t0, double *t1, ds_error *err) {
+static ds_status edge_indices(const step1 *s, size_t *k0_out, size_t *k1_out, ds_error *err) {
   const size_t n = s->in.n;
-  *t0 = s->in.t[0], *t1 = s->in.t[n - 1];
   double *sd = malloc(n * sizeof(double)), med[3];
   if (!sd) return ds_fail(err, DS_ENOMEM, "two-step: out of memory");
   for (int i = 0; i < 3; i++) {
-    for (size_t k = 0; k < n; k++) sd[k] = s->rot.P_smoothed[81 * k + 10 * (6 + i)];
+    for (size_t k = 0; k < n; k++) sd[k] = s->wd_var[3 * k + i];
     qsort(sd, n, sizeof *sd, cmp_double);
     med[i] = sd[n / 2];   /* variances: the ratio is squared below */
   }
@@ -562,13 +734,13 @@ static ds_status edge_window(const step1 *s, double *t0, double *t1, ds_error *e
   size_t k0 = 0, k1 = n - 1;
   for (;;) {
     int edge = 0;
-    for (int i = 0; i < 3; i++) edge |= s->rot.P_smoothed[81 * k0 + 10 * (6 + i)] > r2 * med[i];
+    for (int i = 0; i < 3; i++) edge |= s->wd_var[3 * k0 + i] > r2 * med[i];
     if (!edge || k0 + 1 >= n) break;
     k0++;
   }
   for (;;) {
     int edge = 0;
-    for (int i = 0; i < 3; i++) edge |= s->rot.P_smoothed[81 * k1 + 10 * (6 + i)] > r2 * med[i];
+    for (int i = 0; i < 3; i++) edge |= s->wd_var[3 * k1 + i] > r2 * med[i];
     if (!edge || k1 == 0) break;
     k1--;
   }
@@ -578,7 +750,56 @@ static ds_status edge_window(const step1 *s, double *t0, double *t1, ds_error *e
     size_t keep = n / 2, cut = (n - keep) / 2;
     k0 = cut, k1 = cut + keep - 1;
   }
+  *k0_out = k0, *k1_out = k1;
+  return DS_OK;
+}
+
+static ds_status edge_window(const step1 *s, double *t0, double *t1, ds_error *err) {
+  size_t k0, k1;
+  ds_status st = edge_indices(s, &k0, &k1, err);
+  if (st) return st;
   *t0 = s->in.t[k0], *t1 = s->in.t[k1];
+  return DS_OK;
+}
+
+/* The aerodynamic prior for the next pass (KNOWN dynamics): each axis's
+** smoothed aerodynamic angular acceleration (a + the current prior)
+** regressed on [1, its angle, its rate] over the window without the ends
+** — a linear stiffness and damping per axis, fitted to step 1's own output,
+** nothing of step 2's formula or of the truth. An axis whose attitude and
+** rate explain less than SID_TS_PRIOR_R2 of that acceleration's variance
+** (one that hardly moves: roll and pitch of a yaw release) keeps no prior:
+** a stiffness fitted to noise could be an unstable one. */
+static ds_status fit_prior(step1 *s, ds_error *err) {
+  size_t k0, k1;
+  ds_status st = edge_indices(s, &k0, &k1, err);
+  if (st) return st;
+  inputs *in = &s->in;
+  double next[3][3] = { { 0 } };
+  for (int i = 0; i < 3; i++) {
+    /* centred sums: the normal equations of [1, angle, rate] */
+    double m[3] = { 0, 0, 0 }, cnt = 0;
+    for (size_t k = k0; k <= k1; k++) {
+      const double *x = s->rot.x_smoothed + 9 * k;
+      double acc = x[6 + i] + in->osc[i][0] + in->osc[i][1] * x[i] + in->osc[i][2] * x[3 + i];
+      m[0] += acc, m[1] += x[i], m[2] += x[3 + i], cnt += 1;
+    }
+    for (int j = 0; j < 3; j++) m[j] /= cnt;
+    double saa = 0, sab = 0, sbb = 0, say = 0, sby = 0, syy = 0;
+    for (size_t k = k0; k <= k1; k++) {
+      const double *x = s->rot.x_smoothed + 9 * k;
+      double y = x[6 + i] + in->osc[i][0] + in->osc[i][1] * x[i] + in->osc[i][2] * x[3 + i] - m[0];
+      double a = x[i] - m[1], b = x[3 + i] - m[2];
+      saa += a * a, sab += a * b, sbb += b * b, say += a * y, sby += b * y, syy += y * y;
+    }
+    double det = saa * sbb - sab * sab;
+    if (!(det > 1e-12 * saa * sbb) || !(syy > 0)) continue;
+    double ka = (say * sbb - sby * sab) / det, kb = (sby * saa - say * sab) / det;
+    double r2 = (ka * say + kb * sby) / syy;
+    if (!(r2 >= SID_TS_PRIOR_R2) || !isfinite(ka) || !isfinite(kb)) continue;
+    next[i][0] = m[0] - ka * m[1] - kb * m[2], next[i][1] = ka, next[i][2] = kb;
+  }
+  memcpy(in->osc, next, sizeof next);
   return DS_OK;
 }
 
@@ -624,16 +845,30 @@ static ds_status run_step1(const ds_dataset *ds, const sid_two_step_options *o, 
     for (size_t k = 0; k < n; k++)
       if (k % in->angle_stride != in->angle_phase)
         for (int i = 0; i < 3; i++) s->in.z_rot[3 * k + i] = NAN;
-  rot_model rm = { in->sequence, 1 };
+  rot_model rm = { in->sequence, 1, in };
   trans_model tm = { 1 };
   sid_kf_model mr = { 9, 3, rot_propagate, first3_measure, rot_Q, &rm };
   sid_kf_model mt = { 9, 3, trans_propagate, first3_measure, trans_Q, &tm };
   smooth_job jr = { &mr, &rm.q, in, in->z_rot, Rr, m0r, P0r }, jt = { &mt, &tm.q, in, in->z_trans, Rt, m0t, P0t };
   double qr = o->q_rot, qt = o->q_trans;
-  if (!isfinite(qr) && (st = tune_q(&jr, &qr, err))) goto fail;
-  if (!isfinite(qt) && (st = tune_q(&jt, &qt, err))) goto fail;
-  if ((st = run_at(&jr, qr, &s->rot, err)) || (st = run_at(&jt, qt, &s->trans, err))) goto fail;
-  s->info.q_rot = qr, s->info.q_trans = qt, s->info.sequence = in->sequence;
+  if (!isfinite(qt) && (st = tune_q(&jt, NAN, &qt, err))) goto fail;
+  if ((st = run_at(&jt, qt, &s->trans, err))) goto fail;
+  for (size_t pass = 0; pass < in->passes; pass++) {
+    if (pass > 0) {
+      if ((st = fit_prior(s, err))) goto fail;
+      sid_kf_result_free(&s->rot);
+      free(s->wd_var);
+      s->wd_var = NULL;
+    }
+    double q = pass > 0 ? s->info.q_rot : qr;
+    if (!isfinite(q) && (st = tune_q(&jr, NAN, &q, err))) goto fail;
+    if ((st = run_at(&jr, q, &s->rot, err))) goto fail;
+    if ((st = wdot_variances(s, err))) goto fail;
+    s->info.q_rot = q;
+  }
+  s->info.q_trans = qt, s->info.sequence = in->sequence, s->info.dynamics = in->dynamics;
+  s->info.passes = in->passes;
+  memcpy(s->info.prior, in->osc, sizeof in->osc);
   s->info.angle_stride = in->angle_stride, s->info.angle_phase = in->angle_phase;
   s->info.nis_rot = s->rot.nis_mean, s->info.nis_trans = s->trans.nis_mean;
   memcpy(s->info.sigma_angle_rad, sa, sizeof sa);
@@ -667,7 +902,7 @@ static ds_status states_dataset(const ds_dataset *src, const step1 *s, const dou
     for (size_t k = 0; k < n; k++)
       for (int i = 0; i < 3; i++) {
         ch[C_SP + i][k] = sqrt(s->rot.P_smoothed[81 * k + 10 * (3 + i)]);
-        ch[C_SPD + i][k] = sqrt(s->rot.P_smoothed[81 * k + 10 * (6 + i)]);
+        ch[C_SPD + i][k] = sqrt(s->wd_var[3 * k + i]);
       }
   if (src && (st = ds_dataset_copy_meta(ds, src))) {
     ds_fail(err, st, "two-step: out of memory copying the record's metadata");

@@ -59,6 +59,12 @@ typedef struct sid_two_step_options {
                                 ** interpolated between them in the record; the samples between are not
                                 ** measurements); 0 (default): the record's camera_frame_rate when the angles
                                 ** are its camera channels (cam_*), else 1; 1: every sample */
+  int dynamics;                 /* the rotational model (sid_two_step_dynamics); AUTO (default): KNOWN when the
+                                ** record has known moments (an MSBS record's magnetic moment, known_moments),
+                                ** else KINEMATIC */
+  size_t passes;                /* step 1's rotational passes with KNOWN dynamics: the first without an aerodynamic
+                                ** prior, each later one with the prior fitted to the one before (two_step.c,
+                                ** fit_prior); 0 (default): SID_TS_KNOWN_PASSES with KNOWN dynamics, else 1 */
   double q_rot, q_trans;        /* jerk densities (rad²/s⁵, m²/s⁵); NaN: maximum likelihood */
   size_t samples;               /* posterior draws for the step-1 bounds (default 40; 0: none) */
   int trim;                     /* 1 (default): step 2 leaves out the record's ends, where step 1's σ of an
@@ -82,6 +88,23 @@ typedef struct sid_two_step_options {
 /* The edge trim's threshold: σ of an angular acceleration above this
 ** many times its median marks a sample at the record's ends. */
 #define SID_TS_EDGE_RATIO 1.1
+/* The aerodynamic prior of an axis (KNOWN dynamics, two_step.c fit_prior)
+** is kept when its attitude and rate explain at least this share of its
+** smoothed aerodynamic angular acceleration's variance. */
+#define SID_TS_PRIOR_R2 0.5
+/* The default number of step-1 passes with KNOWN dynamics. */
+#define SID_TS_KNOWN_PASSES 3
+
+/* Step 1's rotational model:
+**   KINEMATIC — ω̇ a random walk (white angular jerk): the model knows
+**               nothing of the moments;
+**   KNOWN     — ω̇ = a + I⁻¹ T_known(attitude, t): the known moments (the
+**               MAPS magnetic moment as a function of the attitude state,
+**               or the TRUTH / known_moments channels) in the dynamics,
+**               the aerodynamic part a a random walk (white jerk of
+**               density q_rot). Nothing of the aerodynamic model is in
+**               step 1: a is what the data make it. */
+enum sid_two_step_dynamics { SID_TS_DYNAMICS_AUTO, SID_TS_DYNAMICS_KINEMATIC, SID_TS_DYNAMICS_KNOWN };
 
 enum sid_two_step_magnetic { SID_TS_MAGNETIC_AUTO, SID_TS_MAGNETIC_NONE, SID_TS_MAGNETIC_MAPS, SID_TS_MAGNETIC_TRUTH };
 
@@ -98,6 +121,10 @@ typedef struct sid_two_step_info {
   size_t angle_stride, angle_phase;      /* the angles' samples used: those k with k % stride = phase */
   double fit_t0, fit_t1;                 /* step 2's window (s): the record's ends left out (trim) */
   int sequence;
+  int dynamics;                          /* the rotational model used (KINEMATIC or KNOWN) */
+  size_t passes;                         /* step 1's rotational passes */
+  double prior[3][3];                    /* the last pass's aerodynamic prior of each axis: c0 + k angle + c rate
+                                         ** (rad/s², per rad, per rad/s); zero without one */
 } sid_two_step_info;
 
 /* Step 1: the smoothed states and coefficient histories as a new data set

@@ -8,7 +8,10 @@
 -- leaves out the record's ends, where the smoother's accelerations are
 -- systematically off (trim); step 1's
 -- smoothed yaw rate holds the 6DOF truth within its stated covariance;
--- the option's mistakes are named. (The smoother against batch least
+-- the option's mistakes are named. Step 1 on these records has the
+-- magnetic moment in its dynamics (dynamics = "known_moments"): the yaw
+-- prior it fits is the aerodynamic stiffness, and the Cnr bias of the
+-- kinematic model is gone (checked on 10 records against 3 SE). (The smoother against batch least
 -- squares: tests/c/test_kalman.c; VST records: test_two_step.lua.)
 local check = require("check")
 
@@ -82,9 +85,75 @@ check.ok(cover / m > 0.9, "smoothed r within 2 sigma on most samples")
 check.near(fn.Cnb.value, 0.2, 0.05, 0, "default noise: Cnb")
 check.near(fn.Cnr.value, -0.5, 0.25, 0, "default noise: Cnr")
 
+-- Step 1's rotational model (dynamics, default "known_moments" on MSBS
+-- records): the known magnetic moment in the dynamics, the aerodynamic part
+-- of ω̇ a random walk, and after the first pass an aerodynamic prior per
+-- axis (stiffness and damping fitted to the previous pass's smoothed
+-- output). Noise-free, the yaw prior is the aerodynamic stiffness the
+-- equations give: Izz ṙ = q̄ S d Cnβ β with β ≈ −ψ, i.e. −q̄ S d Cnβ / Izz
+-- per rad of ψ (−558.7 s⁻² here); the sideways motion of the core (ẏ/V in
+-- β, 0.2 mm) and the damping term move the fitted value by well under 1 %.
+check.ok(info.dynamics == "known_moments" and info.passes == 3, "MSBS default: known moments in the dynamics, 3 passes ("
+  .. tostring(info.dynamics) .. ", " .. tostring(info.passes) .. ")")
+do
+  local qSd = ds.meta.qbar * math.pi * 0.0508^2 / 4 * 0.0508
+  local expect = -qSd * 0.2 / 2e-5
+  print(string.format("noise-free yaw prior: stiffness %.2f (expected %.2f), damping %.4f", info.prior[3].stiffness, expect,
+    info.prior[3].damping))
+  check.near(info.prior[3].stiffness, expect, 0.01, 0, "the yaw prior is the aerodynamic stiffness")
+  check.ok(info.prior[1].stiffness == 0, "roll does not move: no prior on it")
+end
+
+-- The bias the kinematic model (ω̇ a random walk, the model of VST
+-- records) leaves on MSBS releases: at the release its smoothed ṙ is
+-- systematically off (the one-sided smoother at the extreme of ṙ), and the
+-- largest-amplitude samples take Cnr ~5 % towards zero (docs/two_step.md).
+-- Records with the camera's noise alone and the true magnetic moment (the
+-- scatter is then small enough for 10 runs to show it): the default model
+-- within 3 standard errors of the truth, the kinematic one outside
+-- (measured on 10 runs: kinematic Cnr −0.4686 ± 0.0066, 4.7 SE; known
+-- moments −0.4927 ± 0.0065, 1.1 SE).
+do
+  local nz = facility.msbs_noise():scaled { eps = 0, q = 0, amplifier_input = 0, amplifier_output = 0, ripple = 0,
+                                            field_map = 0, vibration = 0 }
+  local cam = facility.msbs { velocity = 30*mps, release_yaw = 4*deg, duration = 3*sec, noise = nz }
+  local R = 10
+  local est = { known_moments = { Cnb = {}, Cnr = {} }, kinematic = { Cnb = {}, Cnr = {} } }
+  for i = 0, R - 1 do
+    local d = cam:run { body = capsule, aero = truth, seed = 7, run_index = i }
+    for dyn, e in pairs(est) do
+      local f = sid.two_step(d, { formula = F, samples = 0, magnetic = "truth", dynamics = dyn })
+      e.Cnb[#e.Cnb + 1], e.Cnr[#e.Cnr + 1] = f.Cnb.value, f.Cnr.value
+    end
+  end
+  local function mean_se(v)
+    local m, s = 0, 0
+    for _, x in ipairs(v) do m = m + x end
+    m = m / #v
+    for _, x in ipairs(v) do s = s + (x - m)^2 end
+    return m, math.sqrt(s / (#v - 1) / #v)
+  end
+  local T = { Cnb = 0.2, Cnr = -0.5 }
+  for _, p in ipairs { "Cnb", "Cnr" } do
+    local m, se = mean_se(est.known_moments[p])
+    print(string.format("camera noise only, %d runs, known moments: %s %.5f ± %.5f (%.1f SE)", R, p, m, se, (m - T[p]) / se))
+    check.ok(math.abs(m - T[p]) < 3 * se, string.format("known moments: %s mean within 3 SE of the truth", p))
+  end
+  local m, se = mean_se(est.kinematic.Cnr)
+  print(string.format("camera noise only, %d runs, kinematic: Cnr %.5f ± %.5f (%.1f SE)", R, m, se, (m - T.Cnr) / se))
+  check.ok(math.abs(m - T.Cnr) > 3 * se, "the kinematic model's Cnr bias is visible on these records (the defect)")
+end
+
 -- the option's mistakes
 check.raises(function() return sid.two_step(ds, { formula = F, angle_stride = 0 }) end, "sid.two_step", "angle_stride")
 check.raises(function() return sid.two_step(ds, { formula = F, angle_stride = 1.5 }) end, "sid.two_step", "angle_stride")
 check.raises(function() return sid.two_step(ds, { formula = F, angle_stride = 1000 }) end, "sid.two_step", "fewer than 16")
 check.raises(function() return sid.two_step(ds, { formula = F, trim = 1 }) end, "sid.two_step", "trim")
+check.raises(function() return sid.two_step(ds, { formula = F, dynamics = "oscillator" }) end, "sid.two_step", "dynamics")
+check.raises(function() return sid.two_step(ds, { formula = F, passes = 0 }) end, "sid.two_step", "passes")
+check.raises(function() return sid.two_step(ds, { formula = F, passes = 2, dynamics = "kinematic" }) end, "passes = 2",
+  "known_moments")
+check.raises(function() return sid.two_step(ds, { formula = F, magnetic = "none", dynamics = "known_moments" }) end,
+  "needs known moments")
+check.raises(function() return sid.two_step(ds, { formula = F, passes = 21 }) end, "at most 20")
 check.done()
