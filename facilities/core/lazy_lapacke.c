@@ -52,7 +52,14 @@
   X(15, dgetri, (int l, lapack_int n, double *a, lapack_int lda, const lapack_int *ipiv), (l, n, a, lda, ipiv)) \
   X(16, dgetrs, (int l, char trans, lapack_int n, lapack_int nrhs, const double *a, lapack_int lda,             \
                  const lapack_int *ipiv, double *b, lapack_int ldb),                                            \
-    (l, trans, n, nrhs, a, lda, ipiv, b, ldb))
+    (l, trans, n, nrhs, a, lda, ipiv, b, ldb))                                                                  \
+  X(17, dgeqrf_work, (int l, lapack_int m, lapack_int n, double *a, lapack_int lda, double *tau, double *work,   \
+                      lapack_int lwork),                                                                        \
+    (l, m, n, a, lda, tau, work, lwork))                                                                        \
+  X(18, dormqr_work, (int l, char side, char trans, lapack_int m, lapack_int n, lapack_int k, const double *a,   \
+                      lapack_int lda, const double *tau, double *c, lapack_int ldc, double *work,               \
+                      lapack_int lwork),                                                                        \
+    (l, side, trans, m, n, k, a, lda, tau, c, ldc, work, lwork))
 
 #define NAME(i, f, params, args) "LAPACKE_" #f,
 /* LAPACK's own version query (Fortran ilaver) comes last. */

@@ -29,6 +29,8 @@ void ds_rng_init(ds_rng *r, uint64_t seed, uint64_t run_index, uint64_t source_i
   r->used = 4;
   r->has_spare = 0;
   r->spare = 0.0;
+  r->aux_block = 0;
+  r->aux_used = 4;
 }
 
 void ds_rng_init_named(ds_rng *r, uint64_t seed, uint64_t run_index, const char *source) {
@@ -114,43 +116,72 @@ double ds_rng_ziggurat_top_area(void) {
   return zig_w[1] * 0x1p52 * (1 - zig_f[1]);
 }
 
+/* The auxiliary stream of the ziggurat's rejections (rng.h): counters
+** (run index, 0, aux_block, 1), never those of the main outputs. */
+static uint64_t aux_u64(ds_rng *r) {
+  if (r->aux_used == 4) {
+    philox4x64_ctr_t c = { { r->ctr[0], r->ctr[1], r->aux_block, 1 } };
+    philox4x64_key_t k = { { r->key[0], r->key[1] } };
+    philox4x64_ctr_t o = philox4x64(c, k);
+    for (int i = 0; i < 4; i++) r->aux_out[i] = o.v[i];
+    r->aux_block++;
+    r->aux_used = 0;
+  }
+  return r->aux_out[r->aux_used++];
+}
+
+static double aux_uniform(ds_rng *r) { return ((double)(aux_u64(r) >> 11) + 0.5) * (1.0 / 9007199254740992.0); }
+
 /* A draw that fell outside its layer's inner rectangle (1.2 % of them):
 ** the tail (layer 0) or a wedge, by exact rejection; retries with new
-** draws until one is accepted. */
+** draws (from the auxiliary stream) until one is accepted. */
 static double zig_slow(ds_rng *r, uint64_t u) {
   for (;;) {
     const int i = (int)(u & 0xff);
     const int negative = (int)((u >> 8) & 1);
     const uint64_t j = (u >> 9) & 0x000fffffffffffffULL;
-    double x = (double)j * zig_w[i];
+    double x = (double)(int64_t)j * zig_w[i];
     if (j < zig_k[i]) return negative ? -x : x;   /* a retry's draw inside its rectangle */
     if (i == 0) {
       /* the tail beyond r: x = r + E1/r accepted when 2 E2 > (E1/r)², E exponential */
       for (;;) {
-        double xx = -log(ds_rng_uniform(r)) / ZIG_R, yy = -log(ds_rng_uniform(r));
+        double xx = -log(aux_uniform(r)) / ZIG_R, yy = -log(aux_uniform(r));
         if (yy + yy > xx * xx) return negative ? -(ZIG_R + xx) : ZIG_R + xx;
       }
     }
     /* the wedge: y uniform between f(x_i) and f(x_{i−1}) */
-    if (zig_f[i] + ds_rng_uniform(r) * (zig_f[i - 1] - zig_f[i]) < exp(-0.5 * x * x)) return negative ? -x : x;
-    u = next_u64(r);
+    if (zig_f[i] + aux_uniform(r) * (zig_f[i - 1] - zig_f[i]) < exp(-0.5 * x * x)) return negative ? -x : x;
+    u = aux_u64(r);
   }
+}
+
+/* One normal from the main output u. */
+static inline __attribute__((always_inline)) double zig_one(ds_rng *r, uint64_t u) {
+  const int i = (int)(u & 0xff);
+  const uint64_t j = (u >> 9) & 0x000fffffffffffffULL;
+  if (j < zig_k[i]) {
+    /* j < 2^52: the signed conversion is exact (and one instruction) */
+    const double x = (double)(int64_t)j * zig_w[i];
+    return u & 0x100 ? -x : x;
+  }
+  return zig_slow(r, u);
 }
 
 void ds_rng_normals(ds_rng *r, double *out, size_t n) {
   int rc = pthread_once(&zig_once, zig_init);
   assert(rc == 0);
   (void)rc;
-  for (size_t k = 0; k < n; k++) {
-    const uint64_t u = next_u64(r);
-    const int i = (int)(u & 0xff);
-    const uint64_t j = (u >> 9) & 0x000fffffffffffffULL;
-    if (j < zig_k[i]) {
-      /* j < 2^52: the signed conversion is exact (and one instruction) */
-      const double x = (double)(int64_t)j * zig_w[i];
-      out[k] = u & 0x100 ? -x : x;
-    } else {
-      out[k] = zig_slow(r, u);
-    }
+  size_t k = 0;
+  /* what is left of the current block, then whole blocks as Philox gives
+  ** them (the buffer is not touched: it stays consumed), then a last
+  ** partial block through the buffer: output by output, the same sequence */
+  while (k < n && r->used < 4) out[k++] = zig_one(r, r->out[r->used++]);
+  for (; n - k >= 4; k += 4) {
+    philox4x64_ctr_t c = { { r->ctr[0], r->ctr[1], r->ctr[2], r->ctr[3] } };
+    philox4x64_key_t kk = { { r->key[0], r->key[1] } };
+    philox4x64_ctr_t o = philox4x64(c, kk);
+    r->ctr[2]++;
+    for (int q = 0; q < 4; q++) out[k + q] = zig_one(r, o.v[q]);
   }
+  while (k < n) out[k++] = zig_one(r, next_u64(r));
 }

@@ -18,6 +18,11 @@ typedef struct ds_rng {
   int used;              /* outputs of `out` consumed */
   int has_spare;         /* Box–Muller produces normals in pairs */
   double spare;
+  /* the ziggurat's rejection draws: the same key, counters (run index, 0,
+  ** aux_block, 1), disjoint from the main ones */
+  uint64_t aux_block;
+  uint64_t aux_out[4];
+  int aux_used;
 } ds_rng;
 
 /* Stable id of a noise-source name (64-bit FNV-1a). */
@@ -39,11 +44,15 @@ double ds_rng_normal(ds_rng *r);
 ** NumPy's Generator). The same distribution as ds_rng_normal from other
 ** numbers of the stream, at about a third of the cost: 98.8 % of the draws
 ** are one multiplication and one comparison (no logarithm, no sine), the
-** rest an exact rejection step (the wedges, and the tail beyond r =
-** 3.654 by Marsaglia's exponential method). For the sources that draw
-** tens of thousands of normals a run (tdt_fo's balance, encoder and q̄
-** noise). A stream is read by one of the two samplers, not both (the
-** Box–Muller spare is not consumed here). */
+** rest an exact rejection step (the wedges, and the tail beyond r = 3.654
+** by Marsaglia's exponential method). Normal k is made from the stream's
+** k-th output; what a rejection needs beyond it (uniforms, a new draw) comes
+** from the stream's auxiliary counters, so the main outputs go four at a
+** time straight from each Philox block, and n normals drawn in pieces are
+** the n drawn at once. For the sources that draw tens of thousands of
+** normals a run (tdt_fo's balance, encoder and q̄ noise). A stream is read
+** by one of the two normal samplers, not both (the Box–Muller spare is not
+** consumed here). */
 void ds_rng_normals(ds_rng *r, double *out, size_t n);
 /* The area of the ziggurat's top layer, [0, x_1] × [f(x_1), 1] after the
 ** recursion from the base: equal to every layer's area V exactly when the

@@ -49,7 +49,7 @@ void ds_balance_draw_errors(const ds_noise_set *ns, const double fs[6], uint64_t
 }
 
 void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_balance_errors *e,
-                        ds_rng *white, const double *t, size_t n, double *ch[6]) {
+                        ds_rng *white, const double *t, size_t n, const double *const src[6], double *ch[6]) {
   double sig[6];
   size_t nnoisy = 0;
   for (int i = 0; i < 6; i++) {
@@ -70,12 +70,13 @@ void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_bal
       size_t slot = 0;
       for (int i = 0; i < 6; i++) {
         double *c = ch[i];
+        const double *x = src[i];
         const double bias = e->bias[i], drift = e->drift_rate[i], s = sig[i];
         if (s > 0) {
-          for (size_t k = k0; k < kend; k++) c[k] = (c[k] + (bias + drift * (t[k] - t[0]))) + s * z[(k - k0) * nnoisy + slot];
+          for (size_t k = k0; k < kend; k++) c[k] = (x[k] + (bias + drift * (t[k] - t[0]))) + s * z[(k - k0) * nnoisy + slot];
           slot++;
         } else {
-          for (size_t k = k0; k < kend; k++) c[k] = (c[k] + (bias + drift * (t[k] - t[0]))) + 0;
+          for (size_t k = k0; k < kend; k++) c[k] = (x[k] + (bias + drift * (t[k] - t[0]))) + 0;
         }
       }
       continue;
@@ -83,7 +84,7 @@ void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_bal
     const double *zk = z;
     for (size_t k = k0; k < kend; k++) {
       double x[6], y[6];
-      for (int i = 0; i < 6; i++) x[i] = ch[i][k];
+      for (int i = 0; i < 6; i++) x[i] = src[i][k];
       for (int i = 0; i < 6; i++) {
         y[i] = x[i];
         /* E is in full-scale units: a load of one FS on component j leaks

@@ -52,9 +52,10 @@ void ds_balance_default_full_scale(const ds_body *b, double qbar_nominal, double
 void ds_balance_draw_errors(const ds_noise_set *ns, const double fs[6], uint64_t seed,
                             uint64_t run_index, const char *record_tag, ds_balance_errors *e);
 
-/* Corrupts the six channels ch[0..5] (n samples at times t) in place:
-** interaction, bias, drift, then white noise from `white`. */
+/* The six channels ch[0..5] (n samples at times t) as the balance reads
+** the loads src[0..5] (src == ch: in place): interaction, bias, drift,
+** then white noise from `white` (the ziggurat, rng.h ds_rng_normals). */
 void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_balance_errors *e,
-                        ds_rng *white, const double *t, size_t n, double *ch[6]);
+                        ds_rng *white, const double *t, size_t n, const double *const src[6], double *ch[6]);
 
 #endif

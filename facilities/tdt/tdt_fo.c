@@ -533,70 +533,110 @@ static int clean_key(const ds_tdt_fo *f, const ds_body *b, const ds_aero *a, ds_
 ** two thirds of a motion-mode run (the loads at the internal rate and the
 ** anti-alias filters) and nearly all of a torque-mode run (the shooting
 ** and trims). So the last one is kept, process-wide (campaign workers run
-** on their own copies of the facility), under a lock, and copied when the
-** key is equal byte for byte: the copy is the record the simulation gave,
-** so the run is identical to simulating it again. One entry: a campaign
-** that varies a field simulates every run, as before. */
-static struct {
+** on their own copies of the facility), and reused when the key is equal
+** byte for byte: the run's noise is added to the record the simulation
+** gave, so the run is identical to simulating it again. One entry: a
+** campaign that varies a field simulates every run, as before. Runs read
+** the entry while others may replace it, so it is counted (refs) and freed
+** by its last reader once it is no longer the cache's (live). */
+typedef struct clean_rec {
+  size_t refs;
+  int live;        /* the cache's entry */
   ds_buf key;
   size_t nout;
-  double *chan;   /* CLEAN_NCHAN × nout; NULL: empty */
-  size_t cap;
-} clean_cache;
-static pthread_mutex_t clean_cache_lock = PTHREAD_MUTEX_INITIALIZER;
+  double *chan;    /* CLEAN_NCHAN × nout (the drive only in torque mode) */
+} clean_rec;
+static clean_rec *clean_entry;
+static pthread_mutex_t clean_lock = PTHREAD_MUTEX_INITIALIZER;
 
-static ds_status clean_record(const fo_setup *s, const ds_run_request *req, const fo_grid *g,
-                              double *const out[CLEAN_NCHAN], ds_error *err) {
+static void clean_free(clean_rec *c) {
+  ds_buf_free(&c->key);
+  free(c->chan);
+  free(c);
+}
+
+static void clean_release(clean_rec *c) {
+  int rc = pthread_mutex_lock(&clean_lock);
+  assert(rc == 0);
+  assert(c->refs > 0);
+  if (--c->refs == 0 && !c->live) clean_free(c);
+  rc = pthread_mutex_unlock(&clean_lock);
+  assert(rc == 0);
+}
+
+/* The run's noise-free record: the cache's when its key matches, else
+** simulated (and made the cache's entry when it can be reused). Give it
+** back with clean_release. */
+static ds_status clean_acquire(const fo_setup *s, const ds_run_request *req, const fo_grid *g, clean_rec **out,
+                               ds_error *err) {
+  *out = NULL;
   const size_t nout = g->nout;
   ds_buf key;
   ds_buf_init(&key);
-  int cacheable = clean_key(s->f, req->body, s->aero, &key), hit = 0, rc;
+  const int cacheable = clean_key(s->f, req->body, s->aero, &key);
+  int rc;
   if (cacheable) {
-    rc = pthread_mutex_lock(&clean_cache_lock);
+    rc = pthread_mutex_lock(&clean_lock);
     assert(rc == 0);
-    hit = clean_cache.chan && clean_cache.nout == nout && clean_cache.key.len == key.len &&
-          memcmp(clean_cache.key.data, key.data, key.len) == 0;
-    if (hit)
-      for (int c = 0; c < CLEAN_NCHAN; c++)
-        if (out[c]) memcpy(out[c], clean_cache.chan + (size_t)c * nout, nout * sizeof(double));
-    rc = pthread_mutex_unlock(&clean_cache_lock);
-    assert(rc == 0);
-  }
-  ds_status st = DS_OK;
-  if (!hit && (st = simulate_record(s, req, g, out, err)) == DS_OK && cacheable) {
-    rc = pthread_mutex_lock(&clean_cache_lock);
-    assert(rc == 0);
-    if (clean_cache.cap < CLEAN_NCHAN * nout) {
-      /* a failed allocation leaves the cache empty: the next run simulates */
-      free(clean_cache.chan);
-      clean_cache.chan = malloc(CLEAN_NCHAN * nout * sizeof *clean_cache.chan);
-      clean_cache.cap = clean_cache.chan ? CLEAN_NCHAN * nout : 0;
+    clean_rec *e = clean_entry;
+    if (e && e->nout == nout && e->key.len == key.len && memcmp(e->key.data, key.data, key.len) == 0) {
+      e->refs++;
+      *out = e;
     }
-    ds_buf_free(&clean_cache.key);
-    ds_buf_add(&clean_cache.key, key.data, key.len);
-    if (clean_cache.chan && !clean_cache.key.oom) {
-      for (int c = 0; c < CLEAN_NCHAN; c++)
-        if (out[c]) memcpy(clean_cache.chan + (size_t)c * nout, out[c], nout * sizeof(double));
-      clean_cache.nout = nout;
-    } else {
-      clean_cache.nout = 0;   /* matches no record */
-    }
-    rc = pthread_mutex_unlock(&clean_cache_lock);
+    rc = pthread_mutex_unlock(&clean_lock);
     assert(rc == 0);
+    if (*out) {
+      ds_buf_free(&key);
+      return DS_OK;
+    }
   }
-  ds_buf_free(&key);
-  return st;
+  clean_rec *c = calloc(1, sizeof *c);
+  if (c) c->chan = malloc(CLEAN_NCHAN * nout * sizeof *c->chan);
+  if (!c || !c->chan) {
+    free(c);
+    ds_buf_free(&key);
+    return ds_fail(err, DS_ENOMEM, "out of memory for the noise-free record (%zu samples)", nout);
+  }
+  c->nout = nout;
+  c->refs = 1;
+  double *dst[CLEAN_NCHAN];
+  for (int k = 0; k < CLEAN_NCHAN; k++) dst[k] = c->chan + (size_t)k * nout;
+  if (s->f->mode != DS_FO_TORQUE) dst[CLEAN_DRIVE] = NULL;
+  ds_status st = simulate_record(s, req, g, dst, err);
+  if (st != DS_OK) {
+    clean_free(c);
+    ds_buf_free(&key);
+    return st;
+  }
+  if (cacheable) {
+    c->key = key;   /* the record keeps the key's bytes */
+    rc = pthread_mutex_lock(&clean_lock);
+    assert(rc == 0);
+    clean_rec *old = clean_entry;
+    if (old) {
+      old->live = 0;
+      if (old->refs == 0) clean_free(old);
+    }
+    c->live = 1;
+    clean_entry = c;
+    rc = pthread_mutex_unlock(&clean_lock);
+    assert(rc == 0);
+  } else {
+    ds_buf_free(&key);
+  }
+  *out = c;
+  return DS_OK;
 }
 
-/* x[k] += sigma · z_k, z the stream's standard normals (the ziggurat of
-** rng.h), drawn a block at a time. */
-static void add_white(ds_rng *r, double sigma, double *x, size_t n) {
+/* y[k] = x[k] + sigma · z_k, z the stream's standard normals (the ziggurat
+** of rng.h), drawn a block at a time. */
+static void add_white(ds_rng *r, double sigma, const double *x, double *y, size_t n) {
   enum { BLOCK = 256 };
   double z[BLOCK];
   for (size_t k0 = 0; k0 < n; k0 += BLOCK) {
     const size_t m = n - k0 < BLOCK ? n - k0 : BLOCK;
     ds_rng_normals(r, z, m);
-    for (size_t k = 0; k < m; k++) x[k0 + k] += sigma * z[k];
+    for (size_t k = 0; k < m; k++) y[k0 + k] = x[k0 + k] + sigma * z[k];
   }
 }
 
@@ -672,14 +712,17 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
     return DS_ENOMEM;
   }
   for (size_t k = 0; k < nout; k++) t[k] = (double)k / fsr;
-  double *clean[CLEAN_NCHAN] = { alpha, chon[0], chon[1], chon[2], chon[3], chon[4], chon[5],
-                                 choff[0], choff[1], choff[2], choff[3], choff[4], choff[5], drive };
   const fo_grid grid = { &flt, M, npre, nint, nout, dti };
-  if ((st = clean_record(&s, req, &grid, clean, err)) != DS_OK) {
+  clean_rec *clean = NULL;
+  if ((st = clean_acquire(&s, req, &grid, &clean, err)) != DS_OK) {
     ds_dataset_free(ds);
     return st;
   }
-  memcpy(tare_alpha, alpha, nout * sizeof *alpha);
+  /* the noise-free channels; the noise below writes record = clean + noise */
+  const double *const clean_alpha = clean->chan;
+  const double *clean_on[6], *clean_off[6];
+  for (int c = 0; c < 6; c++) clean_on[c] = clean->chan + (size_t)(1 + c) * nout, clean_off[c] = clean->chan + (size_t)(7 + c) * nout;
+  if (drive) memcpy(drive, clean->chan + (size_t)CLEAN_DRIVE * nout, nout * sizeof *drive);
 
   /* Measurement noise, each source from its own stream (wind-on and tare
   ** records draw separately). */
@@ -688,23 +731,27 @@ static ds_status fo_run(const ds_facility *fac, const ds_run_request *req, ds_da
   double enc = ds_noise_magnitude(ns, "encoder", 0);
   if (enc > 0) {
     ds_rng_init_named(&r, req->seed, req->run_index, "encoder");
-    add_white(&r, enc, alpha, nout);
+    add_white(&r, enc, clean_alpha, alpha, nout);
     ds_rng_init_named(&r, req->seed, req->run_index, "encoder:tare");
-    add_white(&r, enc, tare_alpha, nout);
+    add_white(&r, enc, clean_alpha, tare_alpha, nout);
+  } else {
+    memcpy(alpha, clean_alpha, nout * sizeof *alpha);
+    memcpy(tare_alpha, clean_alpha, nout * sizeof *alpha);
   }
   double qs = ds_noise_magnitude(ns, "q", s.qfs);
   for (size_t k = 0; k < nout; k++) qbar[k] = s.qbar;
   if (qs > 0) {
     ds_rng_init_named(&r, req->seed, req->run_index, "q");
-    add_white(&r, qs, qbar, nout);
+    add_white(&r, qs, qbar, qbar, nout);
   }
   ds_balance_errors be;
   ds_balance_draw_errors(ns, s.fs, req->seed, req->run_index, "on", &be);
   ds_rng_init_named(&r, req->seed, req->run_index, "balance");
-  ds_balance_corrupt(ns, s.fs, &be, &r, t, nout, chon);
+  ds_balance_corrupt(ns, s.fs, &be, &r, t, nout, clean_on, chon);
   ds_balance_draw_errors(ns, s.fs, req->seed, req->run_index, "tare", &be);
   ds_rng_init_named(&r, req->seed, req->run_index, "balance:tare");
-  ds_balance_corrupt(ns, s.fs, &be, &r, t, nout, choff);
+  ds_balance_corrupt(ns, s.fs, &be, &r, t, nout, clean_off, choff);
+  clean_release(clean);
   /* Tones: a channel whose source is a noise.tone carries it instead of
   ** white noise; the wind-off record is another time, so its own phase.
   ** One disturbance on the balance: the same phase on every component. */

@@ -170,14 +170,33 @@ static void hbasis_release(hbasis *b) {
   assert(rc == 0);
 }
 
+/* b = Σ_k φ_k x_k with m a constant where it is inlined (the switch in
+** basis_fit): the m sums stay in registers. Each is added sample by sample
+** in order, as in the plain loop. */
+static inline __attribute__((always_inline)) void basis_sums(const double *phi, const double *x, size_t n,
+                                                             const int m, double *b) {
+  double acc[15] = { 0 };
+  for (size_t k = 0; k < n; k++) {
+    const double *p = phi + k * (size_t)m;
+#pragma GCC unroll 15
+    for (int i = 0; i < m; i++) acc[i] += p[i] * x[k];
+  }
+  for (int i = 0; i < m; i++) b[i] = acc[i];
+}
+
 /* The fit on a basis: coef from A coef = Σ_k φ_k x_k. */
 static ds_status basis_fit(const hbasis *hb, const double *x, double *coef, ds_error *err) {
   const int m = 2 * hb->H + 1;
   double A[15 * 15], b[15] = { 0 };
   memcpy(A, hb->A, (size_t)(m * m) * sizeof *A);
-  for (size_t k = 0; k < hb->n; k++) {
-    const double *phi = hb->phi + k * (size_t)m;
-    for (int i = 0; i < m; i++) b[i] += phi[i] * x[k];
+  switch (hb->H) {
+  case 1: basis_sums(hb->phi, x, hb->n, 3, b); break;
+  case 2: basis_sums(hb->phi, x, hb->n, 5, b); break;
+  case 3: basis_sums(hb->phi, x, hb->n, 7, b); break;
+  case 4: basis_sums(hb->phi, x, hb->n, 9, b); break;
+  case 5: basis_sums(hb->phi, x, hb->n, 11, b); break;
+  case 6: basis_sums(hb->phi, x, hb->n, 13, b); break;
+  default: basis_sums(hb->phi, x, hb->n, 15, b); break;
   }
   ds_status st = ds_small_solve(A, b, m, err);
   if (st != DS_OK) return ds_error_prefix(err, "harmonic fit: "), st;
@@ -292,14 +311,14 @@ ds_status ds_tdt_fo_reduce(ds_dataset *ds, ds_error *err) {
 
   /* Channel storage may move when channels are added: add all first. */
   double *C[6], *CA, *CN, *ad, *add, *qh, *Vc;
-  /* The coefficients and V are written by the first loop below, which
-  ** cannot fail: no zeroing pass. The rates stay zeroed until the harmonic
-  ** fit (which can fail on a user's record) fills them. */
+  /* The coefficients and V are written by the first loops below, which
+  ** cannot fail, and the rates by the harmonic fit (zeroed when it fails on
+  ** a user's record): no zeroing pass. */
   for (int i = 0; i < 6; i++)
     if (!(C[i] = ds_dataset_add_unset(ds, cn[i], i < 3 ? "1" : "1", err))) return DS_ENOMEM;
   if (!(CA = ds_dataset_add_unset(ds, "CA", "1", err)) || !(CN = ds_dataset_add_unset(ds, "CN", "1", err)) ||
-      !(ad = ds_dataset_add(ds, "alpha_dot", "rad/s", err)) ||
-      !(add = ds_dataset_add(ds, "alpha_ddot", "rad/s^2", err)) || !(qh = ds_dataset_add(ds, "qhat", "1", err)) ||
+      !(ad = ds_dataset_add_unset(ds, "alpha_dot", "rad/s", err)) ||
+      !(add = ds_dataset_add_unset(ds, "alpha_ddot", "rad/s^2", err)) || !(qh = ds_dataset_add_unset(ds, "qhat", "1", err)) ||
       !(Vc = ds_dataset_add_unset(ds, "V", "m/s", err)))
     return DS_ENOMEM;
   /* Re-fetch the inputs: ds_dataset_add may have reallocated the channel
@@ -308,18 +327,19 @@ ds_status ds_tdt_fo_reduce(ds_dataset *ds, ds_error *err) {
   alpha = ds_dataset_values(ds, "alpha", err);
   for (int i = 0; i < 6; i++) Fon[i] = ds_dataset_values(ds, on[i], err), Foff[i] = ds_dataset_values(ds, off[i], err);
 
+  ds_tdt_tared_coefficients(&b, &geo, qm, Fon, Foff, n, C);
   for (size_t k = 0; k < n; k++) {
-    double tared[6], c[6];
-    for (int i = 0; i < 6; i++) tared[i] = Fon[i][k] - Foff[i][k];
-    ds_tdt_loads_to_coefficients(&b, &geo, qm, tared, c);
-    for (int i = 0; i < 6; i++) C[i][k] = c[i];
-    CA[k] = -c[0];
-    CN[k] = -c[2];
+    CA[k] = -C[0][k];
+    CN[k] = -C[2][k];
     Vc[k] = V;
   }
   int nh = (int)H;
   double coef[15];
-  if ((st = ds_harmonic_fit_rates(t, alpha, n, 2 * M_PI * freq, nh, coef, ad, add, err)) != DS_OK) return st;
+  if ((st = ds_harmonic_fit_rates(t, alpha, n, 2 * M_PI * freq, nh, coef, ad, add, err)) != DS_OK) {
+    /* a user's record the fit refused keeps its rate channels, zeroed */
+    memset(ad, 0, n * sizeof *ad), memset(add, 0, n * sizeof *add), memset(qh, 0, n * sizeof *qh);
+    return st;
+  }
   for (size_t k = 0; k < n; k++) qh[k] = ad[k] * b.diameter_m / (2 * V);
   /* A model rolled 90° on the sting (tdt_rig.h): the sting's angle and
   ** rate are the model's sideslip and yaw rate, β = θ, r = −θ̇. */

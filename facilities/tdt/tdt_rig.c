@@ -170,15 +170,32 @@ double ds_tdt_pivot_inertia(const ds_body *b, const ds_tdt_geometry *geo) {
   return b->inertia[1][1] + b->mass_kg * (rx * rx + rz * rz);
 }
 
-void ds_tdt_loads_to_coefficients(const ds_body *b, const ds_tdt_geometry *geo, double qbar,
-                                  const double tared[6], double coeff[6]) {
-  const double rb[3] = { b->cg_m[0] - geo->balance_x, b->cg_m[1], b->cg_m[2] };
+static inline void coefficients(const double rb[3], double qS, double qSc, const double tared[6], double coeff[6]) {
   double rxF[3];
   cross(rb, tared, rxF);
-  const double qS = qbar * b->area_m2, qSc = qS * b->diameter_m;
   for (int i = 0; i < 3; i++) {
     coeff[i] = tared[i] / qS;
     coeff[3 + i] = (tared[3 + i] - rxF[i]) / qSc;
+  }
+}
+
+void ds_tdt_loads_to_coefficients(const ds_body *b, const ds_tdt_geometry *geo, double qbar,
+                                  const double tared[6], double coeff[6]) {
+  const double rb[3] = { b->cg_m[0] - geo->balance_x, b->cg_m[1], b->cg_m[2] };
+  const double qS = qbar * b->area_m2, qSc = qS * b->diameter_m;
+  coefficients(rb, qS, qSc, tared, coeff);
+}
+
+void ds_tdt_tared_coefficients(const ds_body *b, const ds_tdt_geometry *geo, double qbar, const double *const on[6],
+                               const double *const off[6], size_t n, double *const coeff[6]) {
+  assert(b && geo && on && off && coeff);
+  const double rb[3] = { b->cg_m[0] - geo->balance_x, b->cg_m[1], b->cg_m[2] };
+  const double qS = qbar * b->area_m2, qSc = qS * b->diameter_m;
+  for (size_t k = 0; k < n; k++) {
+    double tared[6], c[6];
+    for (int i = 0; i < 6; i++) tared[i] = on[i][k] - off[i][k];
+    coefficients(rb, qS, qSc, tared, c);
+    for (int i = 0; i < 6; i++) coeff[i][k] = c[i];
   }
 }
 

@@ -104,6 +104,11 @@ double ds_tdt_pivot_inertia(const ds_body *b, const ds_tdt_geometry *geo);
 ** coeff[6] = CX CY CZ Cl Cm Cn. */
 void ds_tdt_loads_to_coefficients(const ds_body *b, const ds_tdt_geometry *geo, double qbar,
                                   const double tared[6], double coeff[6]);
+/* The same for n samples of whole records: coeff[c][k] from on[c][k] −
+** off[c][k] (the wind-on and wind-off balance channels), the numbers
+** ds_tdt_loads_to_coefficients gives sample by sample, to the bit. */
+void ds_tdt_tared_coefficients(const ds_body *b, const ds_tdt_geometry *geo, double qbar, const double *const on[6],
+                               const double *const off[6], size_t n, double *const coeff[6]);
 
 /* ---- pitch ODE integration shared by the torque-driven FO mode and the
 ** free-to-oscillate rig's stiff fallback: ds_integrate_at (integrator.h)

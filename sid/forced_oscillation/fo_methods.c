@@ -93,40 +93,29 @@ static void note_trim(const fo_window *w, sid_estimate *e) {
     snprintf(e->message, sizeof e->message, "trimmed %.3g of a cycle at the end: used %d whole cycles", w->trimmed, w->ncycles);
 }
 
-/* ∫_{t0}^{te} g dt by the trapezoidal rule on the samples, the last
-** (partial) interval closed by linear interpolation at te. gfun gives g at
-** sample i; g(te) is interpolated between the last sample and the next. */
-typedef double (*sample_fn)(const fo_window *w, size_t i, double t, const void *u);
-
-static double integrate(const fo_window *w, size_t ntot, sample_fn g, const void *u) {
+/* ∫_{t0}^{te} g dt by the trapezoidal rule on the samples g[0..], the last
+** (partial) interval closed by linear interpolation at te between the last
+** sample of the window and the next (g must hold that one when the record
+** has it: ntot > w->n). */
+static double integrate(const fo_window *w, size_t ntot, const double *g) {
   double s = 0;
   size_t m = w->n;
-  for (size_t i = 0; i + 1 < m; i++) s += 0.5 * (w->t[i + 1] - w->t[i]) * (g(w, i, w->t[i], u) + g(w, i + 1, w->t[i + 1], u));
+  for (size_t i = 0; i + 1 < m; i++) s += 0.5 * (w->t[i + 1] - w->t[i]) * (g[i] + g[i + 1]);
   double tl = w->t[m - 1];
   if (w->te > tl + 1e-12 && m < ntot) {
     double fr = (w->te - tl) / (w->t[m] - tl);
-    double gl = g(w, m - 1, tl, u), gn = g(w, m, w->t[m], u);
+    double gl = g[m - 1], gn = g[m];
     double ge = gl + fr * (gn - gl);
     s += 0.5 * (w->te - tl) * (gl + ge);
   }
   return s;
 }
 
-/* Integrands; u points at the record's precomputed phase table. */
+/* The record's phase table: sin, cos of ωt_i + φ. */
 typedef struct phase_tab {
-  const double *s, *c;   /* sin, cos of ωt_i + φ */
+  const double *s, *c;
   double mean;
 } phase_tab;
-
-static double g_cm(const fo_window *w, size_t i, double t, const void *u) { return w->cm[i]; }
-static double g_cm_sin(const fo_window *w, size_t i, double t, const void *u) {
-  const phase_tab *p = u;
-  return (w->cm[i] - p->mean) * p->s[i];
-}
-static double g_cm_cos(const fo_window *w, size_t i, double t, const void *u) {
-  const phase_tab *p = u;
-  return (w->cm[i] - p->mean) * p->c[i];
-}
 
 static void put(sid_estimate *e, const char *name, double v, double se) {
   sid_param *p = sid_estimate_add(e, name);
@@ -143,15 +132,18 @@ ds_status sid_fo_integration(const ds_dataset *ds, const sid_fo_opts *o, sid_est
   /* sin and cos of the motion phase at each sample used (the window and
   ** the one sample past its end that closes the last partial interval). */
   size_t nt = w.n < ds->nsamples ? w.n + 1 : w.n;
-  double *tab = malloc(2 * nt * sizeof *tab);
+  double *tab = malloc(4 * nt * sizeof *tab);
   if (!tab) return ds_fail(err, DS_ENOMEM, "out of memory");
   const double turns_per_s = w.omega / (2 * M_PI), phase_turns = w.phi / (2 * M_PI);
   for (size_t i = 0; i < nt; i++) ds_sincos_turn(turns_per_s * w.t[i] + phase_turns, &tab[i], &tab[nt + i]);
   phase_tab pt = { tab, tab + nt, 0 };
-  double cm0 = integrate(&w, ds->nsamples, g_cm, NULL) / NT;
+  double cm0 = integrate(&w, ds->nsamples, w.cm) / NT;
   pt.mean = cm0;
-  double in = 2 * integrate(&w, ds->nsamples, g_cm_sin, &pt) / (w.A * NT);
-  double out = 2 * integrate(&w, ds->nsamples, g_cm_cos, &pt) / (w.A * NT);
+  /* the integrands (Cm − mean) sin and (Cm − mean) cos of the phase */
+  double *gs = tab + 2 * nt, *gc = tab + 3 * nt;
+  for (size_t i = 0; i < nt; i++) gs[i] = (w.cm[i] - pt.mean) * pt.s[i], gc[i] = (w.cm[i] - pt.mean) * pt.c[i];
+  double in = 2 * integrate(&w, ds->nsamples, gs) / (w.A * NT);
+  double out = 2 * integrate(&w, ds->nsamples, gc) / (w.A * NT);
   double cmq = out / w.k;
   /* Standard errors: the integrals are the least-squares projections of Cm on
   ** {1, sin, cos} over whole cycles, so with residual variance s² over n

@@ -44,7 +44,7 @@ static const char *label_of(const char *const *labels, size_t j, char *buf, size
 
 /* QR solve; fills theta, xtx_inv and leverages h (n). */
 static ds_status solve_qr(const double *X, const double *y, size_t n, size_t p, const char *const *labels,
-                          double rcond, double *theta, double *xtx_inv, double *h, ds_error *err) {
+                          double rcond, int finite, double *theta, double *xtx_inv, double *h, ds_error *err) {
   assert(X && y && theta && xtx_inv && p >= 1 && n > p);   /* sid_ls_fit refused the rest */
   ds_status st = DS_OK;
   double *A = malloc(n * p * sizeof *A);
@@ -57,7 +57,22 @@ static ds_status solve_qr(const double *X, const double *y, size_t n, size_t p, 
   }
   memcpy(A, X, n * p * sizeof *A);
   memcpy(qty, y, n * sizeof *qty);
-  lapack_int info = LAPACKE_dgeqrf(LAPACK_COL_MAJOR, (lapack_int)n, (lapack_int)p, A, (lapack_int)n, tau);
+  /* finite (X and y checked by the caller, as sid_regression's formula
+  ** evaluation does): the _work forms, with the workspace LAPACKE's own
+  ** wrappers would query and allocate — the same LAPACK calls, the same
+  ** numbers, without the wrappers' NaN scan of X, which would repeat that
+  ** check (a tenth of a forced-oscillation run's least squares). Otherwise
+  ** the wrappers, whose scan reports a NaN as LAPACK's info. */
+  double wq = 0;
+  lapack_int info = finite ? LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, (lapack_int)n, (lapack_int)p, A, (lapack_int)n, tau, &wq, -1)
+                           : LAPACKE_dgeqrf(LAPACK_COL_MAJOR, (lapack_int)n, (lapack_int)p, A, (lapack_int)n, tau);
+  if (info == 0 && finite) {
+    lapack_int lwork = (lapack_int)wq;
+    double *wg = malloc((size_t)(lwork > 1 ? lwork : 1) * sizeof *wg);
+    info = wg ? LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, (lapack_int)n, (lapack_int)p, A, (lapack_int)n, tau, wg, lwork)
+              : LAPACK_WORK_MEMORY_ERROR;
+    free(wg);
+  }
   if (info) {
     st = ds_fail(err, DS_ESOLVER, "LAPACK dgeqrf failed (info %d)", (int)info);
     goto done;
@@ -77,8 +92,18 @@ static ds_status solve_qr(const double *X, const double *y, size_t n, size_t p, 
       goto done;
     }
   }
-  info = LAPACKE_dormqr(LAPACK_COL_MAJOR, 'L', 'T', (lapack_int)n, 1, (lapack_int)p, A, (lapack_int)n, tau, qty,
-                        (lapack_int)n);
+  info = finite ? LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', (lapack_int)n, 1, (lapack_int)p, A, (lapack_int)n, tau,
+                                      qty, (lapack_int)n, &wq, -1)
+                : LAPACKE_dormqr(LAPACK_COL_MAJOR, 'L', 'T', (lapack_int)n, 1, (lapack_int)p, A, (lapack_int)n, tau, qty,
+                                 (lapack_int)n);
+  if (info == 0 && finite) {
+    lapack_int lwork = (lapack_int)wq;
+    double *wo = malloc((size_t)(lwork > 1 ? lwork : 1) * sizeof *wo);
+    info = wo ? LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', (lapack_int)n, 1, (lapack_int)p, A, (lapack_int)n, tau,
+                                    qty, (lapack_int)n, wo, lwork)
+              : LAPACK_WORK_MEMORY_ERROR;
+    free(wo);
+  }
   if (info) {
     st = ds_fail(err, DS_ESOLVER, "LAPACK dormqr failed (info %d)", (int)info);
     goto done;
@@ -207,6 +232,8 @@ static size_t auto_lag(const double *v, const size_t *run_start, size_t nruns) {
 ** of p + 3 transforms of length L ≥ N + m: for the automatic window (m ≈ 8
 ** on white residuals) a tenth of the work. r and u are scratch (m + 1 and
 ** N). The two agree to rounding (relative ~1e-15, tests/c/test_regression.c). */
+typedef double v2d __attribute__((vector_size(16)));
+
 static void middle_direct(const double *X, const double *v, size_t n, size_t p, size_t a0, size_t nr, size_t m,
                           double *r, double *restrict u, double *M) {
   assert(m < nr);
@@ -225,7 +252,18 @@ static void middle_direct(const double *X, const double *v, size_t n, size_t p, 
       const double rk = r[k];
       size_t lo = k < nr ? k : nr, hi = nr > k ? nr - k : 0;   /* i − k ≥ 0 and i + k < nr */
       for (size_t i = 0; i < lo && i < hi; i++) u[i] += rk * xb[i + k];
-      for (size_t i = lo; i < hi; i++) u[i] += rk * (xb[i + k] + xb[i - k]);
+      size_t mid = lo;
+      /* two samples at a time: the same operations on each (no fused
+      ** multiply-add), in vector registers */
+      for (; mid + 2 <= hi; mid += 2) {
+        v2d a, c, acc;
+        memcpy(&a, xb + mid + k, sizeof a);
+        memcpy(&c, xb + mid - k, sizeof c);
+        memcpy(&acc, u + mid, sizeof acc);
+        acc += rk * (a + c);
+        memcpy(u + mid, &acc, sizeof acc);
+      }
+      for (; mid < hi; mid++) u[mid] += rk * (xb[mid + k] + xb[mid - k]);
       for (size_t i = hi > lo ? hi : lo; i < nr; i++) u[i] += rk * xb[i - k];
       /* a run shorter than 2k: samples with neither or only one side */
       for (size_t i = hi; i < lo; i++) {
@@ -363,9 +401,10 @@ done:
   return st;
 }
 
-ds_status sid_ls_fit(const double *X, const double *y, size_t n, size_t p, const size_t *run_start,
-                     size_t nruns, int has_intercept, const char *const *labels,
-                     const sid_regression_options *opt, sid_ls_result *res, ds_error *err) {
+/* sid_ls_fit; finite: the caller has checked that X and y are finite. */
+static ds_status ls_fit(const double *X, const double *y, size_t n, size_t p, const size_t *run_start, size_t nruns,
+                        int has_intercept, const char *const *labels, const sid_regression_options *opt, int finite,
+                        sid_ls_result *res, ds_error *err) {
   sid_regression_options defaults;
   if (!opt) {
     sid_regression_defaults(&defaults);
@@ -395,7 +434,7 @@ ds_status sid_ls_fit(const double *X, const double *y, size_t n, size_t p, const
   if (opt->solver == SID_SOLVER_SVD)
     st = solve_svd(X, y, n, p, rcond, res->theta, res->xtx_inv, h, &res->rank, err);
   else
-    st = solve_qr(X, y, n, p, labels, rcond, res->theta, res->xtx_inv, h, err);
+    st = solve_qr(X, y, n, p, labels, rcond, finite, res->theta, res->xtx_inv, h, err);
   if (st) goto fail;
 
   /* residuals from the data (not from Qᵀy) so they are exact to rounding */
@@ -444,6 +483,12 @@ fail:
   free(h);
   sid_ls_result_free(res);
   return st;
+}
+
+ds_status sid_ls_fit(const double *X, const double *y, size_t n, size_t p, const size_t *run_start,
+                     size_t nruns, int has_intercept, const char *const *labels,
+                     const sid_regression_options *opt, sid_ls_result *res, ds_error *err) {
+  return ls_fit(X, y, n, p, run_start, nruns, has_intercept, labels, opt, 0, res, err);
 }
 
 ds_status sid_regression_matrix(const sid_formula *f, const ds_dataset *const *runs, size_t nruns,
@@ -498,7 +543,8 @@ ds_status sid_regression(const ds_dataset *const *runs, size_t nruns, const char
   size_t p = sid_formula_nterms(f);
   const char *labels[SID_FORMULA_MAX_TERMS] = { 0 };
   for (size_t j = 0; j < p; j++) labels[j] = sid_formula_term_label(f, j);
-  st = sid_ls_fit(X, y, n, p, rs, nruns, sid_formula_has_intercept(f), labels, opt, &res, err);
+  /* every response and term value was checked finite by the formula's evaluation */
+  st = ls_fit(X, y, n, p, rs, nruns, sid_formula_has_intercept(f), labels, opt, 1, &res, err);
   if (st) goto done;
   if (p > SID_MAX_PARAMS) {
     st = ds_fail(err, DS_EINVAL, "a formula may have at most %d terms", SID_MAX_PARAMS);

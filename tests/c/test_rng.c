@@ -76,10 +76,24 @@ int main(void) {
   ds_rng r;
   ds_rng_init_named(&r, 2026, 5, "balance");
   ds_rng_normals(&r, a, NREP);
+  /* in pieces: the same sequence, whatever the pieces (whole Philox
+  ** blocks, the buffered part of one, both) */
+  const size_t pieces[][3] = { { 400, 600, 0 }, { 401, 2, 597 }, { 3, 994, 3 }, { 1, 1, 998 } };
+  for (size_t pc = 0; pc < sizeof pieces / sizeof *pieces; pc++) {
+    ds_rng_init_named(&r, 2026, 5, "balance");
+    memset(b, 0, sizeof b);
+    size_t at = 0;
+    for (int q = 0; q < 3; q++) ds_rng_normals(&r, b + at, pieces[pc][q]), at += pieces[pc][q];
+    CHECK(at == NREP && memcmp(a, b, sizeof a) == 0);
+  }
+  /* the rejections draw from the auxiliary counters: the main stream's
+  ** outputs after n normals are its outputs n, n + 1, ... */
   ds_rng_init_named(&r, 2026, 5, "balance");
-  ds_rng_normals(&r, b, 400);
-  ds_rng_normals(&r, b + 400, NREP - 400);   /* in pieces: the same sequence */
-  CHECK(memcmp(a, b, sizeof a) == 0);
+  ds_rng_normals(&r, b, 10);
+  uint64_t after = ds_rng_u64(&r);
+  ds_rng_init_named(&r, 2026, 5, "balance");
+  for (int i = 0; i < 10; i++) (void)ds_rng_u64(&r);
+  CHECK(ds_rng_u64(&r) == after);
   ds_rng_init_named(&r, 2026, 6, "balance");
   ds_rng_normals(&r, c, NREP);
   int same = 0;

@@ -24,7 +24,7 @@
 -- ds_rng_normals: the same distribution, other numbers from the same
 -- streams). Why the new values are right: the noise-free runs still give
 -- the truth (tests/c/test_tdt_fo.c, test_tdt.lua, to 1e-6 and better), the
--- sampler passes its distribution tests (tests/c/test_rng.c), and 4,500
+-- sampler passes its distribution tests (tests/c/test_rng.c), and 8,500
 -- campaign runs before and after agree in mean, std and coverage of every
 -- estimate within their standard errors (docs/campaigns.md); here, each
 -- run's new estimate differs from its old one by ~√2 of its σ, as two
