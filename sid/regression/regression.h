@@ -17,8 +17,12 @@
 **   (1/(L N)) Σ_f |V(f)|² X_a(f) conj(X_b(f))
 ** with the FFTs of length L ≥ N + M of the zero-padded residuals and
 ** columns (M the lag window below; L ≥ 2N−1 for every lag), so it costs
-** p+3 real FFTs per run and never an N×N matrix. Several runs
-** are stacked; the correction sums per run (no lags across runs).
+** p+3 real FFTs per run and never an N×N matrix. With a short window the
+** time domain is cheaper — R_vv at lags 0..M, each column filtered by it,
+** p(M+1)N multiply-adds — and is used when it costs less than the FFTs
+** (the automatic window on white residuals: M ≈ 8–15, a tenth of the
+** work); the two are the same sum and agree to ~1e-14 relative. Several
+** runs are stacked; the correction sums per run (no lags across runs).
 **
 ** Lag window: summed over every lag, the biased estimate satisfies
 ** Σ_k R_vv(k) = (Σ v)²/N, which is exactly 0 for a model with an intercept
