@@ -134,9 +134,49 @@ static void test_clean_cache(const ds_body *b, const ds_aero *a) {
   ds_facility_destroy(&f->base);
 }
 
+/* The harmonic fits share a basis per time grid, kept in a few slots
+** (tdt_reduce.c). Wrong code this catches: a basis reused for another grid
+** or ω (the fits below would differ from the first), a slot freed while in
+** use or not rebuilt after eviction, rates from the basis that are not
+** ds_harmonic_eval's (compared to the bit). */
+static void test_harmonic_basis(void) {
+  enum { N = 801 };
+  static double t[N], x[N], t2[N], rate[N], accel[N];
+  for (int k = 0; k < N; k++) {
+    t[k] = k / 200.0, t2[k] = k / 250.0;
+    x[k] = 0.07 + 0.17 * sin(2 * M_PI * 2 * t[k] + 0.3) + 0.01 * cos(2 * M_PI * 6 * t[k]) + 1e-3 * sin(0.37 * k * k);
+  }
+  const double w = 2 * M_PI * 2;
+  double first[15], again[15], other[15];
+  ds_error err = { 0 };
+  CHECK_OK(ds_harmonic_fit(t, x, N, w, 3, first, &err), err);
+  /* more grids and ω than there are slots: the first basis is evicted */
+  for (int g = 0; g < 6; g++) {
+    CHECK_OK(ds_harmonic_fit(t2, x, N - g, w * (1 + 0.1 * g), 2 + g % 3, other, &err), err);
+  }
+  CHECK_OK(ds_harmonic_fit(t, x, N, w, 3, again, &err), err);
+  CHECK(memcmp(first, again, 7 * sizeof *first) == 0);
+  /* another ω on the same times: its own basis */
+  CHECK_OK(ds_harmonic_fit(t, x, N, w * 1.01, 3, other, &err), err);
+  CHECK(other[1] != first[1]);
+  /* the fit with rates: the same coefficients, ds_harmonic_eval's rates */
+  double coef[15];
+  CHECK_OK(ds_harmonic_fit_rates(t, x, N, w, 3, coef, rate, accel, &err), err);
+  CHECK(memcmp(first, coef, 7 * sizeof *coef) == 0);
+  int same = 1;
+  for (int k = 0; k < N; k++) {
+    double d[3];
+    ds_harmonic_eval(coef, 3, w, t[k], d);
+    same &= d[1] == rate[k] && d[2] == accel[k];
+  }
+  CHECK(same);
+  printf("harmonic basis: refit after eviction equal to the bit; rates equal to ds_harmonic_eval's\n");
+}
+
 int main(void) {
   ds_body b = capsule();
   ds_aero *a = truth();
+  test_harmonic_basis();
   test_clean_cache(&b, a);
 
   /* 1. Noise-free motion mode: all three methods to 1e-6 relative. */
