@@ -85,6 +85,7 @@ double ds_rng_normal(ds_rng *r) {
 #define ZIG_V 4.92867323399e-3
 static uint64_t zig_k[256];   /* accept the 52-bit abscissa j of layer i at once when j < zig_k[i] */
 static double zig_w[256];     /* x = j · zig_w[i] */
+static double zig_ws[512];    /* zig_w[i] at i, −zig_w[i] at 256 + i: the sign bit above the layer's picks it (no branch) */
 static double zig_f[256];     /* f at the layer's right edge x_i */
 static pthread_once_t zig_once = PTHREAD_ONCE_INIT;
 
@@ -107,6 +108,7 @@ static void zig_init(void) {
     zig_f[i] = exp(-0.5 * dn * dn);
     zig_w[i] = dn / m1;
   }
+  for (int i = 0; i < 256; i++) zig_ws[i] = zig_w[i], zig_ws[256 + i] = -zig_w[i];
 }
 
 double ds_rng_ziggurat_top_area(void) {
@@ -159,11 +161,10 @@ static double zig_slow(ds_rng *r, uint64_t u) {
 static inline __attribute__((always_inline)) double zig_one(ds_rng *r, uint64_t u) {
   const int i = (int)(u & 0xff);
   const uint64_t j = (u >> 9) & 0x000fffffffffffffULL;
-  if (j < zig_k[i]) {
-    /* j < 2^52: the signed conversion is exact (and one instruction) */
-    const double x = (double)(int64_t)j * zig_w[i];
-    return u & 0x100 ? -x : x;
-  }
+  /* j < 2^52: the signed conversion is exact (and one instruction); the
+  ** sign by the table (j · (−w) is −(j · w) exactly), where a branch on a
+  ** random bit would be mispredicted every other draw */
+  if (j < zig_k[i]) return (double)(int64_t)j * zig_ws[u & 0x1ff];
   return zig_slow(r, u);
 }
 
