@@ -25,6 +25,7 @@
 #include "rigid_body.h"
 #include "rng.h"
 #include "sensors.h"
+#include "solve3.h"
 
 /* ------------------------------------------------------------ declaration */
 
@@ -480,21 +481,6 @@ static void centre_force(const ds_msbs_controller *c, const ds_field_map *m, con
   ds_core_loads(&v, mv, F, T);
 }
 
-/* Solves the 3×3 A x = b by Cramer's rule; 0 when singular. */
-static int solve3(const double A[3][3], const double b[3], double x[3]) {
-  double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) - A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
-               A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
-  if (!(fabs(det) > 0)) return 0;
-  for (int k = 0; k < 3; k++) {
-    double M[3][3];
-    memcpy(M, A, sizeof M);
-    for (int i = 0; i < 3; i++) M[i][k] = b[i];
-    x[k] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
-            M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
-  }
-  return 1;
-}
-
 /* Three cameras looking at the nose from upstream through windows in the
 ** contraction (*assumed*: the paper says only "a camera system and dot
 ** tracking"): lines of sight at off_axis from the upstream axis, at
@@ -687,7 +673,7 @@ static ds_status simulate(const ds_msbs *f, const ds_run_request *req, int wind,
       for (int i = 0; i < 3; i++) A[i][k] = Fk[i] - F0[i];
     }
     for (int i = 0; i < 3; i++) rhs[i] = hold[i] - F0[i];
-    if (!solve3((const double(*)[3])A, rhs, demand)) {
+    if (!ds_solve3((const double(*)[3])A, rhs, demand)) {
       st = ds_fail(err, DS_EINVAL, "msbs: the coils cannot produce a force on the core at the release attitude");
       goto done;
     }

@@ -20,6 +20,7 @@
 #include "oe_yaw.h"
 #include "output_error.h"
 #include "record_keys.h"
+#include "solve3.h"
 
 #include <assert.h>
 #include <math.h>
@@ -548,18 +549,7 @@ static void decay_start(sid_oe_model *on_b, sid_oe_model *off_b) {
   }
   N[1][0] = N[0][1], N[2][0] = N[0][2], N[2][1] = N[1][2];
   double u[3];
-  double det = N[0][0] * (N[1][1] * N[2][2] - N[1][2] * N[2][1]) - N[0][1] * (N[1][0] * N[2][2] - N[1][2] * N[2][0]) +
-               N[0][2] * (N[1][0] * N[2][1] - N[1][1] * N[2][0]);
-  int ok = det != 0 && isfinite(det);
-  if (ok) {
-    for (int c = 0; c < 3; c++) {
-      double M[3][3];
-      memcpy(M, N, sizeof M);
-      for (int i = 0; i < 3; i++) M[i][c] = r[i];
-      u[c] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
-              M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
-    }
-  }
+  int ok = ds_solve3((const double(*)[3])N, r, u);
   if (!ok || !(u[1] >= 0)) {
     /* T_c = 0: the 2 × 2 system of (c_v, Cmq) */
     double d2 = N[0][0] * N[2][2] - N[0][2] * N[2][0];
