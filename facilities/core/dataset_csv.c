@@ -430,7 +430,8 @@ static int parse_cell(const char *text, size_t len, double *v) {
 }
 
 /* Drops rows with a missing value, or interpolates the missing values of each
-** channel linearly in time; the counts go into the metadata. */
+** channel linearly in time (in the row number when the file has no time
+** column); the counts go into the metadata. */
 static ds_status mend_missing(cursor *c, const ds_csv_options *opt, const header *h, size_t tcol, double *rows,
                               size_t *nrows, const size_t *lines, ds_dataset *meta) {
   size_t n = *nrows, w = h->n;
@@ -466,10 +467,13 @@ static ds_status mend_missing(cursor *c, const ds_csv_options *opt, const header
         return parse_fail(c, h->col[k], "cannot interpolate the missing value of channel '%s': no valid sample %s it",
                           h->name[k], prev == (size_t)-1 ? "before" : "after");
       }
-      double t0 = rows[prev * w + tcol], t1 = rows[next * w + tcol];
+      /* without a time column (time = false) the rows are the abscissa:
+      ** equally spaced samples, the only spacing such a file states */
+      const int by_row = tcol == (size_t)-1;
+      double t0 = by_row ? (double)prev : rows[prev * w + tcol], t1 = by_row ? (double)next : rows[next * w + tcol];
       double y0 = rows[prev * w + k], y1 = rows[next * w + k];
       for (size_t j = i; j < next; j++) {
-        double s = (rows[j * w + tcol] - t0) / (t1 - t0);
+        double s = ((by_row ? (double)j : rows[j * w + tcol]) - t0) / (t1 - t0);
         rows[j * w + k] = y0 + s * (y1 - y0);
         touched++;
       }

@@ -166,6 +166,13 @@ check.eq(#ip, 5, "no rows dropped")
 check.eq(ip.a[2], 2, "a interpolated linearly in t")
 check.eq(ip.b[3], 12, "b interpolated")
 check.eq(ip.meta["load.interpolated_samples"], 2, "interpolation count reported")
+-- no time column: the rows are the abscissa (the time column's index was
+-- read as (size_t)-1 here before: an out-of-bounds read the fuzzer found)
+write("drop_untimed.csv", "a,b\n1,10\nNaN,11\n3,\n4,13\n")
+local iu = data.load("drop_untimed.csv", { time = false, missing = "interpolate" })
+check.eq(iu.a[2], 2, "untimed: a interpolated in the row number")
+check.eq(iu.b[3], 12, "untimed: b interpolated in the row number")
+check.eq(iu.meta["load.interpolated_samples"], 2, "untimed: interpolation count reported")
 write("lead.csv", "t,a\n0,nan\n1,2\n2,3\n")
 check.raises(function() data.load("lead.csv", { missing = "interpolate" }) end, "lead.csv:2:3", "channel 'a'",
   "no valid sample before")
