@@ -48,6 +48,11 @@ struct ds_field_map {
   double max_residual;
   dterm *terms;                            /* the 9 derivatives' terms, grouped */
   size_t group[10];                        /* group g is terms[group[g] .. group[g+1]) */
+  /* the derivative tables in slot order (ds_field_map_derivs): slot k of
+  ** group g (k < 3 nlow + 6 nlow2 in all, groups packed) is
+  ** slot_coef × pot[slot_p], its scale folded in; every other slot is zero */
+  int *slot_p;
+  double *slot_coef;
 };
 
 /* Derivative groups: first derivatives x, y, z; second xx xy xz yy yz zz. */
@@ -62,6 +67,8 @@ static void free_map(ds_field_map *m) {
   free(m->readings);
   free(m->coeffs);
   free(m->terms);
+  free(m->slot_p);
+  free(m->slot_coef);
   free(m);
 }
 
@@ -116,14 +123,34 @@ static void harmonic(const ds_field_map *m, int a, int b, int odd, double *h, do
   }
 }
 
-/* Powers table: t[i] = ξ^expo[i] for the first n monomials. */
+/* Powers table: t[i] = ξ^expo[i] for the first n monomials (n = the
+** count of degree <= some d: the table is ordered by degree, then by the
+** x exponent and the y exponent, descending). Each entry is formed as
+** (ξx^a ξy^b) ξz^c, the powers by repeated multiplication; the loops walk
+** the order instead of looking the exponents up (the evaluator's hot path). */
 static void monomials(const ds_field_map *m, const double xi[3], size_t n, double *t) {
-  double p[3][DMAX + 1];
+  /* xr[a][D − b] = ξx^a ξy^b: for a given a and degree the entries run
+  ** with the z exponent, contiguous in both factors */
+  double p[3][DMAX + 1], xr[DMAX + 1][DMAX + 1];
+  const int D = m->spec.degree;
   for (int d = 0; d < 3; d++) {
     p[d][0] = 1;
-    for (int k = 1; k <= m->spec.degree; k++) p[d][k] = p[d][k - 1] * xi[d];
+    for (int k = 1; k <= D; k++) p[d][k] = p[d][k - 1] * xi[d];
   }
-  for (size_t i = 0; i < n; i++) t[i] = p[0][m->expo[i][0]] * p[1][m->expo[i][1]] * p[2][m->expo[i][2]];
+  for (int a = 0; a <= D; a++)
+    for (int b = 0; a + b <= D; b++) xr[a][D - b] = p[0][a] * p[1][b];
+  const double *pz = p[2];
+  size_t i = 0;
+  for (int deg = 0; i < n; deg++) {
+    assert(deg <= D);
+    for (int a = deg; a >= 0; a--) {
+      const int len = deg - a + 1;
+      const double *r = xr[a] + D + 1 - len;
+      for (int c = 0; c < len; c++) t[i + (size_t)c] = r[c] * pz[c];
+      i += (size_t)len;
+    }
+  }
+  assert(i == n);
 }
 
 /* ∂Φ/∂ξ_i at the monomial table t for the potential pot. */
@@ -157,16 +184,43 @@ static ds_status build_terms(ds_field_map *m, ds_error *err) {
     }
   }
   m->group[9] = n;
+  /* Each term of a group lands on its own slot (the exponent shift is
+  ** one-to-one) and every slot below the group's degree gets one: the
+  ** tables are a gather, not a sum (assert-checked). */
+  const size_t nused = 3 * m->nlow + 6 * m->nlow2;
+  m->slot_p = malloc(nused * sizeof *m->slot_p);
+  m->slot_coef = malloc(nused * sizeof *m->slot_coef);
+  if (!m->slot_p || !m->slot_coef) return ds_fail(err, DS_ENOMEM, "out of memory building the field map");
+  for (size_t k = 0; k < nused; k++) m->slot_p[k] = -1;
+  size_t base = 0;
+  for (int g = 0; g < 9; g++) {
+    const size_t len = g < 3 ? m->nlow : m->nlow2;
+    const double sc = g < 3 ? -1 : -1 / m->spec.half_width_m;
+    for (size_t k = m->group[g]; k < m->group[g + 1]; k++) {
+      const size_t slot = (size_t)m->terms[k].t;
+      assert(slot < len && m->slot_p[base + slot] < 0);
+      m->slot_p[base + slot] = m->terms[k].p;
+      m->slot_coef[base + slot] = sc * m->terms[k].mult;
+    }
+    base += len;
+  }
+  for (size_t k = 0; k < nused; k++) assert(m->slot_p[k] >= 0);
   return DS_OK;
 }
 
 size_t ds_field_map_nderivs(const ds_field_map *m) { return 9 * m->nlow; }
 
 void ds_field_map_derivs(const ds_field_map *m, const double *pot, double *d) {
-  memset(d, 0, 9 * m->nlow * sizeof *d);
+  /* slot by slot (build_terms): (scale × mult) × coefficient, added to
+  ** zero as the sum it replaces did (so a −0 product is stored as +0) */
+  const int *sp = m->slot_p;
+  const double *sc = m->slot_coef;
   for (int g = 0; g < 9; g++) {
-    double *dg = d + g * m->nlow, sc = g < 3 ? -1 : -1 / m->spec.half_width_m;
-    for (size_t k = m->group[g]; k < m->group[g + 1]; k++) dg[m->terms[k].t] += sc * m->terms[k].mult * pot[m->terms[k].p];
+    const size_t len = g < 3 ? m->nlow : m->nlow2;
+    double *dg = d + g * m->nlow;
+    for (size_t k = 0; k < len; k++) dg[k] = 0.0 + sc[k] * pot[sp[k]];
+    for (size_t k = len; k < m->nlow; k++) dg[k] = 0;
+    sp += len, sc += len;
   }
 }
 
@@ -207,12 +261,19 @@ void ds_field_map_eval(const ds_field_map *m, const double *pot, const double x_
   ds_field_map_eval_derivs(m, d, 1, NULL, 0, x_m, v);
 }
 
+/* out[i] += I p[i]: blocks of four so that the compiler's straight-line
+** vectoriser (on at -O2, unlike the loop vectoriser's alias checks) uses
+** the vector unit; the same operations per element in either case. */
+static inline void axpy(size_t n, double I, const double *restrict p, double *restrict out) {
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (int j = 0; j < 4; j++) out[i + j] += I * p[i + j];
+  for (; i < n; i++) out[i] += I * p[i];
+}
+
 HOT void ds_field_map_combine(const ds_field_map *m, const double *coeffs, const double *currents_A, double *out) {
   for (size_t i = 0; i < m->nmono; i++) out[i] = 0;
-  for (size_t c = 0; c < m->ncirc; c++) {
-    const double *p = coeffs + c * m->nmono, I = currents_A[c];
-    for (size_t i = 0; i < m->nmono; i++) out[i] += I * p[i];
-  }
+  for (size_t c = 0; c < m->ncirc; c++) axpy(m->nmono, currents_A[c], coeffs + c * m->nmono, out);
 }
 
 void ds_field_map_eval_point(const ds_field_map *m, const double *pot, const double x_m[3], ds_bfield *v) {

@@ -425,6 +425,22 @@ static ds_status magnet_provider(void *ctx, const ds_rb_kin *k, ds_rb_loads *out
   return DS_OK;
 }
 
+/* d = a − b and n = b + w d over the derivative tables, in blocks of four
+** (the compiler's straight-line vectoriser; the same operation per element). */
+static void table_difference(size_t len, const double *restrict a, const double *restrict b, double *restrict d) {
+  size_t i = 0;
+  for (; i + 4 <= len; i += 4)
+    for (int j = 0; j < 4; j++) d[i + j] = a[i + j] - b[i + j];
+  for (; i < len; i++) d[i] = a[i] - b[i];
+}
+
+static void table_decayed(size_t len, const double *restrict b, double w, const double *restrict d, double *restrict n) {
+  size_t i = 0;
+  for (; i + 4 <= len; i += 4)
+    for (int j = 0; j < 4; j++) n[i + j] = b[i + j] + w * d[i + j];
+  for (; i < len; i++) n[i] = b[i] + w * d[i];
+}
+
 /* Classical RK4 over [t, t + h]; no allocation (k1..k4 on the stack). */
 static ds_status rk4_step(const ds_rigid_body *rb, double t, double h, double *y, ds_error *err) {
   double k1[DS_RB_NSTATE], k2[DS_RB_NSTATE], k3[DS_RB_NSTATE], k4[DS_RB_NSTATE], w[DS_RB_NSTATE];
@@ -528,30 +544,76 @@ static double tone_phase(const ds_run_request *req, const char *name, const char
   return ds_noise_tone_phase(req->seed, req->run_index, full);
 }
 
-/* One release, wind on or off, into a new data set. The rig's survey (its
-** maps) is the run's, the same for both releases. */
-static ds_status simulate(const ds_msbs *f, const ds_run_request *req, int wind, const char *tag, ds_dataset **out,
-                          ds_error *err) {
+/* What both releases of a run share: the maps, the rig's survey of them
+** (drawn once per run from the "field_map" stream), the quantities at the
+** centre per ampere (rig's and true) and the controller's allocation. */
+typedef struct msbs_rig {
+  const ds_field_map *map;
+  ds_field_map *own_map;   /* built for this run when the spec's were not prepared */
+  double *measured;        /* the rig's maps: DS_MSBS_NCIRCUITS × ncoeffs */
+  double Gm[DS_MSBS_NQ][DS_MSBS_NCIRCUITS], Gt[DS_MSBS_NQ][DS_MSBS_NCIRCUITS];
+  double alloc[DS_MSBS_NCIRCUITS][DS_MSBS_NQ];
+} msbs_rig;
+
+static void rig_free(msbs_rig *rig) {
+  free(rig->measured);
+  ds_field_map_release(rig->own_map);
+  memset(rig, 0, sizeof *rig);
+}
+
+static ds_status rig_prepare(const ds_msbs *f, const ds_run_request *req, msbs_rig *rig, ds_error *err) {
+  ds_status st;
+  memset(rig, 0, sizeof *rig);
+  rig->map = ds_msbs_map(f);
+  if (!rig->map) {
+    if ((st = build_map(f, &rig->own_map, err)) != DS_OK) return st;
+    rig->map = rig->own_map;
+  }
+  const size_t nc = ds_field_map_ncoeffs(rig->map);
+  rig->measured = malloc(DS_MSBS_NCIRCUITS * nc * sizeof *rig->measured);
+  if (!rig->measured) {
+    rig_free(rig);
+    return ds_fail(err, DS_ENOMEM, "out of memory");
+  }
+  /* the rig's maps: this run's survey */
+  const ds_noise_source *fm = ds_noise_find(&f->base.noise, "field_map");
+  double sigma = fm ? fm->scale * fm->sigma / f->map_survey_current : 0, gain[3] = { 0, 0, 0 };
+  ds_rng r;
+  ds_rng_init_named(&r, req->seed, req->run_index, "field_map");
+  if (fm)
+    for (int i = 0; i < 3; i++) gain[i] = fm->scale * fm->fraction_of_full_scale * ds_rng_normal(&r);
+  if ((st = ds_field_map_survey(rig->map, sigma, gain, &r, rig->measured, err)) != DS_OK) {
+    rig_free(rig);
+    return st;
+  }
+  centre_quantities(rig->map, rig->measured, rig->Gm);
+  centre_quantities(rig->map, ds_field_map_true_coeffs(rig->map), rig->Gt);
+  if ((st = ds_msbs_allocation((const double(*)[DS_MSBS_NCIRCUITS])rig->Gm, rig->alloc, err)) != DS_OK) {
+    rig_free(rig);
+    return st;
+  }
+  return DS_OK;
+}
+
+/* One release, wind on or off, into a new data set. The rig (its survey
+** and maps) is the run's, the same for both releases. */
+static ds_status simulate(const ds_msbs *f, const ds_run_request *req, const msbs_rig *rig, int wind, const char *tag,
+                          ds_dataset **out, ds_error *err) {
   const ds_facility *fb = &f->base;
   *out = NULL;
   ds_status st;
   size_t nticks = (size_t)floor(f->duration * f->sample_rate + 1e-9), ns = nticks + 1;
 
-  ds_field_map *own_map = NULL;
-  const ds_field_map *map = ds_msbs_map(f);
+  const ds_field_map *map = rig->map;
+  const double *measured = rig->measured;
   msbs_sim *s = calloc(1, sizeof *s);
-  double *measured = NULL, *work = NULL;
+  double *work = NULL;
   ds_dataset *ds = NULL;
   if (!s) return ds_fail(err, DS_ENOMEM, "out of memory");
-  if (!map) {
-    if ((st = build_map(f, &own_map, err)) != DS_OK) goto done;
-    map = own_map;
-  }
   const size_t nc = ds_field_map_ncoeffs(map);
-  measured = malloc(DS_MSBS_NCIRCUITS * nc * sizeof *measured);
   const size_t nd = ds_field_map_nderivs(map);
   work = malloc((3 * nc + 3 * nd) * sizeof *work);
-  if (!measured || !work) {
+  if (!work) {
     st = ds_fail(err, DS_ENOMEM, "out of memory");
     goto done;
   }
@@ -573,22 +635,10 @@ static ds_status simulate(const ds_msbs *f, const ds_run_request *req, int wind,
   const double V = wind ? f->velocity : 0, q_true = 0.5 * air.density_kg_m3 * V * V;
   s->wind_x = -V;   /* the model faces upstream (+x): the air moves along −x */
 
-  /* the rig's maps: this run's survey */
-  {
-    const ds_noise_source *fm = ds_noise_find(noise, "field_map");
-    double sigma = fm ? fm->scale * fm->sigma / f->map_survey_current : 0, gain[3] = { 0, 0, 0 };
-    ds_rng r;
-    ds_rng_init_named(&r, req->seed, req->run_index, "field_map");
-    if (fm)
-      for (int i = 0; i < 3; i++) gain[i] = fm->scale * fm->fraction_of_full_scale * ds_rng_normal(&r);
-    if ((st = ds_field_map_survey(map, sigma, gain, &r, measured, err)) != DS_OK) goto done;
-  }
-  double Gm[DS_MSBS_NQ][DS_MSBS_NCIRCUITS], Gt[DS_MSBS_NQ][DS_MSBS_NCIRCUITS];
-  centre_quantities(map, measured, Gm);
-  centre_quantities(map, s->plant, Gt);
+  const double(*Gm)[DS_MSBS_NCIRCUITS] = rig->Gm, (*Gt)[DS_MSBS_NCIRCUITS] = rig->Gt;
   ds_msbs_controller ctl;
   memset(&ctl, 0, sizeof ctl);
-  if ((st = ds_msbs_allocation(Gm, ctl.alloc, err)) != DS_OK) goto done;
+  memcpy(ctl.alloc, rig->alloc, sizeof ctl.alloc);
 
   /* the body: gravity, aerodynamics, the core */
   if ((st = ds_rb_init(&s->rb, body, err)) != DS_OK) goto done;
@@ -825,12 +875,12 @@ static ds_status simulate(const ds_msbs *f, const ds_run_request *req, int wind,
       ** target + decay × difference — one combination per tick */
       ds_field_map_combine(map, s->plant, target, s->pot_target);
       ds_field_map_derivs(map, s->pot_target, s->der_target);
-      for (size_t i = 0; i < nd; i++) s->der_decay[i] = s->der_now[i] - s->der_target[i];
+      table_difference(nd, s->der_now, s->der_target, s->der_decay);
     }
     for (int j = 0; j < (int)f->substeps; j++)
       if ((st = rk4_step(&s->rb, t + j * h, h, y, err)) != DS_OK) goto done;
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) I[c] = target[c] + (I[c] - target[c]) * decay;
-    for (size_t i = 0; i < nd; i++) s->der_now[i] = s->der_target[i] + decay * s->der_decay[i];
+    table_decayed(nd, s->der_target, decay, s->der_decay, s->der_now);
   }
 
   /* the camera angles between frames: linear interpolation, as the
@@ -909,10 +959,8 @@ static ds_status simulate(const ds_msbs *f, const ds_run_request *req, int wind,
   st = DS_OK;
 done:
   ds_dataset_free(ds);
-  free(measured);
   free(work);
   free(s);
-  ds_field_map_release(own_map);
   return st;
 }
 
@@ -926,14 +974,22 @@ static ds_status msbs_run(const ds_facility *fb, const ds_run_request *req, ds_d
   double ns = floor(f->duration * f->sample_rate + 1e-9) + 1;
   if ((st = ds_check_sample_budget(ns, f->tare ? 2 * CH_COUNT : CH_COUNT, "msbs run", err)) != DS_OK) return st;
   ds_dataset *ds = NULL, *off = NULL;
-  if ((st = simulate(f, req, f->wind, "", &ds, err)) != DS_OK) return st;
+  msbs_rig rig;
+  if ((st = rig_prepare(f, req, &rig, err)) != DS_OK) return st;
+  if ((st = simulate(f, req, &rig, f->wind, "", &ds, err)) != DS_OK) {
+    rig_free(&rig);
+    return st;
+  }
   if (!f->tare) {
+    rig_free(&rig);
     *out = ds;
     return DS_OK;
   }
   /* the wind-off release recorded with the run, as the TDT's tare: every
   ** channel but t as tare_<name> */
-  if ((st = simulate(f, req, 0, ":tare", &off, err)) != DS_OK) {
+  st = simulate(f, req, &rig, 0, ":tare", &off, err);
+  rig_free(&rig);
+  if (st != DS_OK) {
     ds_error_prefix(err, "the wind-off release: ");
     ds_dataset_free(ds);
     return st;
