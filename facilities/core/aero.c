@@ -222,21 +222,7 @@ int ds_aero_uses_total_angle(const ds_aero *a) {
 void ds_aero_state_from_angles(const double v[3], const double w[3], double V, double alpha, double beta,
                                double cbar_m, double alpha_dot, double beta_dot, double mach, int total_angles,
                                ds_aero_state *s) {
-  double k = cbar_m / (2.0 * V);
-  s->mach = mach;
-  s->alpha_rad = alpha;
-  s->beta_rad = beta;
-  if (total_angles) {
-    s->alpha_total_rad = ds_atan2(sqrt(v[1] * v[1] + v[2] * v[2]), v[0]);
-    s->phi_aero_rad = ds_atan2(v[1], v[2]);
-  } else {
-    s->alpha_total_rad = s->phi_aero_rad = 0;
-  }
-  s->phat = w[0] * k;
-  s->qhat = w[1] * k;
-  s->rhat = w[2] * k;
-  s->alpha_dot_hat = alpha_dot * k;
-  s->beta_dot_hat = beta_dot * k;
+  ds_aero_state_from_angles_inline(v, w, V, alpha, beta, cbar_m, alpha_dot, beta_dot, mach, total_angles, s);
 }
 
 /* Nonlinear capsule damping C0 [1 − (αT/αz)²] when enabled (alpha_z > 0). */

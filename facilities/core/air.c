@@ -80,6 +80,16 @@ static ds_status standard_tp(double h, double *T_out, double *p_out, ds_error *e
     return ds_fail(err, DS_ERANGE,
                    "altitude %.0f m (geopotential %.0f m) is above the modelled standard atmosphere (32 km)", h, H);
   double Tb = 288.15, pb = 101325.0;
+  if (H <= Hb[1]) {
+    /* The troposphere, where nearly every flight is (this runs at every
+    ** right-hand side evaluation and output sample): the loop's first layer
+    ** below written out, the same operations on the same constants, so the
+    ** same bits, without the loop's indexing and the exponent's division
+    ** (folded here). */
+    const double dH = (H < Hb[1] ? H : Hb[1]) - Hb[0], T = Tb + Lb[0] * dH;
+    *T_out = T, *p_out = pb * pow(Tb / T, g0 * M0 / (Rstar * Lb[0]));
+    return DS_OK;
+  }
   int layer = 0;
   for (;;) {
     double top = Hb[layer + 1];

@@ -25,27 +25,10 @@ void ds_quat_to_euler321(const double q[4], double *phi, double *theta, double *
   *psi = ds_atan2(2 * (q[0] * q[3] + q[1] * q[2]), n - 2 * (q[2] * q[2] + q[3] * q[3]));
 }
 
-void ds_quat_to_dcm(const double q[4], double c[3][3]) {
-  double n = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-  double s = 2.0 / n;
-  double a = q[0], b = q[1], cc = q[2], d = q[3];
-  c[0][0] = 1 - s * (cc * cc + d * d);
-  c[0][1] = s * (b * cc - a * d);
-  c[0][2] = s * (b * d + a * cc);
-  c[1][0] = s * (b * cc + a * d);
-  c[1][1] = 1 - s * (b * b + d * d);
-  c[1][2] = s * (cc * d - a * b);
-  c[2][0] = s * (b * d - a * cc);
-  c[2][1] = s * (cc * d + a * b);
-  c[2][2] = 1 - s * (b * b + cc * cc);
-}
+void ds_quat_to_dcm(const double q[4], double c[3][3]) { ds_quat_to_dcm_inline(q, c); }
 
 void ds_quat_derivative(const double q[4], const double w[3], double gain, double qd[4]) {
-  double k = gain * (1.0 - (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]));
-  qd[0] = 0.5 * (-q[1] * w[0] - q[2] * w[1] - q[3] * w[2]) + k * q[0];
-  qd[1] = 0.5 * (q[0] * w[0] + q[2] * w[2] - q[3] * w[1]) + k * q[1];
-  qd[2] = 0.5 * (q[0] * w[1] + q[3] * w[0] - q[1] * w[2]) + k * q[2];
-  qd[3] = 0.5 * (q[0] * w[2] + q[1] * w[1] - q[2] * w[0]) + k * q[3];
+  ds_quat_derivative_inline(q, w, gain, qd);
 }
 
 void ds_quat_normalize(double q[4]) {

@@ -8,25 +8,52 @@
 
 #include <assert.h>
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "angles.h"
 #include "quaternion.h"
 
-static void cross(const double a[3], const double b[3], double c[3]) {
-  c[0] = a[1] * b[2] - a[2] * b[1];
-  c[1] = a[2] * b[0] - a[0] * b[2];
-  c[2] = a[0] * b[1] - a[1] * b[0];
+/* The small vector helpers compute into locals and store last: their
+** output often lies in the same struct as their input (the kinematics),
+** and stores that might alias the input would make the compiler reload it
+** after each (the same arithmetic either way). */
+static inline void cross(const double a[3], const double b[3], double c[3]) {
+  const double c0 = a[1] * b[2] - a[2] * b[1], c1 = a[2] * b[0] - a[0] * b[2], c2 = a[0] * b[1] - a[1] * b[0];
+  c[0] = c0, c[1] = c1, c[2] = c2;
 }
 
-static double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static inline double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-static void matvec(const double m[3][3], const double v[3], double o[3]) {
-  for (int i = 0; i < 3; i++) o[i] = m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2];
+static inline void matvec(const double m[3][3], const double v[3], double o[3]) {
+  const double v0 = v[0], v1 = v[1], v2 = v[2];
+  const double o0 = m[0][0] * v0 + m[0][1] * v1 + m[0][2] * v2, o1 = m[1][0] * v0 + m[1][1] * v1 + m[1][2] * v2,
+               o2 = m[2][0] * v0 + m[2][1] * v1 + m[2][2] * v2;
+  o[0] = o0, o[1] = o1, o[2] = o2;
 }
 
-static void matTvec(const double m[3][3], const double v[3], double o[3]) {
-  for (int i = 0; i < 3; i++) o[i] = m[0][i] * v[0] + m[1][i] * v[1] + m[2][i] * v[2];
+static inline void matTvec(const double m[3][3], const double v[3], double o[3]) {
+  const double v0 = v[0], v1 = v[1], v2 = v[2];
+  const double o0 = m[0][0] * v0 + m[1][0] * v1 + m[2][0] * v2, o1 = m[0][1] * v0 + m[1][1] * v1 + m[2][1] * v2,
+               o2 = m[0][2] * v0 + m[1][2] * v1 + m[2][2] * v2;
+  o[0] = o0, o[1] = o1, o[2] = o2;
+}
+
+/* Is any α̇/β̇ partial of l nonzero? x != 0 for a double (±0 give 0;
+** subnormals, infinities and NaNs not) is its bit pattern without the sign
+** bit being nonzero: the twelve OR-ed as integers, which vectorises, where
+** twelve floating-point comparisons did not (~40 instructions). */
+static inline uint64_t nonzero_bits(double x) {
+  uint64_t b;
+  memcpy(&b, &x, sizeof b);
+  return b << 1;
+}
+static inline int has_rate_partials(const ds_rb_loads *l) {
+  uint64_t acc = 0;
+  for (int i = 0; i < 3; i++)
+    acc |= nonzero_bits(l->dforce_dadot[i]) | nonzero_bits(l->dforce_dbdot[i]) | nonzero_bits(l->dmoment_dadot[i]) |
+           nonzero_bits(l->dmoment_dbdot[i]);
+  return acc != 0;
 }
 
 ds_status ds_rb_init(ds_rigid_body *rb, const ds_body *body, ds_error *err) {
@@ -100,6 +127,68 @@ void ds_rb_force_at(const ds_body *body, const double F[3], const double r[3], d
   }
 }
 
+/* The bodies of the two providers of this file (gravity, aerodynamics),
+** inline: ds_rb_derivatives calls them directly when a rigid body has them
+** (provider_loads below), and the provider functions are these. */
+static inline __attribute__((always_inline)) void gravity_loads(const ds_rb_gravity *g, const ds_rb_kin *k,
+                                                                ds_rb_loads *out) {
+  double gb[3];
+  matTvec(k->dcm, g->g_earth, gb);
+  for (int i = 0; i < 3; i++) out->force[i] = k->body->mass_kg * gb[i];
+}
+
+static inline __attribute__((always_inline)) ds_status aero_loads(ds_rb_aero *a, const ds_rb_kin *k,
+                                                                  ds_rb_loads *out, ds_error *err) {
+  double V = k->airspeed;
+  if (!(V > 0)) return DS_OK;
+  double rho = a->air.density_kg_m3, sound = a->air.speed_of_sound_m_s;
+  if (a->use_atmosphere) {
+    /* density and speed of sound only: the rest of the gas state (a second
+    ** pow() for the viscosity) is not needed for the loads */
+    ds_status st = ds_air_standard_flow(a->altitude0_m - k->pos_m[2], &rho, &sound, err);
+    if (st != DS_OK) return st;
+  }
+  a->last_density_kg_m3 = rho, a->last_speed_of_sound_m_s = sound;
+  const double cbar = k->body->diameter_m;
+  ds_aero_state s;
+  /* α and β as the kinematics computed them (one arctangent each per
+  ** evaluation, not two); αT and φA only for models that read them. */
+  ds_aero_state_from_angles_inline(k->v_air_body, k->omega, V, k->alpha, k->beta, cbar, 0, 0, V / sound,
+                                   ds_aero_uses_total_angle(a->aero), &s);
+  ds_aero_coeffs c, da, db;
+  ds_status st = ds_aero_eval(a->aero, &s, &c, &da, &db, err);
+  if (st != DS_OK) return st;
+  double qS = 0.5 * rho * V * V * k->body->area_m2;
+  double qSc = qS * cbar, hat = cbar / (2 * V);   /* α̇̂ = α̇ c̄/(2V) */
+  out->force[0] = qS * c.CX, out->force[1] = qS * c.CY, out->force[2] = qS * c.CZ;
+  out->moment[0] = qSc * c.Cl, out->moment[1] = qSc * c.Cm, out->moment[2] = qSc * c.Cn;
+  out->dforce_dadot[0] = qS * hat * da.CX, out->dforce_dadot[1] = qS * hat * da.CY;
+  out->dforce_dadot[2] = qS * hat * da.CZ;
+  out->dforce_dbdot[0] = qS * hat * db.CX, out->dforce_dbdot[1] = qS * hat * db.CY;
+  out->dforce_dbdot[2] = qS * hat * db.CZ;
+  out->dmoment_dadot[0] = qSc * hat * da.Cl, out->dmoment_dadot[1] = qSc * hat * da.Cm;
+  out->dmoment_dadot[2] = qSc * hat * da.Cn;
+  out->dmoment_dbdot[0] = qSc * hat * db.Cl, out->dmoment_dbdot[1] = qSc * hat * db.Cm;
+  out->dmoment_dbdot[2] = qSc * hat * db.Cn;
+  return DS_OK;
+}
+
+/* Provider p's loads into *l, zeroed first. Gravity and the aerodynamics
+** (every facility has them) are called directly, inline, which is what
+** made the provider bookkeeping ~180 instructions an evaluation; a
+** facility's own providers (a sting, the MSBS magnet) through the pointer.
+** The same functions either way, so the same bits. */
+static inline __attribute__((always_inline)) ds_status provider_loads(const ds_rb_provider *p, const ds_rb_kin *k,
+                                                                      ds_rb_loads *l, ds_error *err) {
+  *l = (ds_rb_loads){ .force = { 0 } };   /* inline stores, not a memset call per provider */
+  if (p->fn == ds_rb_gravity_provider) {
+    gravity_loads(p->ctx, k, l);
+    return DS_OK;
+  }
+  if (p->fn == ds_rb_aero_provider) return aero_loads(p->ctx, k, l, err);
+  return p->fn(p->ctx, k, l, err);
+}
+
 /* Gradients of α = atan2(w, u) and β = asin(v / V) with respect to the
 ** air-relative body velocity. */
 static void angle_gradients(const double va[3], double ga[3], double gb[3]) {
@@ -129,7 +218,7 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
     k->omega[i] = y[DS_RB_RATE + i];
   }
   for (int i = 0; i < 4; i++) k->quat[i] = y[DS_RB_QUAT + i] / qn;
-  ds_quat_to_dcm(y + DS_RB_QUAT, k->dcm);
+  ds_quat_to_dcm_inline(y + DS_RB_QUAT, k->dcm);
   matvec(k->dcm, k->vel_body, k->vel_earth);
   double wind_rate[3] = { 0, 0, 0 }, wind_body[3] = { 0, 0, 0 };
   if (rb->wind) {
@@ -150,16 +239,17 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
   }
   k->alpha_dot = k->beta_dot = 0;
 
-  /* Loads with α̇ = β̇ = 0, and their partials. */
+  /* Loads with α̇ = β̇ = 0, and their partials. The first provider writes
+  ** the total itself (tot = loads of provider 0, as before, without the
+  ** copy) unless the caller keeps each provider's loads (ev). */
   ds_rb_loads tot, lb;
   if (rb->nproviders == 0) memset(&tot, 0, sizeof tot);
   for (size_t j = 0; j < rb->nproviders; j++) {
-    ds_rb_loads *l = ev ? &ev->each[j] : &lb;
-    *l = (ds_rb_loads){ .force = { 0 } };   /* inline stores, not a memset call per provider */
-    ds_status st = rb->provider[j].fn(rb->provider[j].ctx, k, l, err);
+    ds_rb_loads *l = ev ? &ev->each[j] : j == 0 ? &tot : &lb;
+    ds_status st = provider_loads(&rb->provider[j], k, l, err);
     if (st != DS_OK) return st;
     if (j == 0) {
-      tot = *l;
+      if (l != &tot) tot = *l;
       continue;
     }
     for (int i = 0; i < 3; i++) {
@@ -178,22 +268,20 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
   const double m = rb->body.mass_kg;
   double wxv[3], wxw[3], wr_body[3], a0[3];
   cross(k->omega, k->vel_body, wxv);
-  cross(k->omega, wind_body, wxw);
-  matTvec(k->dcm, wind_rate, wr_body);
   int free_tr = !rb->fix_translation;
   /* Without α̇/β̇ terms (every partial zero, the common case) the loads do
   ** not depend on α̇, β̇: F and M are the sums as they stand, and α̇, β̇
   ** themselves are only needed when the caller asked for them (ev). */
-  int implicit = 0;
-  for (int i = 0; i < 3; i++)   /* | not ||: twelve comparisons without a branch each */
-    implicit |= (tot.dforce_dadot[i] != 0) | (tot.dforce_dbdot[i] != 0) | (tot.dmoment_dadot[i] != 0) |
-                (tot.dmoment_dbdot[i] != 0);
+  const int implicit = has_rate_partials(&tot);
   double F[3], M[3];
   if (!implicit && !ev) {
     memcpy(F, tot.force, sizeof F);
     memcpy(M, tot.moment, sizeof M);
     goto motion;
   }
+  /* (the wind's terms only here: the right-hand side alone does not need them) */
+  cross(k->omega, wind_body, wxw);
+  matTvec(k->dcm, wind_rate, wr_body);
   for (int i = 0; i < 3; i++) a0[i] = (free_tr ? tot.force[i] / m : 0) - wxv[i] + wxw[i] - wr_body[i];
   double ga[3], gb[3];
   angle_gradients(va, ga, gb);
@@ -241,7 +329,7 @@ motion:
   memcpy(ydot + DS_RB_POS, k->vel_earth, 3 * sizeof(double));
   for (int i = 0; i < 3; i++) ydot[DS_RB_VEL + i] = (free_tr ? F[i] / m : 0) - wxv[i];
   /* Attitude, with norm control. */
-  ds_quat_derivative(y + DS_RB_QUAT, k->omega, rb->quat_gain, ydot + DS_RB_QUAT);
+  ds_quat_derivative_inline(y + DS_RB_QUAT, k->omega, rb->quat_gain, ydot + DS_RB_QUAT);
   /* Rotation: I ω̇ = M − ω×Iω on the free rates. */
   double Iw[3], wxIw[3], rhs[3];
   matvec(rb->body.inertia, k->omega, Iw);
@@ -266,10 +354,7 @@ void ds_rb_angular_momentum_earth(const ds_rigid_body *rb, const double *y, doub
 }
 
 ds_status ds_rb_gravity_provider(void *ctx, const ds_rb_kin *k, ds_rb_loads *out, ds_error *err) {
-  const ds_rb_gravity *g = ctx;
-  double gb[3];
-  matTvec(k->dcm, g->g_earth, gb);
-  for (int i = 0; i < 3; i++) out->force[i] = k->body->mass_kg * gb[i];
+  gravity_loads(ctx, k, out);
   return DS_OK;
 }
 
@@ -292,37 +377,5 @@ ds_status ds_rb_aero_coeffs(const ds_rb_aero *a, const ds_rb_kin *k, ds_aero_sta
 }
 
 ds_status ds_rb_aero_provider(void *ctx, const ds_rb_kin *k, ds_rb_loads *out, ds_error *err) {
-  ds_rb_aero *a = ctx;
-  double V = k->airspeed;
-  if (!(V > 0)) return DS_OK;
-  double rho = a->air.density_kg_m3, sound = a->air.speed_of_sound_m_s;
-  if (a->use_atmosphere) {
-    /* density and speed of sound only: the rest of the gas state (a second
-    ** pow() for the viscosity) is not needed for the loads */
-    ds_status st = ds_air_standard_flow(a->altitude0_m - k->pos_m[2], &rho, &sound, err);
-    if (st != DS_OK) return st;
-  }
-  a->last_density_kg_m3 = rho, a->last_speed_of_sound_m_s = sound;
-  const double cbar = k->body->diameter_m;
-  ds_aero_state s;
-  /* α and β as the kinematics computed them (one arctangent each per
-  ** evaluation, not two); αT and φA only for models that read them. */
-  ds_aero_state_from_angles(k->v_air_body, k->omega, V, k->alpha, k->beta, cbar, 0, 0, V / sound,
-                            ds_aero_uses_total_angle(a->aero), &s);
-  ds_aero_coeffs c, da, db;
-  ds_status st = ds_aero_eval(a->aero, &s, &c, &da, &db, err);
-  if (st != DS_OK) return st;
-  double qS = 0.5 * rho * V * V * k->body->area_m2;
-  double qSc = qS * cbar, hat = cbar / (2 * V);   /* α̇̂ = α̇ c̄/(2V) */
-  out->force[0] = qS * c.CX, out->force[1] = qS * c.CY, out->force[2] = qS * c.CZ;
-  out->moment[0] = qSc * c.Cl, out->moment[1] = qSc * c.Cm, out->moment[2] = qSc * c.Cn;
-  out->dforce_dadot[0] = qS * hat * da.CX, out->dforce_dadot[1] = qS * hat * da.CY;
-  out->dforce_dadot[2] = qS * hat * da.CZ;
-  out->dforce_dbdot[0] = qS * hat * db.CX, out->dforce_dbdot[1] = qS * hat * db.CY;
-  out->dforce_dbdot[2] = qS * hat * db.CZ;
-  out->dmoment_dadot[0] = qSc * hat * da.Cl, out->dmoment_dadot[1] = qSc * hat * da.Cm;
-  out->dmoment_dadot[2] = qSc * hat * da.Cn;
-  out->dmoment_dbdot[0] = qSc * hat * db.Cl, out->dmoment_dbdot[1] = qSc * hat * db.Cm;
-  out->dmoment_dbdot[2] = qSc * hat * db.Cn;
-  return DS_OK;
+  return aero_loads(ctx, k, out, err);
 }
