@@ -193,9 +193,9 @@ static inline __attribute__((always_inline)) ds_status write_samples(flight *f, 
   do {                          \
     if (HAS(c)) ch[c][k] = (v); \
   } while (0)
-  ds_rb_eval ev;
+  ds_rb_sample ev;
   const double S = s->body->area_m2, cbar = s->body->diameter_m;
-  const ds_rb_loads *la = f->aero_index >= 0 ? &ev.each[f->aero_index] : NULL;
+  assert(ds_rb_sample_applies(&f->rb));   /* gravity and the aerodynamics only */
   double rho = f->aero.air.density_kg_m3, sound = f->aero.air.speed_of_sound_m_s;
   ds_status st;
   for (size_t k = 0; k < n; k++) {
@@ -213,9 +213,10 @@ static inline __attribute__((always_inline)) ds_status write_samples(flight *f, 
       for (int i = 0; i < 3; i++) PUT(CH_PHI + i, k, e[i]);
     }
     if (!need_eval) continue;
-    /* kinematics and loads only: the state derivatives are the integrator's business */
-    if ((st = ds_rb_derivatives(&f->rb, t, y, NULL, &ev, err)) != DS_OK) return st;
-    const ds_rb_kin *kin = &ev.kin;
+    /* kinematics and loads only (ds_rb_derivatives' numbers, rigid_body.h):
+    ** the state derivatives are the integrator's business */
+    if ((st = ds_rb_sample_eval(&f->rb, t, y, &ev, err)) != DS_OK) return st;
+    const ds_rb_sample *kin = &ev;
     for (int i = 0; i < 3; i++) {
       PUT(CH_FX + i, k, ev.force[i]);
       PUT(CH_MX + i, k, ev.moment[i]);
@@ -232,23 +233,23 @@ static inline __attribute__((always_inline)) ds_status write_samples(flight *f, 
     if (turbulence)
       for (int i = 0; i < 3; i++) PUT(CH_UG + i, k, kin->wind_earth[i]);
     if (!need_air) continue;
-    if (la && V > 0) {
+    if (ev.has_aero) {
       /* the aerodynamic provider has just evaluated the gas at this sample */
-      rho = f->aero.last_density_kg_m3, sound = f->aero.last_speed_of_sound_m_s;
+      rho = ev.density_kg_m3, sound = ev.speed_of_sound_m_s;
     } else if (s->use_atmosphere &&
-               (st = ds_air_standard_flow(f->aero.altitude0_m - kin->pos_m[2], &rho, &sound, err)) != DS_OK) {
+               (st = ds_air_standard_flow(f->aero.altitude0_m - y[DS_RB_POS + 2], &rho, &sound, err)) != DS_OK) {
       return st;
     }
     const double qbar = 0.5 * rho * V * V;
     PUT(CH_QBAR, k, qbar);
     PUT(CH_MACH, k, V / sound);
-    if (la && V > 0) {
+    if (ev.has_aero) {
       /* The aerodynamic provider's loads (α̇, β̇ terms included) over q̄S and
       ** q̄Sc̄: the coefficients the model produced, without evaluating it again. */
       double iqS = 1 / (qbar * S), iqSc = iqS / cbar;
       for (int i = 0; i < 3; i++) {
-        PUT(CH_CX + i, k, la->force[i] * iqS);
-        PUT(CH_CX + 3 + i, k, la->moment[i] * iqSc);
+        PUT(CH_CX + i, k, ev.aero_force[i] * iqS);
+        PUT(CH_CX + 3 + i, k, ev.aero_moment[i] * iqSc);
       }
     } else {
       for (int i = 0; i < 6; i++) PUT(CH_CX + i, k, 0);

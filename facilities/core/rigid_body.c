@@ -205,24 +205,32 @@ static void angle_gradients(const double va[3], double ga[3], double gb[3]) {
   gb[2] = -va[1] * va[2] / (V2 * uw);
 }
 
-ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, double *ydot, ds_rb_eval *ev,
-                            ds_error *err) {
-  assert(ydot || ev);
-  ds_rb_kin kb, *k = ev ? &ev->kin : &kb;
+/* The kinematics at (t, y) into k, and the wind's rate (earth frame) and
+** velocity (body axes) for the α̇/β̇ solution. `full` (a constant where
+** inlined): also the normalised quaternion and the earth velocity, which
+** providers and the state derivatives may read; output code's sample
+** evaluation (ds_rb_sample_eval) needs neither. */
+static inline __attribute__((always_inline)) void kinematics(const ds_rigid_body *rb, double t, const double *y,
+                                                             ds_rb_kin *k, double wind_rate[3], double wind_body[3],
+                                                             const int full) {
   k->t = t;
   k->body = &rb->body;
-  double qn = sqrt(y[6] * y[6] + y[7] * y[7] + y[8] * y[8] + y[9] * y[9]);
   for (int i = 0; i < 3; i++) {
     k->pos_m[i] = y[DS_RB_POS + i];
     k->vel_body[i] = y[DS_RB_VEL + i];
     k->omega[i] = y[DS_RB_RATE + i];
   }
-  for (int i = 0; i < 4; i++) k->quat[i] = y[DS_RB_QUAT + i] / qn;
+  if (full) {
+    double qn = sqrt(y[6] * y[6] + y[7] * y[7] + y[8] * y[8] + y[9] * y[9]);
+    for (int i = 0; i < 4; i++) k->quat[i] = y[DS_RB_QUAT + i] / qn;
+  }
   ds_quat_to_dcm_inline(y + DS_RB_QUAT, k->dcm);
-  matvec(k->dcm, k->vel_body, k->vel_earth);
-  double wind_rate[3] = { 0, 0, 0 }, wind_body[3] = { 0, 0, 0 };
+  if (full) matvec(k->dcm, k->vel_body, k->vel_earth);
+  for (int i = 0; i < 3; i++) wind_rate[i] = wind_body[i] = 0;
   if (rb->wind) {
-    rb->wind(rb->wind_ctx, t, k->pos_m, k->wind_earth, wind_rate);
+    double we[3], wr[3];   /* (locals: k need not be in memory for the call) */
+    rb->wind(rb->wind_ctx, t, k->pos_m, we, wr);
+    for (int i = 0; i < 3; i++) k->wind_earth[i] = we[i], wind_rate[i] = wr[i];
     matTvec(k->dcm, k->wind_earth, wind_body);
   } else {
     k->wind_earth[0] = k->wind_earth[1] = k->wind_earth[2] = 0;
@@ -238,6 +246,74 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
     k->alpha = k->beta = 0;
   }
   k->alpha_dot = k->beta_dot = 0;
+}
+
+/* tot += l, the sums in the order of the providers. */
+static inline void add_loads(ds_rb_loads *tot, const ds_rb_loads *l) {
+  for (int i = 0; i < 3; i++) {
+    tot->force[i] += l->force[i];
+    tot->moment[i] += l->moment[i];
+    tot->dforce_dadot[i] += l->dforce_dadot[i];
+    tot->dforce_dbdot[i] += l->dforce_dbdot[i];
+    tot->dmoment_dadot[i] += l->dmoment_dadot[i];
+    tot->dmoment_dbdot[i] += l->dmoment_dbdot[i];
+  }
+}
+
+/* α̇ and β̇ from the loads tot (with their partials) at the kinematics k.
+** v̇_air = V̇ + ω×w_b − Cᵀẇ (the wind seen from rotating body axes);
+** V̇ = F/m − ω×V, or −ω×V with the translation fixed (constant earth
+** velocity). α̇ = ∇α·v̇_air, β̇ = ∇β·v̇_air with F linear in α̇, β̇. */
+static inline __attribute__((always_inline)) ds_status rate_solution(const ds_rigid_body *rb, const ds_rb_kin *k,
+                                                                     const ds_rb_loads *tot, const double wxv[3],
+                                                                     const double wind_body[3],
+                                                                     const double wind_rate[3], double *ad_out,
+                                                                     double *bd_out, ds_error *err) {
+  const double m = rb->body.mass_kg;
+  const int free_tr = !rb->fix_translation;
+  double wxw[3], wr_body[3], a0[3];
+  cross(k->omega, wind_body, wxw);
+  matTvec(k->dcm, wind_rate, wr_body);
+  for (int i = 0; i < 3; i++) a0[i] = (free_tr ? tot->force[i] / m : 0) - wxv[i] + wxw[i] - wr_body[i];
+  double ga[3], gb[3];
+  angle_gradients(k->v_air_body, ga, gb);
+  double fa = free_tr ? 1.0 / m : 0.0;
+  double A11 = 1 - fa * dot(ga, tot->dforce_dadot), A12 = -fa * dot(ga, tot->dforce_dbdot);
+  double A21 = -fa * dot(gb, tot->dforce_dadot), A22 = 1 - fa * dot(gb, tot->dforce_dbdot);
+  double r1 = dot(ga, a0), r2 = dot(gb, a0);
+  double det = A11 * A22 - A12 * A21;
+  if (!(fabs(det) > 1e-12))
+    return ds_fail(err, DS_ESOLVER,
+                   "at t=%g s the alpha-dot/beta-dot force terms make the equations of motion singular "
+                   "(CNadot or CYbdot too large for this mass)", k->t);
+  *ad_out = (r1 * A22 - A12 * r2) / det;
+  *bd_out = (A11 * r2 - A21 * r1) / det;
+  return DS_OK;
+}
+
+/* l's loads with the α̇/β̇ terms added (the totals F, M; a provider's own). */
+static inline void rate_terms(const ds_rb_loads *l, double ad, double bd, double F[3], double M[3]) {
+  for (int i = 0; i < 3; i++) {
+    F[i] = l->force[i] + l->dforce_dadot[i] * ad + l->dforce_dbdot[i] * bd;
+    M[i] = l->moment[i] + l->dmoment_dadot[i] * ad + l->dmoment_dbdot[i] * bd;
+  }
+}
+
+/* A provider's own loads with its α̇/β̇ terms: force += (∂F/∂α̇ α̇ + ∂F/∂β̇ β̇),
+** the terms summed first (unlike the totals above). */
+static inline void add_rate_terms(const ds_rb_loads *l, double ad, double bd, double F[3], double M[3]) {
+  for (int i = 0; i < 3; i++) {
+    F[i] = l->force[i] + (l->dforce_dadot[i] * ad + l->dforce_dbdot[i] * bd);
+    M[i] = l->moment[i] + (l->dmoment_dadot[i] * ad + l->dmoment_dbdot[i] * bd);
+  }
+}
+
+ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, double *ydot, ds_rb_eval *ev,
+                            ds_error *err) {
+  assert(ydot || ev);
+  ds_rb_kin kb, *k = ev ? &ev->kin : &kb;
+  double wind_rate[3], wind_body[3];
+  kinematics(rb, t, y, k, wind_rate, wind_body, 1);
 
   /* Loads with α̇ = β̇ = 0, and their partials. The first provider writes
   ** the total itself (tot = loads of provider 0, as before, without the
@@ -252,21 +328,11 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
       if (l != &tot) tot = *l;
       continue;
     }
-    for (int i = 0; i < 3; i++) {
-      tot.force[i] += l->force[i];
-      tot.moment[i] += l->moment[i];
-      tot.dforce_dadot[i] += l->dforce_dadot[i];
-      tot.dforce_dbdot[i] += l->dforce_dbdot[i];
-      tot.dmoment_dadot[i] += l->dmoment_dadot[i];
-      tot.dmoment_dbdot[i] += l->dmoment_dbdot[i];
-    }
+    add_loads(&tot, l);
   }
 
-  /* v̇_air = V̇ + ω×w_b − Cᵀẇ (the wind seen from rotating body axes);
-  ** V̇ = F/m − ω×V, or −ω×V with the translation fixed (constant earth
-  ** velocity). α̇ = ∇α·v̇_air, β̇ = ∇β·v̇_air with F linear in α̇, β̇. */
   const double m = rb->body.mass_kg;
-  double wxv[3], wxw[3], wr_body[3], a0[3];
+  double wxv[3];
   cross(k->omega, k->vel_body, wxv);
   int free_tr = !rb->fix_translation;
   /* Without α̇/β̇ terms (every partial zero, the common case) the loads do
@@ -279,44 +345,22 @@ ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, 
     memcpy(M, tot.moment, sizeof M);
     goto motion;
   }
-  /* (the wind's terms only here: the right-hand side alone does not need them) */
-  cross(k->omega, wind_body, wxw);
-  matTvec(k->dcm, wind_rate, wr_body);
-  for (int i = 0; i < 3; i++) a0[i] = (free_tr ? tot.force[i] / m : 0) - wxv[i] + wxw[i] - wr_body[i];
-  double ga[3], gb[3];
-  angle_gradients(va, ga, gb);
-  double ad, bd;
-  {
-    double fa = free_tr ? 1.0 / m : 0.0;
-    double A11 = 1 - fa * dot(ga, tot.dforce_dadot), A12 = -fa * dot(ga, tot.dforce_dbdot);
-    double A21 = -fa * dot(gb, tot.dforce_dadot), A22 = 1 - fa * dot(gb, tot.dforce_dbdot);
-    double r1 = dot(ga, a0), r2 = dot(gb, a0);
-    double det = A11 * A22 - A12 * A21;
-    if (!(fabs(det) > 1e-12))
-      return ds_fail(err, DS_ESOLVER,
-                     "at t=%g s the alpha-dot/beta-dot force terms make the equations of motion singular "
-                     "(CNadot or CYbdot too large for this mass)", t);
-    ad = (r1 * A22 - A12 * r2) / det;
-    bd = (A11 * r2 - A21 * r1) / det;
-  }
+  double ad = 0, bd = 0;   /* (set by rate_solution; the compiler cannot see it) */
+  ds_status st = rate_solution(rb, k, &tot, wxv, wind_body, wind_rate, &ad, &bd, err);
+  if (st != DS_OK) return st;
   k->alpha_dot = ad;
   k->beta_dot = bd;
   if (!implicit) {
     memcpy(F, tot.force, sizeof F);
     memcpy(M, tot.moment, sizeof M);
   } else {
-    for (int i = 0; i < 3; i++) {
-      F[i] = tot.force[i] + tot.dforce_dadot[i] * ad + tot.dforce_dbdot[i] * bd;
-      M[i] = tot.moment[i] + tot.dmoment_dadot[i] * ad + tot.dmoment_dbdot[i] * bd;
-    }
+    rate_terms(&tot, ad, bd, F, M);
   }
   if (ev) {
-    for (size_t j = 0; implicit && j < rb->nproviders; j++)
-      for (int i = 0; i < 3; i++) {
-        ds_rb_loads *l = &ev->each[j];
-        l->force[i] += l->dforce_dadot[i] * ad + l->dforce_dbdot[i] * bd;
-        l->moment[i] += l->dmoment_dadot[i] * ad + l->dmoment_dbdot[i] * bd;
-      }
+    for (size_t j = 0; implicit && j < rb->nproviders; j++) {
+      ds_rb_loads *l = &ev->each[j];
+      add_rate_terms(l, ad, bd, l->force, l->moment);
+    }
     memcpy(ev->force, F, sizeof F);
     memcpy(ev->moment, M, sizeof M);
   }
@@ -336,6 +380,66 @@ motion:
   cross(k->omega, Iw, wxIw);
   for (int i = 0; i < 3; i++) rhs[i] = M[i] - wxIw[i];
   matvec(rb->inertia_inv_free, rhs, ydot + DS_RB_RATE);
+  return DS_OK;
+}
+
+int ds_rb_sample_applies(const ds_rigid_body *rb) {
+  int aero = 0;
+  for (size_t j = 0; j < rb->nproviders; j++) {
+    if (rb->provider[j].fn == ds_rb_aero_provider) aero++;
+    else if (rb->provider[j].fn != ds_rb_gravity_provider) return 0;
+  }
+  return rb->nproviders <= DS_RB_SAMPLE_PROVIDERS && aero <= 1;
+}
+
+ds_status ds_rb_sample_eval(const ds_rigid_body *rb, double t, const double *y, ds_rb_sample *o, ds_error *err) {
+  assert(rb->nproviders <= DS_RB_SAMPLE_PROVIDERS);
+  ds_rb_kin k;
+  double wind_rate[3], wind_body[3];
+  kinematics(rb, t, y, &k, wind_rate, wind_body, 0);
+  /* ds_rb_derivatives' sums, in its order (tot = provider 0's loads, then
+  ** each further one added), on locals */
+  ds_rb_loads each[DS_RB_SAMPLE_PROVIDERS], tot;
+  const ds_rb_loads *la = NULL;
+  const ds_rb_aero *aero = NULL;
+  if (rb->nproviders == 0) memset(&tot, 0, sizeof tot);
+  for (size_t j = 0; j < rb->nproviders; j++) {
+    const ds_rb_provider *p = &rb->provider[j];
+    each[j] = (ds_rb_loads){ .force = { 0 } };
+    if (p->fn == ds_rb_gravity_provider) {
+      gravity_loads(p->ctx, &k, &each[j]);
+    } else {
+      assert(p->fn == ds_rb_aero_provider);
+      ds_status st = aero_loads(p->ctx, &k, &each[j], err);
+      if (st != DS_OK) return st;
+      la = &each[j], aero = p->ctx;
+    }
+    if (j == 0) tot = each[j];
+    else add_loads(&tot, &each[j]);
+  }
+  double wxv[3], ad = 0, bd = 0;
+  cross(k.omega, k.vel_body, wxv);
+  const int implicit = has_rate_partials(&tot);
+  ds_status st = rate_solution(rb, &k, &tot, wxv, wind_body, wind_rate, &ad, &bd, err);
+  if (st != DS_OK) return st;
+  o->alpha = k.alpha, o->beta = k.beta, o->airspeed = k.airspeed, o->alpha_dot = ad, o->beta_dot = bd;
+  for (int i = 0; i < 3; i++) o->v_air_body[i] = k.v_air_body[i], o->wind_earth[i] = k.wind_earth[i];
+  if (!implicit) {
+    memcpy(o->force, tot.force, sizeof o->force);
+    memcpy(o->moment, tot.moment, sizeof o->moment);
+  } else {
+    rate_terms(&tot, ad, bd, o->force, o->moment);
+  }
+  o->has_aero = la && k.airspeed > 0;
+  if (o->has_aero) {
+    if (implicit) {
+      add_rate_terms(la, ad, bd, o->aero_force, o->aero_moment);
+    } else {
+      memcpy(o->aero_force, la->force, sizeof o->aero_force);
+      memcpy(o->aero_moment, la->moment, sizeof o->aero_moment);
+    }
+    o->density_kg_m3 = aero->last_density_kg_m3, o->speed_of_sound_m_s = aero->last_speed_of_sound_m_s;
+  }
   return DS_OK;
 }
 

@@ -114,6 +114,28 @@ ds_status ds_rb_set_constraints(ds_rigid_body *rb, int fix_translation, const in
 ds_status ds_rb_derivatives(const ds_rigid_body *rb, double t, const double *y, double *ydot, ds_rb_eval *ev,
                             ds_error *err);
 
+/* What output code reads at a sample of a body whose providers are only
+** gravity and the aerodynamics (a free flight): the numbers
+** ds_rb_derivatives(rb, t, y, NULL, ev) gives for them, to the bit. */
+#define DS_RB_SAMPLE_PROVIDERS 2
+typedef struct ds_rb_sample {
+  double alpha, beta, airspeed, alpha_dot, beta_dot;   /* ev.kin's */
+  double v_air_body[3], wind_earth[3];                 /* ev.kin's */
+  double force[3], moment[3];                          /* ev.force, ev.moment: totals, α̇/β̇ terms included */
+  int has_aero;                                        /* an aerodynamic provider, and V > 0: */
+  double aero_force[3], aero_moment[3];                /* its loads (ev.each[its index], α̇/β̇ terms included) */
+  double density_kg_m3, speed_of_sound_m_s;            /* and the gas they used */
+} ds_rb_sample;
+/* Does ds_rb_sample_eval apply to rb: every provider ds_rb_gravity_provider
+** or ds_rb_aero_provider (at most one), at most DS_RB_SAMPLE_PROVIDERS? */
+int ds_rb_sample_applies(const ds_rigid_body *rb);
+/* ds_rb_derivatives' evaluation for output (ev, no ydot) of such a body,
+** on locals and without what the sample's channels do not read (the
+** normalised quaternion, the earth velocity, every provider's loads):
+** the same code for the kinematics, loads and α̇/β̇ solution, so the same
+** values (tests/c/test_rigid_body.c compares them to the bit). */
+ds_status ds_rb_sample_eval(const ds_rigid_body *rb, double t, const double *y, ds_rb_sample *out, ds_error *err);
+
 /* Initial state from CG position (earth), body velocity, Euler 3-2-1 angles
 ** (rad) and body rates. */
 void ds_rb_state_init(double y[DS_RB_NSTATE], const double pos_m[3], const double vel_body[3], double phi,

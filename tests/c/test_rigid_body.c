@@ -460,6 +460,134 @@ static void test_implicit_alpha_dot(void) {
   ds_aero_free(a);
 }
 
+
+static ds_status sample_other_provider(void *ctx, const ds_rb_kin *k, ds_rb_loads *out, ds_error *err) {
+  (void)ctx, (void)k, (void)err;
+  out->force[0] = 1;
+  return DS_OK;
+}
+
+/* ds_rb_sample_eval (output code's evaluation at a sample) gives what
+** ds_rb_derivatives with ev gives, to the bit (memcmp: the sign of a zero
+** too), over the compositions a free flight makes (gravity, aerodynamics,
+** both, either order, none), the models (linear, α̇/β̇ terms, nonlinear
+** damping, a table), the gases (tunnel, standard atmosphere), wind with a
+** rate, the translation fixed, and states with exact zeros (planar
+** motion, zero airspeed) as well as random ones. It catches the wrong
+** provider's loads as the aerodynamic ones (tried: 1,264 failed checks), a
+** skipped α̇ solution or gas. (A provider's α̇ terms summed as
+** (F + a α̇) + b β̇ instead of F + (a α̇ + b β̇) it cannot see: no model has
+** both partials in one component, so the two orders agree.) */
+static void sample_wind(void *ctx, double t, const double pos_m[3], double wind[3], double wind_rate[3]) {
+  (void)ctx;
+  wind[0] = 3 + 0.5 * sin(t) + 0.01 * pos_m[0], wind[1] = -1 + 0.2 * cos(2 * t), wind[2] = 0.7 * t;
+  wind_rate[0] = 0.5 * cos(t), wind_rate[1] = -0.4 * sin(2 * t), wind_rate[2] = 0.7;
+}
+
+static int same_bits(const double *a, const double *b, size_t n) { return memcmp(a, b, n * sizeof *a) == 0; }
+
+static void test_sample_eval(void) {
+  ds_error err;
+  ds_aero *models[4];
+  models[0] = ds_aero_linear_new();
+  models[1] = ds_aero_linear_new();
+  models[2] = ds_aero_linear_new();
+  const char *lin[] = { "CA", "CN0", "CNa", "CY0", "CYb", "Cl0", "Clp", "Cm0", "Cma", "Cmq", "Cn0", "Cnb", "Cnr" };
+  const double val[] = { 1.05, 0.01, -0.1, 0.002, -0.1, 1e-4, -0.005, 0.001, -0.17, -0.025, -0.001, 0.17, -0.025 };
+  for (int m = 0; m < 3; m++)
+    for (size_t i = 0; i < sizeof lin / sizeof *lin; i++) CHECK_OK(ds_aero_set(models[m], lin[i], val[i], &err), err);
+  CHECK_OK(ds_aero_set(models[1], "CNadot", 0.3, &err), err);
+  CHECK_OK(ds_aero_set(models[1], "CYbdot", -0.2, &err), err);
+  CHECK_OK(ds_aero_set(models[1], "Cmadot", -0.05, &err), err);
+  CHECK_OK(ds_aero_set(models[1], "Cnbdot", 0.04, &err), err);
+  CHECK_OK(ds_aero_set(models[2], "C0", -0.03, &err), err);
+  CHECK_OK(ds_aero_set(models[2], "alpha_z", 0.5, &err), err);
+  const double ta[] = { 0, 0.2, 0.5, 1.6 }, tca[] = { 1.05, 1.0, 0.9, 0.3 }, tcn[] = { 0, 0.05, 0.12, 0.4 },
+               tcm[] = { 0, -0.02, -0.05, -0.08 }, tcmq[] = { -0.02, -0.025, -0.03, -0.03 };
+  CHECK_OK(ds_aero_table_new(4, ta, tca, tcn, tcm, tcmq, 1, &models[3], &err), err);
+  CHECK_OK(ds_aero_set(models[3], "Cmadot", -0.01, &err), err);
+  ds_body b;
+  ds_body_init(&b, "capsule", 0.2032, 0.953);
+  b.inertia[0][0] = 2.9e-3, b.inertia[1][1] = 2.2e-3, b.inertia[2][2] = 2.3e-3;
+  b.inertia[0][2] = b.inertia[2][0] = 1e-4;
+  b.cg_m[0] = -0.06, b.cg_m[2] = 0.002;
+  uint64_t rng = 0x9e3779b97f4a7c15u;
+  size_t compared = 0, zero_sign = 0;
+  for (int comp = 0; comp < 5; comp++)          /* none, gravity, aero, gravity + aero, aero + gravity */
+    for (int m = 0; m < 4; m++)
+      for (int gas = 0; gas < 2; gas++)
+        for (int wind = 0; wind < 2; wind++)
+          for (int fix = 0; fix < 2; fix++) {
+            ds_rigid_body rb;
+            CHECK_OK(ds_rb_init(&rb, &b, &err), err);
+            int lock[3] = { 0, 0, 0 };
+            CHECK_OK(ds_rb_set_constraints(&rb, fix, lock, &err), err);
+            ds_rb_gravity g = { { 0.3, -0.2, 9.80665 } };
+            ds_rb_aero a = { .aero = models[m], .use_atmosphere = gas, .altitude0_m = 1000 };
+            CHECK_OK(ds_air_tunnel(&a.air, DS_GAS_AIR, 293.15, 101325, NAN, &err), err);
+            if (comp == 1 || comp == 3) CHECK_OK(ds_rb_add_provider(&rb, "gravity", ds_rb_gravity_provider, &g, &err), err);
+            if (comp >= 2) CHECK_OK(ds_rb_add_provider(&rb, "aero", ds_rb_aero_provider, &a, &err), err);
+            if (comp == 4) CHECK_OK(ds_rb_add_provider(&rb, "gravity", ds_rb_gravity_provider, &g, &err), err);
+            if (wind) rb.wind = sample_wind;
+            CHECK(ds_rb_sample_applies(&rb));
+            int aero_index = comp == 2 || comp == 4 ? 0 : comp == 3 ? 1 : -1;
+            for (int trial = 0; trial < 40; trial++) {
+              double y[13], pos[3], vel[3], w[3], e[3];
+              for (int i = 0; i < 3; i++) {
+                double u[4];
+                for (int j = 0; j < 4; j++) {
+                  rng = rng * 6364136223846793005u + 1442695040888963407u;
+                  u[j] = (double)(rng >> 11) * 0x1p-53 * 2 - 1;
+                }
+                pos[i] = 50 * u[0], vel[i] = (i == 0 ? 40 : 8) * u[1] + (i == 0 ? 20 : 0), w[i] = 2 * u[2], e[i] = 1.2 * u[3];
+              }
+              if (trial == 0) vel[1] = vel[2] = w[0] = w[2] = e[0] = e[2] = 0;   /* planar: exact zeros */
+              if (trial == 1) vel[0] = vel[1] = vel[2] = 0;                       /* no airspeed without wind */
+              if (trial == 2) w[0] = w[1] = w[2] = 0, e[0] = e[1] = e[2] = 0, vel[1] = vel[2] = 0;
+              ds_rb_state_init(y, pos, vel, e[0], e[1], e[2], w);
+              double t = 0.37 * trial;
+              ds_rb_eval ev;
+              ds_rb_sample sm;
+              ds_error e1, e2;
+              ds_status s1 = ds_rb_derivatives(&rb, t, y, NULL, &ev, &e1);
+              ds_status s2 = ds_rb_sample_eval(&rb, t, y, &sm, &e2);
+              CHECK(s1 == s2);
+              if (s1 != DS_OK) {
+                CHECK(strcmp(e1.message, e2.message) == 0);
+                continue;
+              }
+              const ds_rb_kin *k = &ev.kin;
+              int ok = same_bits(&sm.alpha, &k->alpha, 1) && same_bits(&sm.beta, &k->beta, 1) &&
+                       same_bits(&sm.airspeed, &k->airspeed, 1) && same_bits(&sm.alpha_dot, &k->alpha_dot, 1) &&
+                       same_bits(&sm.beta_dot, &k->beta_dot, 1) && same_bits(sm.v_air_body, k->v_air_body, 3) &&
+                       same_bits(sm.wind_earth, k->wind_earth, 3) && same_bits(sm.force, ev.force, 3) &&
+                       same_bits(sm.moment, ev.moment, 3);
+              int has_aero = aero_index >= 0 && k->airspeed > 0;
+              ok = ok && sm.has_aero == has_aero;
+              if (has_aero)
+                ok = ok && same_bits(sm.aero_force, ev.each[aero_index].force, 3) &&
+                     same_bits(sm.aero_moment, ev.each[aero_index].moment, 3) &&
+                     same_bits(&sm.density_kg_m3, &a.last_density_kg_m3, 1) &&
+                     same_bits(&sm.speed_of_sound_m_s, &a.last_speed_of_sound_m_s, 1);
+              CHECK(ok);
+              compared++;
+              for (int i = 0; i < 3; i++) zero_sign += (ev.force[i] == 0 || ev.moment[i] == 0);
+              zero_sign += k->alpha_dot == 0 || k->beta_dot == 0;
+            }
+          }
+  /* every configuration evaluated (none fails here), and exact zeros among the outputs */
+  CHECK(compared == 5 * 4 * 2 * 2 * 2 * 40);
+  CHECK(zero_sign > 0);
+  /* a rigid body with another provider is not for ds_rb_sample_eval */
+  ds_rigid_body rb;
+  CHECK_OK(ds_rb_init(&rb, &b, &err), err);
+  ds_rb_gravity g = { { 0, 0, 9.80665 } };
+  CHECK_OK(ds_rb_add_provider(&rb, "gravity", ds_rb_gravity_provider, &g, &err), err);
+  CHECK_OK(ds_rb_add_provider(&rb, "other", sample_other_provider, NULL, &err), err);
+  CHECK(!ds_rb_sample_applies(&rb));
+  for (int m = 0; m < 4; m++) ds_aero_free(models[m]);
+}
+
 /* ---------------------------------------------------------- errors */
 
 static void test_errors(ds_integrator *it) {
@@ -586,6 +714,7 @@ int main(void) {
   test_pitch_oscillation(it);
   test_limit_cycle(it);
   test_implicit_alpha_dot();
+  test_sample_eval();
   test_errors(it);
   test_outputs_and_roots();
   ds_integrator_free(it);
