@@ -123,34 +123,67 @@ static void harmonic(const ds_field_map *m, int a, int b, int odd, double *h, do
   }
 }
 
-/* Powers table: t[i] = ξ^expo[i] for the first n monomials (n = the
-** count of degree <= some d: the table is ordered by degree, then by the
-** x exponent and the y exponent, descending). Each entry is formed as
-** (ξx^a ξy^b) ξz^c, the powers by repeated multiplication; the loops walk
-** the order instead of looking the exponents up (the evaluator's hot path). */
-static void monomials(const ds_field_map *m, const double xi[3], size_t n, double *t) {
-  /* xr[a][D − b] = ξx^a ξy^b: for a given a and degree the entries run
-  ** with the z exponent, contiguous in both factors */
-  double p[3][DMAX + 1], xr[DMAX + 1][DMAX + 1];
-  const int D = m->spec.degree;
+/* The same table by looking the exponents up, (ξx^a ξy^b) ξz^c: the
+** survey's design matrix uses it, so the fitted maps are those of the
+** products as they were first formed (the maps' bits do not depend on the
+** evaluator's order). */
+static void monomials_lookup(const ds_field_map *m, const double xi[3], size_t n, double *t) {
+  double p[3][DMAX + 1];
   for (int d = 0; d < 3; d++) {
     p[d][0] = 1;
-    for (int k = 1; k <= D; k++) p[d][k] = p[d][k - 1] * xi[d];
+    for (int k = 1; k <= m->spec.degree; k++) p[d][k] = p[d][k - 1] * xi[d];
   }
-  for (int a = 0; a <= D; a++)
-    for (int b = 0; a + b <= D; b++) xr[a][D - b] = p[0][a] * p[1][b];
-  const double *pz = p[2];
+  for (size_t i = 0; i < n; i++) t[i] = p[0][m->expo[i][0]] * p[1][m->expo[i][1]] * p[2][m->expo[i][2]];
+}
+
+/* Powers table: t[i] = ξ^expo[i] for the first n monomials (n = the
+** count of degree <= some d). The table is ordered by degree, then by the
+** x exponent and the y exponent, descending, so the block of degree d is
+** ξx × the block of degree d − 1, then ξy × that block's x-free tail (its
+** last d entries), then ξz × its last entry (ξz^(d−1)): one product per
+** monomial over contiguous runs, where looking the three powers up cost
+** three loads and two products each (the evaluator's hot path). Each
+** monomial is a product of its factors in a fixed order, within a few
+** ulps of any other order (docs/msbs.md §9). */
+/* d = a − b and out = b + w d, blocks of four (the straight-line vectoriser) */
+static inline void difference(size_t n, const double *restrict a, const double *restrict b, double *restrict d) {
   size_t i = 0;
-  for (int deg = 0; i < n; deg++) {
-    assert(deg <= D);
-    for (int a = deg; a >= 0; a--) {
-      const int len = deg - a + 1;
-      const double *r = xr[a] + D + 1 - len;
-      for (int c = 0; c < len; c++) t[i + (size_t)c] = r[c] * pz[c];
-      i += (size_t)len;
-    }
+  for (; i + 4 <= n; i += 4)
+    for (int j = 0; j < 4; j++) d[i + j] = a[i + j] - b[i + j];
+  for (; i < n; i++) d[i] = a[i] - b[i];
+}
+
+static inline void decayed(size_t n, const double *restrict b, double w, const double *restrict d,
+                           double *restrict out) {
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (int j = 0; j < 4; j++) out[i + j] = b[i + j] + w * d[i + j];
+  for (; i < n; i++) out[i] = b[i] + w * d[i];
+}
+
+/* dst[i] = w src[i], blocks of four for the straight-line vectoriser */
+static inline void scaled_copy(size_t n, double w, const double *restrict src, double *restrict dst) {
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (int j = 0; j < 4; j++) dst[i + j] = w * src[i + j];
+  for (; i < n; i++) dst[i] = w * src[i];
+}
+
+HOT static void monomials(const ds_field_map *m, const double xi[3], size_t n, double *t) {
+  t[0] = 1;
+  size_t prev = 0, len = 1, at = 1;   /* the previous block: t[prev .. prev + len) */
+  for (int d = 1; at < n; d++) {
+    assert(d <= m->spec.degree);
+    const double *src = t + prev;
+    double *dst = t + at;
+    scaled_copy(len, xi[0], src, dst);
+    scaled_copy((size_t)d, xi[1], src + len - (size_t)d, dst + len);
+    dst[len + (size_t)d] = xi[2] * src[len - 1];
+    prev = at;
+    at += len + (size_t)d + 1;
+    len += (size_t)d + 1;
   }
-  assert(i == n);
+  assert(at == n);
 }
 
 /* ∂Φ/∂ξ_i at the monomial table t for the potential pot. */
@@ -252,6 +285,21 @@ HOT void ds_field_map_eval_derivs(const ds_field_map *m, const double *da, doubl
   for (int k = 0; k < 6; k++) {
     int a = second_pairs[k][0], b = second_pairs[k][1];
     v->G[a][b] = v->G[b][a] = r[3 + k];
+  }
+}
+
+/* The used slots of each group (the rest stay as they are: zero). */
+HOT void ds_field_map_derivs_difference(const ds_field_map *m, const double *a, const double *b, double *d) {
+  for (int g = 0; g < 9; g++) {
+    const size_t at = (size_t)g * m->nlow, len = g < 3 ? m->nlow : m->nlow2;
+    difference(len, a + at, b + at, d + at);
+  }
+}
+
+HOT void ds_field_map_derivs_decayed(const ds_field_map *m, const double *b, double w, const double *d, double *out) {
+  for (int g = 0; g < 9; g++) {
+    const size_t at = (size_t)g * m->nlow, len = g < 3 ? m->nlow : m->nlow2;
+    decayed(len, b + at, w, d + at, out + at);
   }
 }
 
@@ -444,7 +492,7 @@ ds_status ds_field_map_build(const ds_circuit *circuits, size_t ncircuits, const
   for (size_t s = 0; s < m->nstations; s++) {
     double xi[3];
     station(m, s, xi);
-    monomials(m, xi, m->nmono, t);
+    monomials_lookup(m, xi, m->nmono, t);
     for (size_t k = 0; k < m->nbasis; k++)
       for (int i = 0; i < 3; i++) {
         const size_t at = (3 * k + (size_t)i) * m->nmono, cnt = sparse_n[3 * k + (size_t)i];

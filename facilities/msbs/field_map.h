@@ -93,6 +93,11 @@ size_t ds_field_map_nderivs(const ds_field_map *m);
 void ds_field_map_derivs(const ds_field_map *m, const double *pot, double *derivs);
 void ds_field_map_eval_derivs(const ds_field_map *m, const double *da, double wa, const double *db, double wb,
                               const double x_m[3], ds_bfield *v);
+/* Per-tick updates of derivative tables of a decaying combination (only
+** the slots the evaluator reads; the others are left as they are):
+** d = a − b, and out = b + w d. */
+void ds_field_map_derivs_difference(const ds_field_map *m, const double *a, const double *b, double *d);
+void ds_field_map_derivs_decayed(const ds_field_map *m, const double *b, double w, const double *d, double *out);
 /* The field alone (G left zero), for one evaluation of a potential. */
 void ds_field_map_eval_point(const ds_field_map *m, const double *pot, const double x_m[3], ds_bfield *v);
 /* Is x inside the surveyed cube? */

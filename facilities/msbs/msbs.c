@@ -425,27 +425,18 @@ static ds_status magnet_provider(void *ctx, const ds_rb_kin *k, ds_rb_loads *out
   return DS_OK;
 }
 
-/* d = a − b and n = b + w d over the derivative tables, in blocks of four
-** (the compiler's straight-line vectoriser; the same operation per element). */
-static void table_difference(size_t len, const double *restrict a, const double *restrict b, double *restrict d) {
-  size_t i = 0;
-  for (; i + 4 <= len; i += 4)
-    for (int j = 0; j < 4; j++) d[i + j] = a[i + j] - b[i + j];
-  for (; i < len; i++) d[i] = a[i] - b[i];
-}
-
-static void table_decayed(size_t len, const double *restrict b, double w, const double *restrict d, double *restrict n) {
-  size_t i = 0;
-  for (; i + 4 <= len; i += 4)
-    for (int j = 0; j < 4; j++) n[i + j] = b[i + j] + w * d[i + j];
-  for (; i < len; i++) n[i] = b[i] + w * d[i];
-}
-
-/* Classical RK4 over [t, t + h]; no allocation (k1..k4 on the stack). */
-static ds_status rk4_step(const ds_rigid_body *rb, double t, double h, double *y, ds_error *err) {
-  double k1[DS_RB_NSTATE], k2[DS_RB_NSTATE], k3[DS_RB_NSTATE], k4[DS_RB_NSTATE], w[DS_RB_NSTATE];
+/* Classical RK4 over [t, t + h]; no allocation (k1..k4 on the stack).
+** k1_given: the derivative at (t, y) when the caller has it (the sample at
+** the tick's start evaluates it), else NULL. */
+static ds_status rk4_step(const ds_rigid_body *rb, double t, double h, double *y, const double *k1_given,
+                          ds_error *err) {
+  double k1b[DS_RB_NSTATE], k2[DS_RB_NSTATE], k3[DS_RB_NSTATE], k4[DS_RB_NSTATE], w[DS_RB_NSTATE];
+  const double *k1 = k1_given;
   ds_status st;
-  if ((st = ds_rb_derivatives(rb, t, y, k1, NULL, err)) != DS_OK) return st;
+  if (!k1) {
+    if ((st = ds_rb_derivatives(rb, t, y, k1b, NULL, err)) != DS_OK) return st;
+    k1 = k1b;
+  }
   for (int i = 0; i < DS_RB_NSTATE; i++) w[i] = y[i] + 0.5 * h * k1[i];
   if ((st = ds_rb_derivatives(rb, t + 0.5 * h, w, k2, NULL, err)) != DS_OK) return st;
   for (int i = 0; i < DS_RB_NSTATE; i++) w[i] = y[i] + 0.5 * h * k2[i];
@@ -612,7 +603,7 @@ static ds_status simulate(const ds_msbs *f, const ds_run_request *req, const msb
   if (!s) return ds_fail(err, DS_ENOMEM, "out of memory");
   const size_t nc = ds_field_map_ncoeffs(map);
   const size_t nd = ds_field_map_nderivs(map);
-  work = malloc((3 * nc + 3 * nd) * sizeof *work);
+  work = calloc(3 * nc + 3 * nd, sizeof *work);   /* zero: the tables' unused slots stay zero */
   if (!work) {
     st = ds_fail(err, DS_ENOMEM, "out of memory");
     goto done;
@@ -875,12 +866,15 @@ static ds_status simulate(const ds_msbs *f, const ds_run_request *req, const msb
       ** target + decay × difference — one combination per tick */
       ds_field_map_combine(map, s->plant, target, s->pot_target);
       ds_field_map_derivs(map, s->pot_target, s->der_target);
-      table_difference(nd, s->der_now, s->der_target, s->der_decay);
+      ds_field_map_derivs_difference(map, s->der_now, s->der_target, s->der_decay);
     }
+    /* the first stage is the sample's derivative: the same time, state and
+    ** currents (the field from the currents now rather than from target +
+    ** 1 × difference: the same polynomial to rounding) */
     for (int j = 0; j < (int)f->substeps; j++)
-      if ((st = rk4_step(&s->rb, t + j * h, h, y, err)) != DS_OK) goto done;
+      if ((st = rk4_step(&s->rb, t + j * h, h, y, j == 0 ? ydot : NULL, err)) != DS_OK) goto done;
     for (int c = 0; c < DS_MSBS_NCIRCUITS; c++) I[c] = target[c] + (I[c] - target[c]) * decay;
-    table_decayed(nd, s->der_target, decay, s->der_decay, s->der_now);
+    ds_field_map_derivs_decayed(map, s->der_target, decay, s->der_decay, s->der_now);
   }
 
   /* the camera angles between frames: linear interpolation, as the
