@@ -92,6 +92,23 @@ ds_dataset *dsl_test_dataset(lua_State *L, int idx) {
   return u ? u->ds : NULL;
 }
 
+const ds_dataset *dsl_test_dataset_as_is(lua_State *L, int idx) {
+  l_dataset *u = luaL_testudata(L, idx, DSL_DATASET);
+  return u ? u->ds : NULL;
+}
+
+const ds_channel *dsl_test_dataset_channel(lua_State *L, int idx, const char *name, const char *fname,
+                                           size_t *nsamples) {
+  l_dataset *u = luaL_testudata(L, idx, DSL_DATASET);
+  if (!u || !u->ds) return NULL;
+  const ds_channel *c = ds_dataset_find(u->ds, name);
+  if (!c) return NULL;
+  size_t i = (size_t)(c - u->ds->channels);
+  fill_channels(L, u, i, fname);   /* that channel (and its group), if pending */
+  *nsamples = u->ds->nsamples;
+  return &u->ds->channels[i];
+}
+
 ds_dataset *dsl_check_dataset(lua_State *L, int idx, const char *fname) {
   ds_dataset *ds = check_dataset_as_is(L, idx, fname);
   fill_channels(L, lua_touserdata(L, idx), DS_DATASET_ALL_PENDING, fname);

@@ -29,5 +29,16 @@ void dsl_dataset_account(lua_State *L, const ds_dataset *ds);
 ds_dataset *dsl_check_dataset(lua_State *L, int idx, const char *fname);
 /* Same, NULL when the value is not a data set. */
 ds_dataset *dsl_test_dataset(lua_State *L, int idx);
+/* The data set at idx as it stands, its pending channels (values NULL)
+** left pending, NULL when not a data set: for code that reads names,
+** units or metadata only (and tests of what is pending). */
+const ds_dataset *dsl_test_dataset_as_is(lua_State *L, int idx);
+/* Channel `name` of the data set at idx with its values, computed now if
+** it was pending (with its group only: the rest stay pending); NULL when
+** the value is not a data set or has no such channel. For a binding that
+** reads a few channels by name (plot), where dsl_test_dataset would
+** compute all of them. *nsamples gets the data set's sample count. */
+const ds_channel *dsl_test_dataset_channel(lua_State *L, int idx, const char *name, const char *fname,
+                                           size_t *nsamples);
 
 #endif

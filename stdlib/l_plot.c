@@ -157,13 +157,14 @@ static const char *channel_list(lua_State *L, int obj) {
 static double *push_channel(lua_State *L, int obj, const char *name, const char *fname, size_t *n) {
   obj = lua_absindex(L, obj);
   /* a data set: copy the channel straight from its storage (element by
-  ** element through the channel view's __index costs 5x the render) */
-  ds_dataset *ds = dsl_test_dataset(L, obj);
-  const ds_channel *c = ds ? ds_dataset_find(ds, name) : NULL;
+  ** element through the channel view's __index costs 5x the render); a
+  ** pending channel is computed, the others the plot does not show are not */
+  size_t ns = 0;
+  const ds_channel *c = dsl_test_dataset_channel(L, obj, name, fname, &ns);
   if (c) {
-    double *v = lua_newuserdatauv(L, sizeof *v * (ds->nsamples ? ds->nsamples : 1), 0); /* buf */
-    if (ds->nsamples) memcpy(v, c->values, ds->nsamples * sizeof *v);
-    *n = ds->nsamples;
+    double *v = lua_newuserdatauv(L, sizeof *v * (ns ? ns : 1), 0); /* buf */
+    if (ns) memcpy(v, c->values, ns * sizeof *v);
+    *n = ns;
     return v;
   }
   lua_getfield(L, obj, name);                           /* ch */

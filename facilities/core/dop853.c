@@ -127,6 +127,19 @@ ds_status ds_dop853_new(size_t n, int nroots, ds_dop853 **out, ds_error *err) {
   return DS_OK;
 }
 
+/* The stage sums and the dense output are the integrator's own hot loops.
+** On x86-64 with GCC they are compiled twice, for AVX2 and for the
+** baseline, and the loader picks one for the machine (function
+** multi-versioning, as facilities/msbs/field_map.c); elsewhere the baseline
+** alone. Each value is the same expression in the same order either way
+** and neither clone may contract into FMA (AVX2 does not enable it), so
+** the two give identical bits: a run does not depend on the vector unit. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define HOT __attribute__((target_clones("avx2", "default")))
+#else
+#define HOT
+#endif
+
 /* out[i] = base[i] + c[0] k[0][i] + ... + c[m-1] k[m-1][i] (m <= 4), summed
 ** left to right: every component in one expression, so that the terms stay
 ** in registers instead of a pass over the vector per term (and the loop
@@ -144,7 +157,7 @@ ds_status ds_dop853_new(size_t n, int nroots, ds_dop853 **out, ds_error *err) {
     break;                                                                                            \
   }
 enum { FROM_BASE, FROM_ZERO, FROM_OUT };
-static void combine(size_t n, double *restrict out, const double *restrict base, int mode, int m,
+HOT static void combine(size_t n, double *restrict out, const double *restrict base, int mode, int m,
                     const double *c, const double *const *k) {
   const double *restrict k0 = k[0], *restrict k1 = k[1], *restrict k2 = k[2], *restrict k3 = k[3];
   const double c0 = c[0], c1 = c[1], c2 = c[2], c3 = c[3];
@@ -217,7 +230,7 @@ static void dense_block(size_t n, const double *c, const double *restrict th, si
 ** [t, t + h] whose interpolant is c, into out (rows k, components
 ** i0..i1-1), DENSE_BLOCK at a time; θ = (t_k − t)/h as the sample loop
 ** computes it. */
-static void dense_samples(size_t n, const double *c, double t, double h, double t0, double dt, size_t k0,
+HOT static void dense_samples(size_t n, const double *c, double t, double h, double t0, double dt, size_t k0,
                           size_t count, double *out, size_t i0, size_t i1) {
   for (size_t j0 = 0; j0 < count; j0 += DENSE_BLOCK) {
     double th[DENSE_BLOCK];
