@@ -211,7 +211,7 @@ static void dense_eval(const ds_dop853 *w, double th, double *o) {
 ** (measured: ~160 instructions a sample for 13 states, against ~258 for
 ** one dense_eval call per sample). */
 enum { DENSE_BLOCK = 64 };
-static void dense_block(size_t n, const double *c, const double *restrict th, size_t m, double *restrict out,
+HOT static void dense_block(size_t n, const double *c, const double *restrict th, size_t m, double *restrict out,
                         size_t i0, size_t i1) {
   double t1[DENSE_BLOCK];
   assert(m <= DENSE_BLOCK && i1 <= n);
@@ -230,7 +230,7 @@ static void dense_block(size_t n, const double *c, const double *restrict th, si
 ** [t, t + h] whose interpolant is c, into out (rows k, components
 ** i0..i1-1), DENSE_BLOCK at a time; θ = (t_k − t)/h as the sample loop
 ** computes it. */
-HOT static void dense_samples(size_t n, const double *c, double t, double h, double t0, double dt, size_t k0,
+static void dense_samples(size_t n, const double *c, double t, double h, double t0, double dt, size_t k0,
                           size_t count, double *out, size_t i0, size_t i1) {
   for (size_t j0 = 0; j0 < count; j0 += DENSE_BLOCK) {
     double th[DENSE_BLOCK];
