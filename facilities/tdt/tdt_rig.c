@@ -8,6 +8,7 @@
 #include <assert.h>
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 static void cross(const double a[3], const double b[3], double c[3]) {
   double x = a[1] * b[2] - a[2] * b[1];
@@ -191,7 +192,26 @@ void ds_tdt_tared_coefficients(const ds_body *b, const ds_tdt_geometry *geo, dou
   assert(b && geo && on && off && coeff);
   const double rb[3] = { b->cg_m[0] - geo->balance_x, b->cg_m[1], b->cg_m[2] };
   const double qS = qbar * b->area_m2, qSc = qS * b->diameter_m;
-  for (size_t k = 0; k < n; k++) {
+  /* coefficients() two samples at a time in vector registers: the same
+  ** operations on each sample (no fused multiply-add), so the same numbers */
+  typedef double v2d __attribute__((vector_size(16)));
+  size_t k = 0;
+  for (; k + 2 <= n; k += 2) {
+    v2d T[6], c[6];
+    for (int i = 0; i < 6; i++) {
+      v2d won, woff;
+      memcpy(&won, on[i] + k, sizeof won);
+      memcpy(&woff, off[i] + k, sizeof woff);
+      T[i] = won - woff;
+    }
+    const v2d rxF[3] = { rb[1] * T[2] - rb[2] * T[1], rb[2] * T[0] - rb[0] * T[2], rb[0] * T[1] - rb[1] * T[0] };
+    for (int i = 0; i < 3; i++) {
+      c[i] = T[i] / qS;
+      c[3 + i] = (T[3 + i] - rxF[i]) / qSc;
+    }
+    for (int i = 0; i < 6; i++) memcpy(coeff[i] + k, &c[i], sizeof c[i]);
+  }
+  for (; k < n; k++) {
     double tared[6], c[6];
     for (int i = 0; i < 6; i++) tared[i] = on[i][k] - off[i][k];
     coefficients(rb, qS, qSc, tared, c);

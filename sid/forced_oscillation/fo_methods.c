@@ -172,6 +172,25 @@ ds_status sid_fo_integration(const ds_dataset *ds, const sid_fo_opts *o, sid_est
   return DS_OK;
 }
 
+/* The normal equations of the local polynomial: A = Σ φφᵀ, b = Σ φ Cm over
+** samples i0..i1−1, φ = (1, x, …, x^{p−1}). A's lower triangle is its upper
+** one mirrored: the same sums of the same products (φ_r φ_c = φ_c φ_r
+** exactly), so the same numbers as the full double loop at half its work. */
+static inline __attribute__((always_inline)) void local_sums(const double *t, const double *cm, size_t i0, size_t i1,
+                                                             double tp, double h, const int p, double *A, double *b) {
+  for (size_t i = i0; i < i1; i++) {
+    double x = (t[i] - tp) / h, phi[7];
+    phi[0] = 1;
+    for (int j = 1; j < p; j++) phi[j] = phi[j - 1] * x;
+    for (int r = 0; r < p; r++) {
+      b[r] += phi[r] * cm[i];
+      for (int c = r; c < p; c++) A[r * p + c] += phi[r] * phi[c];
+    }
+  }
+  for (int r = 1; r < p; r++)
+    for (int c = 0; c < r; c++) A[r * p + c] = A[c * p + r];
+}
+
 /* Value at time tp of a local degree-6 polynomial fitted to the samples
 ** within ±h (the degree drops when the window holds few samples). */
 static ds_status local_value(const fo_window *w, size_t ntot, double tp, double h, double *v, ds_error *err) {
@@ -191,19 +210,25 @@ static ds_status local_value(const fo_window *w, size_t ntot, double tp, double 
   if (m < 1) return ds_fail(err, DS_EINVAL, "specific point method: no samples near t=%.4g s", tp);
   int p = deg + 1;
   double A[49] = { 0 }, b[7] = { 0 };
-  for (size_t i = i0; i < i1; i++) {
-    double x = (t[i] - tp) / h, phi[7];
-    phi[0] = 1;
-    for (int j = 1; j < p; j++) phi[j] = phi[j - 1] * x;
-    for (int r = 0; r < p; r++) {
-      b[r] += phi[r] * w->cm[i];
-      for (int c = 0; c < p; c++) A[r * p + c] += phi[r] * phi[c];
-    }
-  }
+  if (p == 7) local_sums(t, w->cm, i0, i1, tp, h, 7, A, b);   /* the usual degree: the loops unrolled */
+  else local_sums(t, w->cm, i0, i1, tp, h, p, A, b);
   ds_status st = ds_small_solve(A, b, p, err);
   if (st != DS_OK) return st;
   *v = b[0];
   return DS_OK;
+}
+
+/* t_{dof}(0.97725), the quantile the specific-point bound is widened by:
+** the last one kept per thread, since a campaign asks for the same number
+** of cycles run after run and the quantile's continued fraction costs a
+** tenth of the method. */
+static double t_quantile_2sigma(double dof) {
+  static _Thread_local double last_dof = -1, last_value;
+  if (dof != last_dof) {
+    last_value = sid_t_quantile(0.5 * (1 + erf(2 / M_SQRT2)), dof);
+    last_dof = dof;
+  }
+  return last_value;
 }
 
 ds_status sid_fo_specific_point(const ds_dataset *ds, const sid_fo_opts *o, sid_estimate *e, ds_error *err) {
@@ -256,7 +281,7 @@ ds_status sid_fo_specific_point(const ds_dataset *ds, const sid_fo_opts *o, sid_
   ** 95.45 % the ±2σ of every other method means. So the bound is widened
   ** by t_{N−1}(0.97725) / 2 (×1.19 for 8 cycles): ±2 std_error is then the
   ** exact 95.45 % Student interval (tests/c/test_fo_coverage.c). */
-  double widen = N > 1 ? 0.5 * sid_t_quantile(0.5 * (1 + erf(2 / M_SQRT2)), N - 1) : NAN;
+  double widen = N > 1 ? 0.5 * t_quantile_2sigma(N - 1) : NAN;
   double se = N > 1 ? widen / sqrt(N * (N - 1)) : NAN;
   snprintf(e->model, sizeof e->model, "%s at q_max, q_min, qdot_max, qdot_min; %d cycles", o->moment, nc);
   double se0 = se * sqrt(fmax(0, s0q - N * m0 * m0)), sea = se * sqrt(fmax(0, saa - N * ma * ma));

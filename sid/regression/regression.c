@@ -42,6 +42,38 @@ static const char *label_of(const char *const *labels, size_t j, char *buf, size
   return buf;
 }
 
+typedef double v2d __attribute__((vector_size(16)));
+
+/* h_i = Σ_k (Σ_{j≤k} x_j(i) R⁻¹_jk)², Q's row norms: for each sample the
+** columns of Q and their squares summed in the order k = 0..p−1, j = 0..k
+** (the order of a column-at-a-time pass, so the same numbers), in one pass
+** over the samples, two at a time in vector registers. */
+static void leverages(const double *X, size_t n, size_t p, const double *Rinv, double *restrict h) {
+  size_t i = 0;
+  for (; i + 2 <= n; i += 2) {
+    v2d hh = { 0, 0 };
+    for (size_t k = 0; k < p; k++) {
+      v2d col = { 0, 0 };
+      for (size_t j = 0; j <= k; j++) {
+        v2d x;
+        memcpy(&x, X + j * n + i, sizeof x);
+        col += x * Rinv[k * p + j];
+      }
+      hh += col * col;
+    }
+    memcpy(h + i, &hh, sizeof hh);
+  }
+  for (; i < n; i++) {
+    double hi = 0;
+    for (size_t k = 0; k < p; k++) {
+      double col = 0;
+      for (size_t j = 0; j <= k; j++) col += X[j * n + i] * Rinv[k * p + j];
+      hi += col * col;
+    }
+    h[i] = hi;
+  }
+}
+
 /* QR solve; fills theta, xtx_inv and leverages h (n). */
 static ds_status solve_qr(const double *X, const double *y, size_t n, size_t p, const char *const *labels,
                           double rcond, int finite, double *theta, double *xtx_inv, double *h, ds_error *err) {
@@ -129,19 +161,7 @@ static ds_status solve_qr(const double *X, const double *y, size_t n, size_t p, 
       xtx_inv[b * p + a] = s;
     }
   /* leverages: h_i = |x_i R⁻¹|², the thin Q's row norms */
-  if (h) {
-    for (size_t i = 0; i < n; i++) h[i] = 0;
-    double *col = qty; /* reuse: one column of Q at a time */
-    for (size_t k = 0; k < p; k++) {
-      for (size_t i = 0; i < n; i++) col[i] = 0;
-      for (size_t j = 0; j <= k; j++) {
-        double r = Rinv[k * p + j];
-        const double *xj = X + j * n;
-        for (size_t i = 0; i < n; i++) col[i] += xj[i] * r;
-      }
-      for (size_t i = 0; i < n; i++) h[i] += col[i] * col[i];
-    }
-  }
+  if (h) leverages(X, n, p, Rinv, h);
 done:
   free(A);
   free(qty);
@@ -231,50 +251,105 @@ static size_t auto_lag(const double *v, const size_t *run_start, size_t nruns) {
 ** u_b(i). The same double sum as the FFTs' (Parseval), in O(N m p) instead
 ** of p + 3 transforms of length L ≥ N + m: for the automatic window (m ≈ 8
 ** on white residuals) a tenth of the work. r and u are scratch (m + 1 and
-** N). The two agree to rounding (relative ~1e-15, tests/c/test_regression.c). */
-typedef double v2d __attribute__((vector_size(16)));
+** N). The two agree to rounding (relative ~1e-15, tests/c/test_regression.c).
+** Each sum is added in the order of the plain loops (lag by lag, sample by
+** sample), so the loops' shapes, chosen for the vector registers, do not
+** move a bit. */
+/* u(j) of middle_direct for a sample near the run's ends: each lag's two
+** sides, or the one inside the run, in increasing lag order. */
+static double lag_filter_edge(const double *xb, size_t nr, const double *r, size_t m, size_t j) {
+  double s = r[0] * xb[j];
+  for (size_t k = 1; k <= m; k++) {
+    const int left = j >= k, right = j + k < nr;
+    if (left && right) s += r[k] * (xb[j + k] + xb[j - k]);
+    else if (right) s += r[k] * xb[j + k];
+    else if (left) s += r[k] * xb[j - k];
+  }
+  return s;
+}
 
 static void middle_direct(const double *X, const double *v, size_t n, size_t p, size_t a0, size_t nr, size_t m,
                           double *r, double *restrict u, double *M) {
   assert(m < nr);
-  for (size_t k = 0; k <= m; k++) {
-    double acc = 0;
-    for (size_t i = 0; i + k < nr; i++) acc += v[a0 + i] * v[a0 + i + k];
-    r[k] = acc / (double)nr;
-  }
-  for (size_t b = 0; b < p; b++) {
-    const double *restrict xb = X + b * n + a0;
-    for (size_t i = 0; i < nr; i++) u[i] = r[0] * xb[i];
-    /* lag by lag (each u(i) still sums its lags in increasing order), so
-    ** the loop over the samples vectorises; inside the run both sides of a
-    ** lag share R(k) */
-    for (size_t k = 1; k <= m; k++) {
-      const double rk = r[k];
-      size_t lo = k < nr ? k : nr, hi = nr > k ? nr - k : 0;   /* i − k ≥ 0 and i + k < nr */
-      for (size_t i = 0; i < lo && i < hi; i++) u[i] += rk * xb[i + k];
-      size_t mid = lo;
-      /* two samples at a time: the same operations on each (no fused
-      ** multiply-add), in vector registers */
-      for (; mid + 2 <= hi; mid += 2) {
-        v2d a, c, acc;
-        memcpy(&a, xb + mid + k, sizeof a);
-        memcpy(&c, xb + mid - k, sizeof c);
-        memcpy(&acc, u + mid, sizeof acc);
-        acc += rk * (a + c);
-        memcpy(u + mid, &acc, sizeof acc);
-      }
-      for (; mid < hi; mid++) u[mid] += rk * (xb[mid + k] + xb[mid - k]);
-      for (size_t i = hi > lo ? hi : lo; i < nr; i++) u[i] += rk * xb[i - k];
-      /* a run shorter than 2k: samples with neither or only one side */
-      for (size_t i = hi; i < lo; i++) {
-        if (i + k < nr) u[i] += rk * xb[i + k];
-        if (i >= k) u[i] += rk * xb[i - k];
+  const double *vr = v + a0;
+  /* R_vv at lags 0..m, eight lags a pass over the samples: lag k's
+  ** products still summed from i = 0 up (the vector lanes hold
+  ** neighbouring lags), then each lag's last samples one by one */
+  for (size_t k0 = 0; k0 <= m; k0 += 8) {
+    v2d acc[4] = { { 0, 0 }, { 0, 0 }, { 0, 0 }, { 0, 0 } };
+    const size_t imain = nr > k0 + 7 ? nr - (k0 + 7) : 0;   /* i + k0 + 7 < nr */
+    for (size_t i = 0; i < imain; i++) {
+      const double vi = vr[i];
+#pragma GCC unroll 4
+      for (int q = 0; q < 4; q++) {
+        v2d w;
+        memcpy(&w, vr + i + k0 + 2 * q, sizeof w);
+        acc[q] += vi * w;
       }
     }
+    for (size_t l = 0; l < 8 && k0 + l <= m; l++) {
+      const size_t k = k0 + l;
+      double s = acc[l / 2][l % 2];
+      for (size_t i = imain; i + k < nr; i++) s += vr[i] * vr[i + k];
+      r[k] = s / (double)nr;
+    }
+  }
+  const size_t mid_lo = m, mid_hi = nr > m ? nr - m : 0;   /* i − m ≥ 0 and i + m < nr: every lag both sides */
+  /* the vector loop's end: u is set on [mid_lo, mid_end) there */
+  const size_t mid_end = mid_hi > mid_lo ? mid_lo + (mid_hi - mid_lo) / 2 * 2 : mid_lo;
+  const size_t skip_lo = mid_end > mid_lo ? mid_lo : nr, skip_hi = mid_end > mid_lo ? mid_end : nr;
+  for (size_t b = 0; b < p; b++) {
+    const double *restrict xb = X + b * n + a0;
+    /* u(i) = R(0) x(i) + Σ_{k=1..m} R(k) (x(i+k) + x(i−k)), the lags added
+    ** in increasing order, a side outside the run left out. Inside, two
+    ** samples at a time, sixteen lags a pass (their R(k) in vector
+    ** registers) */
+    for (size_t i = mid_lo; i < mid_end; i += 2) {
+      v2d x0, acc;
+      memcpy(&x0, xb + i, sizeof x0);
+      acc = r[0] * x0;
+      memcpy(u + i, &acc, sizeof acc);
+    }
+    for (size_t k0 = 1; k0 <= m; k0 += 16) {
+      const size_t kn = m + 1 - k0 < 16 ? m + 1 - k0 : 16;
+      v2d rr[16];
+      for (size_t q = 0; q < kn; q++) rr[q] = (v2d){ r[k0 + q], r[k0 + q] };
+      for (size_t i = mid_lo; i < mid_end; i += 2) {
+        v2d acc;
+        memcpy(&acc, u + i, sizeof acc);
+        const double *xr = xb + i + k0, *xl = xb + i - k0;
+        size_t q = 0;
+        for (; q + 4 <= kn; q += 4) {
+          v2d e0, c0, e1, c1, e2, c2, e3, c3;
+          memcpy(&e0, xr + q, sizeof e0);
+          memcpy(&c0, xl - q, sizeof c0);
+          memcpy(&e1, xr + q + 1, sizeof e1);
+          memcpy(&c1, xl - q - 1, sizeof c1);
+          memcpy(&e2, xr + q + 2, sizeof e2);
+          memcpy(&c2, xl - q - 2, sizeof c2);
+          memcpy(&e3, xr + q + 3, sizeof e3);
+          memcpy(&c3, xl - q - 3, sizeof c3);
+          acc += rr[q] * (e0 + c0);
+          acc += rr[q + 1] * (e1 + c1);
+          acc += rr[q + 2] * (e2 + c2);
+          acc += rr[q + 3] * (e3 + c3);
+        }
+        for (; q < kn; q++) {
+          v2d a, c;
+          memcpy(&a, xr + q, sizeof a);
+          memcpy(&c, xl - q, sizeof c);
+          acc += rr[q] * (a + c);
+        }
+        memcpy(u + i, &acc, sizeof acc);
+      }
+    }
+    /* the edges (and a run too short for the vector loop), sample by sample */
+    for (size_t j = 0; j < skip_lo; j++) u[j] = lag_filter_edge(xb, nr, r, m, j);
+    for (size_t j = skip_hi; j < nr; j++) u[j] = lag_filter_edge(xb, nr, r, m, j);
     for (size_t a = 0; a <= b; a++) {
       const double *xa = X + a * n + a0;
       double acc = 0;
-      for (size_t i = 0; i < nr; i++) acc += xa[i] * u[i];
+      for (size_t i2 = 0; i2 < nr; i2++) acc += xa[i2] * u[i2];
       M[b * p + a] += acc;
       if (a != b) M[a * p + b] += acc;
     }
