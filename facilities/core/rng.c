@@ -31,6 +31,8 @@ void ds_rng_init(ds_rng *r, uint64_t seed, uint64_t run_index, uint64_t source_i
   r->spare = 0.0;
   r->aux_block = 0;
   r->aux_used = 4;
+  r->has_half = 0;
+  r->half = 0;
 }
 
 void ds_rng_init_named(ds_rng *r, uint64_t seed, uint64_t run_index, const char *source) {
@@ -80,22 +82,25 @@ double ds_rng_normal(ds_rng *r) {
 ** rectangle [0, r] × [0, f(r)] and the tail beyond r) and 255 rectangles
 ** stacked on it. r and V are the pair for which the top layer closes at
 ** x = 0 (NumPy's ziggurat constants; tests/c/test_rng.c checks that the
-** recursion below closes). */
+** recursion below closes). A draw is 32 bits: 8 pick the layer i, 1 the
+** sign, 23 the abscissa j. */
 #define ZIG_R 3.6541528853610088
 #define ZIG_V 4.92867323399e-3
-static uint64_t zig_k[256];   /* accept the 52-bit abscissa j of layer i at once when j < zig_k[i] */
+#define ZIG_SCALE 0x1p23                 /* abscissa steps per layer width */
+static uint32_t zig_k[256];   /* accept the 23-bit abscissa j of layer i at once when j < zig_k[i] */
+static uint32_t zig_ks[512];  /* zig_k[i] at i and 256 + i: indexed by the layer and sign bits together, as zig_ws */
 static double zig_w[256];     /* x = j · zig_w[i] */
 static double zig_ws[512];    /* zig_w[i] at i, −zig_w[i] at 256 + i: the sign bit above the layer's picks it (no branch) */
 static double zig_f[256];     /* f at the layer's right edge x_i */
 static pthread_once_t zig_once = PTHREAD_ONCE_INIT;
 
-/* Marsaglia & Tsang's zigset for 256 layers and 52-bit abscissae: from the
+/* Marsaglia & Tsang's zigset for 256 layers and 23-bit abscissae: from the
 ** base layer up, x_{i−1} solves f(x_{i−1}) = f(x_i) + V / x_i. */
 static void zig_init(void) {
-  const double m1 = 0x1p52;
+  const double m1 = ZIG_SCALE;
   double dn = ZIG_R, tn = dn;
   const double q = ZIG_V / exp(-0.5 * dn * dn);
-  zig_k[0] = (uint64_t)((dn / q) * m1);
+  zig_k[0] = (uint32_t)((dn / q) * m1);
   zig_k[1] = 0;
   zig_w[0] = q / m1;
   zig_w[255] = dn / m1;
@@ -103,19 +108,22 @@ static void zig_init(void) {
   zig_f[255] = exp(-0.5 * dn * dn);
   for (int i = 254; i >= 1; i--) {
     dn = sqrt(-2 * log(ZIG_V / dn + exp(-0.5 * dn * dn)));
-    zig_k[i + 1] = (uint64_t)((dn / tn) * m1);
+    zig_k[i + 1] = (uint32_t)((dn / tn) * m1);
     tn = dn;
     zig_f[i] = exp(-0.5 * dn * dn);
     zig_w[i] = dn / m1;
   }
-  for (int i = 0; i < 256; i++) zig_ws[i] = zig_w[i], zig_ws[256 + i] = -zig_w[i];
+  for (int i = 0; i < 256; i++) {
+    zig_ws[i] = zig_w[i], zig_ws[256 + i] = -zig_w[i];
+    zig_ks[i] = zig_ks[256 + i] = zig_k[i];
+  }
 }
 
 double ds_rng_ziggurat_top_area(void) {
   int rc = pthread_once(&zig_once, zig_init);
   assert(rc == 0);
   (void)rc;
-  return zig_w[1] * 0x1p52 * (1 - zig_f[1]);
+  return zig_w[1] * ZIG_SCALE * (1 - zig_f[1]);
 }
 
 /* The auxiliary stream of the ziggurat's rejections (rng.h): counters
@@ -136,13 +144,13 @@ static double aux_uniform(ds_rng *r) { return ((double)(aux_u64(r) >> 11) + 0.5)
 
 /* A draw that fell outside its layer's inner rectangle (1.2 % of them):
 ** the tail (layer 0) or a wedge, by exact rejection; retries with new
-** draws (from the auxiliary stream) until one is accepted. */
-static double zig_slow(ds_rng *r, uint64_t u) {
+** draws (the low 32 bits of an auxiliary output) until one is accepted. */
+static double zig_slow(ds_rng *r, uint32_t u) {
   for (;;) {
     const int i = (int)(u & 0xff);
     const int negative = (int)((u >> 8) & 1);
-    const uint64_t j = (u >> 9) & 0x000fffffffffffffULL;
-    double x = (double)(int64_t)j * zig_w[i];
+    const uint32_t j = u >> 9;
+    double x = (double)(int32_t)j * zig_w[i];
     if (j < zig_k[i]) return negative ? -x : x;   /* a retry's draw inside its rectangle */
     if (i == 0) {
       /* the tail beyond r: x = r + E1/r accepted when 2 E2 > (E1/r)², E exponential */
@@ -153,18 +161,17 @@ static double zig_slow(ds_rng *r, uint64_t u) {
     }
     /* the wedge: y uniform between f(x_i) and f(x_{i−1}) */
     if (zig_f[i] + aux_uniform(r) * (zig_f[i - 1] - zig_f[i]) < exp(-0.5 * x * x)) return negative ? -x : x;
-    u = aux_u64(r);
+    u = (uint32_t)aux_u64(r);
   }
 }
 
-/* One normal from the main output u. */
-static inline __attribute__((always_inline)) double zig_one(ds_rng *r, uint64_t u) {
-  const int i = (int)(u & 0xff);
-  const uint64_t j = (u >> 9) & 0x000fffffffffffffULL;
-  /* j < 2^52: the signed conversion is exact (and one instruction); the
+/* One normal from the 32-bit draw u. */
+static inline __attribute__((always_inline)) double zig_one(ds_rng *r, uint32_t u) {
+  const uint32_t j = u >> 9, ls = u & 0x1ff;   /* the abscissa; the layer and sign bits */
+  /* j < 2^23: the signed conversion is exact (and one instruction); the
   ** sign by the table (j · (−w) is −(j · w) exactly), where a branch on a
   ** random bit would be mispredicted every other draw */
-  if (j < zig_k[i]) return (double)(int64_t)j * zig_ws[u & 0x1ff];
+  if (__builtin_expect(j < zig_ks[ls], 1)) return (double)(int32_t)j * zig_ws[ls];
   return zig_slow(r, u);
 }
 
@@ -173,16 +180,31 @@ void ds_rng_normals(ds_rng *r, double *out, size_t n) {
   assert(rc == 0);
   (void)rc;
   size_t k = 0;
-  /* what is left of the current block, then whole blocks as Philox gives
-  ** them (the buffer is not touched: it stays consumed), then a last
-  ** partial block through the buffer: output by output, the same sequence */
-  while (k < n && r->used < 4) out[k++] = zig_one(r, r->out[r->used++]);
-  for (; n - k >= 4; k += 4) {
+  /* the half an odd piece left, what is left of the current block, then
+  ** whole blocks as Philox gives them (the buffer is not touched: it stays
+  ** consumed), then a last partial block through the buffer: draw by draw,
+  ** the same sequence */
+  if (k < n && r->has_half) out[k++] = zig_one(r, r->half), r->has_half = 0;
+  while (k < n && r->used < 4) {
+    const uint64_t o = r->out[r->used++];
+    out[k++] = zig_one(r, (uint32_t)o);
+    if (k < n) out[k++] = zig_one(r, (uint32_t)(o >> 32));
+    else r->half = (uint32_t)(o >> 32), r->has_half = 1;
+  }
+  const philox4x64_key_t kk = { { r->key[0], r->key[1] } };
+  for (; n - k >= 8; k += 8) {
     philox4x64_ctr_t c = { { r->ctr[0], r->ctr[1], r->ctr[2], r->ctr[3] } };
-    philox4x64_key_t kk = { { r->key[0], r->key[1] } };
     philox4x64_ctr_t o = philox4x64(c, kk);
     r->ctr[2]++;
-    for (int q = 0; q < 4; q++) out[k + q] = zig_one(r, o.v[q]);
+    for (int q = 0; q < 4; q++) {
+      out[k + 2 * q] = zig_one(r, (uint32_t)o.v[q]);
+      out[k + 2 * q + 1] = zig_one(r, (uint32_t)(o.v[q] >> 32));
+    }
   }
-  while (k < n) out[k++] = zig_one(r, next_u64(r));
+  while (k < n) {
+    const uint64_t o = next_u64(r);
+    out[k++] = zig_one(r, (uint32_t)o);
+    if (k < n) out[k++] = zig_one(r, (uint32_t)(o >> 32));
+    else r->half = (uint32_t)(o >> 32), r->has_half = 1;
+  }
 }

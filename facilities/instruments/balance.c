@@ -51,38 +51,11 @@ void ds_balance_draw_errors(const ds_noise_set *ns, const double fs[6], uint64_t
 void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_balance_errors *e,
                         ds_rng *white, const double *t, size_t n, const double *const src[6], double *ch[6]) {
   double sig[6];
-  size_t nnoisy = 0;
-  for (int i = 0; i < 6; i++) {
-    sig[i] = ds_noise_magnitude(ns, "balance", fs[i]);
-    nnoisy += sig[i] > 0;
-  }
-  /* The white noise by the ziggurat (rng.h), a block of samples at a time:
-  ** sample by sample, the components with noise in order, as drawn one by
-  ** one. */
-  enum { BLOCK = 64 };
-  double z[6 * BLOCK];
-  for (size_t k0 = 0; k0 < n; k0 += BLOCK) {
-    const size_t kend = k0 + BLOCK < n ? k0 + BLOCK : n;
-    ds_rng_normals(white, z, (kend - k0) * nnoisy);
-    if (!e->has_interaction) {
-      /* component by component (the same arithmetic as below without the
-      ** interaction sum): the inner loop runs over samples */
-      size_t slot = 0;
-      for (int i = 0; i < 6; i++) {
-        double *c = ch[i];
-        const double *x = src[i];
-        const double bias = e->bias[i], drift = e->drift_rate[i], s = sig[i];
-        if (s > 0) {
-          for (size_t k = k0; k < kend; k++) c[k] = (x[k] + (bias + drift * (t[k] - t[0]))) + s * z[(k - k0) * nnoisy + slot];
-          slot++;
-        } else {
-          for (size_t k = k0; k < kend; k++) c[k] = (x[k] + (bias + drift * (t[k] - t[0]))) + 0;
-        }
-      }
-      continue;
-    }
-    const double *zk = z;
-    for (size_t k = k0; k < kend; k++) {
+  for (int i = 0; i < 6; i++) sig[i] = ds_noise_magnitude(ns, "balance", fs[i]);
+  if (e->has_interaction) {
+    /* the interaction mixes the components sample by sample (in place:
+    ** each sample's six loads read before any is written) */
+    for (size_t k = 0; k < n; k++) {
       double x[6], y[6];
       for (int i = 0; i < 6; i++) x[i] = src[i][k];
       for (int i = 0; i < 6; i++) {
@@ -92,7 +65,51 @@ void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_bal
         for (int j = 0; j < 6; j++) y[i] += e->E[i][j] * fs[i] * x[j] / fs[j];
         y[i] += e->bias[i] + e->drift_rate[i] * (t[k] - t[0]);
       }
-      for (int i = 0; i < 6; i++) ch[i][k] = y[i] + (sig[i] > 0 ? sig[i] * *zk++ : 0);
+      for (int i = 0; i < 6; i++) ch[i][k] = y[i];
+    }
+  }
+  /* The white noise by the ziggurat (rng.h), component by component (the
+  ** components with noise in order, each its n samples: normals
+  ** [slot·n, (slot + 1)·n) of the stream), a block at a time; two samples
+  ** at a time in vector registers, the same operations on each. */
+  typedef double v2d __attribute__((vector_size(16)));
+  enum { BLOCK = 512 };
+  double z[BLOCK];
+  for (int i = 0; i < 6; i++) {
+    double *c = ch[i];
+    const double s = sig[i];
+    if (e->has_interaction) {   /* c holds the mixed loads with bias and drift */
+      if (!(s > 0)) {
+        for (size_t k = 0; k < n; k++) c[k] = c[k] + 0;
+        continue;
+      }
+      for (size_t k0 = 0; k0 < n; k0 += BLOCK) {
+        const size_t m = n - k0 < BLOCK ? n - k0 : BLOCK;
+        ds_rng_normals(white, z, m);
+        for (size_t k = 0; k < m; k++) c[k0 + k] = c[k0 + k] + s * z[k];
+      }
+      continue;
+    }
+    const double *x = src[i];
+    const double bias = e->bias[i], drift = e->drift_rate[i];
+    if (!(s > 0)) {
+      for (size_t k = 0; k < n; k++) c[k] = (x[k] + (bias + drift * (t[k] - t[0]))) + 0;
+      continue;
+    }
+    const double t0 = t[0];
+    for (size_t k0 = 0; k0 < n; k0 += BLOCK) {
+      const size_t m = n - k0 < BLOCK ? n - k0 : BLOCK;
+      ds_rng_normals(white, z, m);
+      size_t k = 0;
+      for (; k + 2 <= m; k += 2) {
+        v2d xv, tv, zv, out;
+        memcpy(&xv, x + k0 + k, sizeof xv);
+        memcpy(&tv, t + k0 + k, sizeof tv);
+        memcpy(&zv, z + k, sizeof zv);
+        out = (xv + (bias + drift * (tv - t0))) + s * zv;
+        memcpy(c + k0 + k, &out, sizeof out);
+      }
+      for (; k < m; k++) c[k0 + k] = (x[k0 + k] + (bias + drift * (t[k0 + k] - t0))) + s * z[k];
     }
   }
 }

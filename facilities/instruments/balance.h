@@ -54,7 +54,8 @@ void ds_balance_draw_errors(const ds_noise_set *ns, const double fs[6], uint64_t
 
 /* The six channels ch[0..5] (n samples at times t) as the balance reads
 ** the loads src[0..5] (src == ch: in place): interaction, bias, drift,
-** then white noise from `white` (the ziggurat, rng.h ds_rng_normals). */
+** then white noise from `white` (the ziggurat, rng.h ds_rng_normals):
+** the components with noise in order, each its n samples in turn. */
 void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_balance_errors *e,
                         ds_rng *white, const double *t, size_t n, const double *const src[6], double *ch[6]);
 

@@ -631,12 +631,21 @@ static ds_status clean_acquire(const fo_setup *s, const ds_run_request *req, con
 /* y[k] = x[k] + sigma · z_k, z the stream's standard normals (the ziggurat
 ** of rng.h), drawn a block at a time. */
 static void add_white(ds_rng *r, double sigma, const double *x, double *y, size_t n) {
-  enum { BLOCK = 256 };
+  typedef double v2d __attribute__((vector_size(16)));
+  enum { BLOCK = 512 };
   double z[BLOCK];
   for (size_t k0 = 0; k0 < n; k0 += BLOCK) {
     const size_t m = n - k0 < BLOCK ? n - k0 : BLOCK;
     ds_rng_normals(r, z, m);
-    for (size_t k = 0; k < m; k++) y[k0 + k] = x[k0 + k] + sigma * z[k];
+    size_t k = 0;
+    for (; k + 2 <= m; k += 2) {   /* two samples at a time, the same operations on each */
+      v2d xv, zv, out;
+      memcpy(&xv, x + k0 + k, sizeof xv);
+      memcpy(&zv, z + k, sizeof zv);
+      out = xv + sigma * zv;
+      memcpy(y + k0 + k, &out, sizeof out);
+    }
+    for (; k < m; k++) y[k0 + k] = x[k0 + k] + sigma * z[k];
   }
 }
 

@@ -87,12 +87,14 @@ int main(void) {
     CHECK(at == NREP && memcmp(a, b, sizeof a) == 0);
   }
   /* the rejections draw from the auxiliary counters: the main stream's
-  ** outputs after n normals are its outputs n, n + 1, ... */
+  ** outputs after 2n normals (two from each output) are its outputs n,
+  ** n + 1, ...; and normals 2k, 2k + 1 are the low and high halves of
+  ** output k, whatever a rejection drew */
   ds_rng_init_named(&r, 2026, 5, "balance");
   ds_rng_normals(&r, b, 10);
   uint64_t after = ds_rng_u64(&r);
   ds_rng_init_named(&r, 2026, 5, "balance");
-  for (int i = 0; i < 10; i++) (void)ds_rng_u64(&r);
+  for (int i = 0; i < 5; i++) (void)ds_rng_u64(&r);
   CHECK(ds_rng_u64(&r) == after);
   ds_rng_init_named(&r, 2026, 6, "balance");
   ds_rng_normals(&r, c, NREP);
@@ -115,6 +117,23 @@ int main(void) {
   size_t pos = 0;
   for (size_t i = 0; i < n; i++) pos += z[i] > 0;
   CHECK(fabs((double)pos - 0.5 * (double)n) < 5 * sqrt(0.25 * (double)n));
+  /* the two halves of an output are independent draws: the correlation
+  ** of normals 2k and 2k + 1, and of 2k + 1 and 2k + 2 (neighbouring
+  ** outputs), within 5 standard errors (1/√pairs) of 0, and the signs of a
+  ** pair agree half the time */
+  double c_in = 0, c_across = 0;
+  size_t agree = 0;
+  const double pairs = (double)(n / 2);
+  for (size_t i = 0; i + 1 < n; i += 2) {
+    c_in += z[i] * z[i + 1];
+    if (i + 2 < n) c_across += z[i + 1] * z[i + 2];
+    agree += (z[i] > 0) == (z[i + 1] > 0);
+  }
+  printf("ziggurat halves: correlation within an output %.2e, across outputs %.2e (se %.2e); signs agree %zu of %.0f\n",
+         c_in / pairs, c_across / pairs, 1 / sqrt(pairs), agree, pairs);
+  CHECK(fabs(c_in / pairs) < 5 / sqrt(pairs));
+  CHECK(fabs(c_across / pairs) < 5 / sqrt(pairs));
+  CHECK(fabs((double)agree - 0.5 * pairs) < 5 * sqrt(0.25 * pairs));
   ds_rng_init(&r, 12345, 0, 2);
   for (size_t i = 0; i < n; i++) z[i] = ds_rng_normal(&r);
   check_normal("Box-Muller", z, n);
