@@ -29,6 +29,13 @@
 -- estimate within their standard errors (docs/campaigns.md); here, each
 -- run's new estimate differs from its old one by ~√2 of its σ, as two
 -- independent draws do, and the regression/integration bounds by ~2 %.
+-- Written a third time when the ziggurat came to make two normals of each
+-- Philox output (32 bits each) and the balance to draw its components'
+-- noise one after the other (issue 20, third round): the same checks, and
+-- 27,000 campaign runs before and after within their standard errors
+-- (docs/campaigns.md); per run the estimates moved by 1.2–1.75 of their σ
+-- (rms), the regression/integration bounds by ≤ 1.5 % (motion) and ≤ 5 %
+-- (torque).
 -- Regenerate: `dynstab tests/lua/test_fo_reference.lua --write FILE`.
 local check = require("check")
 
