@@ -124,29 +124,34 @@ local _, bad = sid.msbs_yaw(dn, { input_draws = 0, restart = false, tare = false
 check.ok(not bad.converged, "a held wrong Cnb is not converged")
 
 -- A stalled line search (sid/output_error/output_error.c, ip_intermediate):
--- on this record (scripts/msbs_yaw.lua's run 45, seed 2026, 3 s) the fit at
--- the default 1e-9 reaches a point whose Gauss–Newton step (0.017 σ in Cnβ,
--- 0.07 σ in Cnr) no longer lowers the computed cost; Ipopt backtracked 45
--- times from the same point for 10 iterations until its watchdog took the
--- step: 920 simulations (18 s of CPU) where 20 do at 1e-10. The engine now
--- takes the step at the first stalled search: the count below fails on the
--- old code; the end point is checked against the same fit integrated at
--- 1e-11, where the cost is resolved and the line search does not stall, to
--- the Gauss–Newton test's own 1e-2 σ — which stopping at the stalled point
--- without the step (0.07 σ off in Cnr) fails.
+-- on this record (scripts/msbs_yaw.lua's run 79, seed 2026, 3 s) the fit at
+-- the default 1e-9 reaches a point whose Gauss–Newton step no longer lowers
+-- the computed cost; the engine before the fix backtracked 45 times from
+-- the same point, iteration after iteration, until Ipopt's watchdog took
+-- the step: 890 simulations (17 iterations) where 18 do at 1e-11. The
+-- engine now takes the step at the first stalled search: the count below
+-- fails on the old code (checked by building it: 890); the end point is
+-- checked against the same fit integrated at 1e-11, where the cost is
+-- resolved and the line search does not stall, to the Gauss–Newton test's
+-- own 1e-2 σ. Which record stalls depends on the simulator's last bits
+-- (run 45 was the one until the MSBS's integration changed at rounding
+-- level, issue 20): a fit that takes no more simulations than an
+-- unstalled one (~20) no longer tests the stall, and the lower bound says so.
 local study = facility.msbs { velocity = 30*mps, release_yaw = 4*deg, duration = 3*sec, tare = true }
 local capsule_s = model.body { diameter = 2*inch, mass = 0.1*kg, inertia = { Ixx = 2.5e-5, Iyy = 2e-5, Izz = 2e-5 },
   cg = { -0.015, 0, 0 } }
-local d45 = study:run { body = capsule_s, aero = truth, seed = 2026, run_index = 45 }
-local f45, r45 = sid.msbs_yaw(d45, { input_draws = 0 })
-local ref, rref = sid.msbs_yaw(d45, { input_draws = 0, rtol = 1e-11, atol = 1e-14 })
-print(string.format("stalled line search (run 45): %d iterations, %d simulations (920 before), Cnr %.9f; at 1e-11: "
-  .. "%d iterations, %d simulations, Cnr %.9f", r45.iterations, r45.simulations, f45.Cnr.value, rref.iterations,
+local d79 = study:run { body = capsule_s, aero = truth, seed = 2026, run_index = 79 }
+local f79, r79 = sid.msbs_yaw(d79, { input_draws = 0 })
+local ref, rref = sid.msbs_yaw(d79, { input_draws = 0, rtol = 1e-11, atol = 1e-14 })
+print(string.format("stalled line search (run 79): %d iterations, %d simulations (890 before), Cnr %.9f; at 1e-11: "
+  .. "%d iterations, %d simulations, Cnr %.9f", r79.iterations, r79.simulations, f79.Cnr.value, rref.iterations,
   rref.simulations, ref.Cnr.value))
-check.ok(r45.converged and rref.converged, "run 45: both fits converged")
-check.ok(r45.simulations <= 200, "run 45: at most one stalled line search's simulations (" .. r45.simulations .. ")")
+check.ok(r79.converged and rref.converged, "run 79: both fits converged")
+check.ok(r79.simulations <= 200, "run 79: at most one stalled line search's simulations (" .. r79.simulations .. ")")
+check.ok(r79.simulations > 60, "run 79 still stalls (" .. r79.simulations .. " simulations; an unstalled fit takes ~20): "
+  .. "else this check tests nothing and needs another record")
 for _, p in ipairs(ref:params()) do
-  check.near(f45[p].value, ref[p].value, 0, 1e-2 * ref[p].std_error, p .. ": the end point of the stalled fit")
+  check.near(f79[p].value, ref[p].value, 0, 1e-2 * ref[p].std_error, p .. ": the end point of the stalled fit")
 end
 
 -- estimate:with_uncertainty: a copy, the named bounds combined in quadrature
