@@ -175,7 +175,18 @@ static inline __attribute__((always_inline)) double zig_one(ds_rng *r, uint32_t 
   return zig_slow(r, u);
 }
 
-void ds_rng_normals(ds_rng *r, double *out, size_t n) {
+/* Compiled twice, for processors with BMI2 and for the baseline, the one
+** to run picked at load time: BMI2's mulx takes the Philox rounds' 64×64 →
+** 128-bit products into any registers (the baseline's mul ties them to
+** rax:rdx, and the rounds then shuffle their four words through it). The
+** integer arithmetic is exact either way: the same bits. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define ZIG_HOT __attribute__((target_clones("bmi2", "default")))
+#else
+#define ZIG_HOT
+#endif
+
+ZIG_HOT void ds_rng_normals(ds_rng *r, double *out, size_t n) {
   int rc = pthread_once(&zig_once, zig_init);
   assert(rc == 0);
   (void)rc;

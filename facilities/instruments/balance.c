@@ -48,7 +48,17 @@ void ds_balance_draw_errors(const ds_noise_set *ns, const double fs[6], uint64_t
   }
 }
 
-void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_balance_errors *e,
+/* Compiled for AVX2 and for the baseline, the one to run picked at load
+** time: the four-sample vectors are one register there and two here. No
+** fused multiply-add in either (AVX2 does not enable it): the same bits. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define BAL_HOT __attribute__((target_clones("avx2", "default")))
+#else
+#define BAL_HOT
+#endif
+typedef double v4d __attribute__((vector_size(32)));
+
+BAL_HOT void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_balance_errors *e,
                         ds_rng *white, const double *t, size_t n, const double *const src[6], double *ch[6]) {
   double sig[6];
   for (int i = 0; i < 6; i++) sig[i] = ds_noise_magnitude(ns, "balance", fs[i]);
@@ -70,9 +80,8 @@ void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_bal
   }
   /* The white noise by the ziggurat (rng.h), component by component (the
   ** components with noise in order, each its n samples: normals
-  ** [slot·n, (slot + 1)·n) of the stream), a block at a time; two samples
+  ** [slot·n, (slot + 1)·n) of the stream), a block at a time; four samples
   ** at a time in vector registers, the same operations on each. */
-  typedef double v2d __attribute__((vector_size(16)));
   enum { BLOCK = 512 };
   double z[BLOCK];
   for (int i = 0; i < 6; i++) {
@@ -101,8 +110,8 @@ void ds_balance_corrupt(const ds_noise_set *ns, const double fs[6], const ds_bal
       const size_t m = n - k0 < BLOCK ? n - k0 : BLOCK;
       ds_rng_normals(white, z, m);
       size_t k = 0;
-      for (; k + 2 <= m; k += 2) {
-        v2d xv, tv, zv, out;
+      for (; k + 4 <= m; k += 4) {
+        v4d xv, tv, zv, out;
         memcpy(&xv, x + k0 + k, sizeof xv);
         memcpy(&tv, t + k0 + k, sizeof tv);
         memcpy(&zv, z + k, sizeof zv);

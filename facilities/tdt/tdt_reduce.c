@@ -66,6 +66,7 @@ typedef struct hbasis {
   size_t n;
   double *t;           /* n times: the key */
   double *phi;         /* n × m */
+  double *phic;        /* the same, m × n (a column a row: the rates' loop over samples reads them in order) */
   double A[15 * 15];   /* m × m, both triangles */
 } hbasis;
 
@@ -78,6 +79,7 @@ static void hbasis_free(hbasis *b) {
   if (!b) return;
   free(b->t);
   free(b->phi);
+  free(b->phic);
   free(b);
 }
 
@@ -87,7 +89,8 @@ static hbasis *hbasis_build(const double *t, size_t n, double omega, int H) {
   if (!b) return NULL;
   b->t = malloc(n * sizeof *b->t);
   b->phi = malloc(n * (size_t)m * sizeof *b->phi);
-  if (!b->t || !b->phi) {
+  b->phic = malloc(n * (size_t)m * sizeof *b->phic);
+  if (!b->t || !b->phi || !b->phic) {
     hbasis_free(b);
     return NULL;
   }
@@ -114,6 +117,8 @@ static hbasis *hbasis_build(const double *t, size_t n, double omega, int H) {
   }
   for (int i = 0; i < m; i++)
     for (int j = 0; j < i; j++) A[i * m + j] = A[j * m + i];
+  for (size_t k = 0; k < n; k++)
+    for (int i = 0; i < m; i++) b->phic[(size_t)i * n + k] = b->phi[k * (size_t)m + i];
   return b;
 }
 
@@ -224,28 +229,59 @@ ds_status ds_harmonic_fit(const double *t, const double *x, size_t n, double ome
   return st;
 }
 
+/* Compiled for AVX2 and for the baseline, the one to run picked at load
+** time: the four-sample vectors are one register there and two here. No
+** fused multiply-add in either (AVX2 does not enable it): the same bits. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define RATES_HOT __attribute__((target_clones("avx2", "default")))
+#else
+#define RATES_HOT
+#endif
+typedef double v4d __attribute__((vector_size(32)));
+
+/* ds_harmonic_eval's rate and acceleration sums on the basis' sines and
+** cosines (the same numbers: the same recurrence from the same
+** fundamental, the harmonics added in the same order), four samples at a
+** time from the basis' columns. */
+RATES_HOT static void basis_rates(const hbasis *hb, const double *coef, double *rate, double *accel) {
+  const size_t n = hb->n;
+  const int H = hb->H;
+  const double omega = hb->omega;
+  size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    v4d d1 = { 0, 0, 0, 0 }, d2 = { 0, 0, 0, 0 };
+    for (int h = 1; h <= H; h++) {
+      const double w = h * omega, mww = -w * w, a = coef[2 * h - 1], bb = coef[2 * h];
+      v4d sv, cv;
+      memcpy(&sv, hb->phic + (size_t)(2 * h - 1) * n + k, sizeof sv);
+      memcpy(&cv, hb->phic + (size_t)(2 * h) * n + k, sizeof cv);
+      d1 += w * (a * cv - bb * sv);
+      d2 += mww * (a * sv + bb * cv);
+    }
+    memcpy(rate + k, &d1, sizeof d1);
+    memcpy(accel + k, &d2, sizeof d2);
+  }
+  const int m = 2 * H + 1;
+  for (; k < n; k++) {
+    const double *phi = hb->phi + k * (size_t)m;
+    double d1 = 0, d2 = 0;
+    for (int h = 1; h <= H; h++) {
+      double w = h * omega, s = phi[2 * h - 1], c = phi[2 * h];
+      double a = coef[2 * h - 1], bb = coef[2 * h];
+      d1 += w * (a * c - bb * s);
+      d2 += -w * w * (a * s + bb * c);
+    }
+    rate[k] = d1, accel[k] = d2;
+  }
+}
+
 ds_status ds_harmonic_fit_rates(const double *t, const double *x, size_t n, double omega, int H, double *coef,
                                 double *rate, double *accel, ds_error *err) {
   ds_status st = check_fit(n, H, err);
   if (st != DS_OK) return st;
   hbasis *hb = hbasis_acquire(t, n, omega, H);
   if (!hb) return ds_fail(err, DS_ENOMEM, "out of memory for a harmonic fit of %zu samples", n);
-  if ((st = basis_fit(hb, x, coef, err)) == DS_OK) {
-    /* ds_harmonic_eval's sums on the basis' sines and cosines (the same
-    ** numbers: the same recurrence from the same fundamental) */
-    const int m = 2 * H + 1;
-    for (size_t k = 0; k < n; k++) {
-      const double *phi = hb->phi + k * (size_t)m;
-      double d1 = 0, d2 = 0;
-      for (int h = 1; h <= H; h++) {
-        double w = h * omega, s = phi[2 * h - 1], c = phi[2 * h];
-        double a = coef[2 * h - 1], bb = coef[2 * h];
-        d1 += w * (a * c - bb * s);
-        d2 += -w * w * (a * s + bb * c);
-      }
-      rate[k] = d1, accel[k] = d2;
-    }
-  }
+  if ((st = basis_fit(hb, x, coef, err)) == DS_OK) basis_rates(hb, coef, rate, accel);
   hbasis_release(hb);
   return st;
 }

@@ -187,24 +187,33 @@ void ds_tdt_loads_to_coefficients(const ds_body *b, const ds_tdt_geometry *geo, 
   coefficients(rb, qS, qSc, tared, coeff);
 }
 
-void ds_tdt_tared_coefficients(const ds_body *b, const ds_tdt_geometry *geo, double qbar, const double *const on[6],
-                               const double *const off[6], size_t n, double *const coeff[6]) {
+/* Compiled for AVX2 and for the baseline, the one to run picked at load
+** time: the four-sample vectors are one register there and two here. No
+** fused multiply-add in either (AVX2 does not enable it): the same bits. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define RIG_HOT __attribute__((target_clones("avx2", "default")))
+#else
+#define RIG_HOT
+#endif
+typedef double v4d __attribute__((vector_size(32)));
+
+RIG_HOT void ds_tdt_tared_coefficients(const ds_body *b, const ds_tdt_geometry *geo, double qbar, const double *const on[6],
+                                       const double *const off[6], size_t n, double *const coeff[6]) {
   assert(b && geo && on && off && coeff);
   const double rb[3] = { b->cg_m[0] - geo->balance_x, b->cg_m[1], b->cg_m[2] };
   const double qS = qbar * b->area_m2, qSc = qS * b->diameter_m;
-  /* coefficients() two samples at a time in vector registers: the same
+  /* coefficients() four samples at a time in vector registers: the same
   ** operations on each sample (no fused multiply-add), so the same numbers */
-  typedef double v2d __attribute__((vector_size(16)));
   size_t k = 0;
-  for (; k + 2 <= n; k += 2) {
-    v2d T[6], c[6];
+  for (; k + 4 <= n; k += 4) {
+    v4d T[6], c[6];
     for (int i = 0; i < 6; i++) {
-      v2d won, woff;
+      v4d won, woff;
       memcpy(&won, on[i] + k, sizeof won);
       memcpy(&woff, off[i] + k, sizeof woff);
       T[i] = won - woff;
     }
-    const v2d rxF[3] = { rb[1] * T[2] - rb[2] * T[1], rb[2] * T[0] - rb[0] * T[2], rb[0] * T[1] - rb[1] * T[0] };
+    const v4d rxF[3] = { rb[1] * T[2] - rb[2] * T[1], rb[2] * T[0] - rb[0] * T[2], rb[0] * T[1] - rb[1] * T[0] };
     for (int i = 0; i < 3; i++) {
       c[i] = T[i] / qS;
       c[3 + i] = (T[3 + i] - rxF[i]) / qSc;

@@ -672,6 +672,21 @@ static ds_status eval_node(const node *n, const ds_dataset *ds, double *out, ds_
 }
 
 static ds_status check_finite(const char *what, const double *v, const ds_dataset *ds, ds_error *err) {
+  /* v·0 is 0 for a finite v and NaN for an infinite or NaN one: a sum of
+  ** them, two samples at a time in vector registers, says whether any
+  ** sample is bad, and only then the samples are searched one by one for
+  ** the first */
+  typedef double v2d __attribute__((vector_size(16)));
+  v2d acc = { 0, 0 };
+  size_t k = 0;
+  for (; k + 2 <= ds->nsamples; k += 2) {
+    v2d x;
+    memcpy(&x, v + k, sizeof x);
+    acc += x * 0.0;
+  }
+  double any = acc[0] + acc[1];
+  for (; k < ds->nsamples; k++) any += v[k] * 0.0;
+  if (any == 0) return DS_OK;
   for (size_t i = 0; i < ds->nsamples; i++)
     if (!isfinite(v[i])) {
       const ds_channel *t = ds_dataset_find(ds, "t");

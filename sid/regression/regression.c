@@ -43,19 +43,28 @@ static const char *label_of(const char *const *labels, size_t j, char *buf, size
 }
 
 typedef double v2d __attribute__((vector_size(16)));
+/* Compiled for AVX2 and for the baseline, the one to run picked at load
+** time: the four-sample vectors are one register there and two here. No
+** fused multiply-add in either (AVX2 does not enable it): the same bits. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define REG_HOT __attribute__((target_clones("avx2", "default")))
+#else
+#define REG_HOT
+#endif
+typedef double v4d __attribute__((vector_size(32)));
 
 /* h_i = Σ_k (Σ_{j≤k} x_j(i) R⁻¹_jk)², Q's row norms: for each sample the
 ** columns of Q and their squares summed in the order k = 0..p−1, j = 0..k
 ** (the order of a column-at-a-time pass, so the same numbers), in one pass
-** over the samples, two at a time in vector registers. */
-static void leverages(const double *X, size_t n, size_t p, const double *Rinv, double *restrict h) {
+** over the samples, four at a time in vector registers. */
+REG_HOT static void leverages(const double *X, size_t n, size_t p, const double *Rinv, double *restrict h) {
   size_t i = 0;
-  for (; i + 2 <= n; i += 2) {
-    v2d hh = { 0, 0 };
+  for (; i + 4 <= n; i += 4) {
+    v4d hh = { 0, 0, 0, 0 };
     for (size_t k = 0; k < p; k++) {
-      v2d col = { 0, 0 };
+      v4d col = { 0, 0, 0, 0 };
       for (size_t j = 0; j <= k; j++) {
-        v2d x;
+        v4d x;
         memcpy(&x, X + j * n + i, sizeof x);
         col += x * Rinv[k * p + j];
       }
@@ -268,7 +277,7 @@ static double lag_filter_edge(const double *xb, size_t nr, const double *r, size
   return s;
 }
 
-static void middle_direct(const double *X, const double *v, size_t n, size_t p, size_t a0, size_t nr, size_t m,
+REG_HOT static void middle_direct(const double *X, const double *v, size_t n, size_t p, size_t a0, size_t nr, size_t m,
                           double *r, double *restrict u, double *M) {
   assert(m < nr);
   const double *vr = v + a0;
@@ -276,69 +285,62 @@ static void middle_direct(const double *X, const double *v, size_t n, size_t p, 
   ** products still summed from i = 0 up (the vector lanes hold
   ** neighbouring lags), then each lag's last samples one by one */
   for (size_t k0 = 0; k0 <= m; k0 += 8) {
-    v2d acc[4] = { { 0, 0 }, { 0, 0 }, { 0, 0 }, { 0, 0 } };
+    v4d acc0 = { 0, 0, 0, 0 }, acc1 = { 0, 0, 0, 0 };
     const size_t imain = nr > k0 + 7 ? nr - (k0 + 7) : 0;   /* i + k0 + 7 < nr */
     for (size_t i = 0; i < imain; i++) {
       const double vi = vr[i];
-#pragma GCC unroll 4
-      for (int q = 0; q < 4; q++) {
-        v2d w;
-        memcpy(&w, vr + i + k0 + 2 * q, sizeof w);
-        acc[q] += vi * w;
-      }
+      v4d w0, w1;
+      memcpy(&w0, vr + i + k0, sizeof w0);
+      memcpy(&w1, vr + i + k0 + 4, sizeof w1);
+      acc0 += vi * w0;
+      acc1 += vi * w1;
     }
     for (size_t l = 0; l < 8 && k0 + l <= m; l++) {
       const size_t k = k0 + l;
-      double s = acc[l / 2][l % 2];
+      double s = l < 4 ? acc0[l] : acc1[l - 4];
       for (size_t i = imain; i + k < nr; i++) s += vr[i] * vr[i + k];
       r[k] = s / (double)nr;
     }
   }
   const size_t mid_lo = m, mid_hi = nr > m ? nr - m : 0;   /* i − m ≥ 0 and i + m < nr: every lag both sides */
   /* the vector loop's end: u is set on [mid_lo, mid_end) there */
-  const size_t mid_end = mid_hi > mid_lo ? mid_lo + (mid_hi - mid_lo) / 2 * 2 : mid_lo;
+  const size_t mid_end = mid_hi > mid_lo ? mid_lo + (mid_hi - mid_lo) / 4 * 4 : mid_lo;
   const size_t skip_lo = mid_end > mid_lo ? mid_lo : nr, skip_hi = mid_end > mid_lo ? mid_end : nr;
   for (size_t b = 0; b < p; b++) {
     const double *restrict xb = X + b * n + a0;
     /* u(i) = R(0) x(i) + Σ_{k=1..m} R(k) (x(i+k) + x(i−k)), the lags added
-    ** in increasing order, a side outside the run left out. Inside, two
+    ** in increasing order, a side outside the run left out. Inside, four
     ** samples at a time, sixteen lags a pass (their R(k) in vector
     ** registers) */
-    for (size_t i = mid_lo; i < mid_end; i += 2) {
-      v2d x0, acc;
+    for (size_t i = mid_lo; i < mid_end; i += 4) {
+      v4d x0, acc;
       memcpy(&x0, xb + i, sizeof x0);
       acc = r[0] * x0;
       memcpy(u + i, &acc, sizeof acc);
     }
     for (size_t k0 = 1; k0 <= m; k0 += 16) {
       const size_t kn = m + 1 - k0 < 16 ? m + 1 - k0 : 16;
-      v2d rr[16];
-      for (size_t q = 0; q < kn; q++) rr[q] = (v2d){ r[k0 + q], r[k0 + q] };
-      for (size_t i = mid_lo; i < mid_end; i += 2) {
-        v2d acc;
+      v4d rr[16];
+      for (size_t q = 0; q < kn; q++) rr[q] = (v4d){ r[k0 + q], r[k0 + q], r[k0 + q], r[k0 + q] };
+      for (size_t i = mid_lo; i < mid_end; i += 4) {
+        v4d acc;
         memcpy(&acc, u + i, sizeof acc);
         const double *xr = xb + i + k0, *xl = xb + i - k0;
         size_t q = 0;
-        for (; q + 4 <= kn; q += 4) {
-          v2d e0, c0, e1, c1, e2, c2, e3, c3;
+        for (; q + 2 <= kn; q += 2) {
+          v4d e0, c0, e1, c1;
           memcpy(&e0, xr + q, sizeof e0);
           memcpy(&c0, xl - q, sizeof c0);
           memcpy(&e1, xr + q + 1, sizeof e1);
           memcpy(&c1, xl - q - 1, sizeof c1);
-          memcpy(&e2, xr + q + 2, sizeof e2);
-          memcpy(&c2, xl - q - 2, sizeof c2);
-          memcpy(&e3, xr + q + 3, sizeof e3);
-          memcpy(&c3, xl - q - 3, sizeof c3);
           acc += rr[q] * (e0 + c0);
           acc += rr[q + 1] * (e1 + c1);
-          acc += rr[q + 2] * (e2 + c2);
-          acc += rr[q + 3] * (e3 + c3);
         }
         for (; q < kn; q++) {
-          v2d a, c;
-          memcpy(&a, xr + q, sizeof a);
+          v4d e, c;
+          memcpy(&e, xr + q, sizeof e);
           memcpy(&c, xl - q, sizeof c);
-          acc += rr[q] * (a + c);
+          acc += rr[q] * (e + c);
         }
         memcpy(u + i, &acc, sizeof acc);
       }
