@@ -5,6 +5,12 @@
 -- facility (its field maps: survey and harmonic fit) is built once per
 -- process, as a study builds it, so its cost (~0.16 G instructions) is
 -- counted here once over the runs.
+-- The target below is issue 20's 10,000x real time for the 3 s record. It
+-- is not reachable by this physics at the 1 kHz controller rate: a run is
+-- 2 x 3,001 ticks, so 0.3 ms (~2.2 M instructions) is ~370 instructions a
+-- tick, less than a tick's noise draws or one rigid-body derivative; a tick
+-- costs ~47,000 without the camera and ~37,000 more for the pose at 250
+-- frames/s (docs/msbs.md §9, "The floor, and the target").
 -- unit: run (3 s at 1 kHz with tare)
 -- units: 2
 -- target: 0.3 ms CPU per run = 10,000x real time (issue 20.2, "the same for the MSBS")
