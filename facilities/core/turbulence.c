@@ -161,6 +161,40 @@ void ds_turbulence_sample(const ds_turbulence *tb, double t, double gust[3], dou
   }
 }
 
+void ds_turbulence_piece_at(const ds_turbulence *tb, size_t k, ds_turbulence_piece *p) {
+  memset(p, 0, sizeof *p);
+  p->dt = tb->dt;
+  if (tb->n < 4) {
+    p->t0 = (double)k * tb->dt;
+    return;
+  }
+  if (k > tb->n - 4) k = tb->n - 4;
+  p->t0 = (double)k * tb->dt;
+  const size_t g0 = k + 1;   /* grid index of the interval's start (index 0 is the point before t = 0) */
+  double a[3][4];
+  for (int i = 0; i < 3; i++) {
+    const double *g = tb->g[i];
+    double p0 = g[g0], p1 = g[g0 + 1];
+    double m0 = 0.5 * (g[g0 + 1] - g[g0 - 1]), m1 = 0.5 * (g[g0 + 2] - g[g0]);   /* Catmull–Rom slopes */
+    /* the Hermite basis h00 p0 + h10 m0 + h01 p1 + h11 m1 in powers of s */
+    a[i][0] = p0;
+    a[i][1] = m0;
+    a[i][2] = 3 * (p1 - p0) - 2 * m0 - m1;
+    a[i][3] = 2 * (p0 - p1) + m0 + m1;
+  }
+  for (int j = 0; j < 3; j++)
+    for (int q = 0; q < 4; q++) p->c[j][q] = tb->axes[0][j] * a[0][q] + tb->axes[1][j] * a[1][q] + tb->axes[2][j] * a[2][q];
+}
+
+void ds_turbulence_piece_eval(const ds_turbulence_piece *p, double t, double gust[3], double rate[3]) {
+  const double s = (t - p->t0) / p->dt, idt = 1 / p->dt;
+  for (int j = 0; j < 3; j++) {
+    const double *c = p->c[j];
+    gust[j] = c[0] + s * (c[1] + s * (c[2] + s * c[3]));
+    rate[j] = (c[1] + s * (2 * c[2] + s * (3 * c[3]))) * idt;
+  }
+}
+
 void ds_turbulence_wind(void *ctx, double t, const double pos_m[3], double wind[3], double wind_rate[3]) {
   ds_turbulence_sample(ctx, t, wind, wind_rate);
 }

@@ -53,6 +53,23 @@ void ds_turbulence_free(ds_turbulence *tb);
 /* Gust velocity (body-independent, earth frame) and its time derivative at
 ** t; outside the grid the end values hold. */
 void ds_turbulence_sample(const ds_turbulence *tb, double t, double gust_earth[3], double rate_earth[3]);
+/* One interval of the grid's cubic as a polynomial in the earth frame: on
+** [t0, t0 + dt], s = (t − t0)/dt, gust_j = c[j][0] + s (c[j][1] + s (c[j][2]
+** + s c[j][3])), the same C¹ Catmull–Rom cubic as ds_turbulence_sample (to
+** rounding). Within one interval the gust is a polynomial in t, so an
+** integrator whose steps end on the grid points sees a smooth (analytic)
+** right-hand side; across them the cubic's second derivative jumps, which
+** is what makes an error-controlled step straddling a grid point fail.
+** Evaluated outside its interval the polynomial is continued (the caller
+** chooses the interval). */
+typedef struct ds_turbulence_piece {
+  double t0, dt;          /* s */
+  double c[3][4];         /* m/s, earth frame */
+} ds_turbulence_piece;
+/* The interval [k dt, (k + 1) dt] (k clamped to the last interval). */
+void ds_turbulence_piece_at(const ds_turbulence *tb, size_t k, ds_turbulence_piece *p);
+void ds_turbulence_piece_eval(const ds_turbulence_piece *p, double t, double gust_earth[3], double rate_earth[3]);
+
 /* The same with the signature of ds_rb_wind_fn (ctx = const ds_turbulence *). */
 /* The TDT's gusts: two independent first-order (Dryden longitudinal)
 ** Gauss–Markov series u′, w′ (m/s) of standard deviation intensity ×

@@ -106,9 +106,11 @@ void ds_camera_ray(const ds_camera *c, const double uv[2], double dir[3]) {
   for (int i = 0; i < 3; i++) dir[i] /= n;
 }
 
-size_t ds_camera_observe(const ds_camera *cams, size_t ncams, const ds_dot_pattern *pattern, const double R_wb[3][3],
-                         const double nose_w[3], double max_incidence, double sigma_px, ds_rng *rng,
-                         ds_dot_obs obs[DS_OBS_MAX]) {
+/* ziggurat: 0 Box–Muller noise per observation as it is found, 1 all of
+** a frame's noise by ds_rng_normals after the visibility tests. */
+static size_t observe(const ds_camera *cams, size_t ncams, const ds_dot_pattern *pattern, const double R_wb[3][3],
+                      const double nose_w[3], double max_incidence, double sigma_px, ds_rng *rng, int ziggurat,
+                      ds_dot_obs obs[DS_OBS_MAX]) {
   size_t n = 0;
   const double cos_max = cos(max_incidence);
   double pw[DS_DOTS_MAX][3], nw[DS_DOTS_MAX][3];
@@ -126,7 +128,7 @@ size_t ds_camera_observe(const ds_camera *cams, size_t ncams, const ds_dot_patte
       double uv[2];
       if (!ds_camera_project(&cams[c], pw[j], uv, NULL)) continue;   /* behind */
       if (!(uv[0] >= 0 && uv[0] < cams[c].width_px && uv[1] >= 0 && uv[1] < cams[c].height_px)) continue;
-      if (rng && sigma_px > 0) {
+      if (rng && sigma_px > 0 && !ziggurat) {
         uv[0] += sigma_px * ds_rng_normal(rng);
         uv[1] += sigma_px * ds_rng_normal(rng);
       }
@@ -136,5 +138,25 @@ size_t ds_camera_observe(const ds_camera *cams, size_t ncams, const ds_dot_patte
       obs[n].uv_px[1] = uv[1];
       n++;
     }
+  if (ziggurat && rng && sigma_px > 0 && n > 0) {
+    double z[2 * DS_OBS_MAX];
+    ds_rng_normals(rng, z, 2 * n);
+    for (size_t k = 0; k < n; k++) {
+      obs[k].uv_px[0] += sigma_px * z[2 * k];
+      obs[k].uv_px[1] += sigma_px * z[2 * k + 1];
+    }
+  }
   return n;
+}
+
+size_t ds_camera_observe(const ds_camera *cams, size_t ncams, const ds_dot_pattern *pattern, const double R_wb[3][3],
+                         const double nose_w[3], double max_incidence, double sigma_px, ds_rng *rng,
+                         ds_dot_obs obs[DS_OBS_MAX]) {
+  return observe(cams, ncams, pattern, R_wb, nose_w, max_incidence, sigma_px, rng, 0, obs);
+}
+
+size_t ds_camera_observe_ziggurat(const ds_camera *cams, size_t ncams, const ds_dot_pattern *pattern,
+                                  const double R_wb[3][3], const double nose_w[3], double max_incidence,
+                                  double sigma_px, ds_rng *rng, ds_dot_obs obs[DS_OBS_MAX]) {
+  return observe(cams, ncams, pattern, R_wb, nose_w, max_incidence, sigma_px, rng, 1, obs);
 }

@@ -92,5 +92,13 @@ void ds_camera_ray(const ds_camera *c, const double uv_px[2], double dir[3]);
 size_t ds_camera_observe(const ds_camera *cams, size_t ncams, const ds_dot_pattern *pattern, const double R_wb[3][3],
                          const double nose_w_m[3], double max_incidence_rad, double sigma_px, ds_rng *rng,
                          ds_dot_obs obs[DS_OBS_MAX]);
+/* The same frame with the centroid noise drawn by the ziggurat
+** (ds_rng_normals: 2 normals per observation, u then v, in the order of
+** obs; the same distribution, other numbers, a fraction of the cost of the
+** Box–Muller draws above). The VST's cameras (about 60 observations a
+** frame); rng's stream must not be read by ds_rng_normal as well. */
+size_t ds_camera_observe_ziggurat(const ds_camera *cams, size_t ncams, const ds_dot_pattern *pattern,
+                                  const double R_wb[3][3], const double nose_w_m[3], double max_incidence_rad,
+                                  double sigma_px, ds_rng *rng, ds_dot_obs obs[DS_OBS_MAX]);
 
 #endif

@@ -10,7 +10,6 @@
 #include <string.h>
 
 #include "angles.h"
-#include "lazy_library.h"
 #include "small_linalg.h"
 
 const char *const ds_pose_method_names[] = { "paper", "least_squares", NULL };
@@ -100,13 +99,17 @@ static int horn_fit(const double (*b)[3], const double (*w)[3], int n, double R[
 ** world position; returns how many (index in dots[], position in X[]). */
 static int triangulate_all(const ds_camera *cams, const ds_dot_pattern *pat, const ds_dot_obs *obs, size_t nobs,
                            int group, int dots[DS_DOTS_MAX], double X[DS_DOTS_MAX][3]) {
+  /* each dot's observations in their order in obs (its first
+  ** DS_CAMERAS_MAX), gathered in one pass */
+  int idx[DS_DOTS_MAX][DS_CAMERAS_MAX], count[DS_DOTS_MAX] = { 0 };
+  for (size_t k = 0; k < nobs; k++) {
+    const int j = obs[k].dot;
+    if (count[j] < DS_CAMERAS_MAX) idx[j][count[j]++] = (int)k;
+  }
   int n = 0;
   for (size_t j = 0; j < pat->n; j++) {
     if (group >= 0 && pat->dot[j].group != group) continue;
-    int idx[DS_CAMERAS_MAX], m = 0;
-    for (size_t k = 0; k < nobs && m < DS_CAMERAS_MAX; k++)
-      if (obs[k].dot == (int)j) idx[m++] = (int)k;
-    if (m >= 2 && triangulate(cams, obs, idx, m, X[n]) == 0) dots[n++] = (int)j;
+    if (count[j] >= 2 && triangulate(cams, obs, idx[j], count[j], X[n]) == 0) dots[n++] = (int)j;
   }
   return n;
 }
@@ -182,19 +185,37 @@ static ds_status pose_paper(const ds_camera *cams, const ds_dot_pattern *pat, co
   if (n < 3)
     return ds_fail(err, DS_ERANGE, "pose (paper): %d nose dot(s) seen by two or more cameras; the planes need 3", n);
   for (int k = 0; k < n; k++) memcpy(B[k], pat->dot[dots[k]].pos_m, sizeof B[k]);
-  double cb[3], nb[3], cw[3], nw[3];
-  if (plane_normal((const double(*)[3])B, n, cb, nb) != 0 || plane_normal((const double(*)[3])X, n, cw, nw) != 0)
-    return ds_fail(err, DS_ERANGE, "pose (paper): the %d nose dots seen are collinear", n);
-  /* reference dot: the one farthest from the centroid in the body */
-  int ref = 0;
-  double best = -1;
-  for (int k = 0; k < n; k++) {
-    double r[3] = { B[k][0] - cb[0], B[k][1] - cb[1], B[k][2] - cb[2] }, d = ds_v3_dot(r, nb);
-    double in_plane = ds_v3_dot(r, r) - d * d;
-    if (in_plane > best) best = in_plane, ref = k;
+  /* The body side depends on the dots seen alone, the same set frame after
+  ** frame: kept per thread with the points it was made from, and reused
+  ** when they are equal to the bit (so the result is what recomputing gives). */
+  static _Thread_local struct {
+    int n, ok, ref;
+    double B[DS_DOTS_MAX][3], cb[3], nb[3], Tb[3][3];
+  } body;
+  if (!(body.n == n && memcmp(body.B, B, (size_t)n * sizeof B[0]) == 0)) {
+    body.n = n;
+    memcpy(body.B, B, (size_t)n * sizeof B[0]);
+    body.ok = plane_normal((const double(*)[3])B, n, body.cb, body.nb) == 0;
+    if (body.ok) {
+      /* reference dot: the one farthest from the centroid in the body */
+      int ref = 0;
+      double best = -1;
+      for (int k = 0; k < n; k++) {
+        double r[3] = { B[k][0] - body.cb[0], B[k][1] - body.cb[1], B[k][2] - body.cb[2] }, d = ds_v3_dot(r, body.nb);
+        double in_plane = ds_v3_dot(r, r) - d * d;
+        if (in_plane > best) best = in_plane, ref = k;
+      }
+      body.ref = ref;
+      triad(body.nb, body.cb, B[ref], body.Tb);
+    }
   }
-  double Tb[3][3], Tw[3][3];
-  triad(nb, cb, B[ref], Tb);
+  double cw[3], nw[3];
+  if (!body.ok || plane_normal((const double(*)[3])X, n, cw, nw) != 0)
+    return ds_fail(err, DS_ERANGE, "pose (paper): the %d nose dots seen are collinear", n);
+  const int ref = body.ref;
+  const double *cb = body.cb;
+  const double(*Tb)[3] = (const double(*)[3])body.Tb;
+  double Tw[3][3];
   triad(nw, cw, X[ref], Tw);
   /* R_wb Tb = Tw */
   for (int i = 0; i < 3; i++)
@@ -228,14 +249,6 @@ static int obs_jacobian(const ds_camera *cam, const double d_b[3], const double 
       J[r][3 + j] = Jc[r][j];
     }
   return 1;
-}
-
-/* A factorisation LAPACK refused: the library could not be loaded (its
-** loader says why), or the normal matrix held a NaN. */
-static ds_status lapack_failed(ds_error *err, const char *routine) {
-  ds_status st = ds_lazy_library_require(&ds_lapacke_library, err);
-  if (st != DS_OK) return ds_error_prefix(err, "pose (least squares): "), st;
-  return ds_fail(err, DS_ERANGE, "pose (least squares): LAPACK %s failed (a non-finite normal matrix)", routine);
 }
 
 static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern *pat, const ds_dot_obs *obs,
@@ -278,13 +291,13 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
     for (int a = 0; a < 6; a++)
       for (int b = 0; b < a; b++) A[a][b] = A[b][a];
     memcpy(L, A, sizeof L);
-    int chol = ds_la_cholesky(6, L);
-    if (chol == -2) return lapack_failed(err, "dpotrf");
-    if (chol != 0)
+    if (!isfinite(A[0][0] + A[1][1] + A[2][2] + A[3][3] + A[4][4] + A[5][5]))
+      return ds_fail(err, DS_ERANGE, "pose (least squares): a non-finite normal matrix (a non-finite centroid?)");
+    if (ds_la_cholesky_small(6, L) != 0)
       return ds_fail(err, DS_ERANGE, "pose (least squares): the %zu observations do not fix all six pose parameters",
                      nobs);
     if (converged) break;   /* one more pass made the normal matrix at the solution */
-    if (ds_la_cholesky_solve(6, (const double(*)[DS_LA_MAX])L, g) != 0) return lapack_failed(err, "dpotrs");
+    ds_la_cholesky_small_solve(6, (const double(*)[DS_LA_MAX])L, g);
     double E[3][3], Rn[3][3];
     ds_m3_rotation_exp(g, E);
     ds_m3_mul((const double(*)[3])E, (const double(*)[3])R, Rn);
@@ -301,7 +314,7 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
   memcpy(out->R_wb, R, sizeof R);
   memcpy(out->nose_m, nose, sizeof nose);
   double inv[DS_LA_MAX][DS_LA_MAX];
-  if (ds_la_cholesky_inverse(6, (const double(*)[DS_LA_MAX])L, inv) != 0) return lapack_failed(err, "dpotri");
+  ds_la_cholesky_small_inverse(6, (const double(*)[DS_LA_MAX])L, inv);
   for (int a = 0; a < 6; a++)
     for (int b = 0; b < 6; b++) out->cov[a][b] = sigma_px * sigma_px * inv[a][b];
   out->has_covariance = 1;

@@ -101,6 +101,61 @@ int ds_la_cholesky_inverse(int n, const double l[DS_LA_MAX][DS_LA_MAX], double i
   return 0;
 }
 
+int ds_la_cholesky_small(int n, double a[DS_LA_MAX][DS_LA_MAX]) {
+  assert(n >= 1 && n <= DS_LA_MAX);
+  double dmax = 0;
+  for (int i = 0; i < n; i++) dmax = fmax(dmax, fabs(a[i][i]));
+  for (int j = 0; j < n; j++) {
+    double d = a[j][j];
+    for (int k = 0; k < j; k++) d -= a[j][k] * a[j][k];
+    /* the pivot test of ds_la_cholesky (d = L_jj²); NaN fails it */
+    if (!(d > 0) || !(d > 1e-14 * dmax)) return -1;
+    const double ljj = sqrt(d), inv = 1 / ljj;
+    a[j][j] = ljj;
+    for (int i = j + 1; i < n; i++) {
+      double s = a[i][j];
+      for (int k = 0; k < j; k++) s -= a[i][k] * a[j][k];
+      a[i][j] = s * inv;
+    }
+  }
+  return 0;
+}
+
+void ds_la_cholesky_small_solve(int n, const double l[DS_LA_MAX][DS_LA_MAX], double b[DS_LA_MAX]) {
+  assert(n >= 1 && n <= DS_LA_MAX);
+  for (int i = 0; i < n; i++) {   /* L y = b */
+    double s = b[i];
+    for (int k = 0; k < i; k++) s -= l[i][k] * b[k];
+    b[i] = s / l[i][i];
+  }
+  for (int i = n - 1; i >= 0; i--) {   /* Lᵀ x = y */
+    double s = b[i];
+    for (int k = i + 1; k < n; k++) s -= l[k][i] * b[k];
+    b[i] = s / l[i][i];
+  }
+}
+
+void ds_la_cholesky_small_inverse(int n, const double l[DS_LA_MAX][DS_LA_MAX], double inv[DS_LA_MAX][DS_LA_MAX]) {
+  assert(n >= 1 && n <= DS_LA_MAX);
+  /* M = L⁻¹ (lower), column by column by forward substitution */
+  double m[DS_LA_MAX][DS_LA_MAX] = { { 0 } };
+  for (int j = 0; j < n; j++) {
+    m[j][j] = 1 / l[j][j];
+    for (int i = j + 1; i < n; i++) {
+      double s = 0;
+      for (int k = j; k < i; k++) s -= l[i][k] * m[k][j];
+      m[i][j] = s / l[i][i];
+    }
+  }
+  /* (L Lᵀ)⁻¹ = Mᵀ M */
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j <= i; j++) {
+      double s = 0;
+      for (int k = i; k < n; k++) s += m[k][i] * m[k][j];
+      inv[i][j] = inv[j][i] = s;
+    }
+}
+
 void ds_m3_mul(const double a[3][3], const double b[3][3], double c[3][3]) {
   for (int i = 0; i < 3; i++)
     for (int j = 0; j < 3; j++) c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];

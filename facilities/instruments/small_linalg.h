@@ -33,6 +33,17 @@ int ds_la_cholesky_solve(int n, const double l[DS_LA_MAX][DS_LA_MAX], double b[D
 /* inv = (L Lᵀ)⁻¹, both triangles: 0, or -2 when LAPACK failed. */
 int ds_la_cholesky_inverse(int n, const double l[DS_LA_MAX][DS_LA_MAX], double inv[DS_LA_MAX][DS_LA_MAX]);
 
+/* The same three without LAPACK, written out for these sizes: the
+** textbook column-by-column Cholesky (Golub & Van Loan alg. 4.2.1), the two
+** triangular solves, and inv = L⁻ᵀ L⁻¹ from the inverted factor. A LAPACK
+** call on a 6×6 costs ~3,000 instructions in its argument checks and
+** blocking logic, these ~100–400; the numbers differ from LAPACK's in the
+** last bits (another summation order). Same contract as above, with the
+** same pivot test; a NaN in a gives -1. The bundle adjustment's. */
+int ds_la_cholesky_small(int n, double a[DS_LA_MAX][DS_LA_MAX]);
+void ds_la_cholesky_small_solve(int n, const double l[DS_LA_MAX][DS_LA_MAX], double b[DS_LA_MAX]);
+void ds_la_cholesky_small_inverse(int n, const double l[DS_LA_MAX][DS_LA_MAX], double inv[DS_LA_MAX][DS_LA_MAX]);
+
 /* 3-vectors and 3×3 matrices. */
 static inline double ds_v3_dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 static inline void ds_v3_cross(const double a[3], const double b[3], double c[3]) {

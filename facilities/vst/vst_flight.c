@@ -7,6 +7,15 @@
 ** adjustments, so the integration restarts at each one (the command's step
 ** is a discontinuity in V̇, which a restart handles exactly). Root
 ** functions on the 14 faces of the test section end the run.
+**
+** With turbulence the integration also restarts at every point of the gust
+** grid, whose step divides the sample interval: inside one grid interval
+** the gust is one cubic polynomial in t (ds_turbulence_piece), so every
+** DOP853 step sees an analytic right-hand side. Across a grid point the
+** interpolant's second derivative jumps; steps straddling the points were
+** what the error control rejected (before: 71,300 right-hand sides for a
+** default 10 s run, about 36 per grid interval, half the steps rejected;
+** now one step of 13 evaluations per interval).
 */
 #include <assert.h>
 #include <math.h>
@@ -19,7 +28,7 @@ static void flight_wind(void *ctx, double t, const double pos_m[3], double wind[
   (void)pos_m;
   const vst_flight *fl = ctx;
   if (fl->turbulent) {
-    ds_turbulence_sample(&fl->turb, t, wind, wind_rate);
+    ds_turbulence_piece_eval(&fl->piece, t, wind, wind_rate);
   } else {
     for (int i = 0; i < 3; i++) wind[i] = wind_rate[i] = 0;
   }
@@ -70,7 +79,14 @@ ds_status vst_flight_init(vst_flight *fl, const ds_vst *f, const ds_run_request 
     dry.length_m[0] = tb->length_scale_m;
     double sig[3], L[3];
     if ((st = ds_dryden_resolve(&dry, sig, L, err)) != DS_OK) return ds_error_prefix(err, "vst: turbulence: "), st;
-    double tau = fmin(L[0], fmin(L[1], L[2])) / dry.airspeed_m_s, h = fmin(1 / f->sample_rate, tau / 10);
+    /* grid step: at most τ/10 and a whole fraction of the sample interval,
+    ** so the grid points fall on the samples and the operator's restarts */
+    double tau = fmin(L[0], fmin(L[1], L[2])) / dry.airspeed_m_s, dt = 1 / f->sample_rate;
+    double per = ceil(dt / fmin(dt, tau / 10) - 1e-9);
+    if (!(per <= 1e6))
+      return ds_fail(err, DS_EINVAL, "vst: turbulence: the gust time scale (%g s) is too short for the sample rate", tau);
+    fl->pieces_per_sample = (size_t)per;
+    double h = dt / per;
     ds_rng rng;
     ds_rng_init_named(&rng, req->seed, req->run_index, "turbulence");
     if ((st = ds_turbulence_generate(&fl->turb, &dry, f->duration, h, axes, &rng, err)) != DS_OK) return st;
@@ -83,8 +99,15 @@ ds_status vst_flight_init(vst_flight *fl, const ds_vst *f, const ds_run_request 
 
 void vst_flight_free(vst_flight *fl) { ds_turbulence_free(&fl->turb); }
 
+/* The grid interval starting nearest t (a sample time is a grid point). */
+static void select_piece(vst_flight *fl, double t) {
+  double k = floor(t / fl->turb.dt + 0.5);
+  ds_turbulence_piece_at(&fl->turb, k > 0 ? (size_t)k : 0, &fl->piece);
+}
+
 ds_status vst_flight_eval(vst_flight *fl, double t, const double *y, ds_rb_eval *ev, ds_error *err) {
   double ydot[DS_RB_NSTATE];
+  if (fl->turbulent) select_piece(fl, t);
   fl->v_tunnel = y[VST_STATE_FAN];
   return ds_rb_derivatives(&fl->rb, t, y, ydot, ev, err);
 }
@@ -140,6 +163,43 @@ ds_status vst_flight_integrate(vst_flight *fl, const ds_run_request *req, ds_int
     }
     size_t k = m < ns - n ? m : ns - n;   /* samples to add */
     ds_ode_result res;
+    if (fl->turbulent) {
+      /* grid interval by grid interval (the header says why); the step is
+      ** first tried over the whole interval */
+      const size_t per = fl->pieces_per_sample;
+      const double hg = fl->turb.dt;
+      opt.initial_step = hg;
+      const double *ya = states + (n - 1) * VST_NSTATE;
+      double ymid[VST_NSTATE];   /* the state at a grid point between samples */
+      size_t added = 0;
+      int ended = 0;
+      for (size_t j = (n - 1) * per; added < k && !ended; j++) {
+        ds_turbulence_piece_at(&fl->turb, j, &fl->piece);
+        const double ta = (double)j * hg;
+        ds_error_clear(&fl->err);
+        st = ds_integrate(it, &opt, flight_rhs, flight_roots, fl, ta, ya, hg, 2, seg, &fl->err, &res, err);
+        if (st != DS_OK) {
+          ds_error_prefix(err, "vst: flight at t = %.3f s: ", ta);
+          break;
+        }
+        *steps += (size_t)res.steps;
+        if (res.root >= 0) {
+          *root = res.root;
+          *t_event = res.t_end;
+          ended = 1;
+        } else if ((j + 1) % per == 0) {
+          memcpy(states + (n + added) * VST_NSTATE, seg + VST_NSTATE, VST_NSTATE * sizeof *seg);
+          ya = states + (n + added) * VST_NSTATE;
+          added++;
+        } else {
+          memcpy(ymid, seg + VST_NSTATE, sizeof ymid);
+          ya = ymid;
+        }
+      }
+      n += added;
+      if (st != DS_OK || ended) break;
+      continue;
+    }
     ds_error_clear(&fl->err);
     st = ds_integrate(it, &opt, flight_rhs, flight_roots, fl, t0, states + (n - 1) * VST_NSTATE, dt, k + 1, seg,
                       &fl->err, &res, err);

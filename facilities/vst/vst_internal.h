@@ -89,6 +89,8 @@ typedef struct vst_flight {
   int aero_index;
   ds_turbulence turb;
   int turbulent;
+  size_t pieces_per_sample;    /* turbulence grid intervals in one sample interval (the grid step divides it) */
+  ds_turbulence_piece piece;   /* the grid interval being integrated: the gusts the right-hand side sees */
   double command;      /* current fan command (m/s) */
   double v_tunnel;     /* tunnel speed of the state being evaluated */
   double radius;       /* clearance sphere about the CG */

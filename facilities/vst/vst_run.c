@@ -192,8 +192,8 @@ ds_status ds_vst_run_timed(const ds_vst *f, const ds_run_request *req, ds_datase
     for (int i = 0; i < 3; i++) nose[i] = y[DS_RB_POS + i] - rc[i];
     double a = cpu_now();
     ds_dot_obs obs[DS_OBS_MAX];
-    size_t no = ds_camera_observe(cams, ncams, &pat, (const double(*)[3])R, nose, f->camera_max_incidence, sigma_px,
-                                  &crng, obs);
+    size_t no = ds_camera_observe_ziggurat(cams, ncams, &pat, (const double(*)[3])R, nose, f->camera_max_incidence,
+                                           sigma_px, &crng, obs);
     double b = cpu_now();
     ds_pose p;
     st = ds_pose_estimate((ds_pose_method)f->pose, cams, ncams, &pat, obs, no, sigma_cov, &p, err);

@@ -319,8 +319,68 @@ static void test_noise(void) {
   CHECK(fabs(s / tr - 1) < band);
 }
 
+/* The hand-sized Cholesky (ds_la_cholesky_small*) against LAPACK's
+** (ds_la_cholesky*) on random positive definite matrices of order 1–6,
+** among them ill-conditioned ones: the factor, a solve and the inverse
+** agree to rounding (relative to the condition number), the upper
+** triangle is left as it was, and what LAPACK's wrapper refuses
+** (indefinite, a pivot below 1e-14 of the diagonal, a NaN) is refused. */
+static void test_small_cholesky(void) {
+  ds_rng r;
+  ds_rng_init_named(&r, 11, 0, "linalg");
+  double worst_l = 0, worst_x = 0, worst_inv = 0;
+  for (int trial = 0; trial < 400; trial++) {
+    int n = 1 + trial % 6;
+    double scale = pow(10, -(trial % 5));   /* conditioning up to ~1e8 */
+    double B[DS_LA_MAX][DS_LA_MAX], A[DS_LA_MAX][DS_LA_MAX] = { { 0 } };
+    for (int i = 0; i < n; i++)
+      for (int j = 0; j < n; j++) B[i][j] = ds_rng_normal(&r) * (j == n - 1 ? scale : 1);
+    for (int i = 0; i < n; i++)
+      for (int j = 0; j < n; j++)
+        for (int k = 0; k < n; k++) A[i][j] += B[k][i] * B[k][j];
+    for (int i = 0; i < n; i++) A[i][i] += 1e-3;
+    double L1[DS_LA_MAX][DS_LA_MAX], L2[DS_LA_MAX][DS_LA_MAX], b1[DS_LA_MAX], b2[DS_LA_MAX];
+    memcpy(L1, A, sizeof L1);
+    memcpy(L2, A, sizeof L2);
+    CHECK(ds_la_cholesky(n, L1) == 0);
+    CHECK(ds_la_cholesky_small(n, L2) == 0);
+    for (int i = 0; i < n; i++)
+      for (int j = 0; j < n; j++) {
+        if (j > i) CHECK(L2[i][j] == A[i][j]);   /* the upper triangle untouched */
+        if (j <= i) worst_l = fmax(worst_l, fabs(L1[i][j] - L2[i][j]));
+      }
+    for (int i = 0; i < n; i++) b1[i] = b2[i] = ds_rng_normal(&r);
+    CHECK(ds_la_cholesky_solve(n, (const double(*)[DS_LA_MAX])L1, b1) == 0);
+    ds_la_cholesky_small_solve(n, (const double(*)[DS_LA_MAX])L2, b2);
+    double xmax = 0, dx = 0;
+    for (int i = 0; i < n; i++) xmax = fmax(xmax, fabs(b1[i])), dx = fmax(dx, fabs(b1[i] - b2[i]));
+    double inv1[DS_LA_MAX][DS_LA_MAX], inv2[DS_LA_MAX][DS_LA_MAX], imax = 0, di = 0;
+    CHECK(ds_la_cholesky_inverse(n, (const double(*)[DS_LA_MAX])L1, inv1) == 0);
+    ds_la_cholesky_small_inverse(n, (const double(*)[DS_LA_MAX])L2, inv2);
+    for (int i = 0; i < n; i++)
+      for (int j = 0; j < n; j++) {
+        imax = fmax(imax, fabs(inv1[i][j])), di = fmax(di, fabs(inv1[i][j] - inv2[i][j]));
+        CHECK(inv2[i][j] == inv2[j][i]);
+      }
+    /* relative to the condition number (≤ ~1e9 here): 1e-16 × κ */
+    double kappa = 1e9;
+    worst_x = fmax(worst_x, dx / xmax / kappa);
+    worst_inv = fmax(worst_inv, di / imax / kappa);
+  }
+  printf("small Cholesky vs LAPACK: factor max |dL| %.3g; solve %.3g, inverse %.3g (relative, per unit condition)\n",
+         worst_l, worst_x, worst_inv);
+  CHECK(worst_l < 1e-13 && worst_x < 1e-15 && worst_inv < 1e-15);
+  double N[DS_LA_MAX][DS_LA_MAX] = { { 1, 2 }, { 2, 1 } };
+  CHECK(ds_la_cholesky_small(2, N) == -1);
+  double S[DS_LA_MAX][DS_LA_MAX] = { { 1, 1 }, { 1, 1 + 1e-15 } };   /* pivot 1e-15 < 1e-14 of the diagonal */
+  CHECK(ds_la_cholesky_small(2, S) == -1);
+  double Q[DS_LA_MAX][DS_LA_MAX] = { { 4, 0 }, { 0, NAN } };
+  CHECK(ds_la_cholesky_small(2, Q) == -1);
+}
+
 int main(void) {
   test_linalg();
+  test_small_cholesky();
   test_camera();
   test_angles();
   test_round_trip();

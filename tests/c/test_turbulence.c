@@ -1,9 +1,13 @@
 /*
 ** test_turbulence.c — Dryden gust grids: variance, autocorrelation and
 ** spectrum against the continuous forms within their sampling error;
-** reproducibility from the Philox stream; the C¹ interpolation; the TDT's
-** u′/w′ gust pair (ds_gust_generate) against the same Dryden u spectrum.
+** reproducibility from the Philox stream; the C¹ interpolation; the
+** interval polynomials (ds_turbulence_piece) against the interpolation and
+** the signal between grid points against its variance and the Dryden
+** spectrum; the TDT's u′/w′ gust pair (ds_gust_generate) against the same
+** Dryden u spectrum.
 */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -175,8 +179,104 @@ static void test_gust_pair(void) {
   free(w);
 }
 
+/* ds_turbulence_piece: the interval's polynomial is the interpolation of
+** ds_turbulence_sample (to rounding), with non-trivial axes; continuous in
+** value and slope from one interval to the next; and the signal between
+** the grid points (sampled 4 times an interval, as a flight's stages see
+** it) has the variance the Catmull–Rom weights give from the continuous
+** autocorrelation, and the Dryden spectrum. */
+static void test_pieces(void) {
+  ds_dryden_spec spec = { .airspeed_m_s = 20, .intensity = 0.01, .length_m = { 1.0, 0, 0 } };
+  const double axes[3][3] = { { -1, 0, 0 }, { 0, 0.6, 0.8 }, { 0, -0.8, 0.6 } };
+  double sigma[3], L[3];
+  ds_error err;
+  CHECK_OK(ds_dryden_resolve(&spec, sigma, L, &err), err);
+  ds_rng rng;
+  ds_rng_init_named(&rng, 5, 1, "turbulence");
+  ds_turbulence tb;
+  const double tau_v = L[1] / spec.airspeed_m_s, h = tau_v / 10, T = 1000;
+  CHECK_OK(ds_turbulence_generate(&tb, &spec, T, h, axes, &rng, &err), err);
+  double worst = 0, worst_rate = 0, jump = 0, jump_rate = 0;
+  for (size_t k = 0; k < 2000; k++) {
+    ds_turbulence_piece p, q;
+    ds_turbulence_piece_at(&tb, k, &p);
+    ds_turbulence_piece_at(&tb, k + 1, &q);
+    for (int j = 0; j < 8; j++) {
+      double t = ((double)k + j / 8.0 + 0.01) * h, g0[3], d0[3], g1[3], d1[3];
+      ds_turbulence_sample(&tb, t, g0, d0);
+      ds_turbulence_piece_eval(&p, t, g1, d1);
+      for (int i = 0; i < 3; i++) {
+        worst = fmax(worst, fabs(g1[i] - g0[i]));
+        worst_rate = fmax(worst_rate, fabs(d1[i] - d0[i]));
+      }
+    }
+    double te = (double)(k + 1) * h, a[3], da[3], b[3], db[3];
+    ds_turbulence_piece_eval(&p, te, a, da);
+    ds_turbulence_piece_eval(&q, te, b, db);
+    for (int i = 0; i < 3; i++) jump = fmax(jump, fabs(a[i] - b[i])), jump_rate = fmax(jump_rate, fabs(da[i] - db[i]));
+  }
+  printf("pieces: |piece - sample| %.3g m/s, rate %.3g m/s^2; across the grid points %.3g, rate %.3g\n", worst,
+         worst_rate, jump, jump_rate);
+  /* rounding: ds_turbulence_sample's s = t/h + 1 − k carries an error of
+  ** ~ε t/h (t/h up to 2000 here), times the cubic's terms (~σ = 0.2 m/s);
+  ** the rate that over h. 16 ε t/h σ bounds both with room. */
+  const double tol = 16 * DBL_EPSILON * 2001 * 0.2;
+  CHECK(worst < tol && worst_rate < tol / h && jump < tol && jump_rate < tol / h);
+  /* beyond the last interval the last one is continued */
+  ds_turbulence_piece last, beyond;
+  ds_turbulence_piece_at(&tb, tb.n - 4, &last);
+  ds_turbulence_piece_at(&tb, tb.n + 10, &beyond);
+  CHECK(memcmp(&last, &beyond, sizeof last) == 0);
+
+  /* between the grid points: the gust along each generated axis */
+  size_t nint = tb.n - 4, m = 4 * nint;
+  double *x = malloc(m * sizeof *x);
+  for (int c = 0; c < 3; c++) {
+    for (size_t k = 0; k < nint; k++) {
+      ds_turbulence_piece p;
+      ds_turbulence_piece_at(&tb, k, &p);
+      for (int j = 0; j < 4; j++) {
+        double g[3], d[3];
+        ds_turbulence_piece_eval(&p, ((double)k + j / 4.0) * h, g, d);
+        x[4 * k + (size_t)j] = axes[c][0] * g[0] + axes[c][1] * g[1] + axes[c][2] * g[2];
+      }
+    }
+    double var = 0;
+    for (size_t k = 0; k < m; k++) var += x[k] * x[k];
+    var /= (double)m;
+    /* expected: Σ w_i w_j R((i − j) h) averaged over the 4 phases, R the
+    ** continuous autocorrelation (u: σ² e^{−t/τ}; v, w: σ² (1 − t/2τ) e^{−t/τ}) */
+    double tau = L[c] / spec.airspeed_m_s, want = 0;
+    for (int j = 0; j < 4; j++) {
+      double s = j / 4.0, s2 = s * s, s3 = s2 * s;
+      double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+      double w[4] = { -h10 / 2, h00 - h11 / 2, h01 + h10 / 2, h11 / 2 };
+      for (int a = 0; a < 4; a++)
+        for (int b = 0; b < 4; b++) {
+          double lag = fabs((double)(a - b)) * h / tau;
+          want += w[a] * w[b] * sigma[c] * sigma[c] * exp(-lag) * (c == 0 ? 1 : 1 - lag / 2) / 4;
+        }
+    }
+    double rel_sd = sqrt((c == 0 ? 2 : 4) * tau / T);
+    printf("between grid points, component %d: variance %.6g (Catmull-Rom from the Dryden autocorrelation %.6g = "
+           "%.4f sigma^2; sampling sd %.3g)\n", c, var, want, want / (sigma[c] * sigma[c]), rel_sd);
+    CHECK_NEAR(var, want, 5 * rel_sd, 0);
+    size_t seg = 8192;
+    double sd = 1 / sqrt((double)(m / seg) * 2.5);
+    const double ws[4] = { 3, 10, 20, 50 };
+    for (int i = 0; i < 4; i++) {
+      double est = psd_estimate(x, m, h / 4, seg, ws[i]), pw = ds_dryden_psd(&spec, c, ws[i]);
+      printf("  PSD at %5.1f rad/s: %.5g (Dryden %.5g, ratio %.4f, sd %.3f)\n", ws[i], est, pw, est / pw, sd);
+      CHECK_NEAR(est, pw, 5 * sd, 0);
+    }
+  }
+  free(x);
+  ds_turbulence_free(&tb);
+}
+
 int main(void) {
   test_statistics();
+  test_pieces();
   test_gust_pair();
   test_reproducible();
   return unit_done();
