@@ -49,13 +49,18 @@ static int triangulate(const ds_camera *cams, const ds_dot_obs *obs, const int *
     const ds_camera *c = &cams[o->camera];
     double d[3];
     ds_camera_ray(c, o->uv_px, d);
-    for (int i = 0; i < 3; i++)
-      for (int j = 0; j < 3; j++) {
-        double p = (i == j) - d[i] * d[j];
-        A[i][j] += p;
-        b[i] += p * c->position_m[j];
-      }
+    /* P = I − d dᵀ, written out: its six distinct entries (d_i d_j and
+    ** d_j d_i are the same number, so the mirrored sums below are the sums
+    ** a full 3×3 loop makes), b += P c in the order of j */
+    const double p00 = 1 - d[0] * d[0], p01 = 0 - d[0] * d[1], p02 = 0 - d[0] * d[2];
+    const double p11 = 1 - d[1] * d[1], p12 = 0 - d[1] * d[2], p22 = 1 - d[2] * d[2];
+    const double *cp = c->position_m;
+    A[0][0] += p00, A[0][1] += p01, A[0][2] += p02, A[1][1] += p11, A[1][2] += p12, A[2][2] += p22;
+    b[0] += p00 * cp[0], b[0] += p01 * cp[1], b[0] += p02 * cp[2];
+    b[1] += p01 * cp[0], b[1] += p11 * cp[1], b[1] += p12 * cp[2];
+    b[2] += p02 * cp[0], b[2] += p12 * cp[1], b[2] += p22 * cp[2];
   }
+  A[1][0] = A[0][1], A[2][0] = A[0][2], A[2][1] = A[1][2];
   return ds_m3_solve((const double(*)[3])A, b, X);
 }
 
@@ -224,9 +229,10 @@ static ds_status pose_paper(const ds_camera *cams, const ds_dot_pattern *pat, co
   ds_m3_mul_v((const double(*)[3])out->R_wb, cb, rc);
   for (int i = 0; i < 3; i++) out->nose_m[i] = cw[i] - rc[i];
   out->ndots = (size_t)n;
+  unsigned char placed[DS_DOTS_MAX] = { 0 };
+  for (int j = 0; j < n; j++) placed[dots[j]] = 1;
   size_t used = 0;
-  for (size_t k = 0; k < nobs; k++)
-    for (int j = 0; j < n; j++) used += obs[k].dot == dots[j];
+  for (size_t k = 0; k < nobs; k++) used += placed[obs[k].dot];
   out->nobs = used;
   return DS_OK;
 }
@@ -241,13 +247,15 @@ static int obs_jacobian(const ds_camera *cam, const double d_b[3], const double 
   ds_m3_mul_v(R, d_b, v);
   for (int i = 0; i < 3; i++) p[i] = nose[i] + v[i];
   if (!ds_camera_project(cam, p, uv, Jc)) return 0;
-  /* ∂p/∂δθ = −[v×] */
-  const double dp[3][3] = { { 0, v[2], -v[1] }, { -v[2], 0, v[0] }, { v[1], -v[0], 0 } };
-  for (int r = 0; r < 2; r++)
-    for (int j = 0; j < 3; j++) {
-      J[r][j] = Jc[r][0] * dp[0][j] + Jc[r][1] * dp[1][j] + Jc[r][2] * dp[2][j];
-      J[r][3 + j] = Jc[r][j];
-    }
+  /* ∂p/∂δθ = −[v×] = [[0, v2, −v1], [−v2, 0, v0], [v1, −v0, 0]]: Jc times
+  ** it with the zero terms left out (adding a zero product changes no
+  ** finite sum) */
+  for (int r = 0; r < 2; r++) {
+    J[r][0] = Jc[r][1] * -v[2] + Jc[r][2] * v[1];
+    J[r][1] = Jc[r][0] * v[2] + Jc[r][2] * -v[0];
+    J[r][2] = Jc[r][0] * -v[1] + Jc[r][1] * v[0];
+    for (int j = 0; j < 3; j++) J[r][3 + j] = Jc[r][j];
+  }
   return 1;
 }
 
@@ -276,13 +284,16 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
   ** error, not a pose). */
   double L[DS_LA_MAX][DS_LA_MAX];
   int it, converged = 0;
+  double ss = 0;   /* the squared residuals of the last pass: at the solution, for the RMS */
   for (it = 0; it < 30; it++) {
     double A[DS_LA_MAX][DS_LA_MAX] = { { 0 } }, g[DS_LA_MAX] = { 0 };
+    ss = 0;
     for (size_t k = 0; k < nobs; k++) {
       double uv[2], J[2][6];
       if (!obs_jacobian(&cams[obs[k].camera], pat->dot[obs[k].dot].pos_m, (const double(*)[3])R, nose, uv, J))
         return ds_fail(err, DS_ERANGE, "pose (least squares): a dot left the front of camera %d", obs[k].camera + 1);
       double r[2] = { obs[k].uv_px[0] - uv[0], obs[k].uv_px[1] - uv[1] };
+      ss += r[0] * r[0] + r[1] * r[1];
       for (int a = 0; a < 6; a++) {
         g[a] += J[0][a] * r[0] + J[1][a] * r[1];
         for (int b = a; b < 6; b++) A[a][b] += J[0][a] * J[0][b] + J[1][a] * J[1][b];
@@ -319,12 +330,13 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
     for (int b = 0; b < 6; b++) out->cov[a][b] = sigma_px * sigma_px * inv[a][b];
   out->has_covariance = 1;
   out->iterations = it;
+  /* what reprojection_rms gives at (R, nose): the same projections, sums
+  ** and order */
+  out->rms_px = nobs ? sqrt(ss / (double)(2 * nobs)) : 0;
+  unsigned char any[DS_DOTS_MAX] = { 0 };
+  for (size_t k = 0; k < nobs; k++) any[obs[k].dot] = 1;
   size_t seen = 0;
-  for (size_t j = 0; j < pat->n; j++) {
-    int any = 0;
-    for (size_t k = 0; k < nobs; k++) any |= obs[k].dot == (int)j;
-    seen += (size_t)any;
-  }
+  for (size_t j = 0; j < pat->n; j++) seen += any[j];
   out->ndots = seen;
   out->nobs = nobs;
   return DS_OK;
@@ -379,7 +391,8 @@ ds_status ds_pose_estimate(ds_pose_method method, const ds_camera *cams, size_t 
   else
     return ds_fail(err, DS_EINVAL, "pose: unknown method %d", (int)method);
   if (st != DS_OK) return st;
-  out->rms_px = reprojection_rms(cams, pattern, obs, nobs, (const double(*)[3])out->R_wb, out->nose_m);
+  if (method != DS_POSE_LEAST_SQUARES)   /* the bundle adjustment's last pass has it */
+    out->rms_px = reprojection_rms(cams, pattern, obs, nobs, (const double(*)[3])out->R_wb, out->nose_m);
   finish_angles(out);
   if (out->has_covariance) angle_covariance(out);
   return DS_OK;
