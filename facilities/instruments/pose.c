@@ -294,13 +294,13 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
         return ds_fail(err, DS_ERANGE, "pose (least squares): a dot left the front of camera %d", obs[k].camera + 1);
       double r[2] = { obs[k].uv_px[0] - uv[0], obs[k].uv_px[1] - uv[1] };
       ss += r[0] * r[0] + r[1] * r[1];
-      for (int a = 0; a < 6; a++) {
-        g[a] += J[0][a] * r[0] + J[1][a] * r[1];
-        for (int b = a; b < 6; b++) A[a][b] += J[0][a] * J[0][b] + J[1][a] * J[1][b];
-      }
+      /* the whole square, in loops of fixed length the compiler
+      ** vectorises: A[b][a] is the sum of the same products as A[a][b]
+      ** (x y = y x), so the matrix comes out symmetric to the bit */
+      for (int a = 0; a < 6; a++) g[a] += J[0][a] * r[0] + J[1][a] * r[1];
+      for (int a = 0; a < 6; a++)
+        for (int b = 0; b < 6; b++) A[a][b] += J[0][a] * J[0][b] + J[1][a] * J[1][b];
     }
-    for (int a = 0; a < 6; a++)
-      for (int b = 0; b < a; b++) A[a][b] = A[b][a];
     memcpy(L, A, sizeof L);
     if (!isfinite(A[0][0] + A[1][1] + A[2][2] + A[3][3] + A[4][4] + A[5][5]))
       return ds_fail(err, DS_ERANGE, "pose (least squares): a non-finite normal matrix (a non-finite centroid?)");

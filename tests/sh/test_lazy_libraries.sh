@@ -5,7 +5,9 @@
 #  - a plain start does not load them (the loader's own list of objects);
 #  - the first regression loads LAPACKE and gives the right answer;
 #  - a missing library is one clear error, exit 1, no crash, for LAPACKE (a
-#    regression, and the VST's pose in the facilities layer) and for Ipopt (DYNSTAB_*_LIBRARY pointing at a file that does not exist);
+#    regression, and the MSBS's coil allocation in the facilities layer) and for Ipopt (DYNSTAB_*_LIBRARY pointing at a file that does not exist);
+#  - the VST's least-squares pose needs no LAPACK (its 6×6 Cholesky is
+#    written out, small_linalg.h): a run works with LAPACKE missing;
 #  - the BLAS runs on the calling thread: after a regression and an
 #    output-error fit the process still has one thread (OpenBLAS's worker
 #    pool would add one per core and, left spinning, count as dynstab's CPU),
@@ -54,14 +56,18 @@ expect_missing() {   # variable what chunk
 expect_missing DYNSTAB_LAPACKE_LIBRARY LAPACKE '
   local d = data.new{ t = {0, 1, 2}, x = {0, 1, 2}, y = {1, 3, 5} }
   print(sid.regression(d, "y ~ 1 + x"))'
-# the facilities factor through LAPACKE too: the VST's bundle adjustment
-# (pose = "least_squares", facilities/instruments/small_linalg.c)
-expect_missing DYNSTAB_LAPACKE_LIBRARY LAPACKE '
+# the VST's bundle adjustment (pose = "least_squares") factors its 6×6
+# normal matrix by hand (ds_la_cholesky_small): no LAPACKE needed
+out=$(DYNSTAB_LAPACKE_LIBRARY=/nonexistent/libLAPACKE.so "$bin" -e '
   local capsule = model.body { diameter = 8*inch, mass = 0.953*kg, inertia = { Ixx = 2.9e-3, Iyy = 2.2e-3, Izz = 2.2e-3 } }
   local vst = facility.vst { duration = 0.2*sec, sample_rate = 50*Hz, pose = "least_squares" }
-  print(vst:run { body = capsule, aero = aero.linear { CA = 1, CNa = -0.1, Cma = -0.17, Cmq = -0.025 }, seed = 1 })'
-# and the MSBS's coil allocation (facilities/msbs/controller.c), with the
-# cameras' pose by the paper's method so that nothing else needs LAPACK
+  local ds = vst:run { body = capsule, aero = aero.linear { CA = 1, CNa = -0.1, Cma = -0.17, Cmq = -0.025 }, seed = 1 }
+  print("vst samples " .. #ds .. " " .. ds.meta.pose)' 2>err.txt) || fail "VST least-squares pose with LAPACKE missing: $(head -c 600 err.txt)"
+echo "$out"
+[ "$out" = "vst samples 11 least_squares" ] || fail "VST least-squares pose with LAPACKE missing: $out"
+# the facilities factor through LAPACKE too: the MSBS's coil allocation
+# (facilities/msbs/controller.c), with the cameras' pose by the paper's
+# method
 expect_missing DYNSTAB_LAPACKE_LIBRARY LAPACKE '
   local capsule = model.body { diameter = 2*inch, mass = 0.1*kg, inertia = { Ixx = 2.5e-5, Iyy = 2e-5, Izz = 2e-5 } }
   local ms = facility.msbs { velocity = 20*mps, duration = 0.1*sec, camera = { pose = "paper" } }
