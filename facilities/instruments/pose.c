@@ -284,7 +284,7 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
   ** error, not a pose). */
   double L[DS_LA_MAX][DS_LA_MAX];
   int it, converged = 0;
-  double ss = 0;   /* the squared residuals of the last pass: at the solution, for the RMS */
+  double ss = 0;   /* the squared residuals of the last pass, for the RMS */
   for (it = 0; it < 30; it++) {
     double A[DS_LA_MAX][DS_LA_MAX] = { { 0 } }, g[DS_LA_MAX] = { 0 };
     ss = 0;
@@ -307,7 +307,6 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
     if (ds_la_cholesky_small(6, L) != 0)
       return ds_fail(err, DS_ERANGE, "pose (least squares): the %zu observations do not fix all six pose parameters",
                      nobs);
-    if (converged) break;   /* one more pass made the normal matrix at the solution */
     ds_la_cholesky_small_solve(6, (const double(*)[DS_LA_MAX])L, g);
     double E[3][3], Rn[3][3];
     ds_m3_rotation_exp(g, E);
@@ -318,7 +317,15 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
     double dx = sqrt(g[3] * g[3] + g[4] * g[4] + g[5] * g[5]);
     /* 1e-11 rad and m: far below any centroid noise, and the noise-free
     ** round trip's 1e-6 */
-    if (dth < 1e-11 && dx < 1e-11) converged = 1;
+    if (dth < 1e-11 && dx < 1e-11) {
+      /* L and the residuals are those of the pass before this step, under
+      ** 1e-11 from the solution: the covariance and the RMS they give
+      ** differ from the solution's by that relatively (~1e-11), far inside
+      ** the first-order propagation's own O(σ) approximation, and a pass of
+      ** projections is saved */
+      converged = 1;
+      break;
+    }
   }
   if (!converged)
     return ds_fail(err, DS_ERANGE, "pose (least squares): the bundle adjustment did not converge in %d iterations", it);
@@ -329,9 +336,8 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
   for (int a = 0; a < 6; a++)
     for (int b = 0; b < 6; b++) out->cov[a][b] = sigma_px * sigma_px * inv[a][b];
   out->has_covariance = 1;
-  out->iterations = it;
-  /* what reprojection_rms gives at (R, nose): the same projections, sums
-  ** and order */
+  out->iterations = converged ? it + 1 : it;   /* the Gauss–Newton steps taken */
+  /* reprojection_rms's sums, at the last pass's pose (see above) */
   out->rms_px = nobs ? sqrt(ss / (double)(2 * nobs)) : 0;
   unsigned char any[DS_DOTS_MAX] = { 0 };
   for (size_t k = 0; k < nobs; k++) any[obs[k].dot] = 1;
