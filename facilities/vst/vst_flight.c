@@ -133,9 +133,9 @@ ds_status vst_flight_integrate(vst_flight *fl, const ds_run_request *req, ds_int
   ds_ode_options_default(&opt);
   opt.method = DS_ODE_DOP853;
   /* 1e-7: the states to ~1e-7 rad and m, four orders below the cameras'
-  ** noise; tighter only multiplies the steps the Dryden gusts (a C¹ cubic
-  ** between grid points) force (a default 10 s run's `steps`: 7000 at 1e-9,
-  ** 3400 at 1e-7 for a 10 s run). */
+  ** noise. With turbulence the grid interval sets the step (one step an
+  ** interval is accepted; the states are then within ~1e-9 deg of an
+  ** rtol 1e-12 flight); without, ~300 steps for a default 10 s run. */
   opt.rtol = 1e-7;
   opt.atol = 1e-9;
   double *seg = malloc((m + 1) * VST_NSTATE * sizeof *seg);
