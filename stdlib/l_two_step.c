@@ -49,7 +49,7 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
   static const char *const fields[] = { "formula", "angles", "sequence", "positions", "position_is", "gravity_direction",
                                         "wind", "known_moments", "sigma_angle", "sigma_position", "q_rot", "q_trans",
                                         "samples", "seed", "mass", "inertia", "cg", "diameter", "density", "magnetic",
-                                        "core_moment", "angle_stride", "trim", "dynamics", "passes", NULL };
+                                        "core_moment", "angle_stride", "trim", "dynamics", "passes", "moment_noise", NULL };
   static const char *const inertia_keys[] = { "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", NULL };
   static const char *const position_kinds[] = { "cg", "nose", NULL };
   sid_two_step_defaults(o);
@@ -80,6 +80,7 @@ static const char *get_options(lua_State *L, int idx, const char *fname, sid_two
   o->sigma_angle_rad = dsl_get_number(L, idx, fname, "sigma_angle", NAN, DSL_POSITIVE | DSL_ALLOW_NAN, "deg");
   o->sigma_position_m = dsl_get_number(L, idx, fname, "sigma_position", NAN, DSL_POSITIVE | DSL_ALLOW_NAN, "mm");
   if (dsl_has_field(L, idx, "trim")) o->trim = dsl_get_boolean(L, idx, fname, "trim", 1);
+  if (dsl_has_field(L, idx, "moment_noise")) o->moment_noise = dsl_get_boolean(L, idx, fname, "moment_noise", 1);
   /* 0 (not given): the record's camera frames decide (two_step.h) */
   o->angle_stride = (size_t)dsl_get_integer(L, idx, fname, "angle_stride", 0, DSL_POSITIVE);
   o->q_rot = dsl_get_number(L, idx, fname, "q_rot", NAN, DSL_POSITIVE | DSL_ALLOW_NAN, NULL);
@@ -145,6 +146,11 @@ static void push_info(lua_State *L, const sid_two_step_info *info) {
   lua_createtable(L, 3, 0);                            /* ... info sp */
   for (int i = 0; i < 3; i++) lua_pushnumber(L, info->sigma_position_m[i]), lua_rawseti(L, -2, i + 1);
   lua_setfield(L, -2, "sigma_position");               /* ... info */
+  lua_pushboolean(L, info->moment_error_modelled);     /* ... info b */
+  lua_setfield(L, -2, "moment_error_modelled");        /* ... info */
+  lua_createtable(L, 3, 0);                            /* ... info mn */
+  for (int i = 0; i < 3; i++) lua_pushnumber(L, info->moment_noise[i]), lua_rawseti(L, -2, i + 1);
+  lua_setfield(L, -2, "moment_noise");                 /* ... info */
 }
 
 /* sid.two_step(ds, { formula = ..., ... }) → estimate, states, info */

@@ -31,6 +31,7 @@ void sid_two_step_defaults(sid_two_step_options *o) {
   for (int i = 0; i < 6; i++) o->inertia[i] = NAN;
   o->magnetic = SID_TS_MAGNETIC_AUTO;
   o->core_moment_Am2 = NAN;
+  o->moment_noise = -1;
 }
 
 /* ------------------------------------------------------------ inputs */
@@ -82,6 +83,10 @@ typedef struct inputs {
   double *known[3];               /* known moments, or NULL */
   double *bmap[3];                /* the rig's field at the core (tunnel axes, T) for the MAPS moment, or NULL */
   double core_moment;             /* m̂ of the MAPS moment, A m² */
+  int moment_error_modelled;      /* the known moment's error is in the model (acc_noise), or it has none
+                                  ** (magnetic = "truth"): the draws then carry all of step 1's error */
+  double acc_noise[3][3];         /* covariance of the known moment's white error through I⁻¹, per sample
+                                  ** ((rad/s²)²; zero: the known moment taken as exact), see moment_noise_of */
   int sequence, nose;
   size_t angle_stride, angle_phase; /* the angles are measurements at k % stride = phase only */
   double g_dir[3], wind[3], g;
@@ -266,7 +271,27 @@ static void triple_Q(double q, double dt, double *Q) {
       for (int b = 0; b < 3; b++) Q[(3 * a + i) * 9 + 3 * b + i] = q * m[a][b];
 }
 
-static void rot_Q(void *u, double dt, double *Q) { triple_Q(((rot_model *)u)->q, dt, Q); }
+/* With KNOWN dynamics and a known moment that has white error (the MAPS
+** moment's current recorders), that error drives ω̇ as a process noise of
+** its own beside the jerk: per step δω = Δt I⁻¹δT̄ and δangle = Δt²/2 I⁻¹δT̄,
+** where δT̄ is the step's cubic-weighted mean of the samples' errors. Its
+** weights sum to one and each sample's error is shared by the steps whose
+** curve reads it, so over the many steps of an oscillation the sum is as
+** if each step had the variance of one sample: Q gains dt² Σ for the rates,
+** dt³/2 Σ between angle and rate, dt⁴/4 Σ for the angles (Σ = acc_noise). */
+static void rot_Q(void *u, double dt, double *Q) {
+  const rot_model *m = u;
+  triple_Q(m->q, dt, Q);
+  if (m->in->dynamics != SID_TS_DYNAMICS_KNOWN) return;
+  const double g[2][2] = { { dt * dt * dt * dt / 4, dt * dt * dt / 2 }, { dt * dt * dt / 2, dt * dt } };
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) {
+      const double s = m->in->acc_noise[i][j];
+      if (s == 0) continue;
+      for (int a = 0; a < 2; a++)
+        for (int b = 0; b < 2; b++) Q[(3 * a + i) * 9 + 3 * b + j] += s * g[a][b];
+    }
+}
 
 /* --------------------------------------------- translational model */
 
@@ -291,6 +316,56 @@ static int trans_propagate(void *u, double t, double dt, const double *x, double
 }
 
 static void trans_Q(void *u, double dt, double *Q) { triple_Q(((trans_model *)u)->q, dt, Q); }
+
+/* The MAPS moment's white error, through I⁻¹: the recorded currents carry
+** the recorders' noise (metadata current_noise, A), which the maps
+** (map.Bx.<circuit> ... T/A) turn into a field error δB = Σ_c b_c δI_c the
+** core never felt, and the torque m̂ x_b × δB is then an error of the known
+** moment. In body axes δB_b = C_bT δB; the attitude is taken as level here
+** (the releases are a few degrees: C_bT = I to the square of the angles,
+** a fraction of a per cent of the variance). Fills in->acc_noise; returns 0
+** when the record lacks the specification (nothing filled). */
+static int moment_noise_of(const ds_dataset *ds, inputs *in) {
+  double sigma_i;
+  if (!ds_dataset_get_number(ds, DS_KEY_CURRENT_NOISE, &sigma_i) || !(sigma_i >= 0) || !isfinite(sigma_i)) return 0;
+  enum { MAX_CIRCUITS = 32 };
+  char circuit[MAX_CIRCUITS][DS_NAME_MAX];
+  double b[MAX_CIRCUITS][3] = { { 0 } };
+  size_t nc = 0;
+  const size_t plen = strlen(DS_KEY_MAP_PREFIX);
+  for (size_t k = 0; k < ds->nmeta; k++) {
+    const ds_meta *e = &ds->meta[k];
+    if (e->text || strncmp(e->key, DS_KEY_MAP_PREFIX, plen) != 0) continue;
+    const char *q = e->key + plen;
+    if (q[0] != 'B' || (q[1] != 'x' && q[1] != 'y' && q[1] != 'z') || q[2] != '.') continue;
+    const char *name = q + 3;
+    size_t c = 0;
+    while (c < nc && strcmp(circuit[c], name) != 0) c++;
+    if (c == nc) {
+      if (nc == MAX_CIRCUITS) return 0;
+      snprintf(circuit[nc++], DS_NAME_MAX, "%s", name);
+    }
+    b[c][q[1] - 'x'] = e->number;
+  }
+  if (nc == 0) return 0;
+  double SB[3][3] = { { 0 } };
+  for (size_t c = 0; c < nc; c++)
+    for (int p = 0; p < 3; p++)
+      for (int r = 0; r < 3; r++) SB[p][r] += sigma_i * sigma_i * b[c][p] * b[c][r];
+  const double m2 = in->core_moment * in->core_moment;
+  /* δT = m̂ (0, −δB_z, δB_y) */
+  double ST[3][3] = { { 0 } };
+  ST[1][1] = m2 * SB[2][2], ST[2][2] = m2 * SB[1][1];
+  ST[1][2] = ST[2][1] = -m2 * SB[2][1];
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) {
+      double s = 0;
+      for (int p = 0; p < 3; p++)
+        for (int r = 0; r < 3; r++) s += in->Iinv[i][p] * ST[p][r] * in->Iinv[j][r];
+      in->acc_noise[i][j] = s;
+    }
+  return 1;
+}
 
 static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o, inputs *in, ds_error *err) {
   memset(in, 0, sizeof *in);
@@ -465,6 +540,20 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
   if (in->dynamics == SID_TS_DYNAMICS_KNOWN && !have_known) {
     st = ds_fail(err, DS_EINVAL, "two-step: dynamics = \"known_moments\" needs known moments (an MSBS record's magnetic "
                  "moment, or known_moments)");
+    goto done;
+  }
+  /* the MAPS moment's error in the model (moment_noise_of) */
+  if (in->dynamics == SID_TS_DYNAMICS_KNOWN && magnetic == SID_TS_MAGNETIC_TRUTH) in->moment_error_modelled = 1;
+  if (o->moment_noise != 0 && in->dynamics == SID_TS_DYNAMICS_KNOWN && in->bmap[0])
+    in->moment_error_modelled = moment_noise_of(ds, in);
+  if (o->moment_noise == 1 && in->dynamics == SID_TS_DYNAMICS_KNOWN && in->bmap[0] && !in->moment_error_modelled) {
+    st = ds_fail(err, DS_EINVAL, "two-step: moment_noise = true needs the record's current recorders' noise and maps "
+                 "(metadata '" DS_KEY_CURRENT_NOISE "' and '" DS_KEY_MAP_PREFIX "Bx.<circuit>' ..., an MSBS record's)");
+    goto done;
+  }
+  if (o->moment_noise == 1 && !(in->dynamics == SID_TS_DYNAMICS_KNOWN && in->bmap[0])) {
+    st = ds_fail(err, DS_EINVAL, "two-step: moment_noise = true needs the magnetic moment from the maps "
+                 "(magnetic = \"maps\", dynamics = \"known_moments\")");
     goto done;
   }
   in->passes = o->passes ? o->passes : in->dynamics == SID_TS_DYNAMICS_KNOWN ? SID_TS_KNOWN_PASSES : 1;
@@ -869,6 +958,8 @@ static ds_status run_step1(const ds_dataset *ds, const sid_two_step_options *o, 
   s->info.q_trans = qt, s->info.sequence = in->sequence, s->info.dynamics = in->dynamics;
   s->info.passes = in->passes;
   memcpy(s->info.prior, in->osc, sizeof in->osc);
+  s->info.moment_error_modelled = in->moment_error_modelled;
+  for (int i = 0; i < 3; i++) s->info.moment_noise[i] = sqrt(in->acc_noise[i][i]);
   s->info.angle_stride = in->angle_stride, s->info.angle_phase = in->angle_phase;
   s->info.nis_rot = s->rot.nis_mean, s->info.nis_trans = s->trans.nis_mean;
   memcpy(s->info.sigma_angle_rad, sa, sizeof sa);
@@ -1016,8 +1107,17 @@ ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_
       for (size_t d = 0; d < K; d++) v += (draws[d * p + j] - m) * (draws[d * p + j] - m);
       double s1 = sqrt(v / (double)(K - 1));
       sid_param *pp = &e->param[j];
-      pp->std_error = sqrt(pp->std_error * pp->std_error + s1 * s1);
-      if (isfinite(pp->std_error_colored)) pp->std_error_colored = sqrt(pp->std_error_colored * pp->std_error_colored + s1 * s1);
+      if (s.in.moment_error_modelled) {
+        /* Every error of step 1 is in its model: the draws carry it, and
+        ** the regression's residual sees the same error again (docs/two_step.md,
+        ** "How wide are the bounds"): the larger of the two, not their sum
+        ** (the regression's when the residual shows more than the draws). */
+        pp->std_error = fmax(pp->std_error, s1);
+        if (isfinite(pp->std_error_colored)) pp->std_error_colored = fmax(pp->std_error_colored, s1);
+      } else {
+        pp->std_error = sqrt(pp->std_error * pp->std_error + s1 * s1);
+        if (isfinite(pp->std_error_colored)) pp->std_error_colored = sqrt(pp->std_error_colored * pp->std_error_colored + s1 * s1);
+      }
     }
   }
   sid_estimate_set_truth(e, in);
@@ -1027,8 +1127,12 @@ ds_status sid_two_step(const ds_dataset *in, const char *formula, const sid_two_
     used = snprintf(frames, sizeof frames, ", angles every %zu samples (camera frames)", s.info.angle_stride);
   if (o->trim && used >= 0 && (size_t)used < sizeof frames)
     snprintf(frames + used, sizeof frames - (size_t)used, ", regression on %.4g-%.4g s (ends left out)", t0, t1);
-  snprintf(e->message, sizeof e->message, "step 1: EKF+RTS, q_rot %.3g, q_trans %.3g, NIS %.3g/%.3g%s; %zu posterior draws",
-           s.info.q_rot, s.info.q_trans, s.info.nis_rot, s.info.nis_trans, frames, K);
+  snprintf(e->message, sizeof e->message, "step 1: EKF+RTS, q_rot %.3g, q_trans %.3g, NIS %.3g/%.3g%s; %zu posterior draws%s",
+           s.info.q_rot, s.info.q_trans, s.info.nis_rot, s.info.nis_trans, frames, K,
+           K >= 2 ? (s.in.moment_error_modelled ? " (bounds: the larger of the draws' and the regression's, the known "
+                                                   "moment's error in step 1's model)"
+                                                 : " (bounds: the draws' and the regression's in quadrature)")
+                  : "");
   if (info) *info = s.info;
   if (states) {
     *states = smoothed;

@@ -54,6 +54,10 @@ typedef struct sid_two_step_options {
   int magnetic;                 /* an MSBS record's magnetic moment (sid_two_step_magnetic); AUTO: MAPS for a
                                 ** record of facility.msbs unless known_moments are given, else NONE */
   double core_moment_Am2;       /* m̂ for MAPS; NaN: the record's metadata core_moment */
+  int moment_noise;             /* the MAPS moment's error from the current recorders' noise as a process noise
+                                ** of step 1's KNOWN dynamics (two_step.c, moment_noise_of): -1 (default) when the
+                                ** record states it (metadata current_noise and the maps), 0 never, 1 always
+                                ** (an error when the record cannot say) */
   double sigma_angle_rad, sigma_position_m;   /* NaN: estimated per channel */
   size_t angle_stride;          /* the angles are measured every this many samples (camera frames, linearly
                                 ** interpolated between them in the record; the samples between are not
@@ -125,6 +129,11 @@ typedef struct sid_two_step_info {
   size_t passes;                         /* step 1's rotational passes */
   double prior[3][3];                    /* the last pass's aerodynamic prior of each axis: c0 + k angle + c rate
                                          ** (rad/s², per rad, per rad/s); zero without one */
+  int moment_error_modelled;             /* 1: the known moment's error is in step 1's model (moment_noise) or it
+                                         ** has none (magnetic = "truth"); the bounds are then the larger of the
+                                         ** draws' and the regression's, else their quadrature sum */
+  double moment_noise[3];                /* σ of that error per sample through I⁻¹ on each body axis (rad/s²);
+                                         ** zero when none is modelled */
 } sid_two_step_info;
 
 /* Step 1: the smoothed states and coefficient histories as a new data set

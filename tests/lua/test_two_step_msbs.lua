@@ -144,6 +144,43 @@ do
   check.ok(math.abs(m - T.Cnr) > 3 * se, "the kinematic model's Cnr bias is visible on these records (the defect)")
 end
 
+-- The maps' moment carries the current recorders' white noise: step 1's
+-- known dynamics take it as a process noise of its own (moment_noise,
+-- default when the record states it). Its size per sample, recomputed here
+-- from the record's metadata: δT_z = m̂ δB_y, δT_y = −m̂ δB_z with
+-- Var δB_q = σ_I² Σ_c (map.Bq.c)², through the diagonal inertia. A wrong
+-- component, a missing m̂ or σ², or the inertia left out fails it.
+do
+  local meta = dn.meta
+  local function field_sd(q)
+    local g2 = 0
+    for key, v in pairs(meta) do
+      if type(key) == "string" and key:match("^map%." .. q .. "%.") then g2 = g2 + v * v end
+    end
+    return meta.current_noise * math.sqrt(g2)
+  end
+  local fm, _, im = sid.two_step(dn, { formula = F, samples = 4 })
+  local yaw = meta.core_moment * field_sd("By") / 2e-5
+  local pitch = meta.core_moment * field_sd("Bz") / 2e-5
+  print(string.format("moment noise per sample: yaw %.4g rad/s^2 (expected %.4g), pitch %.4g (%.4g), roll %.3g",
+    im.moment_noise[3], yaw, im.moment_noise[2], pitch, im.moment_noise[1]))
+  check.ok(im.moment_error_modelled, "maps, default noise: the moment's error is in step 1's model")
+  check.near(im.moment_noise[3], yaw, 1e-12, 0, "yaw: m By-noise / Izz")
+  check.near(im.moment_noise[2], pitch, 1e-12, 0, "pitch: m Bz-noise / Iyy")
+  check.ok(im.moment_noise[1] == 0, "roll: the core's moment along x has no torque about x")
+  check.ok(yaw > 0 and pitch > 0, "the default noise has recorder noise")
+  check.ok(fm.message:find("the larger of", 1, true) ~= nil, "the bounds say how they combine: " .. fm.message)
+  check.ok(inf.moment_error_modelled and inf.moment_noise[3] == 0,
+    "magnetic = \"truth\": an exact moment, no noise to model, the draws carry step 1's error")
+  local mo, _, moi = sid.two_step(dn, { formula = F, samples = 4, moment_noise = false, q_rot = im.q_rot,
+                                        q_trans = im.q_trans })
+  check.ok(not moi.moment_error_modelled and moi.moment_noise[3] == 0, "moment_noise = false: the moment taken as exact")
+  check.ok(mo.message:find("in quadrature", 1, true) ~= nil, "and the bounds are the sum: " .. mo.message)
+end
+check.raises(function() return sid.two_step(ds, { formula = F, moment_noise = true, dynamics = "kinematic" }) end,
+  "moment_noise = true", "maps")
+check.raises(function() return sid.two_step(ds, { formula = F, moment_noise = 1 }) end, "sid.two_step", "moment_noise")
+
 -- the option's mistakes
 check.raises(function() return sid.two_step(ds, { formula = F, angle_stride = 0 }) end, "sid.two_step", "angle_stride")
 check.raises(function() return sid.two_step(ds, { formula = F, angle_stride = 1.5 }) end, "sid.two_step", "angle_stride")
