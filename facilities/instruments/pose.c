@@ -10,7 +10,6 @@
 #include <string.h>
 
 #include "angles.h"
-#include "lazy_library.h"
 #include "small_linalg.h"
 
 const char *const ds_pose_method_names[] = { "paper", "least_squares", NULL };
@@ -50,13 +49,18 @@ static int triangulate(const ds_camera *cams, const ds_dot_obs *obs, const int *
     const ds_camera *c = &cams[o->camera];
     double d[3];
     ds_camera_ray(c, o->uv_px, d);
-    for (int i = 0; i < 3; i++)
-      for (int j = 0; j < 3; j++) {
-        double p = (i == j) - d[i] * d[j];
-        A[i][j] += p;
-        b[i] += p * c->position_m[j];
-      }
+    /* P = I − d dᵀ, written out: its six distinct entries (d_i d_j and
+    ** d_j d_i are the same number, so the mirrored sums below are the sums
+    ** a full 3×3 loop makes), b += P c in the order of j */
+    const double p00 = 1 - d[0] * d[0], p01 = 0 - d[0] * d[1], p02 = 0 - d[0] * d[2];
+    const double p11 = 1 - d[1] * d[1], p12 = 0 - d[1] * d[2], p22 = 1 - d[2] * d[2];
+    const double *cp = c->position_m;
+    A[0][0] += p00, A[0][1] += p01, A[0][2] += p02, A[1][1] += p11, A[1][2] += p12, A[2][2] += p22;
+    b[0] += p00 * cp[0], b[0] += p01 * cp[1], b[0] += p02 * cp[2];
+    b[1] += p01 * cp[0], b[1] += p11 * cp[1], b[1] += p12 * cp[2];
+    b[2] += p02 * cp[0], b[2] += p12 * cp[1], b[2] += p22 * cp[2];
   }
+  A[1][0] = A[0][1], A[2][0] = A[0][2], A[2][1] = A[1][2];
   return ds_m3_solve((const double(*)[3])A, b, X);
 }
 
@@ -100,13 +104,17 @@ static int horn_fit(const double (*b)[3], const double (*w)[3], int n, double R[
 ** world position; returns how many (index in dots[], position in X[]). */
 static int triangulate_all(const ds_camera *cams, const ds_dot_pattern *pat, const ds_dot_obs *obs, size_t nobs,
                            int group, int dots[DS_DOTS_MAX], double X[DS_DOTS_MAX][3]) {
+  /* each dot's observations in their order in obs (its first
+  ** DS_CAMERAS_MAX), gathered in one pass */
+  int idx[DS_DOTS_MAX][DS_CAMERAS_MAX], count[DS_DOTS_MAX] = { 0 };
+  for (size_t k = 0; k < nobs; k++) {
+    const int j = obs[k].dot;
+    if (count[j] < DS_CAMERAS_MAX) idx[j][count[j]++] = (int)k;
+  }
   int n = 0;
   for (size_t j = 0; j < pat->n; j++) {
     if (group >= 0 && pat->dot[j].group != group) continue;
-    int idx[DS_CAMERAS_MAX], m = 0;
-    for (size_t k = 0; k < nobs && m < DS_CAMERAS_MAX; k++)
-      if (obs[k].dot == (int)j) idx[m++] = (int)k;
-    if (m >= 2 && triangulate(cams, obs, idx, m, X[n]) == 0) dots[n++] = (int)j;
+    if (count[j] >= 2 && triangulate(cams, obs, idx[j], count[j], X[n]) == 0) dots[n++] = (int)j;
   }
   return n;
 }
@@ -182,19 +190,37 @@ static ds_status pose_paper(const ds_camera *cams, const ds_dot_pattern *pat, co
   if (n < 3)
     return ds_fail(err, DS_ERANGE, "pose (paper): %d nose dot(s) seen by two or more cameras; the planes need 3", n);
   for (int k = 0; k < n; k++) memcpy(B[k], pat->dot[dots[k]].pos_m, sizeof B[k]);
-  double cb[3], nb[3], cw[3], nw[3];
-  if (plane_normal((const double(*)[3])B, n, cb, nb) != 0 || plane_normal((const double(*)[3])X, n, cw, nw) != 0)
-    return ds_fail(err, DS_ERANGE, "pose (paper): the %d nose dots seen are collinear", n);
-  /* reference dot: the one farthest from the centroid in the body */
-  int ref = 0;
-  double best = -1;
-  for (int k = 0; k < n; k++) {
-    double r[3] = { B[k][0] - cb[0], B[k][1] - cb[1], B[k][2] - cb[2] }, d = ds_v3_dot(r, nb);
-    double in_plane = ds_v3_dot(r, r) - d * d;
-    if (in_plane > best) best = in_plane, ref = k;
+  /* The body side depends on the dots seen alone, the same set frame after
+  ** frame: kept per thread with the points it was made from, and reused
+  ** when they are equal to the bit (so the result is what recomputing gives). */
+  static _Thread_local struct {
+    int n, ok, ref;
+    double B[DS_DOTS_MAX][3], cb[3], nb[3], Tb[3][3];
+  } body;
+  if (!(body.n == n && memcmp(body.B, B, (size_t)n * sizeof B[0]) == 0)) {
+    body.n = n;
+    memcpy(body.B, B, (size_t)n * sizeof B[0]);
+    body.ok = plane_normal((const double(*)[3])B, n, body.cb, body.nb) == 0;
+    if (body.ok) {
+      /* reference dot: the one farthest from the centroid in the body */
+      int ref = 0;
+      double best = -1;
+      for (int k = 0; k < n; k++) {
+        double r[3] = { B[k][0] - body.cb[0], B[k][1] - body.cb[1], B[k][2] - body.cb[2] }, d = ds_v3_dot(r, body.nb);
+        double in_plane = ds_v3_dot(r, r) - d * d;
+        if (in_plane > best) best = in_plane, ref = k;
+      }
+      body.ref = ref;
+      triad(body.nb, body.cb, B[ref], body.Tb);
+    }
   }
-  double Tb[3][3], Tw[3][3];
-  triad(nb, cb, B[ref], Tb);
+  double cw[3], nw[3];
+  if (!body.ok || plane_normal((const double(*)[3])X, n, cw, nw) != 0)
+    return ds_fail(err, DS_ERANGE, "pose (paper): the %d nose dots seen are collinear", n);
+  const int ref = body.ref;
+  const double *cb = body.cb;
+  const double(*Tb)[3] = (const double(*)[3])body.Tb;
+  double Tw[3][3];
   triad(nw, cw, X[ref], Tw);
   /* R_wb Tb = Tw */
   for (int i = 0; i < 3; i++)
@@ -203,9 +229,10 @@ static ds_status pose_paper(const ds_camera *cams, const ds_dot_pattern *pat, co
   ds_m3_mul_v((const double(*)[3])out->R_wb, cb, rc);
   for (int i = 0; i < 3; i++) out->nose_m[i] = cw[i] - rc[i];
   out->ndots = (size_t)n;
+  unsigned char placed[DS_DOTS_MAX] = { 0 };
+  for (int j = 0; j < n; j++) placed[dots[j]] = 1;
   size_t used = 0;
-  for (size_t k = 0; k < nobs; k++)
-    for (int j = 0; j < n; j++) used += obs[k].dot == dots[j];
+  for (size_t k = 0; k < nobs; k++) used += placed[obs[k].dot];
   out->nobs = used;
   return DS_OK;
 }
@@ -220,22 +247,16 @@ static int obs_jacobian(const ds_camera *cam, const double d_b[3], const double 
   ds_m3_mul_v(R, d_b, v);
   for (int i = 0; i < 3; i++) p[i] = nose[i] + v[i];
   if (!ds_camera_project(cam, p, uv, Jc)) return 0;
-  /* ∂p/∂δθ = −[v×] */
-  const double dp[3][3] = { { 0, v[2], -v[1] }, { -v[2], 0, v[0] }, { v[1], -v[0], 0 } };
-  for (int r = 0; r < 2; r++)
-    for (int j = 0; j < 3; j++) {
-      J[r][j] = Jc[r][0] * dp[0][j] + Jc[r][1] * dp[1][j] + Jc[r][2] * dp[2][j];
-      J[r][3 + j] = Jc[r][j];
-    }
+  /* ∂p/∂δθ = −[v×] = [[0, v2, −v1], [−v2, 0, v0], [v1, −v0, 0]]: Jc times
+  ** it with the zero terms left out (adding a zero product changes no
+  ** finite sum) */
+  for (int r = 0; r < 2; r++) {
+    J[r][0] = Jc[r][1] * -v[2] + Jc[r][2] * v[1];
+    J[r][1] = Jc[r][0] * v[2] + Jc[r][2] * -v[0];
+    J[r][2] = Jc[r][0] * -v[1] + Jc[r][1] * v[0];
+    for (int j = 0; j < 3; j++) J[r][3 + j] = Jc[r][j];
+  }
   return 1;
-}
-
-/* A factorisation LAPACK refused: the library could not be loaded (its
-** loader says why), or the normal matrix held a NaN. */
-static ds_status lapack_failed(ds_error *err, const char *routine) {
-  ds_status st = ds_lazy_library_require(&ds_lapacke_library, err);
-  if (st != DS_OK) return ds_error_prefix(err, "pose (least squares): "), st;
-  return ds_fail(err, DS_ERANGE, "pose (least squares): LAPACK %s failed (a non-finite normal matrix)", routine);
 }
 
 static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern *pat, const ds_dot_obs *obs,
@@ -263,28 +284,30 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
   ** error, not a pose). */
   double L[DS_LA_MAX][DS_LA_MAX];
   int it, converged = 0;
+  double ss = 0;   /* the squared residuals of the last pass, for the RMS */
   for (it = 0; it < 30; it++) {
     double A[DS_LA_MAX][DS_LA_MAX] = { { 0 } }, g[DS_LA_MAX] = { 0 };
+    ss = 0;
     for (size_t k = 0; k < nobs; k++) {
       double uv[2], J[2][6];
       if (!obs_jacobian(&cams[obs[k].camera], pat->dot[obs[k].dot].pos_m, (const double(*)[3])R, nose, uv, J))
         return ds_fail(err, DS_ERANGE, "pose (least squares): a dot left the front of camera %d", obs[k].camera + 1);
       double r[2] = { obs[k].uv_px[0] - uv[0], obs[k].uv_px[1] - uv[1] };
-      for (int a = 0; a < 6; a++) {
-        g[a] += J[0][a] * r[0] + J[1][a] * r[1];
-        for (int b = a; b < 6; b++) A[a][b] += J[0][a] * J[0][b] + J[1][a] * J[1][b];
-      }
+      ss += r[0] * r[0] + r[1] * r[1];
+      /* the whole square, in loops of fixed length the compiler
+      ** vectorises: A[b][a] is the sum of the same products as A[a][b]
+      ** (x y = y x), so the matrix comes out symmetric to the bit */
+      for (int a = 0; a < 6; a++) g[a] += J[0][a] * r[0] + J[1][a] * r[1];
+      for (int a = 0; a < 6; a++)
+        for (int b = 0; b < 6; b++) A[a][b] += J[0][a] * J[0][b] + J[1][a] * J[1][b];
     }
-    for (int a = 0; a < 6; a++)
-      for (int b = 0; b < a; b++) A[a][b] = A[b][a];
     memcpy(L, A, sizeof L);
-    int chol = ds_la_cholesky(6, L);
-    if (chol == -2) return lapack_failed(err, "dpotrf");
-    if (chol != 0)
+    if (!isfinite(A[0][0] + A[1][1] + A[2][2] + A[3][3] + A[4][4] + A[5][5]))
+      return ds_fail(err, DS_ERANGE, "pose (least squares): a non-finite normal matrix (a non-finite centroid?)");
+    if (ds_la_cholesky_small(6, L) != 0)
       return ds_fail(err, DS_ERANGE, "pose (least squares): the %zu observations do not fix all six pose parameters",
                      nobs);
-    if (converged) break;   /* one more pass made the normal matrix at the solution */
-    if (ds_la_cholesky_solve(6, (const double(*)[DS_LA_MAX])L, g) != 0) return lapack_failed(err, "dpotrs");
+    ds_la_cholesky_small_solve(6, (const double(*)[DS_LA_MAX])L, g);
     double E[3][3], Rn[3][3];
     ds_m3_rotation_exp(g, E);
     ds_m3_mul((const double(*)[3])E, (const double(*)[3])R, Rn);
@@ -294,24 +317,32 @@ static ds_status pose_least_squares(const ds_camera *cams, const ds_dot_pattern 
     double dx = sqrt(g[3] * g[3] + g[4] * g[4] + g[5] * g[5]);
     /* 1e-11 rad and m: far below any centroid noise, and the noise-free
     ** round trip's 1e-6 */
-    if (dth < 1e-11 && dx < 1e-11) converged = 1;
+    if (dth < 1e-11 && dx < 1e-11) {
+      /* L and the residuals are those of the pass before this step, under
+      ** 1e-11 from the solution: the covariance and the RMS they give
+      ** differ from the solution's by that relatively (~1e-11), far inside
+      ** the first-order propagation's own O(σ) approximation, and a pass of
+      ** projections is saved */
+      converged = 1;
+      break;
+    }
   }
   if (!converged)
     return ds_fail(err, DS_ERANGE, "pose (least squares): the bundle adjustment did not converge in %d iterations", it);
   memcpy(out->R_wb, R, sizeof R);
   memcpy(out->nose_m, nose, sizeof nose);
   double inv[DS_LA_MAX][DS_LA_MAX];
-  if (ds_la_cholesky_inverse(6, (const double(*)[DS_LA_MAX])L, inv) != 0) return lapack_failed(err, "dpotri");
+  ds_la_cholesky_small_inverse(6, (const double(*)[DS_LA_MAX])L, inv);
   for (int a = 0; a < 6; a++)
     for (int b = 0; b < 6; b++) out->cov[a][b] = sigma_px * sigma_px * inv[a][b];
   out->has_covariance = 1;
-  out->iterations = it;
+  out->iterations = converged ? it + 1 : it;   /* the Gauss–Newton steps taken */
+  /* reprojection_rms's sums, at the last pass's pose (see above) */
+  out->rms_px = nobs ? sqrt(ss / (double)(2 * nobs)) : 0;
+  unsigned char any[DS_DOTS_MAX] = { 0 };
+  for (size_t k = 0; k < nobs; k++) any[obs[k].dot] = 1;
   size_t seen = 0;
-  for (size_t j = 0; j < pat->n; j++) {
-    int any = 0;
-    for (size_t k = 0; k < nobs; k++) any |= obs[k].dot == (int)j;
-    seen += (size_t)any;
-  }
+  for (size_t j = 0; j < pat->n; j++) seen += any[j];
   out->ndots = seen;
   out->nobs = nobs;
   return DS_OK;
@@ -366,7 +397,8 @@ ds_status ds_pose_estimate(ds_pose_method method, const ds_camera *cams, size_t 
   else
     return ds_fail(err, DS_EINVAL, "pose: unknown method %d", (int)method);
   if (st != DS_OK) return st;
-  out->rms_px = reprojection_rms(cams, pattern, obs, nobs, (const double(*)[3])out->R_wb, out->nose_m);
+  if (method != DS_POSE_LEAST_SQUARES)   /* the bundle adjustment's last pass has it */
+    out->rms_px = reprojection_rms(cams, pattern, obs, nobs, (const double(*)[3])out->R_wb, out->nose_m);
   finish_angles(out);
   if (out->has_covariance) angle_covariance(out);
   return DS_OK;
