@@ -124,34 +124,44 @@ local _, bad = sid.msbs_yaw(dn, { input_draws = 0, restart = false, tare = false
 check.ok(not bad.converged, "a held wrong Cnb is not converged")
 
 -- A stalled line search (sid/output_error/output_error.c, ip_intermediate):
--- on this record (scripts/msbs_yaw.lua's run 79, seed 2026, 3 s) the fit at
--- the default 1e-9 reaches a point whose Gauss–Newton step no longer lowers
--- the computed cost; the engine before the fix backtracked 45 times from
--- the same point, iteration after iteration, until Ipopt's watchdog took
--- the step: 890 simulations (17 iterations) where 18 do at 1e-11. The
--- engine now takes the step at the first stalled search: the count below
--- fails on the old code (checked by building it: 890); the end point is
--- checked against the same fit integrated at 1e-11, where the cost is
+-- on some records (3 s study runs of scripts/msbs_yaw.lua, seed 2026) the
+-- fit at the default 1e-9 reaches a point whose Gauss–Newton step no longer
+-- lowers the computed cost; the engine before the fix backtracked 45 times
+-- from the same point, iteration after iteration, until Ipopt's watchdog
+-- took the step: 800–900 simulations (run 45: 920; run 79 of an earlier
+-- build: 890, checked by building the old engine) where ~20 do at 1e-11.
+-- The engine now takes the step at the first stalled search: every fit
+-- below stays within one stalled search's simulations (~90 trials), which
+-- the old code fails on any stalled record; the first stalled record's end
+-- point is checked against the same fit at 1e-11, where the cost is
 -- resolved and the line search does not stall, to the Gauss–Newton test's
--- own 1e-2 σ. Which record stalls depends on the simulator's last bits
--- (run 45 was the one until the MSBS's integration changed at rounding
--- level, issue 20): a fit that takes no more simulations than an
--- unstalled one (~20) no longer tests the stall, and the lower bound says so.
+-- own 1e-2 σ. Which records stall depends on the simulator's last bits
+-- (any rounding-level change anywhere in the run picks others: about 1 in
+-- 18 does), so 80 runs are fitted and at least one must stall (a stall
+-- costs > 60 simulations; else the check would test nothing): the chance
+-- that none of 80 does is ~1 %.
 local study = facility.msbs { velocity = 30*mps, release_yaw = 4*deg, duration = 3*sec, tare = true }
 local capsule_s = model.body { diameter = 2*inch, mass = 0.1*kg, inertia = { Ixx = 2.5e-5, Iyy = 2e-5, Izz = 2e-5 },
   cg = { -0.015, 0, 0 } }
-local d79 = study:run { body = capsule_s, aero = truth, seed = 2026, run_index = 79 }
-local f79, r79 = sid.msbs_yaw(d79, { input_draws = 0 })
-local ref, rref = sid.msbs_yaw(d79, { input_draws = 0, rtol = 1e-11, atol = 1e-14 })
-print(string.format("stalled line search (run 79): %d iterations, %d simulations (890 before), Cnr %.9f; at 1e-11: "
-  .. "%d iterations, %d simulations, Cnr %.9f", r79.iterations, r79.simulations, f79.Cnr.value, rref.iterations,
-  rref.simulations, ref.Cnr.value))
-check.ok(r79.converged and rref.converged, "run 79: both fits converged")
-check.ok(r79.simulations <= 200, "run 79: at most one stalled line search's simulations (" .. r79.simulations .. ")")
-check.ok(r79.simulations > 60, "run 79 still stalls (" .. r79.simulations .. " simulations; an unstalled fit takes ~20): "
-  .. "else this check tests nothing and needs another record")
-for _, p in ipairs(ref:params()) do
-  check.near(f79[p].value, ref[p].value, 0, 1e-2 * ref[p].std_error, p .. ": the end point of the stalled fit")
+local stalled, most = nil, 0
+for run = 0, 79 do
+  local d = study:run { body = capsule_s, aero = truth, seed = 2026, run_index = run }
+  local f, r = sid.msbs_yaw(d, { input_draws = 0 })
+  check.ok(r.converged, "run " .. run .. ": converged")
+  check.ok(r.simulations <= 200, "run " .. run .. ": at most one stalled line search's simulations (" .. r.simulations .. ")")
+  most = math.max(most, r.simulations)
+  if not stalled and r.simulations > 60 then stalled = { run = run, d = d, f = f, r = r } end
+end
+check.ok(stalled ~= nil, "at least one of 80 runs stalls (most simulations " .. most .. "; an unstalled fit takes ~20)")
+if stalled then
+  local ref, rref = sid.msbs_yaw(stalled.d, { input_draws = 0, rtol = 1e-11, atol = 1e-14 })
+  print(string.format("stalled line search (run %d): %d iterations, %d simulations (800-900 before), Cnr %.9f; at 1e-11: "
+    .. "%d iterations, %d simulations, Cnr %.9f", stalled.run, stalled.r.iterations, stalled.r.simulations,
+    stalled.f.Cnr.value, rref.iterations, rref.simulations, ref.Cnr.value))
+  check.ok(rref.converged, "the stalled record at 1e-11: converged")
+  for _, p in ipairs(ref:params()) do
+    check.near(stalled.f[p].value, ref[p].value, 0, 1e-2 * ref[p].std_error, p .. ": the end point of the stalled fit")
+  end
 end
 
 -- estimate:with_uncertainty: a copy, the named bounds combined in quadrature
