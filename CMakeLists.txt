@@ -173,9 +173,16 @@ add_library(facilities STATIC ${FACILITIES_SRC})
 # DOP853's loops over the components of small systems (the output-error
 # engine's states and sensitivities, 16-300 values): vectorised, they take
 # half the instructions; the component loops are independent, so the
-# results are bit-identical (no reassociation without -ffast-math).
-set_source_files_properties(facilities/core/dop853.c PROPERTIES COMPILE_OPTIONS
-  "$<$<NOT:$<CONFIG:Debug>>:-ftree-vectorize;-fvect-cost-model=dynamic>")
+# results are bit-identical (no reassociation without -ffast-math). The
+# equations of motion (rigid_body.c, quaternion.c, aero.c, air.c) and the
+# free flight's channel loops (free_flight.c), at every rhs evaluation and
+# output sample, likewise: -O3 for all six (its vectoriser cost model and
+# loop transformations; -O3 changes no floating-point semantics, so the
+# same bits; a free flight with every channel read takes 6 % fewer
+# instructions than at -O2: docs/methods.md, "As a script sees it").
+set_source_files_properties(facilities/core/dop853.c facilities/core/rigid_body.c facilities/core/quaternion.c
+  facilities/core/aero.c facilities/core/air.c facilities/core/free_flight.c PROPERTIES COMPILE_OPTIONS
+  "$<$<NOT:$<CONFIG:Debug>>:-O3>")
 target_include_directories(facilities PUBLIC ${FACILITIES_DIRS} ${CMAKE_BINARY_DIR}/generated ${RANDOM123_INCLUDE})
 target_include_directories(facilities SYSTEM PRIVATE ${UDUNITS2_INCLUDE})
 # LAPACKE (with OpenBLAS) is opened on first use, not linked
