@@ -50,7 +50,7 @@ double ds_rng_normal(ds_rng *r);
 ** then a multiple of its layer's width / 2^23, ≤ 4.4e-7 σ apart: far below
 ** any transducer's resolution, and invisible to the moments, tails and KS
 ** distance of tests/c/test_rng.c). The same distribution as ds_rng_normal
-** from other numbers of the stream, at about a fifth of the cost: 98.8 % of
+** from other numbers of the stream, at about a quarter of the cost: 98.8 % of
 ** the draws are one multiplication and one comparison (no logarithm, no
 ** sine), the rest an exact rejection step (the wedges, and the tail beyond
 ** r = 3.654 by Marsaglia's exponential method). What a rejection needs
