@@ -400,13 +400,23 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
   }
   for (int i = 0; i < 3; i++) {
     if ((st = channel_si(ds, ang[i], "rad", "an angle (deg or rad)", col, err))) goto done;
+    /* The first and third angles of a sequence wrap at ±180° when the body
+    ** turns past it (a VST capsule rolling through 180°): unwrapped here,
+    ** which the model does not notice (it reads them through sines and
+    ** cosines only), so the smoothed angles run on past ±180°. The middle
+    ** angle stays within ±90°: a jump there is a bad channel, not a wrap. */
+    double turns = 0;
     for (size_t k = 0; k < n; k++) {
       if (k && fabs(col[k] - col[k - 1]) > M_PI) {
-        st = ds_fail(err, DS_EINVAL, "two-step: channel '%s' jumps by %.4g deg between samples %zu and %zu (an angle "
-                     "wrapping at ±180 deg is not unwrapped)", ang[i], (col[k] - col[k - 1]) * 180 / M_PI, k, k + 1);
-        goto done;
+        if (i == 1) {
+          st = ds_fail(err, DS_EINVAL, "two-step: channel '%s' jumps by %.4g deg between samples %zu and %zu (the "
+                       "sequence's middle angle stays within ±90 deg: a jump there is not a wrap)", ang[i],
+                       (col[k] - col[k - 1]) * 180 / M_PI, k, k + 1);
+          goto done;
+        }
+        turns -= 2 * M_PI * round((col[k] - col[k - 1]) / (2 * M_PI));
       }
-      in->z_rot[3 * k + i] = col[k];
+      in->z_rot[3 * k + i] = col[k] + turns;
     }
     if ((st = channel_si(ds, pos[i], "m", "a length (m, ft, inch, mm, cm)", col, err))) goto done;
     for (size_t k = 0; k < n; k++) in->z_trans[3 * k + i] = col[k];

@@ -79,20 +79,53 @@ do
 end
 
 -- Errors name the cause.
+-- An angle that wraps at ±180°: the same flight seen from a frame turned
+-- 170° about z (ψ + 170°, x and y turned with it; no gravity, no wind),
+-- once with ψ running on past 180° and once wrapped into (−180°, 180°] as
+-- a data system writes it. The two-step unwraps the first and third angles
+-- (it read the wrap as a bad channel before), so the two records give the
+-- same estimates but for the rounding of ψ ± 360° (measured 1e-13 relative);
+-- a jump in the middle angle is still refused.
+do
+  local turn = 170 * deg
+  local c, sn = math.cos(turn), math.sin(turn)
+  local function rotated(wrap)
+    local cols = { t = {}, phi = {}, theta = {}, psi = {}, x = {}, y = {}, z = {} }
+    local wrapped = 0
+    for i = 1, n do
+      cols.t[i], cols.phi[i], cols.theta[i], cols.z[i] = ds0.t[i], ds0.phi[i], ds0.theta[i], ds0.z[i]
+      cols.x[i] = c * ds0.x[i] - sn * ds0.y[i]
+      cols.y[i] = sn * ds0.x[i] + c * ds0.y[i]
+      local p = ds0.psi[i] + turn
+      if wrap and p > math.pi then p, wrapped = p - 2 * math.pi, wrapped + 1 end
+      cols.psi[i] = p
+    end
+    local d = data.new(cols)
+    for _, k in ipairs(meta_keys) do d:set_meta(k, ds0.meta[k]) end
+    return d, wrapped
+  end
+  local a = rotated(false)
+  local b, wrapped = rotated(true)
+  check.ok(wrapped > 10 and wrapped < n - 10, "the wrapped record crosses 180 deg (" .. wrapped .. " samples past it)")
+  local o = { formula = "Cn ~ 1 + beta + rhat", samples = 0 }
+  local fa, sa = sid.two_step(a, o)
+  local fb, sb = sid.two_step(b, o)
+  print(string.format("psi + 170 deg: Cnb %.10f / %.10f wrapped, Cnr %.10f / %.10f", fa.Cnb.value, fb.Cnb.value,
+    fa.Cnr.value, fb.Cnr.value))
+  check.near(fb.Cnb.value, fa.Cnb.value, 1e-9, 0, "wrapped psi: the same Cnb")
+  check.near(fb.Cnr.value, fa.Cnr.value, 1e-9, 0, "wrapped psi: the same Cnr")
+  check.near(sb.psi_s[n], sa.psi_s[n], 1e-9, 0, "the smoothed psi runs on past 180 deg")
+  local th = {}
+  for i = 1, n do th[i] = ds0.theta[i] end
+  th[n // 2] = th[n // 2] + 2 * math.pi
+  local bad = data.new { t = ds0.t, phi = ds0.phi, theta = th, psi = ds0.psi, x = ds0.x, y = ds0.y, z = ds0.z }
+  for _, k in ipairs(meta_keys) do bad:set_meta(k, ds0.meta[k]) end
+  check.raises(function() sid.two_step(bad, o) end, "theta", "middle angle")
+end
+
 check.raises(function() sid.two_step(ds0, {}) end, "formula")
 check.raises(function() sid.two_step(ds0, { formula = "Cn ~ 1 + beta", sequence = 213 }) end, "sequence")
 check.raises(function() sid.two_step(data.new { t = ds0.t, phi = ds0.phi }, { formula = "Cn ~ 1 + beta" }) end, "two-step", "no channel")
-do
-  local wrapped = record(3, 0, 0)
-  local cols = { t = {}, phi = {}, theta = {}, psi = {}, x = {}, y = {}, z = {} }
-  for i = 1, n do
-    for c in pairs(cols) do cols[c][i] = wrapped[c][i] end
-    cols.psi[i] = (i > n // 2) and -179*deg or 179*deg
-  end
-  local d = data.new(cols)
-  for _, k in ipairs(meta_keys) do d:set_meta(k, ds0.meta[k]) end
-  check.raises(function() sid.two_step(d, { formula = "Cn ~ 1 + beta" }) end, "wrapping")
-end
 check.raises(function()
   local d = data.new { t = ds0.t, phi = ds0.phi, theta = ds0.theta, psi = ds0.psi, x = ds0.x, y = ds0.y, z = ds0.z }
   sid.two_step(d, { formula = "Cn ~ 1 + beta" })
