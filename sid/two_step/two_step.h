@@ -29,8 +29,9 @@
 **
 ** Conventions: sequence 123 (a VST record's RX RY RZ, ff_kinematics.h) or
 ** 321 (phi theta psi); gravity along +X of the record's frame for 123 (the
-** VST's tunnel frame) and +Z for 321 (earth axes) unless given. Angles are
-** not unwrapped: a record crossing ±180° in an angle is refused.
+** VST's tunnel frame) and +Z for 321 (earth axes) unless given. The first and
+** third angles are unwrapped where they cross ±180°; a jump in the middle
+** angle (±90°) is refused.
 */
 #ifndef SID_TWO_STEP_H
 #define SID_TWO_STEP_H
