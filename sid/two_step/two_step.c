@@ -552,19 +552,22 @@ static ds_status read_inputs(const ds_dataset *ds, const sid_two_step_options *o
                  "moment, or known_moments)");
     goto done;
   }
-  /* the MAPS moment's error in the model (moment_noise_of) */
-  if (in->dynamics == SID_TS_DYNAMICS_KNOWN && magnetic == SID_TS_MAGNETIC_TRUTH) in->moment_error_modelled = 1;
-  if (o->moment_noise != 0 && in->dynamics == SID_TS_DYNAMICS_KNOWN && in->bmap[0])
-    in->moment_error_modelled = moment_noise_of(ds, in);
-  if (o->moment_noise == 1 && in->dynamics == SID_TS_DYNAMICS_KNOWN && in->bmap[0] && !in->moment_error_modelled) {
-    st = ds_fail(err, DS_EINVAL, "two-step: moment_noise = true needs the record's current recorders' noise and maps "
-                 "(metadata '" DS_KEY_CURRENT_NOISE "' and '" DS_KEY_MAP_PREFIX "Bx.<circuit>' ..., an MSBS record's)");
-    goto done;
-  }
-  if (o->moment_noise == 1 && !(in->dynamics == SID_TS_DYNAMICS_KNOWN && in->bmap[0])) {
+  /* the MAPS moment's error in the model (moment_noise_of); an exact
+  ** moment has none */
+  const int maps_known = in->dynamics == SID_TS_DYNAMICS_KNOWN && in->bmap[0];
+  if (o->moment_noise == 1 && !maps_known) {
     st = ds_fail(err, DS_EINVAL, "two-step: moment_noise = true needs the magnetic moment from the maps "
                  "(magnetic = \"maps\", dynamics = \"known_moments\")");
     goto done;
+  }
+  if (in->dynamics == SID_TS_DYNAMICS_KNOWN && magnetic == SID_TS_MAGNETIC_TRUTH) in->moment_error_modelled = 1;
+  if (maps_known && o->moment_noise != 0) {
+    in->moment_error_modelled = moment_noise_of(ds, in);
+    if (o->moment_noise == 1 && !in->moment_error_modelled) {
+      st = ds_fail(err, DS_EINVAL, "two-step: moment_noise = true needs the record's current recorders' noise and maps "
+                   "(metadata '" DS_KEY_CURRENT_NOISE "' and '" DS_KEY_MAP_PREFIX "Bx.<circuit>' ..., an MSBS record's)");
+      goto done;
+    }
   }
   in->passes = o->passes ? o->passes : in->dynamics == SID_TS_DYNAMICS_KNOWN ? SID_TS_KNOWN_PASSES : 1;
   if (in->passes > 1 && in->dynamics != SID_TS_DYNAMICS_KNOWN)
